@@ -1,0 +1,32 @@
+#include "engine/contact/contact_set.hpp"
+
+#include <algorithm>
+
+namespace sdem {
+
+std::size_t ContactSet::active() const noexcept {
+  return static_cast<std::size_t>(std::count_if(regime.begin(), regime.end(),
+                                                [](ContactCase c) { return c != ContactCase::none; }));
+}
+
+void ContactSet::resize(std::size_t n, bool with_rolling) {
+  first.resize(n);
+  second.resize(n);
+  tangential.resize(n);
+  rolling.resize(with_rolling ? n : 0);
+  effective_radius.resize(n);
+  effective_mass.resize(n);
+  roughness.resize(n);
+  mu.resize(n);
+  reach.resize(n);
+  properties.resize(n);
+  force.resize(n);
+  torque_first.resize(n);
+  torque_second.resize(n);
+  normal_force.resize(n);
+  stiffness.resize(n);
+  overlap.resize(n);
+  regime.resize(n);
+}
+
+}  // namespace sdem

@@ -1,0 +1,21 @@
+#pragma once
+#include <stdexcept>
+#include <string>
+
+namespace sdem {
+
+/// Input the user has to fix: a bad field, a bad line, an impossible parameter. The command line
+/// maps it to exit code 2. The message names the field or line and says what is allowed.
+class InputError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// A run that failed although its input was valid (non-finite state, excessive overlap, a stage
+/// that does not converge). The command line maps it to exit code 1.
+class RunFailure : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace sdem

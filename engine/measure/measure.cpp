@@ -1,0 +1,156 @@
+#include "engine/measure/measure.hpp"
+
+#include "engine/simulation.hpp"
+
+#include <cmath>
+#include <vector>
+
+namespace sdem {
+
+Mat3 contact_stress(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  const ContactSet& c = sim.pair_contacts();
+  Mat3 s = Mat3::Zero();
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.regime[k] == ContactCase::none) continue;
+    const Vec3 l = sim.domain().minimum_image(p.position[c.first[k]] - p.position[c.second[k]]);
+    s += c.force[k] * l.transpose();
+  }
+  const ContactSet& w = sim.wall_contacts();
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    if (w.regime[k] == ContactCase::none) continue;
+    const Wall& wall = sim.walls()[w.second[k]];
+    Vec3 arm = Vec3::Zero();  // x_p - x_c: from the contact point to the centre
+    arm[wall.axis] = wall.normal_sign * (p.radius[w.first[k]] - 0.5 * w.overlap[k]);
+    s += w.force[k] * arm.transpose();
+  }
+  return s / sim.sample_box().volume();
+}
+
+Mat3 boundary_stress(const Simulation& sim) {
+  Mat3 s = Mat3::Zero();
+  int count[3] = {0, 0, 0};
+  for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+    const int q = sim.walls()[w].axis;
+    s(q, q) += sim.wall_stress(w);
+    ++count[q];
+  }
+  for (int q = 0; q < 3; ++q) {
+    if (count[q] > 0) s(q, q) /= count[q];
+  }
+  return s;
+}
+
+Vec3 cell_axis_stiffness(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  const ContactSet& c = sim.pair_contacts();
+  Vec3 k = Vec3::Zero();
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    if (c.regime[i] == ContactCase::none) continue;
+    const Vec3 l = sim.domain().minimum_image(p.position[c.first[i]] - p.position[c.second[i]]);
+    const double len = l.norm();
+    if (len == 0.0) continue;
+    for (int q = 0; q < 3; ++q) k[q] += c.stiffness[i] * (l[q] * l[q] / len) * (l[q] * l[q] / len);
+  }
+  return k / sim.sample_box().volume();
+}
+
+namespace {
+
+// Volume of the lens shared by spheres of radii r1, r2 whose centres are d apart (d < r1 + r2).
+double lens_volume(double r1, double r2, double d) {
+  if (d >= r1 + r2) return 0.0;
+  const double rmin = std::min(r1, r2);
+  if (d <= std::abs(r1 - r2)) return 4.0 / 3.0 * kPi * rmin * rmin * rmin;
+  const double h = r1 + r2 - d;
+  return kPi * h * h * (d * d + 2.0 * d * (r1 + r2) - 3.0 * (r1 - r2) * (r1 - r2)) / (12.0 * d);
+}
+
+}  // namespace
+
+double solid_volume(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  double v = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) v += 4.0 / 3.0 * kPi * std::pow(p.radius[i], 3);
+  const ContactSet& c = sim.pair_contacts();
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const Index a = c.first[k], b = c.second[k];
+    const double d = sim.domain().minimum_image(p.position[a] - p.position[b]).norm();
+    v -= lens_volume(p.radius[a], p.radius[b], d);
+  }
+  const ContactSet& w = sim.wall_contacts();
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const double r = p.radius[w.first[k]];
+    const double h = std::min(w.overlap[k], 2.0 * r);
+    if (h > 0.0) v -= kPi * h * h * (3.0 * r - h) / 3.0;
+  }
+  return v;
+}
+
+double porosity(const Simulation& sim) { return 1.0 - solid_volume(sim) / sim.sample_box().volume(); }
+
+Coordination coordination(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  const ContactSet& c = sim.pair_contacts();
+  const ContactSet& w = sim.wall_contacts();
+  std::vector<unsigned> per(p.size(), 0);
+  std::size_t contacts = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.regime[k] == ContactCase::none) continue;
+    ++contacts;
+    ++per[c.first[k]];
+    ++per[c.second[k]];
+  }
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    if (w.regime[k] != ContactCase::none) ++per[w.first[k]];
+  }
+  std::size_t n0 = 0, n1 = 0;
+  for (unsigned z : per) {
+    if (z == 0) ++n0;
+    else if (z == 1) ++n1;
+  }
+  Coordination out{};
+  out.contacts = contacts;
+  out.rattlers = n0 + n1;
+  const double n = static_cast<double>(p.size());
+  out.mean = n > 0 ? 2.0 * contacts / n : 0.0;
+  const double active = n - static_cast<double>(n0 + n1);
+  out.mechanical = active > 0 ? (2.0 * contacts - static_cast<double>(n1)) / active : 0.0;
+  return out;
+}
+
+double unbalanced_force_ratio(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  double net = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) net += p.force[i].norm();
+  double sum = 0.0;
+  std::size_t n = 0;
+  for (const ContactSet* c : {&sim.pair_contacts(), &sim.wall_contacts()}) {
+    for (std::size_t k = 0; k < c->size(); ++k) {
+      if (c->regime[k] == ContactCase::none) continue;
+      sum += c->force[k].norm();
+      ++n;
+    }
+  }
+  if (n == 0 || sum == 0.0 || p.size() == 0) return 0.0;
+  return (net / static_cast<double>(p.size())) / (sum / static_cast<double>(n));
+}
+
+double kinetic_energy(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  double e = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    e += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
+         0.5 * p.inertia[i] * p.angular_velocity[i].squaredNorm();
+  }
+  return e;
+}
+
+Vec3 momentum(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  Vec3 m = Vec3::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) m += p.mass[i] * p.velocity[i];
+  return m;
+}
+
+}  // namespace sdem

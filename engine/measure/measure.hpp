@@ -1,0 +1,47 @@
+#pragma once
+/// Measurements on the current state of a simulation. Stresses are compression-positive (the
+/// soil-mechanics convention), in Pa; see docs/PHYSICS.md, "Measurements".
+#include "engine/core/types.hpp"
+
+#include <cstddef>
+
+namespace sdem {
+
+class Simulation;
+
+/// Love-Weber stress of the sample box [Pa]: (1/V) [ sum over sphere pairs F_ab (x) l_ab
+/// (minimum-image branch vector) + sum over wall contacts F (x) (x_p - x_c) ], compression +.
+Mat3 contact_stress(const Simulation& sim);
+
+/// Normal stresses on walls, averaged per axis over the walls on that axis [Pa] (diagonal;
+/// zero on axes without walls).
+Mat3 boundary_stress(const Simulation& sim);
+
+/// d sigma_kk / d eps_kk of the contact network for an affine strain of periodic axis k [Pa]:
+/// (1/V) sum k_n (n_k l_k)^2. Used by the cell servo.
+Vec3 cell_axis_stiffness(const Simulation& sim);
+
+/// Solid volume [m^3]: spheres minus pairwise lens overlaps minus caps cut off by walls.
+double solid_volume(const Simulation& sim);
+
+/// Porosity of the sample box: 1 - solid volume / box volume [-].
+double porosity(const Simulation& sim);
+
+struct Coordination {
+  std::size_t contacts;   ///< sphere-sphere contacts inside the law's reach
+  std::size_t rattlers;   ///< spheres with fewer than 2 contacts (walls included)
+  double mean;            ///< Z = 2 C / N [-]
+  double mechanical;      ///< (2 C - N_1) / (N - N_0 - N_1), rattlers removed [-]
+};
+Coordination coordination(const Simulation& sim);
+
+/// Mean |net force| over spheres / mean |contact force| over active contacts [-] (0 if none).
+double unbalanced_force_ratio(const Simulation& sim);
+
+/// Translational + rotational kinetic energy of the fluctuating motion [J].
+double kinetic_energy(const Simulation& sim);
+
+/// Total linear momentum of the fluctuating motion [kg m/s].
+Vec3 momentum(const Simulation& sim);
+
+}  // namespace sdem

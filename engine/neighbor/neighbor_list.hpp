@@ -1,0 +1,36 @@
+#pragma once
+/// Candidate pairs from linked cells: every pair (a < b) whose minimum-image centre distance is
+/// below cutoff(a, b) = r_a + r_b + reach(a, b) + skin. The list is sorted by (a, b).
+#include "engine/boundary/domain.hpp"
+#include "engine/core/types.hpp"
+
+#include <functional>
+#include <vector>
+
+namespace sdem {
+
+class NeighborList {
+ public:
+  /// cutoff(a, b) [m] for a < b; max_cutoff [m] bounds it for every pair (sets the cell size).
+  using CutoffFn = std::function<double(Index, Index)>;
+
+  void build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff,
+             const CutoffFn& cutoff);
+
+  const std::vector<Index>& first() const noexcept { return a_; }
+  const std::vector<Index>& second() const noexcept { return b_; }
+  std::size_t size() const noexcept { return a_.size(); }
+  /// Number of cells of the last build (for diagnostics).
+  std::size_t cells() const noexcept { return cell_start_.empty() ? 0 : cell_start_.size() - 1; }
+
+ private:
+  std::vector<Index> a_, b_;
+  std::vector<Index> cell_of_, cell_start_, cell_items_, count_;
+};
+
+/// The same candidate pairs by brute force, O(N^2): the reference for tests.
+void brute_force_pairs(const std::vector<Vec3>& x, const Domain& domain,
+                       const NeighborList::CutoffFn& cutoff, std::vector<Index>& a,
+                       std::vector<Index>& b);
+
+}  // namespace sdem

@@ -1,0 +1,673 @@
+#include "engine/simulation.hpp"
+
+#include "engine/contact/resolve.hpp"
+#include "engine/core/error.hpp"
+#include "engine/measure/measure.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <sstream>
+#include <string>
+
+namespace sdem {
+
+struct Simulation::Parallel {
+  explicit Parallel(int threads) : arena(threads > 0 ? threads : tbb::task_arena::automatic) {}
+  tbb::task_arena arena;
+
+  template <class F>
+  void for_range(std::size_t n, std::size_t grain, F&& body) {
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
+                        [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
+    });
+  }
+};
+
+namespace {
+
+constexpr std::size_t kGrain = 512;
+
+std::string num(double v) {
+  std::ostringstream s;
+  s.precision(6);
+  s << v;
+  return s.str();
+}
+
+}  // namespace
+
+Simulation::Simulation(Particles particles, Domain domain, std::vector<Material> materials,
+                       ContactModel model, SimulationConfig config, std::vector<Wall> walls)
+    : particles_(std::move(particles)),
+      domain_(std::move(domain)),
+      materials_(std::move(materials)),
+      model_(std::move(model)),
+      config_(config),
+      walls_(std::move(walls)),
+      parallel_(std::make_unique<Parallel>(config.threads)) {
+  if (materials_.empty()) throw InputError("materials: at least one material is required");
+  for (std::size_t m = 0; m < materials_.size(); ++m) {
+    validate(materials_[m], "materials/" + std::to_string(m));
+  }
+  pairs_table_ = PairTable(materials_);
+  const std::size_t n = particles_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string where = "particle " + std::to_string(particles_.id[i]);
+    if (!(particles_.radius[i] > 0.0) || !std::isfinite(particles_.radius[i]))
+      throw InputError(where + ": radius must be > 0 m (got " + num(particles_.radius[i]) + ")");
+    if (!(particles_.mass[i] > 0.0) || !std::isfinite(particles_.mass[i]))
+      throw InputError(where + ": mass must be > 0 kg (got " + num(particles_.mass[i]) +
+                       "); check the material density");
+    if (!(particles_.roughness[i] >= 0.0))
+      throw InputError(where + ": roughness must be >= 0 m (got " + num(particles_.roughness[i]) + ")");
+    if (particles_.material[i] >= materials_.size())
+      throw InputError(where + ": material index " + std::to_string(particles_.material[i]) +
+                       " is undefined (" + std::to_string(materials_.size()) + " materials)");
+    if (!particles_.position[i].allFinite())
+      throw InputError(where + ": position is not finite");
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (domain_.periodic[k] && !(domain_.length[k] > 0.0))
+      throw InputError(std::string("domain/length/") + "xyz"[k] + ": must be > 0 m on a periodic axis");
+  }
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    const Wall& wall = walls_[w];
+    const std::string where = "walls/" + std::to_string(w);
+    if (wall.axis < 0 || wall.axis > 2) throw InputError(where + "/axis: must be 0, 1 or 2");
+    if (wall.normal_sign != 1 && wall.normal_sign != -1)
+      throw InputError(where + "/normal_sign: must be +1 or -1");
+    if (domain_.periodic[wall.axis])
+      throw InputError(where + "/axis: a wall cannot lie across a periodic axis");
+    if (wall.material >= materials_.size()) throw InputError(where + "/material: undefined material");
+    if (!(wall.roughness >= 0.0)) throw InputError(where + "/roughness: must be >= 0 m");
+    if (!(wall.max_speed > 0.0)) throw InputError(where + "/max_speed: must be > 0 m/s");
+  }
+  if (!(config_.local_damping >= 0.0 && config_.local_damping < 1.0))
+    throw InputError("local_damping: must be in [0, 1) (got " + num(config_.local_damping) + ")");
+  if (!(config_.time_step >= 0.0)) throw InputError("time_step: must be >= 0 s (0 = automatic)");
+  if (!(config_.skin >= 0.0)) throw InputError("skin: must be >= 0 m (0 = automatic)");
+  for (std::size_t i = 0; i < n; ++i) domain_.wrap(particles_.position[i]);
+}
+
+Simulation::~Simulation() = default;
+
+void Simulation::initialise() {
+  double r_min = std::numeric_limits<double>::max(), r_max = 0.0, s_max = 0.0;
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    r_min = std::min(r_min, particles_.radius[i]);
+    r_max = std::max(r_max, particles_.radius[i]);
+    s_max = std::max(s_max, particles_.roughness[i]);
+  }
+  if (particles_.size() == 0) r_min = r_max = 0.0;
+  skin_ = config_.skin > 0.0 ? config_.skin : 0.25 * r_min;
+  max_cutoff_ = 2.0 * r_max + model_.reach(std::sqrt(2.0) * s_max) + skin_;
+  initialised_ = true;
+  rebuild();
+  compute_forces();
+  if (config_.time_step > 0.0) {
+    set_time_step(config_.time_step);
+  } else {
+    const TimeStepEstimate e = time_step_estimate();
+    dt_ = config_.time_step_safety * e.stable();
+  }
+  update_servos();
+}
+
+TimeStepEstimate Simulation::time_step_estimate() {
+  TimeStepEstimate e{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    const Material& m = materials_[particles_.material[i]];
+    const double g = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
+    const double t = kPi * particles_.radius[i] * std::sqrt(m.density / g) /
+                     (0.1631 * m.poisson_ratio + 0.8766);
+    e.rayleigh = std::min(e.rayleigh, t);
+  }
+  for (const ContactSet* set : {&pairs_, &wall_pairs_}) {
+    for (std::size_t k = 0; k < set->size(); ++k) {
+      if (set->stiffness[k] > 0.0)
+        e.contact = std::min(e.contact, 2.0 * std::sqrt(set->effective_mass[k] / set->stiffness[k]));
+    }
+  }
+  return e;
+}
+
+void Simulation::set_time_step(double dt) {
+  if (!initialised_) {
+    config_.time_step = dt;
+    initialise();
+    return;
+  }
+  const TimeStepEstimate e = time_step_estimate();
+  if (!(dt > 0.0) || dt > e.stable()) {
+    throw InputError("time_step: " + num(dt) + " s is above the stable time step " + num(e.stable()) +
+                     " s (Rayleigh " + num(e.rayleigh) + " s, stiffest contact " + num(e.contact) +
+                     " s); use at most " + num(0.2 * e.stable()) + " s or 0 for automatic");
+  }
+  dt_ = dt;
+}
+
+void Simulation::set_local_damping(double lambda) {
+  if (!(lambda >= 0.0 && lambda < 1.0))
+    throw InputError("local_damping: must be in [0, 1) (got " + num(lambda) + ")");
+  config_.local_damping = lambda;
+}
+
+void Simulation::set_friction(double friction) {
+  if (!(friction >= 0.0)) throw InputError("friction: must be >= 0 (got " + num(friction) + ")");
+  for (Material& m : materials_) m.friction = friction;
+  pairs_table_ = PairTable(materials_);
+}
+
+void Simulation::set_strain_rate(const Vec3& rate) {
+  for (int k = 0; k < 3; ++k) {
+    if (rate[k] != 0.0 && !domain_.periodic[k])
+      throw InputError(std::string("strain_rate/") + "xyz"[k] + ": the axis is not periodic");
+  }
+  domain_.strain_rate = rate;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Neighbour lists
+
+double Simulation::wall_cutoff_reach(std::size_t p, std::size_t w) const {
+  const double s = particles_.roughness[p], sw = walls_[w].roughness;
+  return model_.reach(std::sqrt(s * s + sw * sw));
+}
+
+bool Simulation::needs_rebuild() const {
+  if (needs_rebuild_) return true;
+  const double u = std::sqrt(max_displacement2_);
+  double strain = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (domain_.periodic[k])
+      strain = std::max(strain, std::abs(domain_.length[k] / length_at_build_[k] - 1.0));
+  }
+  if (2.0 * u + strain * max_cutoff_ >= skin_) return true;
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    if (u + std::abs(walls_[w].position - wall_at_build_[w]) >= skin_) return true;
+  }
+  return false;
+}
+
+void Simulation::rebuild() {
+  rebuild_pairs();
+  rebuild_wall_pairs();
+  build_incidence();
+  position_at_build_ = particles_.position;
+  length_at_build_ = domain_.length;
+  wall_at_build_.resize(walls_.size());
+  for (std::size_t w = 0; w < walls_.size(); ++w) wall_at_build_[w] = walls_[w].position;
+  max_displacement2_ = 0.0;
+  needs_rebuild_ = false;
+  ++rebuilds_;
+}
+
+namespace {
+
+// Moves history of pairs that survive a rebuild: both lists are sorted by (first, second).
+void carry_history(const ContactSet& old, ContactSet& now) {
+  std::size_t i = 0;
+  const bool rolling = !now.rolling.empty() && !old.rolling.empty();
+  for (std::size_t k = 0; k < now.size(); ++k) {
+    while (i < old.size() && (old.first[i] < now.first[k] ||
+                              (old.first[i] == now.first[k] && old.second[i] < now.second[k])))
+      ++i;
+    if (i < old.size() && old.first[i] == now.first[k] && old.second[i] == now.second[k]) {
+      now.tangential[k] = old.tangential[i];
+      if (rolling) now.rolling[k] = old.rolling[i];
+      now.force[k] = old.force[i];
+      now.torque_first[k] = old.torque_first[i];
+      now.torque_second[k] = old.torque_second[i];
+      now.normal_force[k] = old.normal_force[i];
+      now.stiffness[k] = old.stiffness[i];
+      now.overlap[k] = old.overlap[i];
+      now.regime[k] = old.regime[i];
+    }
+  }
+}
+
+double pair_mu(const PairProperties& pp, double sigma, double reff) {
+  // eq. 18: mu = 8/3 sigma N sqrt(2 R beta) when the asperity statistics are given.
+  if (pp.asperity_density > 0.0)
+    return 8.0 / 3.0 * sigma * pp.asperity_density * std::sqrt(2.0 * reff * pp.asperity_radius);
+  return pp.gw_mu;
+}
+
+}  // namespace
+
+void Simulation::rebuild_pairs() {
+  const auto& r = particles_.radius;
+  const auto& s = particles_.roughness;
+  neighbors_.build(particles_.position, domain_, max_cutoff_, [&](Index a, Index b) {
+    return r[a] + r[b] + model_.reach(std::sqrt(s[a] * s[a] + s[b] * s[b])) + skin_;
+  });
+  ContactSet fresh;
+  const std::size_t n = neighbors_.size();
+  fresh.resize(n, model_.has_rolling());
+  const unsigned nm = pairs_table_.count();
+  parallel_->for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      const Index a = neighbors_.first()[k], b = neighbors_.second()[k];
+      fresh.first[k] = a;
+      fresh.second[k] = b;
+      fresh.tangential[k].setZero();
+      if (!fresh.rolling.empty()) fresh.rolling[k].setZero();
+      fresh.effective_radius[k] = r[a] * r[b] / (r[a] + r[b]);
+      const double ma = particles_.mass[a], mb = particles_.mass[b];
+      fresh.effective_mass[k] = ma * mb / (ma + mb);
+      fresh.roughness[k] = std::sqrt(s[a] * s[a] + s[b] * s[b]);
+      fresh.properties[k] = particles_.material[a] * nm + particles_.material[b];
+      const PairProperties& pp = pairs_table_(particles_.material[a], particles_.material[b]);
+      fresh.mu[k] = pair_mu(pp, fresh.roughness[k], fresh.effective_radius[k]);
+      fresh.reach[k] = model_.reach(fresh.roughness[k]);
+      fresh.force[k].setZero();
+      fresh.torque_first[k].setZero();
+      fresh.torque_second[k].setZero();
+      fresh.normal_force[k] = 0.0;
+      fresh.stiffness[k] = 0.0;
+      fresh.overlap[k] = 0.0;
+      fresh.regime[k] = ContactCase::none;
+    }
+  });
+  carry_history(pairs_, fresh);
+  pairs_ = std::move(fresh);
+}
+
+void Simulation::rebuild_wall_pairs() {
+  ContactSet fresh;
+  const std::size_t n = particles_.size();
+  std::vector<Index> p_list, w_list;
+  wall_start_.assign(n + 1, 0);
+  for (std::size_t p = 0; p < n; ++p) {
+    for (std::size_t w = 0; w < walls_.size(); ++w) {
+      const Wall& wall = walls_[w];
+      const double gap = wall.normal_sign * (particles_.position[p][wall.axis] - wall.position) -
+                         particles_.radius[p];
+      if (gap < wall_cutoff_reach(p, w) + skin_) {
+        p_list.push_back(static_cast<Index>(p));
+        w_list.push_back(static_cast<Index>(w));
+      }
+    }
+    wall_start_[p + 1] = static_cast<Index>(p_list.size());
+  }
+  fresh.resize(p_list.size(), model_.has_rolling());
+  const unsigned nm = pairs_table_.count();
+  for (std::size_t k = 0; k < p_list.size(); ++k) {
+    const Index p = p_list[k], w = w_list[k];
+    fresh.first[k] = p;
+    fresh.second[k] = w;
+    fresh.tangential[k].setZero();
+    if (!fresh.rolling.empty()) fresh.rolling[k].setZero();
+    fresh.effective_radius[k] = particles_.radius[p];
+    fresh.effective_mass[k] = particles_.mass[p];
+    const double sw = walls_[w].roughness;
+    fresh.roughness[k] = std::sqrt(particles_.roughness[p] * particles_.roughness[p] + sw * sw);
+    fresh.properties[k] = particles_.material[p] * nm + walls_[w].material;
+    const PairProperties& pp = pairs_table_(particles_.material[p], walls_[w].material);
+    fresh.mu[k] = pair_mu(pp, fresh.roughness[k], fresh.effective_radius[k]);
+    fresh.reach[k] = model_.reach(fresh.roughness[k]);
+    fresh.force[k].setZero();
+    fresh.torque_first[k].setZero();
+    fresh.torque_second[k].setZero();
+    fresh.normal_force[k] = 0.0;
+    fresh.stiffness[k] = 0.0;
+    fresh.overlap[k] = 0.0;
+    fresh.regime[k] = ContactCase::none;
+  }
+  carry_history(wall_pairs_, fresh);
+  wall_pairs_ = std::move(fresh);
+}
+
+void Simulation::build_incidence() {
+  const std::size_t n = particles_.size();
+  incident_start_.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    ++incident_start_[pairs_.first[k] + 1];
+    ++incident_start_[pairs_.second[k] + 1];
+  }
+  for (std::size_t p = 0; p < n; ++p) incident_start_[p + 1] += incident_start_[p];
+  incident_.resize(2 * pairs_.size());
+  std::vector<Index> fill(incident_start_.begin(), incident_start_.end() - 1);
+  for (std::size_t k = 0; k < pairs_.size(); ++k) {
+    incident_[fill[pairs_.first[k]]++] = static_cast<Index>(2 * k);
+    incident_[fill[pairs_.second[k]]++] = static_cast<Index>(2 * k + 1);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Forces
+
+namespace {
+
+struct PairKernel {
+  const Vec3* x;
+  const Vec3* v;
+  const Vec3* w;
+  const double* r;
+  Vec3 length;      // periodic lengths, 0 on other axes
+  Vec3 inv_length;  // 1/L, 0 on other axes
+  Vec3 strain_rate;
+  const PairTable* table;
+  double dt;
+  ContactSet* c;
+
+  template <class Normal, class Rolling>
+  void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+    ContactSet& s = *c;
+    for (std::size_t k = begin; k < end; ++k) {
+      const Index a = s.first[k], b = s.second[k];
+      Vec3 d = x[a] - x[b];
+      for (int q = 0; q < 3; ++q) d[q] -= length[q] * std::nearbyint(d[q] * inv_length[q]);
+      const double r2 = d.squaredNorm();
+      const double rsum = r[a] + r[b];
+      const double cut = rsum + s.reach[k];
+      if (r2 >= cut * cut) {
+        s.tangential[k].setZero();
+        if constexpr (Rolling::kHasHistory) s.rolling[k].setZero();
+        s.force[k].setZero();
+        s.torque_first[k].setZero();
+        s.torque_second[k].setZero();
+        s.normal_force[k] = 0.0;
+        s.stiffness[k] = 0.0;
+        s.overlap[k] = rsum - std::sqrt(r2);
+        s.regime[k] = ContactCase::none;
+        continue;
+      }
+      const double dist = std::sqrt(r2);
+      const Vec3 n = d / dist;
+      const double overlap = rsum - dist;
+      const double la = r[a] - 0.5 * overlap, lb = r[b] - 0.5 * overlap;
+      const Vec3 vc = v[a] - v[b] + strain_rate.cwiseProduct(d) - (la * w[a] + lb * w[b]).cross(n);
+      Vec3* theta = nullptr;
+      if constexpr (Rolling::kHasHistory) theta = &s.rolling[k];
+      const detail::Resolved res = detail::resolve<Normal, Rolling>(
+          law, n, overlap, vc, w[a] - w[b], s.effective_radius[k], s.effective_mass[k],
+          s.roughness[k], s.mu[k], (*table)[s.properties[k]],
+          dt, s.tangential[k], theta);
+      const Vec3 c_t = n.cross(res.tangential);
+      s.force[k] = res.force;
+      s.torque_first[k] = -la * c_t + res.rolling_torque;
+      s.torque_second[k] = -lb * c_t - res.rolling_torque;
+      s.normal_force[k] = res.normal_force;
+      s.stiffness[k] = res.stiffness;
+      s.overlap[k] = overlap;
+      s.regime[k] = res.regime;
+    }
+  }
+};
+
+struct WallKernel {
+  const Vec3* x;
+  const Vec3* v;
+  const Vec3* w;
+  const double* r;
+  const Wall* walls;
+  const PairTable* table;
+  double dt;
+  ContactSet* c;
+
+  template <class Normal, class Rolling>
+  void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+    ContactSet& s = *c;
+    for (std::size_t k = begin; k < end; ++k) {
+      const Index p = s.first[k];
+      const Wall& wall = walls[s.second[k]];
+      const double dist = wall.normal_sign * (x[p][wall.axis] - wall.position);
+      const double overlap = r[p] - dist;
+      if (overlap <= -s.reach[k] || (s.reach[k] == 0.0 && overlap <= 0.0)) {
+        s.tangential[k].setZero();
+        if constexpr (Rolling::kHasHistory) s.rolling[k].setZero();
+        s.force[k].setZero();
+        s.torque_first[k].setZero();
+        s.normal_force[k] = 0.0;
+        s.stiffness[k] = 0.0;
+        s.overlap[k] = overlap;
+        s.regime[k] = ContactCase::none;
+        continue;
+      }
+      Vec3 n = Vec3::Zero();
+      n[wall.axis] = wall.normal_sign;
+      const double la = r[p] - 0.5 * overlap;
+      Vec3 vc = v[p] - la * w[p].cross(n);
+      vc[wall.axis] -= wall.velocity;
+      Vec3* theta = nullptr;
+      if constexpr (Rolling::kHasHistory) theta = &s.rolling[k];
+      const detail::Resolved res = detail::resolve<Normal, Rolling>(
+          law, n, overlap, vc, w[p], s.effective_radius[k], s.effective_mass[k], s.roughness[k],
+          s.mu[k],
+          (*table)[s.properties[k]], dt,
+          s.tangential[k], theta);
+      s.force[k] = res.force;
+      s.torque_first[k] = -la * n.cross(res.tangential) + res.rolling_torque;
+      s.normal_force[k] = res.normal_force;
+      s.stiffness[k] = res.stiffness;
+      s.overlap[k] = overlap;
+      s.regime[k] = res.regime;
+    }
+  }
+};
+
+}  // namespace
+
+void Simulation::compute_forces() {
+  if (!initialised_) {
+    initialise();
+    return;
+  }
+  if (needs_rebuild()) rebuild();
+  Vec3 length = Vec3::Zero(), inv_length = Vec3::Zero(), rate = Vec3::Zero();
+  for (int q = 0; q < 3; ++q) {
+    if (domain_.periodic[q]) {
+      length[q] = domain_.length[q];
+      inv_length[q] = 1.0 / domain_.length[q];
+      rate[q] = domain_.strain_rate[q];
+    }
+  }
+  const double dt = dt_;
+  const PairKernel pk{particles_.position.data(), particles_.velocity.data(),
+                      particles_.angular_velocity.data(), particles_.radius.data(), length,
+                      inv_length, rate, &pairs_table_, dt, &pairs_};
+  const WallKernel wk{particles_.position.data(), particles_.velocity.data(),
+                      particles_.angular_velocity.data(), particles_.radius.data(), walls_.data(),
+                      &pairs_table_, dt, &wall_pairs_};
+  std::visit(
+      [&](const auto& normal, const auto& rolling) {
+        parallel_->for_range(pairs_.size(), kGrain, [&](std::size_t b, std::size_t e) {
+          pk.run(normal, rolling, b, e);
+        });
+        if (wall_pairs_.size() > 0) {
+          parallel_->for_range(wall_pairs_.size(), kGrain, [&](std::size_t b, std::size_t e) {
+            wk.run(normal, rolling, b, e);
+          });
+        }
+      },
+      model_.normal, model_.rolling);
+
+  // Gather: each particle sums its contacts in contact-index order (thread-count independent).
+  const Vec3 g = config_.gravity;
+  parallel_->for_range(particles_.size(), kGrain, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) {
+      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      for (Index e = incident_start_[p]; e < incident_start_[p + 1]; ++e) {
+        const Index entry = incident_[e];
+        const Index k = entry >> 1;
+        if (entry & 1u) {
+          f -= pairs_.force[k];
+          t += pairs_.torque_second[k];
+        } else {
+          f += pairs_.force[k];
+          t += pairs_.torque_first[k];
+        }
+      }
+      for (Index k = wall_start_[p]; k < wall_start_[p + 1]; ++k) {
+        f += wall_pairs_.force[k];
+        t += wall_pairs_.torque_first[k];
+      }
+      particles_.force[p] = f + particles_.mass[p] * g;
+      particles_.torque[p] = t;
+    }
+  });
+
+  wall_force_.assign(walls_.size(), Vec3::Zero());
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k) wall_force_[wall_pairs_.second[k]] -= wall_pairs_.force[k];
+}
+
+// ---------------------------------------------------------------------------------------------
+// Integration (velocity Verlet) and servos
+
+void Simulation::kick() {
+  const double h = 0.5 * dt_;
+  const double lambda = config_.local_damping;
+  auto damp = [lambda](const Vec3& f, const Vec3& v) {
+    // Cundall's local damping: each component reduced by lambda |F| against the velocity.
+    Vec3 out = f;
+    for (int q = 0; q < 3; ++q) {
+      if (v[q] > 0.0) out[q] -= lambda * std::abs(f[q]);
+      else if (v[q] < 0.0) out[q] += lambda * std::abs(f[q]);
+    }
+    return out;
+  };
+  parallel_->for_range(particles_.size(), 2048, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) {
+      Vec3& v = particles_.velocity[p];
+      Vec3& w = particles_.angular_velocity[p];
+      if (lambda > 0.0) {
+        v += (h / particles_.mass[p]) * damp(particles_.force[p], v);
+        w += (h / particles_.inertia[p]) * damp(particles_.torque[p], w);
+      } else {
+        v += (h / particles_.mass[p]) * particles_.force[p];
+        w += (h / particles_.inertia[p]) * particles_.torque[p];
+      }
+    }
+  });
+}
+
+void Simulation::drift() {
+  const double dt = dt_;
+  Vec3 scale = Vec3::Ones(), affine = Vec3::Zero();
+  for (int q = 0; q < 3; ++q) {
+    if (domain_.periodic[q]) {
+      affine[q] = domain_.strain_rate[q] * dt;
+      domain_.length[q] *= 1.0 + affine[q];
+      scale[q] = domain_.length[q] / length_at_build_[q];
+    }
+  }
+  const Vec3 lo = domain_.lo;
+  const Domain& dom = domain_;
+  const double max_u2 = parallel_->arena.execute([&] {
+    return tbb::parallel_reduce(
+        tbb::blocked_range<std::size_t>(0, particles_.size(), 2048), 0.0,
+        [&](const tbb::blocked_range<std::size_t>& r, double acc) {
+          for (std::size_t p = r.begin(); p != r.end(); ++p) {
+            Vec3& x = particles_.position[p];
+            x += dt * particles_.velocity[p] + affine.cwiseProduct(x - lo);
+            dom.wrap(x);
+            const Vec3 ref = lo + scale.cwiseProduct(position_at_build_[p] - lo);
+            acc = std::max(acc, dom.minimum_image(x - ref).squaredNorm());
+          }
+          return acc;
+        },
+        [](double a, double b) { return std::max(a, b); });
+  });
+  max_displacement2_ = std::max(max_displacement2_, max_u2);
+  for (Wall& w : walls_) w.position += w.velocity * dt;
+}
+
+void Simulation::update_servos() {
+  for (std::size_t w = 0; w < walls_.size(); ++w) {
+    Wall& wall = walls_[w];
+    if (wall.control != WallControl::stress) continue;
+    double k_sum = 0.0;
+    for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
+      if (wall_pairs_.second[k] == w) k_sum += wall_pairs_.stiffness[k];
+    }
+    const double error = wall.target_stress - wall_stress(w);  // > 0: push inwards
+    double inward;
+    if (k_sum > 0.0) inward = wall.relaxation * error * wall_area(w) / (k_sum * dt_);
+    else inward = error > 0.0 ? wall.max_speed : -wall.max_speed;
+    inward = std::clamp(inward, -wall.max_speed, wall.max_speed);
+    wall.velocity = wall.normal_sign * inward;
+  }
+  bool any = false;
+  for (const CellServo& s : cell_servo_) any = any || s.active;
+  if (!any) return;
+  const Mat3 sigma = contact_stress(*this);
+  const Vec3 stiffness = cell_axis_stiffness(*this);
+  for (int q = 0; q < 3; ++q) {
+    const CellServo& s = cell_servo_[q];
+    if (!s.active || !domain_.periodic[q]) continue;
+    const double error = s.target_stress - sigma(q, q);  // > 0: compress (negative rate)
+    double rate;
+    if (stiffness[q] > 0.0) rate = -s.relaxation * error / (stiffness[q] * dt_);
+    else rate = error > 0.0 ? -s.max_strain_rate : s.max_strain_rate;
+    domain_.strain_rate[q] = std::clamp(rate, -s.max_strain_rate, s.max_strain_rate);
+  }
+}
+
+void Simulation::step() {
+  if (!initialised_) initialise();
+  kick();
+  drift();
+  compute_forces();
+  kick();
+  update_servos();
+  time_ += dt_;
+  ++steps_;
+}
+
+void Simulation::run(std::uint64_t n) {
+  for (std::uint64_t i = 0; i < n; ++i) step();
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sample geometry
+
+SampleBox Simulation::sample_box() const {
+  SampleBox box{Vec3::Zero(), Vec3::Zero()};
+  for (int q = 0; q < 3; ++q) {
+    if (domain_.periodic[q]) {
+      box.lo[q] = domain_.lo[q];
+      box.length[q] = domain_.length[q];
+      continue;
+    }
+    double lo = std::numeric_limits<double>::quiet_NaN(), hi = lo;
+    for (const Wall& w : walls_) {
+      if (w.axis != q) continue;
+      if (w.normal_sign > 0) lo = std::isnan(lo) ? w.position : std::max(lo, w.position);
+      else hi = std::isnan(hi) ? w.position : std::min(hi, w.position);
+    }
+    if (std::isnan(lo) || std::isnan(hi)) {
+      double mn = std::numeric_limits<double>::max(), mx = -mn;
+      for (std::size_t p = 0; p < particles_.size(); ++p) {
+        mn = std::min(mn, particles_.position[p][q] - particles_.radius[p]);
+        mx = std::max(mx, particles_.position[p][q] + particles_.radius[p]);
+      }
+      if (std::isnan(lo)) lo = mn;
+      if (std::isnan(hi)) hi = mx;
+    }
+    box.lo[q] = lo;
+    box.length[q] = hi - lo;
+  }
+  return box;
+}
+
+double Simulation::wall_area(std::size_t w) const {
+  const SampleBox box = sample_box();
+  const int q = walls_[w].axis;
+  return box.length[(q + 1) % 3] * box.length[(q + 2) % 3];
+}
+
+double Simulation::wall_stress(std::size_t w) const {
+  if (wall_force_.size() != walls_.size()) return 0.0;
+  const Wall& wall = walls_[w];
+  return -wall.normal_sign * wall_force_[w][wall.axis] / wall_area(w);
+}
+
+}  // namespace sdem

@@ -1,0 +1,113 @@
+#include "ensemble/bench/bench.hpp"
+
+#include "engine/core/error.hpp"
+#include "engine/measure/measure.hpp"
+#include "engine/simulation.hpp"
+#include "ensemble/io/packing.hpp"
+
+#include <sys/resource.h>
+
+#include <chrono>
+
+namespace sdem {
+
+namespace {
+
+ContactModel bench_model(const BenchOptions& o) {
+  ContactModel model;
+  if (o.law == "hertz") {
+    model.normal = HertzNormal{};
+  } else {
+    throw InputError("--law: unknown normal law '" + o.law + "'; use hertz");
+  }
+  return model;
+}
+
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+}  // namespace
+
+BenchResult run_bench(const BenchOptions& o) {
+  if (o.steps == 0) throw InputError("--steps: must be > 0");
+  if (o.threads < 1) throw InputError("--threads: must be >= 1");
+  if (!(o.sigma_r >= 0.0)) throw InputError("--sigma-r: must be >= 0");
+  const Packing pk = read_packing_file(o.packing);
+  if (!pk.has_box)
+    throw InputError(o.packing + ": no `box x0 x1 y0 y1 z0 z1` on a comment line; the benchmark "
+                                 "needs the periodic cell");
+  // The scenario of docs/PERFORMANCE.md (../shared/bench/README.md, section 2).
+  Material m;
+  m.density = 2650.0;
+  m.youngs_modulus = 5e9;
+  m.poisson_ratio = 0.3;
+  m.friction = 0.5;
+  m.restitution = 0.5;
+  m.gw_mu = o.mu;
+
+  Particles particles;
+  particles.reserve(pk.radius.size());
+  for (std::size_t i = 0; i < pk.radius.size(); ++i) {
+    particles.add(pk.id[i], pk.position[i], pk.radius[i], m.density, 0, o.sigma_r * pk.radius[i]);
+    particles.velocity.back() = pk.velocity[i];
+  }
+  Domain domain;
+  domain.periodic = {true, true, true};
+  domain.lo = Vec3(pk.box[0], pk.box[2], pk.box[4]);
+  domain.length = Vec3(pk.box[1] - pk.box[0], pk.box[3] - pk.box[2], pk.box[5] - pk.box[4]);
+
+  SimulationConfig config;
+  config.time_step = o.time_step;
+  config.skin = o.skin;
+  config.threads = o.threads;
+
+  Simulation sim(std::move(particles), domain, {m}, bench_model(o), config);
+  sim.compute_forces();
+
+  BenchResult r;
+  r.options = o;
+  r.particles = sim.particles().size();
+  r.pairs_start = sim.pair_contacts().size();
+  r.contacts_start = sim.pair_contacts().active();
+  r.kinetic_energy_start = kinetic_energy(sim);
+  r.skin = sim.skin();
+  const std::uint64_t rebuilds_before = sim.rebuilds();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  sim.run(o.steps);
+  const auto t1 = std::chrono::steady_clock::now();
+
+  r.wall_s = std::chrono::duration<double>(t1 - t0).count();
+  r.particle_steps_per_s = static_cast<double>(r.particles) * static_cast<double>(o.steps) / r.wall_s;
+  r.contacts_end = sim.pair_contacts().active();
+  r.rebuilds = sim.rebuilds() - rebuilds_before;
+  r.kinetic_energy_end = kinetic_energy(sim);
+  r.peak_rss_mb = peak_rss_mb();
+  return r;
+}
+
+nlohmann::json to_json(const BenchResult& r) {
+  return {{"packing", r.options.packing},
+          {"law", r.options.law},
+          {"sigma_r", r.options.sigma_r},
+          {"mu", r.options.mu},
+          {"particles", r.particles},
+          {"steps", r.options.steps},
+          {"threads", r.options.threads},
+          {"time_step", r.options.time_step},
+          {"skin", r.skin},
+          {"wall_s", r.wall_s},
+          {"particle_steps_per_s", r.particle_steps_per_s},
+          {"pairs_start", r.pairs_start},
+          {"contacts_start", r.contacts_start},
+          {"contacts_end", r.contacts_end},
+          {"rebuilds", r.rebuilds},
+          {"kinetic_energy_start", r.kinetic_energy_start},
+          {"kinetic_energy_end", r.kinetic_energy_end},
+          {"peak_rss_mb", r.peak_rss_mb}};
+}
+
+}  // namespace sdem

@@ -1,0 +1,40 @@
+#pragma once
+/// `sdem bench`: the peer benchmark of docs/PERFORMANCE.md on a packing file.
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+
+namespace sdem {
+
+struct BenchOptions {
+  std::string packing;        ///< packing file (id x y z radius [vx vy vz])
+  std::uint64_t steps = 5000;
+  int threads = 1;
+  double time_step = 6e-6;    ///< [s]
+  double skin = 0.0;          ///< Verlet skin [m]; 0 = the engine's default
+  std::string law = "hertz";  ///< normal law
+  double sigma_r = 0.0;       ///< relative roughness sigma_i / r_i [-] (rough-gw)
+  double mu = 10.0;           ///< mu of eq. 18 [-] (rough-gw)
+  std::string coefficients = "table";
+};
+
+struct BenchResult {
+  BenchOptions options;
+  std::size_t particles = 0;
+  std::size_t pairs_start = 0;     ///< candidate pairs in the Verlet list at start
+  std::size_t contacts_start = 0;  ///< pairs inside the law's reach at step 0
+  std::size_t contacts_end = 0;
+  std::uint64_t rebuilds = 0;      ///< neighbour-list rebuilds inside the timed loop
+  double wall_s = 0.0;             ///< time of the timed loop [s]
+  double particle_steps_per_s = 0.0;
+  double kinetic_energy_start = 0.0;  ///< [J]
+  double kinetic_energy_end = 0.0;    ///< [J]
+  double skin = 0.0;                  ///< [m]
+  double peak_rss_mb = 0.0;           ///< peak resident memory of the process [MB]
+};
+
+BenchResult run_bench(const BenchOptions& options);
+nlohmann::json to_json(const BenchResult& r);
+
+}  // namespace sdem

@@ -1,0 +1,94 @@
+#include "ensemble/cli/app.hpp"
+
+#include "engine/core/error.hpp"
+#include "ensemble/bench/bench.hpp"
+#include "ensemble/demo/demo.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <cstdio>
+#include <iostream>
+
+namespace sdem::cli {
+
+namespace {
+
+void print_bench(const BenchResult& r) {
+  std::printf("sdem bench: %s\n", r.options.packing.c_str());
+  std::printf("  law %s, sigma_r %g, mu %g; Hertz-Mindlin, friction 0.5, e 0.5, E 5e9 Pa, nu 0.3, "
+              "rho 2650 kg/m3\n",
+              r.options.law.c_str(), r.options.sigma_r, r.options.mu);
+  std::printf("  particles %zu, steps %llu, threads %d, dt %g s, skin %g m\n", r.particles,
+              static_cast<unsigned long long>(r.options.steps), r.options.threads,
+              r.options.time_step, r.skin);
+  std::printf("  contacts start %zu, end %zu; candidate pairs at start %zu; rebuilds %llu\n",
+              r.contacts_start, r.contacts_end, r.pairs_start,
+              static_cast<unsigned long long>(r.rebuilds));
+  std::printf("  kinetic energy start %.6g J, end %.6g J\n", r.kinetic_energy_start,
+              r.kinetic_energy_end);
+  std::printf("  loop %.3f s, %.4g particle-steps/s, peak memory %.1f MB\n", r.wall_s,
+              r.particle_steps_per_s, r.peak_rss_mb);
+}
+
+}  // namespace
+
+int run(int argc, char** argv) {
+  CLI::App app{"sdem: Monte Carlo stochastic-DEM ensembles of rough spheres.\n"
+               "Exit codes: 0 ok, 1 runtime failure, 2 bad input."};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", SDEM_VERSION);
+
+  BenchOptions bench;
+  bool bench_json = false;
+  auto* b = app.add_subcommand("bench", "Run the peer benchmark scenario on a packing file");
+  b->add_option("--packing", bench.packing, "Packing file: id x y z radius [vx vy vz]")->required();
+  b->add_option("--steps", bench.steps, "Number of timed steps")->capture_default_str();
+  b->add_option("--threads", bench.threads, "Worker threads")->capture_default_str();
+  b->add_option("--dt", bench.time_step, "Time step [s]")->capture_default_str();
+  b->add_option("--skin", bench.skin, "Verlet skin [m] (0 = engine default, r_min/4)")
+      ->capture_default_str();
+  b->add_option("--law", bench.law, "Normal law: hertz")->capture_default_str();
+  b->add_option("--sigma-r", bench.sigma_r, "Relative roughness sigma_i / r_i [-]")
+      ->capture_default_str();
+  b->add_option("--mu", bench.mu, "Roughness parameter mu of eq. 18 [-]")->capture_default_str();
+  b->add_flag("--json", bench_json, "Print one JSON object instead of text");
+
+  DemoOptions demo;
+  auto* d = app.add_subcommand("demo", "One engine run: isotropic compression in a box of servo walls");
+  d->add_option("--out", demo.out_dir, "Output directory (demo.csv, demo.png)")->capture_default_str();
+  d->add_option("--particles", demo.particles, "Number of spheres")->capture_default_str();
+  d->add_option("--stress", demo.target_stress, "Target isotropic stress [Pa]")->capture_default_str();
+  d->add_option("--seed", demo.seed, "Random seed")->capture_default_str();
+  d->add_option("--threads", demo.threads, "Worker threads")->capture_default_str();
+  bool no_plot = false;
+  d->add_flag("--no-plot", no_plot, "Do not call gnuplot");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kExitOk : kExitBadInput;
+  }
+
+  try {
+    if (b->parsed()) {
+      const BenchResult r = run_bench(bench);
+      if (bench_json) std::cout << to_json(r).dump() << '\n';
+      else print_bench(r);
+      return kExitOk;
+    }
+    if (d->parsed()) {
+      demo.plot = !no_plot;
+      return run_demo(demo) == 0 ? kExitOk : kExitFailure;
+    }
+  } catch (const InputError& e) {
+    std::cerr << "sdem: error: " << e.what() << '\n';
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "sdem: failed: " << e.what() << '\n';
+    return kExitFailure;
+  }
+  return kExitOk;
+}
+
+}  // namespace sdem::cli

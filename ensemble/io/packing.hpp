@@ -1,0 +1,28 @@
+#pragma once
+/// Reader for packing files: `# ... box x0 x1 y0 y1 z0 z1 ...` on a comment line, then one sphere
+/// per line, `id x y z radius` or `id x y z radius vx vy vz` (SI units). The format of
+/// ../shared/bench (see docs/PERFORMANCE.md).
+#include "engine/core/types.hpp"
+
+#include <array>
+#include <istream>
+#include <string>
+#include <vector>
+
+namespace sdem {
+
+struct Packing {
+  std::array<double, 6> box{};  ///< x0 x1 y0 y1 z0 z1 [m]
+  bool has_box = false;
+  bool has_velocity = false;
+  std::vector<Index> id;
+  std::vector<Vec3> position;  ///< [m]
+  std::vector<double> radius;  ///< [m]
+  std::vector<Vec3> velocity;  ///< [m/s] (zero when the file has none)
+};
+
+/// Parses a packing; `name` is used in error messages (InputError: "name:LINE: what; fix").
+Packing read_packing(std::istream& in, const std::string& name);
+Packing read_packing_file(const std::string& path);
+
+}  // namespace sdem
