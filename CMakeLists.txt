@@ -28,7 +28,7 @@ if(SDEM_NATIVE)
   target_compile_options(sdem_warnings INTERFACE -march=native)
 endif()
 # Results must not depend on how the compiler contracts a*b+c: keep IEEE semantics explicit.
-target_compile_options(sdem_warnings INTERFACE -ffp-contract=off)
+target_compile_options(sdem_warnings INTERFACE -ffp-contract=off -fno-math-errno)
 
 # ---- engine: the DEM engine, Eigen in its public API only -----------------------------------
 file(GLOB_RECURSE SDEM_ENGINE_SOURCES CONFIGURE_DEPENDS engine/*.cpp)

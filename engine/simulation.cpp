@@ -34,6 +34,16 @@ namespace {
 
 constexpr std::size_t kGrain = 512;
 
+// Cundall's local damping: each component of F reduced by lambda |F_q| against the velocity.
+inline Vec3 local_damping(const Vec3& f, const Vec3& v, double lambda) {
+  Vec3 out = f;
+  for (int q = 0; q < 3; ++q) {
+    if (v[q] > 0.0) out[q] -= lambda * std::abs(f[q]);
+    else if (v[q] < 0.0) out[q] += lambda * std::abs(f[q]);
+  }
+  return out;
+}
+
 std::string num(double v) {
   std::ostringstream s;
   s.precision(6);
@@ -381,7 +391,7 @@ struct PairKernel {
         continue;
       }
       const double dist = std::sqrt(r2);
-      const Vec3 n = d / dist;
+      const Vec3 n = d * (1.0 / dist);
       const double overlap = rsum - dist;
       const double la = r[a] - 0.5 * overlap, lb = r[b] - 0.5 * overlap;
       const Vec3 vc = v[a] - v[b] + strain_rate.cwiseProduct(d) - (la * w[a] + lb * w[b]).cross(n);
@@ -389,8 +399,7 @@ struct PairKernel {
       if constexpr (Rolling::kHasHistory) theta = &s.rolling[k];
       const detail::Resolved res = detail::resolve<Normal, Rolling>(
           law, n, overlap, vc, w[a] - w[b], s.effective_radius[k], s.effective_mass[k],
-          s.roughness[k], s.mu[k], (*table)[s.properties[k]],
-          dt, s.tangential[k], theta);
+          s.roughness[k], s.mu[k], (*table)[s.properties[k]], dt, s.tangential[k], theta);
       const Vec3 c_t = n.cross(res.tangential);
       s.force[k] = res.force;
       s.torque_first[k] = -la * c_t + res.rolling_torque;
@@ -461,6 +470,10 @@ void Simulation::compute_forces() {
     initialise();
     return;
   }
+  evaluate_forces(false);
+}
+
+void Simulation::evaluate_forces(bool kick) {
   if (needs_rebuild()) rebuild();
   Vec3 length = Vec3::Zero(), inv_length = Vec3::Zero(), rate = Vec3::Zero();
   for (int q = 0; q < 3; ++q) {
@@ -492,6 +505,7 @@ void Simulation::compute_forces() {
 
   // Gather: each particle sums its contacts in contact-index order (thread-count independent).
   const Vec3 g = config_.gravity;
+  const double h = 0.5 * dt_, lambda = config_.local_damping;
   parallel_->for_range(particles_.size(), kGrain, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
@@ -510,8 +524,20 @@ void Simulation::compute_forces() {
         f += wall_pairs_.force[k];
         t += wall_pairs_.torque_first[k];
       }
-      particles_.force[p] = f + particles_.mass[p] * g;
+      f += particles_.mass[p] * g;
+      particles_.force[p] = f;
       particles_.torque[p] = t;
+      if (kick) {  // second half of the velocity-Verlet kick, fused with the gather
+        Vec3& v = particles_.velocity[p];
+        Vec3& w = particles_.angular_velocity[p];
+        if (lambda > 0.0) {
+          v += (h / particles_.mass[p]) * local_damping(f, v, lambda);
+          w += (h / particles_.inertia[p]) * local_damping(t, w, lambda);
+        } else {
+          v += (h / particles_.mass[p]) * f;
+          w += (h / particles_.inertia[p]) * t;
+        }
+      }
     }
   });
 
@@ -522,55 +548,44 @@ void Simulation::compute_forces() {
 // ---------------------------------------------------------------------------------------------
 // Integration (velocity Verlet) and servos
 
-void Simulation::kick() {
-  const double h = 0.5 * dt_;
+void Simulation::kick_drift() {
+  const double dt = dt_, h = 0.5 * dt_;
   const double lambda = config_.local_damping;
-  auto damp = [lambda](const Vec3& f, const Vec3& v) {
-    // Cundall's local damping: each component reduced by lambda |F| against the velocity.
-    Vec3 out = f;
-    for (int q = 0; q < 3; ++q) {
-      if (v[q] > 0.0) out[q] -= lambda * std::abs(f[q]);
-      else if (v[q] < 0.0) out[q] += lambda * std::abs(f[q]);
-    }
-    return out;
-  };
-  parallel_->for_range(particles_.size(), 2048, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t p = begin; p < end; ++p) {
-      Vec3& v = particles_.velocity[p];
-      Vec3& w = particles_.angular_velocity[p];
-      if (lambda > 0.0) {
-        v += (h / particles_.mass[p]) * damp(particles_.force[p], v);
-        w += (h / particles_.inertia[p]) * damp(particles_.torque[p], w);
-      } else {
-        v += (h / particles_.mass[p]) * particles_.force[p];
-        w += (h / particles_.inertia[p]) * particles_.torque[p];
-      }
-    }
-  });
-}
-
-void Simulation::drift() {
-  const double dt = dt_;
-  Vec3 scale = Vec3::Ones(), affine = Vec3::Zero();
+  Vec3 scale = Vec3::Ones(), affine = Vec3::Zero(), length = Vec3::Zero(), inv = Vec3::Zero();
   for (int q = 0; q < 3; ++q) {
     if (domain_.periodic[q]) {
       affine[q] = domain_.strain_rate[q] * dt;
       domain_.length[q] *= 1.0 + affine[q];
       scale[q] = domain_.length[q] / length_at_build_[q];
+      length[q] = domain_.length[q];
+      inv[q] = 1.0 / domain_.length[q];
     }
   }
   const Vec3 lo = domain_.lo;
-  const Domain& dom = domain_;
   const double max_u2 = parallel_->arena.execute([&] {
     return tbb::parallel_reduce(
         tbb::blocked_range<std::size_t>(0, particles_.size(), 2048), 0.0,
         [&](const tbb::blocked_range<std::size_t>& r, double acc) {
           for (std::size_t p = r.begin(); p != r.end(); ++p) {
+            Vec3& v = particles_.velocity[p];
+            Vec3& w = particles_.angular_velocity[p];
+            if (lambda > 0.0) {
+              v += (h / particles_.mass[p]) * local_damping(particles_.force[p], v, lambda);
+              w += (h / particles_.inertia[p]) * local_damping(particles_.torque[p], w, lambda);
+            } else {
+              v += (h / particles_.mass[p]) * particles_.force[p];
+              w += (h / particles_.inertia[p]) * particles_.torque[p];
+            }
             Vec3& x = particles_.position[p];
-            x += dt * particles_.velocity[p] + affine.cwiseProduct(x - lo);
-            dom.wrap(x);
-            const Vec3 ref = lo + scale.cwiseProduct(position_at_build_[p] - lo);
-            acc = std::max(acc, dom.minimum_image(x - ref).squaredNorm());
+            x += dt * v + affine.cwiseProduct(x - lo);
+            Vec3 u = x - lo - scale.cwiseProduct(position_at_build_[p] - lo);
+            for (int q = 0; q < 3; ++q) {
+              // wrap into [lo, lo + L) and take the minimum image of the displacement
+              const double f = std::floor((x[q] - lo[q]) * inv[q]);
+              x[q] -= length[q] * f;
+              u[q] -= length[q] * std::nearbyint(u[q] * inv[q]);
+            }
+            acc = std::max(acc, u.squaredNorm());
           }
           return acc;
         },
@@ -613,10 +628,8 @@ void Simulation::update_servos() {
 
 void Simulation::step() {
   if (!initialised_) initialise();
-  kick();
-  drift();
-  compute_forces();
-  kick();
+  kick_drift();
+  evaluate_forces(true);
   update_servos();
   time_ += dt_;
   ++steps_;

@@ -108,8 +108,8 @@ class Simulation {
   void rebuild_pairs();
   void rebuild_wall_pairs();
   void build_incidence();
-  void drift();
-  void kick();
+  void kick_drift();
+  void evaluate_forces(bool kick);
   void update_servos();
   double wall_cutoff_reach(std::size_t p, std::size_t w) const;
 
