@@ -25,7 +25,8 @@ struct Simulation::Parallel {
   void for_range(std::size_t n, std::size_t grain, F&& body) {
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain),
-                        [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); });
+                        [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); },
+                        tbb::static_partitioner());
     });
   }
 };
@@ -207,6 +208,7 @@ bool Simulation::needs_rebuild() const {
 }
 
 void Simulation::rebuild() {
+  if (config_.reorder) reorder(spatial_order(particles_.position, domain_, max_cutoff_));
   rebuild_pairs();
   rebuild_wall_pairs();
   build_incidence();
@@ -217,6 +219,89 @@ void Simulation::rebuild() {
   max_displacement2_ = 0.0;
   needs_rebuild_ = false;
   ++rebuilds_;
+}
+
+namespace {
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<Index>& order) {
+  if (v.empty()) return;
+  std::vector<T> out(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
+  v = std::move(out);
+}
+
+// Re-keys a contact set after particles were renumbered (old index p -> new index_of[p]); keeps
+// it sorted by (first, second). For sphere pairs whose order flips, the history changes sign:
+// it is stored as the displacement of the first sphere relative to the second.
+void rekey(ContactSet& c, const std::vector<Index>& index_of, bool pairs) {
+  const std::size_t n = c.size();
+  for (std::size_t k = 0; k < n; ++k) {
+    Index a = index_of[c.first[k]];
+    Index b = pairs ? index_of[c.second[k]] : c.second[k];
+    if (pairs && a > b) {
+      std::swap(a, b);
+      c.tangential[k] = -c.tangential[k];
+      if (!c.rolling.empty()) c.rolling[k] = -c.rolling[k];
+      c.force[k] = -c.force[k];
+      std::swap(c.torque_first[k], c.torque_second[k]);
+    }
+    c.first[k] = a;
+    c.second[k] = b;
+  }
+  std::vector<Index> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<Index>(k);
+  std::sort(order.begin(), order.end(), [&](Index i, Index j) {
+    return c.first[i] < c.first[j] || (c.first[i] == c.first[j] && c.second[i] < c.second[j]);
+  });
+  permute(c.first, order);
+  permute(c.second, order);
+  permute(c.tangential, order);
+  permute(c.rolling, order);
+  permute(c.effective_radius, order);
+  permute(c.effective_mass, order);
+  permute(c.roughness, order);
+  permute(c.mu, order);
+  permute(c.reach, order);
+  permute(c.properties, order);
+  permute(c.force, order);
+  permute(c.torque_first, order);
+  permute(c.torque_second, order);
+  permute(c.normal_force, order);
+  permute(c.stiffness, order);
+  permute(c.overlap, order);
+  permute(c.regime, order);
+}
+
+}  // namespace
+
+void Simulation::reorder(const std::vector<Index>& order) {
+  bool identity = true;
+  for (std::size_t i = 0; i < order.size() && identity; ++i) identity = order[i] == i;
+  if (identity) return;
+  Particles& p = particles_;
+  permute(p.position, order);
+  permute(p.velocity, order);
+  permute(p.angular_velocity, order);
+  permute(p.force, order);
+  permute(p.torque, order);
+  permute(p.radius, order);
+  permute(p.mass, order);
+  permute(p.inertia, order);
+  permute(p.roughness, order);
+  permute(p.material, order);
+  permute(p.id, order);
+  std::vector<Index> index_of(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) index_of[order[i]] = static_cast<Index>(i);
+  rekey(pairs_, index_of, true);
+  rekey(wall_pairs_, index_of, false);
+}
+
+std::size_t Simulation::find(Index id) const {
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    if (particles_.id[i] == id) return i;
+  }
+  throw InputError("no particle with id " + std::to_string(id));
 }
 
 namespace {

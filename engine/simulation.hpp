@@ -25,6 +25,7 @@ struct SimulationConfig {
   Vec3 gravity = Vec3::Zero();    ///< body acceleration [m/s^2]
   double local_damping = 0.0;     ///< Cundall's non-viscous damping coefficient in [0, 1) [-]
   int threads = 1;                ///< worker threads inside this run; 0 = all cores
+  bool reorder = true;            ///< sort particles by cell at each neighbour rebuild (locality)
 };
 
 /// Stable time-step estimates [s].
@@ -55,6 +56,9 @@ class Simulation {
   void run(std::uint64_t n);
 
   const Particles& particles() const noexcept { return particles_; }
+  /// Internal index of the particle with user id `id` (particles are reordered for locality at
+  /// neighbour rebuilds; ids are stable). Linear search.
+  std::size_t find(Index id) const;
   /// Mutable access for set-up (velocities, positions). Call invalidate() after moving spheres.
   Particles& particles() noexcept { return particles_; }
   /// Forces a neighbour rebuild and force evaluation before the next step.
@@ -105,6 +109,7 @@ class Simulation {
   void initialise();
   bool needs_rebuild() const;
   void rebuild();
+  void reorder(const std::vector<Index>& order);
   void rebuild_pairs();
   void rebuild_wall_pairs();
   void build_incidence();

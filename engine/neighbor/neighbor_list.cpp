@@ -168,6 +168,20 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   });
 }
 
+std::vector<Index> spatial_order(const std::vector<Vec3>& x, const Domain& domain,
+                                 double max_cutoff) {
+  const Grid g = make_grid(x, domain, max_cutoff);
+  const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
+  std::vector<Index> start(n_cells + 1, 0), cell(x.size()), order(x.size());
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    cell[i] = g.cell(x[i]);
+    ++start[cell[i] + 1];
+  }
+  for (std::size_t c = 0; c < n_cells; ++c) start[c + 1] += start[c];
+  for (std::size_t i = 0; i < x.size(); ++i) order[start[cell[i]]++] = static_cast<Index>(i);
+  return order;
+}
+
 void brute_force_pairs(const std::vector<Vec3>& x, const Domain& domain,
                        const NeighborList::CutoffFn& cutoff, std::vector<Index>& a,
                        std::vector<Index>& b) {

@@ -28,6 +28,10 @@ class NeighborList {
   std::vector<Index> cell_of_, cell_start_, cell_items_, count_;
 };
 
+/// A cache-friendly order of the particles: sorted by linked cell (z, y, x), index order within a
+/// cell. Returns order[new] = old.
+std::vector<Index> spatial_order(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff);
+
 /// The same candidate pairs by brute force, O(N^2): the reference for tests.
 void brute_force_pairs(const std::vector<Vec3>& x, const Domain& domain,
                        const NeighborList::CutoffFn& cutoff, std::vector<Index>& a,
