@@ -680,17 +680,28 @@ void Simulation::kick_drift() {
   for (Wall& w : walls_) w.position += w.velocity * dt;
 }
 
+// Servo control (docs/PHYSICS.md, "Servo control"). The controller predicts the stress change of
+// the next step from the contacts' elastic stiffness k and viscous coefficient gamma: moving at v
+// instead of v_prev changes the force by k dt v + gamma (v - v_prev). It picks the v that removes
+// the fraction `relaxation` of the stress error, within the speed limit. Without the gamma term
+// a servo on viscously damped contacts chatters between +-max_speed.
 void Simulation::update_servos() {
   for (std::size_t w = 0; w < walls_.size(); ++w) {
     Wall& wall = walls_[w];
     if (wall.control != WallControl::stress) continue;
-    double k_sum = 0.0;
+    double k_sum = 0.0, gamma_sum = 0.0;
     for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-      if (wall_pairs_.second[k] == w) k_sum += wall_pairs_.stiffness[k];
+      if (wall_pairs_.second[k] != w || wall_pairs_.stiffness[k] <= 0.0) continue;
+      k_sum += wall_pairs_.stiffness[k];
+      gamma_sum += pairs_table_[wall_pairs_.properties[k]].damping_ratio *
+                   std::sqrt(wall_pairs_.effective_mass[k] * wall_pairs_.stiffness[k]);
     }
     const double error = wall.target_stress - wall_stress(w);  // > 0: push inwards
+    const double inward_prev = wall.normal_sign * wall.velocity;
     double inward;
-    if (k_sum > 0.0) inward = wall.relaxation * error * wall_area(w) / (k_sum * dt_);
+    if (k_sum > 0.0)
+      inward = (wall.relaxation * error * wall_area(w) + gamma_sum * inward_prev) /
+               (k_sum * dt_ + gamma_sum);
     else inward = error > 0.0 ? wall.max_speed : -wall.max_speed;
     inward = std::clamp(inward, -wall.max_speed, wall.max_speed);
     wall.velocity = wall.normal_sign * inward;
@@ -699,13 +710,14 @@ void Simulation::update_servos() {
   for (const CellServo& s : cell_servo_) any = any || s.active;
   if (!any) return;
   const Mat3 sigma = contact_stress(*this);
-  const Vec3 stiffness = cell_axis_stiffness(*this);
+  const CellResponse response = cell_axis_response(*this);
   for (int q = 0; q < 3; ++q) {
     const CellServo& s = cell_servo_[q];
     if (!s.active || !domain_.periodic[q]) continue;
     const double error = s.target_stress - sigma(q, q);  // > 0: compress (negative rate)
+    const double k = response.stiffness[q], c = response.damping[q];
     double rate;
-    if (stiffness[q] > 0.0) rate = -s.relaxation * error / (stiffness[q] * dt_);
+    if (k > 0.0) rate = (c * domain_.strain_rate[q] - s.relaxation * error) / (k * dt_ + c);
     else rate = error > 0.0 ? -s.max_strain_rate : s.max_strain_rate;
     domain_.strain_rate[q] = std::clamp(rate, -s.max_strain_rate, s.max_strain_rate);
   }

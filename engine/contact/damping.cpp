@@ -14,30 +14,30 @@ namespace {
 // Non-dimensional Hertz collision: overlap s, time tau scaled so that the elastic force is
 // s^(3/2) and the impact speed is 1. The damping force is a_d sqrt(k) s' with k = 3/2 s^(1/2),
 // i.e. a_d sqrt(3/2) s^(1/4) s'. The total force is clamped at zero (no attraction).
-double accel(double s, double v, double c) {
+double accel(double s, double v, double c, bool clamp) {
   if (s <= 0.0) return 0.0;
   const double rs = std::sqrt(s);
   const double f = s * rs + c * std::sqrt(rs) * v;
-  return f > 0.0 ? -f : 0.0;
+  return (f > 0.0 || !clamp) ? -f : 0.0;
 }
 
 }  // namespace
 
-double restitution_from_damping_ratio(double damping_ratio) {
+double restitution_from_damping_ratio(double damping_ratio, bool clamp) {
   const double c = damping_ratio * std::sqrt(1.5);
   // RK4 with a step far below the contact duration (about 3.2 time units when undamped).
   const double h = 5e-5;
   double s = 0.0, v = 1.0;
   for (std::int64_t i = 0; i < 50'000'000; ++i) {
-    const double k1s = v, k1v = accel(s, v, c);
-    const double k2s = v + 0.5 * h * k1v, k2v = accel(s + 0.5 * h * k1s, v + 0.5 * h * k1v, c);
-    const double k3s = v + 0.5 * h * k2v, k3v = accel(s + 0.5 * h * k2s, v + 0.5 * h * k2v, c);
-    const double k4s = v + h * k3v, k4v = accel(s + h * k3s, v + h * k3v, c);
+    const double k1s = v, k1v = accel(s, v, c, clamp);
+    const double k2s = v + 0.5 * h * k1v, k2v = accel(s + 0.5 * h * k1s, v + 0.5 * h * k1v, c, clamp);
+    const double k3s = v + 0.5 * h * k2v, k3v = accel(s + 0.5 * h * k2s, v + 0.5 * h * k2v, c, clamp);
+    const double k4s = v + h * k3v, k4v = accel(s + h * k3s, v + h * k3v, c, clamp);
     const double s_new = s + h / 6.0 * (k1s + 2.0 * k2s + 2.0 * k3s + k4s);
     const double v_new = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
     if (s_new <= 0.0 && v_new < 0.0) return -v_new;
     // Once the clamped force is zero during rebound, the spheres separate at constant speed.
-    if (v_new < 0.0 && accel(s_new, v_new, c) == 0.0) return -v_new;
+    if (clamp && v_new < 0.0 && accel(s_new, v_new, c, clamp) == 0.0) return -v_new;
     s = s_new;
     v = v_new;
   }

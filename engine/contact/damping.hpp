@@ -10,8 +10,10 @@
 
 namespace sdem {
 
-/// Coefficient of restitution [-] of a head-on Hertz collision with damping ratio a_d [-].
-double restitution_from_damping_ratio(double damping_ratio);
+/// Coefficient of restitution [-] of a head-on Hertz collision with damping ratio a_d [-]. With
+/// `clamp_attraction` (the engine's choice) the total normal force never becomes negative;
+/// without it the damping may pull at the end of the contact (as in LIGGGHTS and LAMMPS).
+double restitution_from_damping_ratio(double damping_ratio, bool clamp_attraction = true);
 
 /// The damping ratio a_d [-] that gives restitution e in (0, 1] [-]; 0 for e = 1.
 double damping_ratio_from_restitution(double restitution);

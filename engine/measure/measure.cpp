@@ -41,18 +41,27 @@ Mat3 boundary_stress(const Simulation& sim) {
   return s;
 }
 
-Vec3 cell_axis_stiffness(const Simulation& sim) {
+CellResponse cell_axis_response(const Simulation& sim) {
   const Particles& p = sim.particles();
   const ContactSet& c = sim.pair_contacts();
-  Vec3 k = Vec3::Zero();
+  CellResponse out{Vec3::Zero(), Vec3::Zero()};
   for (std::size_t i = 0; i < c.size(); ++i) {
-    if (c.regime[i] == ContactCase::none) continue;
+    if (c.regime[i] == ContactCase::none || c.stiffness[i] <= 0.0) continue;
     const Vec3 l = sim.domain().minimum_image(p.position[c.first[i]] - p.position[c.second[i]]);
-    const double len = l.norm();
-    if (len == 0.0) continue;
-    for (int q = 0; q < 3; ++q) k[q] += c.stiffness[i] * (l[q] * l[q] / len) * (l[q] * l[q] / len);
+    const double len2 = l.squaredNorm();
+    if (len2 == 0.0) continue;
+    const double gamma = sim.pair_table()[c.properties[i]].damping_ratio *
+                         std::sqrt(c.effective_mass[i] * c.stiffness[i]);
+    for (int q = 0; q < 3; ++q) {
+      const double w = (l[q] * l[q]) * (l[q] * l[q]) / len2;  // (n_q l_q)^2
+      out.stiffness[q] += c.stiffness[i] * w;
+      out.damping[q] += gamma * w;
+    }
   }
-  return k / sim.sample_box().volume();
+  const double v = sim.sample_box().volume();
+  out.stiffness /= v;
+  out.damping /= v;
+  return out;
 }
 
 namespace {

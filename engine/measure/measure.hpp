@@ -17,9 +17,13 @@ Mat3 contact_stress(const Simulation& sim);
 /// zero on axes without walls).
 Mat3 boundary_stress(const Simulation& sim);
 
-/// d sigma_kk / d eps_kk of the contact network for an affine strain of periodic axis k [Pa]:
-/// (1/V) sum k_n (n_k l_k)^2. Used by the cell servo.
-Vec3 cell_axis_stiffness(const Simulation& sim);
+/// Response of sigma_kk to an affine strain of periodic axis k: stiffness (1/V) sum k_n (n_k l_k)^2
+/// [Pa] and viscous coefficient (1/V) sum gamma_n (n_k l_k)^2 [Pa s]. Used by the cell servo.
+struct CellResponse {
+  Vec3 stiffness;  ///< d sigma_kk / d eps_kk [Pa]
+  Vec3 damping;    ///< d sigma_kk / d (d eps_kk / dt) [Pa s]
+};
+CellResponse cell_axis_response(const Simulation& sim);
 
 /// Solid volume [m^3]: spheres minus pairwise lens overlaps minus caps cut off by walls.
 double solid_volume(const Simulation& sim);

@@ -49,13 +49,16 @@ int run_demo(const DemoOptions& o) {
       w.target_stress = o.target_stress;
       w.max_speed = 0.5;
       w.relaxation = 0.2;
+      w.material = 1;  // frictionless walls, as in a laboratory cell
       walls.push_back(w);
     }
   }
   SimulationConfig config;
   config.threads = o.threads;
   config.local_damping = 0.3;
-  Simulation sim(std::move(particles), Domain{}, {m}, ContactModel{}, config, walls);
+  Material wall_material = m;
+  wall_material.friction = 0.0;
+  Simulation sim(std::move(particles), Domain{}, {m, wall_material}, ContactModel{}, config, walls);
   sim.compute_forces();
 
   std::filesystem::create_directories(o.out_dir);

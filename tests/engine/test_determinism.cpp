@@ -1,0 +1,69 @@
+// Bitwise-identical state after 1,000 steps with 1 and with 2 threads: periodic lateral axes,
+// servo walls top and bottom, friction, damping, rolling resistance, neighbour rebuilds.
+#include "tests/support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+
+using namespace sdem;
+
+namespace {
+
+std::unique_ptr<Simulation> make(int threads) {
+  Domain d;
+  d.periodic = {true, true, false};
+  const double box = 0.12;
+  d.length = Vec3(box, box, box);
+  Material m = test::elastic_material(0.5, 0.4);
+  m.rolling_friction = 0.1;
+  Particles p = test::random_gas(1500, box, 0.003, 0.006, m.density, 5, d);
+  RandomStream vs(5, 0, 0, StreamId::velocities);
+  for (auto& v : p.velocity) v = Vec3(vs.normal(), vs.normal(), vs.normal());
+  std::vector<Wall> walls(2);
+  walls[0].axis = 2;
+  walls[0].normal_sign = +1;
+  walls[0].position = 0.0;
+  walls[1].axis = 2;
+  walls[1].normal_sign = -1;
+  walls[1].position = box;
+  walls[1].control = WallControl::stress;
+  walls[1].target_stress = 2e3;
+  walls[1].max_speed = 0.5;
+  SimulationConfig c;
+  c.time_step = 2e-6;
+  c.threads = threads;
+  c.gravity = Vec3(0.0, 0.0, -9.81);
+  c.local_damping = 0.1;
+  ContactModel model;
+  model.rolling = SpringRolling{};
+  auto sim = std::make_unique<Simulation>(std::move(p), d, std::vector<Material>{m}, model, c, walls);
+  sim->set_strain_rate(Vec3(-0.5, 0.2, 0.0));
+  return sim;
+}
+
+template <class T>
+bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0;
+}
+
+}  // namespace
+
+TEST_CASE("Results are bitwise identical for 1 and 2 threads", "[parallel][determinism]") {
+  auto one = make(1);
+  auto two = make(2);
+  one->run(1000);
+  two->run(1000);
+  REQUIRE(one->rebuilds() > 2);
+  REQUIRE(one->pair_contacts().active() > 100);
+  const Particles& a = one->particles();
+  const Particles& b = two->particles();
+  CHECK(same_bits(a.id, b.id));
+  CHECK(same_bits(a.position, b.position));
+  CHECK(same_bits(a.velocity, b.velocity));
+  CHECK(same_bits(a.angular_velocity, b.angular_velocity));
+  CHECK(same_bits(a.force, b.force));
+  CHECK(same_bits(a.torque, b.torque));
+  CHECK(one->walls()[1].position == two->walls()[1].position);
+  CHECK(one->domain().length == two->domain().length);
+}

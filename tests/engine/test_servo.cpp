@@ -1,0 +1,95 @@
+// Stress-controlled walls: six servo walls compress a loose cloud to the target stress within
+// 1 %, never faster than their speed limit; the boundary stress then agrees with the
+// Love-Weber stress from the contacts (static equilibrium of the box).
+#include "engine/measure/measure.hpp"
+#include "tests/support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace sdem;
+
+TEST_CASE("Servo walls reach their target stress and respect their speed limit", "[walls][servo]") {
+  Domain d;  // no periodic axes
+  const double box = 0.1;
+  Material m = test::elastic_material(0.3, 0.3);
+  Particles p = test::random_gas(300, box, 0.004, 0.006, m.density, 9, d);
+  REQUIRE(p.size() == 300);
+  const double target = 2e4, vmax = 0.2;
+  std::vector<Wall> walls;
+  for (int q = 0; q < 3; ++q) {
+    for (int sign : {+1, -1}) {
+      Wall w;
+      w.axis = q;
+      w.normal_sign = sign;
+      w.position = sign > 0 ? 0.0 : box;
+      w.control = WallControl::stress;
+      w.target_stress = target;
+      w.max_speed = vmax;
+      w.relaxation = 0.2;
+      w.material = 1;  // frictionless walls, as in a laboratory cell
+      walls.push_back(w);
+    }
+  }
+  SimulationConfig c;
+  c.local_damping = 0.4;
+  Material wall_material = m;
+  wall_material.friction = 0.0;
+  Simulation sim(std::move(p), d, {m, wall_material}, ContactModel{}, c, walls);
+  sim.compute_forces();
+  double fastest = 0.0;
+  bool reached = false;
+  for (int s = 0; s < 400000 && !reached; ++s) {
+    sim.step();
+    for (const Wall& w : sim.walls()) fastest = std::max(fastest, std::abs(w.velocity));
+    if (s % 200 == 0) {
+      reached = unbalanced_force_ratio(sim) < 1e-3;
+      for (std::size_t w = 0; w < sim.walls().size(); ++w)
+        reached = reached && std::abs(sim.wall_stress(w) / target - 1.0) < 0.01;
+    }
+  }
+  REQUIRE(reached);
+  CHECK(fastest <= vmax);
+  CHECK(fastest == Approx(vmax));  // the limit was active while the cloud was loose
+  for (std::size_t w = 0; w < sim.walls().size(); ++w) {
+    INFO("wall " << w);
+    CHECK(sim.wall_stress(w) == Approx(target).epsilon(0.01));
+  }
+  const Mat3 from_walls = boundary_stress(sim);
+  const Mat3 from_contacts = contact_stress(sim);
+  for (int q = 0; q < 3; ++q) CHECK(from_contacts(q, q) == Approx(from_walls(q, q)).epsilon(0.02));
+  CHECK(porosity(sim) > 0.3);
+  CHECK(porosity(sim) < 0.5);
+}
+
+TEST_CASE("A periodic cell servo brings the lateral stress to its target", "[boundary][servo]") {
+  Domain d;
+  d.periodic = {true, true, true};
+  const double box = 0.08;
+  d.length = Vec3(box, box, box);
+  Material m = test::elastic_material(0.3, 0.3);
+  Particles p = test::random_gas(250, box, 0.004, 0.006, m.density, 21, d);
+  SimulationConfig c;
+  c.local_damping = 0.4;
+  Simulation sim(std::move(p), d, {m}, ContactModel{}, c);
+  const double target = 1e4;
+  for (int q = 0; q < 3; ++q) {
+    sim.cell_servo()[q].active = true;
+    sim.cell_servo()[q].target_stress = target;
+    sim.cell_servo()[q].max_strain_rate = 2.0;
+    sim.cell_servo()[q].relaxation = 0.2;
+  }
+  sim.compute_forces();
+  bool reached = false;
+  for (int s = 0; s < 400000 && !reached; ++s) {
+    sim.step();
+    for (int q = 0; q < 3; ++q) REQUIRE(std::abs(sim.domain().strain_rate[q]) <= 2.0);
+    if (s % 200 == 0) {
+      const Mat3 st = contact_stress(sim);
+      reached = unbalanced_force_ratio(sim) < 1e-3;
+      for (int q = 0; q < 3; ++q) reached = reached && std::abs(st(q, q) / target - 1.0) < 0.01;
+    }
+  }
+  CHECK(reached);
+}

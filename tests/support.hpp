@@ -1,0 +1,64 @@
+#pragma once
+// Helpers shared by the tests: small set-ups built directly on the engine API.
+#include "engine/simulation.hpp"
+#include "ensemble/run/random_stream.hpp"
+
+#include <cmath>
+#include <vector>
+
+namespace sdem::test {
+
+inline Material elastic_material(double restitution = 1.0, double friction = 0.0) {
+  Material m;
+  m.density = 2500.0;
+  m.youngs_modulus = 1e8;
+  m.poisson_ratio = 0.25;
+  m.restitution = restitution;
+  m.friction = friction;
+  return m;
+}
+
+/// Effective modulus E* of two bodies of one material [Pa].
+inline double effective_modulus(const Material& m) {
+  return m.youngs_modulus / (2.0 * (1.0 - m.poisson_ratio * m.poisson_ratio));
+}
+
+/// Random non-overlapping spheres in a periodic cube of side `box` by sequential placement.
+inline Particles random_gas(std::size_t n, double box, double r_min, double r_max, double density,
+                            std::uint64_t seed, const Domain& domain) {
+  RandomStream rs(seed, 0, 0, StreamId::positions), sizes(seed, 0, 0, StreamId::sizes);
+  Particles p;
+  std::size_t attempts = 0;
+  while (p.size() < n && attempts < 1000000) {
+    ++attempts;
+    const double r = r_min + (r_max - r_min) * sizes.uniform();
+    const Vec3 x(box * rs.uniform(), box * rs.uniform(), box * rs.uniform());
+    bool free = true;
+    for (int q = 0; q < 3 && free; ++q) {
+      if (!domain.periodic[q] && (x[q] < r || x[q] > box - r)) free = false;
+    }
+    for (std::size_t j = 0; j < p.size() && free; ++j) {
+      if (domain.minimum_image(x - p.position[j]).norm() < r + p.radius[j]) free = false;
+    }
+    if (free) p.add(static_cast<Index>(p.size()), x, r, density);
+  }
+  return p;
+}
+
+/// Elastic (Hertz) energy stored in the active contacts: 2/5 F delta for each, with F the
+/// elastic force 4/3 E* sqrt(R*) delta^(3/2) [J].
+inline double hertz_elastic_energy(const Simulation& sim) {
+  double e = 0.0;
+  for (const ContactSet* c : {&sim.pair_contacts(), &sim.wall_contacts()}) {
+    for (std::size_t k = 0; k < c->size(); ++k) {
+      const double d = c->overlap[k];
+      if (d <= 0.0) continue;
+      const PairProperties& pp = sim.pair_table()[c->properties[k]];
+      e += 2.0 / 5.0 * 4.0 / 3.0 * pp.effective_modulus * std::sqrt(c->effective_radius[k]) *
+           std::pow(d, 2.5);
+    }
+  }
+  return e;
+}
+
+}  // namespace sdem::test
