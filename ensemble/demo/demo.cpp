@@ -70,7 +70,7 @@ int run_demo(const DemoOptions& o) {
               sim.particles().size(), o.target_stress, sim.time_step());
   std::printf("%8s %10s %11s %11s %11s %11s %9s %6s %10s\n", "step", "time[s]", "sxx[Pa]",
               "syy[Pa]", "szz[Pa]", "p_cont[Pa]", "porosity", "Z", "unbalanced");
-  const std::uint64_t chunk = 500, max_steps = 200000;
+  const std::uint64_t chunk = 100, max_steps = 200000;
   bool converged = false;
   for (std::uint64_t s = 0; s <= max_steps; s += chunk) {
     if (s > 0) sim.run(chunk);
@@ -81,7 +81,7 @@ int run_demo(const DemoOptions& o) {
     const double ub = unbalanced_force_ratio(sim);
     csv << sim.steps_done() << ',' << sim.time() << ',' << wall(0, 0) << ',' << wall(1, 1) << ','
         << wall(2, 2) << ',' << cont.trace() / 3.0 << ',' << n << ',' << z.mean << ',' << ub << '\n';
-    if (s % 5000 == 0)
+    if (s % 1000 == 0)
       std::printf("%8llu %10.4f %11.4g %11.4g %11.4g %11.4g %9.4f %6.3f %10.3g\n",
                   static_cast<unsigned long long>(sim.steps_done()), sim.time(), wall(0, 0),
                   wall(1, 1), wall(2, 2), cont.trace() / 3.0, n, z.mean, ub);
@@ -117,8 +117,8 @@ int run_demo(const DemoOptions& o) {
        << "set xlabel 'time [s]'\nset ylabel 'stress [kPa]'\nset y2label 'porosity [-]'\n"
        << "set y2tics\nset ytics nomirror\nset grid\n"
        << "set title 'sdem demo: isotropic compression with six servo walls'\n"
-       << "plot '" << csv_path << "' using 2:($3/1000) with lines lw 2 title 'sigma_xx (walls)', "
-       << "'' using 2:($5/1000) with lines lw 2 title 'sigma_zz (walls)', "
+       << "plot '" << csv_path << "' using 2:($3/1000) with lines lw 2 title '{/Symbol s}_{xx} (walls)', "
+       << "'' using 2:($5/1000) with lines lw 2 title '{/Symbol s}_{zz} (walls)', "
        << "'' using 2:($6/1000) with lines lw 2 dt 2 title 'p (contacts)', "
        << "'' using 2:7 axes x1y2 with lines lw 2 title 'porosity'\n";
     gp.close();
