@@ -11,6 +11,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <type_traits>
 #include <limits>
 #include <sstream>
 #include <string>
@@ -140,12 +142,14 @@ TimeStepEstimate Simulation::time_step_estimate() {
                      (0.1631 * m.poisson_ratio + 0.8766);
     e.rayleigh = std::min(e.rayleigh, t);
   }
-  for (const ContactSet* set : {&pairs_, &wall_pairs_}) {
-    for (std::size_t k = 0; k < set->size(); ++k) {
-      if (set->stiffness[k] > 0.0)
-        e.contact = std::min(e.contact, 2.0 * std::sqrt(set->effective_mass[k] / set->stiffness[k]));
-    }
-  }
+  auto contact = [&](const ContactConstants& c, double overlap) {
+    const double k = normal_response(c, overlap).stiffness;
+    if (k > 0.0) e.contact = std::min(e.contact, 2.0 * std::sqrt(c.effective_mass / k));
+  };
+  for (std::size_t k = 0; k < pairs_.size(); ++k)
+    if (pairs_.regime[k] != ContactCase::none) contact(pair_constants(pairs_.first[k], pairs_.second[k]), pairs_.overlap[k]);
+  for (std::size_t k = 0; k < wall_pairs_.size(); ++k)
+    if (wall_pairs_.regime[k] != ContactCase::none) contact(wall_constants(wall_pairs_.first[k], wall_pairs_.second[k]), wall_pairs_.overlap[k]);
   return e;
 }
 
@@ -231,6 +235,12 @@ void permute(std::vector<T>& v, const std::vector<Index>& order) {
   v = std::move(out);
 }
 
+void permute(Vec3Column& c, const std::vector<Index>& order) {
+  permute(c.x, order);
+  permute(c.y, order);
+  permute(c.z, order);
+}
+
 // Re-keys a contact set after particles were renumbered (old index p -> new index_of[p]); keeps
 // it sorted by (first, second). For sphere pairs whose order flips, the history changes sign:
 // it is stored as the displacement of the first sphere relative to the second.
@@ -241,10 +251,11 @@ void rekey(ContactSet& c, const std::vector<Index>& index_of, bool pairs) {
     Index b = pairs ? index_of[c.second[k]] : c.second[k];
     if (pairs && a > b) {
       std::swap(a, b);
-      c.tangential[k] = -c.tangential[k];
-      if (!c.rolling.empty()) c.rolling[k] = -c.rolling[k];
-      c.force[k] = -c.force[k];
-      std::swap(c.torque_first[k], c.torque_second[k]);
+      c.tangential.set(k, -c.tangential[k]);
+      if (!c.rolling.empty()) c.rolling.set(k, -c.rolling[k]);
+      c.force.set(k, -c.force[k]);
+      // n and F_t both flip sign: the moment n x F_t is unchanged.
+      if (!c.rolling_torque.empty()) c.rolling_torque.set(k, -c.rolling_torque[k]);
     }
     c.first[k] = a;
     c.second[k] = b;
@@ -258,17 +269,9 @@ void rekey(ContactSet& c, const std::vector<Index>& index_of, bool pairs) {
   permute(c.second, order);
   permute(c.tangential, order);
   permute(c.rolling, order);
-  permute(c.effective_radius, order);
-  permute(c.effective_mass, order);
-  permute(c.roughness, order);
-  permute(c.mu, order);
-  permute(c.reach, order);
-  permute(c.properties, order);
   permute(c.force, order);
-  permute(c.torque_first, order);
-  permute(c.torque_second, order);
-  permute(c.normal_force, order);
-  permute(c.stiffness, order);
+  permute(c.moment, order);
+  permute(c.rolling_torque, order);
   permute(c.overlap, order);
   permute(c.regime, order);
 }
@@ -315,16 +318,28 @@ void carry_history(const ContactSet& old, ContactSet& now) {
                               (old.first[i] == now.first[k] && old.second[i] < now.second[k])))
       ++i;
     if (i < old.size() && old.first[i] == now.first[k] && old.second[i] == now.second[k]) {
-      now.tangential[k] = old.tangential[i];
-      if (rolling) now.rolling[k] = old.rolling[i];
-      now.force[k] = old.force[i];
-      now.torque_first[k] = old.torque_first[i];
-      now.torque_second[k] = old.torque_second[i];
-      now.normal_force[k] = old.normal_force[i];
-      now.stiffness[k] = old.stiffness[i];
+      now.tangential.set(k, old.tangential[i]);
+      now.force.set(k, old.force[i]);
+      now.moment.set(k, old.moment[i]);
       now.overlap[k] = old.overlap[i];
       now.regime[k] = old.regime[i];
+      if (rolling) {
+        now.rolling.set(k, old.rolling[i]);
+        now.rolling_torque.set(k, old.rolling_torque[i]);
+      }
     }
+  }
+}
+
+void clear_slot(ContactSet& c, std::size_t k) {
+  c.tangential.set(k, Vec3::Zero());
+  c.force.set(k, Vec3::Zero());
+  c.moment.set(k, Vec3::Zero());
+  c.overlap[k] = 0.0;
+  c.regime[k] = ContactCase::none;
+  if (!c.rolling.empty()) {
+    c.rolling.set(k, Vec3::Zero());
+    c.rolling_torque.set(k, Vec3::Zero());
   }
 }
 
@@ -346,29 +361,11 @@ void Simulation::rebuild_pairs() {
   ContactSet fresh;
   const std::size_t n = neighbors_.size();
   fresh.resize(n, model_.has_rolling());
-  const unsigned nm = pairs_table_.count();
   parallel_->for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
-      const Index a = neighbors_.first()[k], b = neighbors_.second()[k];
-      fresh.first[k] = a;
-      fresh.second[k] = b;
-      fresh.tangential[k].setZero();
-      if (!fresh.rolling.empty()) fresh.rolling[k].setZero();
-      fresh.effective_radius[k] = r[a] * r[b] / (r[a] + r[b]);
-      const double ma = particles_.mass[a], mb = particles_.mass[b];
-      fresh.effective_mass[k] = ma * mb / (ma + mb);
-      fresh.roughness[k] = std::sqrt(s[a] * s[a] + s[b] * s[b]);
-      fresh.properties[k] = particles_.material[a] * nm + particles_.material[b];
-      const PairProperties& pp = pairs_table_(particles_.material[a], particles_.material[b]);
-      fresh.mu[k] = pair_mu(pp, fresh.roughness[k], fresh.effective_radius[k]);
-      fresh.reach[k] = model_.reach(fresh.roughness[k]);
-      fresh.force[k].setZero();
-      fresh.torque_first[k].setZero();
-      fresh.torque_second[k].setZero();
-      fresh.normal_force[k] = 0.0;
-      fresh.stiffness[k] = 0.0;
-      fresh.overlap[k] = 0.0;
-      fresh.regime[k] = ContactCase::none;
+      fresh.first[k] = neighbors_.first()[k];
+      fresh.second[k] = neighbors_.second()[k];
+      clear_slot(fresh, k);
     }
   });
   carry_history(pairs_, fresh);
@@ -393,31 +390,64 @@ void Simulation::rebuild_wall_pairs() {
     wall_start_[p + 1] = static_cast<Index>(p_list.size());
   }
   fresh.resize(p_list.size(), model_.has_rolling());
-  const unsigned nm = pairs_table_.count();
   for (std::size_t k = 0; k < p_list.size(); ++k) {
-    const Index p = p_list[k], w = w_list[k];
-    fresh.first[k] = p;
-    fresh.second[k] = w;
-    fresh.tangential[k].setZero();
-    if (!fresh.rolling.empty()) fresh.rolling[k].setZero();
-    fresh.effective_radius[k] = particles_.radius[p];
-    fresh.effective_mass[k] = particles_.mass[p];
-    const double sw = walls_[w].roughness;
-    fresh.roughness[k] = std::sqrt(particles_.roughness[p] * particles_.roughness[p] + sw * sw);
-    fresh.properties[k] = particles_.material[p] * nm + walls_[w].material;
-    const PairProperties& pp = pairs_table_(particles_.material[p], walls_[w].material);
-    fresh.mu[k] = pair_mu(pp, fresh.roughness[k], fresh.effective_radius[k]);
-    fresh.reach[k] = model_.reach(fresh.roughness[k]);
-    fresh.force[k].setZero();
-    fresh.torque_first[k].setZero();
-    fresh.torque_second[k].setZero();
-    fresh.normal_force[k] = 0.0;
-    fresh.stiffness[k] = 0.0;
-    fresh.overlap[k] = 0.0;
-    fresh.regime[k] = ContactCase::none;
+    fresh.first[k] = p_list[k];
+    fresh.second[k] = w_list[k];
+    clear_slot(fresh, k);
   }
   carry_history(wall_pairs_, fresh);
   wall_pairs_ = std::move(fresh);
+}
+
+ContactConstants Simulation::pair_constants(Index a, Index b) const {
+  const Particles& p = particles_;
+  ContactConstants c{};
+  c.effective_radius = p.radius[a] * p.radius[b] / (p.radius[a] + p.radius[b]);
+  c.effective_mass = p.mass[a] * p.mass[b] / (p.mass[a] + p.mass[b]);
+  c.roughness = std::sqrt(p.roughness[a] * p.roughness[a] + p.roughness[b] * p.roughness[b]);
+  c.properties = p.material[a] * pairs_table_.count() + p.material[b];
+  c.mu = pair_mu(pairs_table_[c.properties], c.roughness, c.effective_radius);
+  c.reach = model_.reach(c.roughness);
+  return c;
+}
+
+ContactConstants Simulation::wall_constants(Index p, Index w) const {
+  const Particles& q = particles_;
+  ContactConstants c{};
+  c.effective_radius = q.radius[p];
+  c.effective_mass = q.mass[p];
+  const double sw = walls_[w].roughness;
+  c.roughness = std::sqrt(q.roughness[p] * q.roughness[p] + sw * sw);
+  c.properties = q.material[p] * pairs_table_.count() + walls_[w].material;
+  c.mu = pair_mu(pairs_table_[c.properties], c.roughness, c.effective_radius);
+  c.reach = model_.reach(c.roughness);
+  return c;
+}
+
+NormalResult Simulation::normal_response(const ContactConstants& c, double overlap) const {
+  const double e = pairs_table_[c.properties].effective_modulus;
+  return std::visit(
+      [&](const auto& law) {
+        return law.evaluate(NormalKinematics{overlap, c.effective_radius, e, c.roughness, c.mu});
+      },
+      model_.normal);
+}
+
+double Simulation::damping_coefficient(const ContactConstants& c, double stiffness) const {
+  return pairs_table_[c.properties].damping_ratio * std::sqrt(c.effective_mass * stiffness);
+}
+
+Vec3 Simulation::pair_normal(std::size_t k) const {
+  const Vec3 d = domain_.minimum_image(particles_.position[pairs_.first[k]] -
+                                       particles_.position[pairs_.second[k]]);
+  return d.normalized();
+}
+
+Vec3 Simulation::wall_normal(std::size_t k) const {
+  const Wall& w = walls_[wall_pairs_.second[k]];
+  Vec3 n = Vec3::Zero();
+  n[w.axis] = w.normal_sign;
+  return n;
 }
 
 void Simulation::build_incidence() {
@@ -441,11 +471,85 @@ void Simulation::build_incidence() {
 
 namespace {
 
+// Loads and stores of one lane (T = double) or simd::kLanes lanes (T = simd::Real).
+template <class T>
+inline constexpr int kLanesOf = std::is_same_v<T, double> ? 1 : simd::kLanes;
+
+template <class T>
+inline T gather(const double* base, const Index* idx, int stride, int offset) noexcept {
+  if constexpr (std::is_same_v<T, double>) {
+    return base[static_cast<std::size_t>(idx[0]) * stride + offset];
+  } else {
+    T r;
+    for (int i = 0; i < simd::kLanes; ++i) r[i] = base[static_cast<std::size_t>(idx[i]) * stride + offset];
+    return r;
+  }
+}
+
+template <class T>
+inline T load(const double* p) noexcept {
+  if constexpr (std::is_same_v<T, double>) {
+    return *p;
+  } else {
+    T r;
+    std::memcpy(&r, p, sizeof(T));
+    return r;
+  }
+}
+
+template <class T>
+inline void store(double* p, const T& v) noexcept {
+  if constexpr (std::is_same_v<T, double>) *p = v;
+  else std::memcpy(p, &v, sizeof(T));
+}
+
+template <class T>
+inline V3<T> gather3(const Vec3* base, const Index* idx) noexcept {
+  const double* d = base->data();
+  return {gather<T>(d, idx, 3, 0), gather<T>(d, idx, 3, 1), gather<T>(d, idx, 3, 2)};
+}
+template <class T>
+inline V3<T> load3(const Vec3Column& c, std::size_t k) noexcept {
+  return {load<T>(c.x.data() + k), load<T>(c.y.data() + k), load<T>(c.z.data() + k)};
+}
+template <class T>
+inline void store3(Vec3Column& c, std::size_t k, const V3<T>& v) noexcept {
+  store<T>(c.x.data() + k, v.x);
+  store<T>(c.y.data() + k, v.y);
+  store<T>(c.z.data() + k, v.z);
+}
+
+template <class T>
+inline detail::PairParams<T> gather_params(const PairTable& table, const Index* prop) noexcept {
+  const double* base = &table[0].effective_modulus;
+  constexpr int stride = sizeof(PairProperties) / sizeof(double);
+  static_assert(sizeof(PairProperties) % sizeof(double) == 0);
+  auto field = [&](const double PairProperties::*member) {
+    const int offset = static_cast<int>(&(table[0].*member) - base);
+    return gather<T>(base, prop, stride, offset);
+  };
+  return {field(&PairProperties::effective_modulus), field(&PairProperties::effective_shear_modulus),
+          field(&PairProperties::friction), field(&PairProperties::damping_ratio),
+          field(&PairProperties::rolling_friction)};
+}
+
+// Minimum image of a separation d in (-L, L) along a periodic axis (positions are wrapped into
+// the cell); L = inv_L = 0 on other axes.
+template <class T>
+inline T minimum_image(const T& d, double length, double inv_length) noexcept {
+  const T t = d * inv_length;
+  const T shift = select(t > 0.5, constant<T>(1.0), select(t < -0.5, constant<T>(-1.0), constant<T>(0.0)));
+  return d - length * shift;
+}
+
 struct PairKernel {
   const Vec3* x;
   const Vec3* v;
   const Vec3* w;
   const double* r;
+  const double* m;
+  const double* sigma;
+  const Index* material;
   Vec3 length;      // periodic lengths, 0 on other axes
   Vec3 inv_length;  // 1/L, 0 on other axes
   Vec3 strain_rate;
@@ -453,51 +557,76 @@ struct PairKernel {
   double dt;
   ContactSet* c;
 
+  // Contacts k .. k + lanes - 1.
+  template <class T, class Normal, class Rolling>
+  void lanes(const Normal& law, std::size_t k) const noexcept {
+    ContactSet& s = *c;
+    const Index* ia = s.first.data() + k;
+    const Index* ib = s.second.data() + k;
+    const V3<T> xa = gather3<T>(x, ia), xb = gather3<T>(x, ib);
+    const V3<T> d{minimum_image(xa.x - xb.x, length[0], inv_length[0]),
+                  minimum_image(xa.y - xb.y, length[1], inv_length[1]),
+                  minimum_image(xa.z - xb.z, length[2], inv_length[2])};
+    const T ra = gather<T>(r, ia, 1, 0), rb = gather<T>(r, ib, 1, 0);
+    const T ma = gather<T>(m, ia, 1, 0), mb = gather<T>(m, ib, 1, 0);
+    const T reff = ra * rb / (ra + rb);
+    const T meff = ma * mb / (ma + mb);
+    detail::PairParams<T> params;
+    if (table->count() == 1) {
+      const PairProperties& pp = (*table)[0];
+      params = {constant<T>(pp.effective_modulus), constant<T>(pp.effective_shear_modulus),
+                constant<T>(pp.friction), constant<T>(pp.damping_ratio),
+                constant<T>(pp.rolling_friction)};
+    } else {
+      Index prop[simd::kLanes];
+      for (int i = 0; i < kLanesOf<T>; ++i) prop[i] = material[ia[i]] * table->count() + material[ib[i]];
+      params = gather_params<T>(*table, prop);
+    }
+    T sig = constant<T>(0.0), mu = constant<T>(0.0), reach = constant<T>(0.0);
+    if constexpr (Normal::kUsesRoughness) {
+      const T sa = gather<T>(sigma, ia, 1, 0), sb = gather<T>(sigma, ib, 1, 0);
+      sig = vsqrt(sa * sa + sb * sb);
+      mu = law.template pair_mu<T>(sig, reff);
+      reach = law.template reach_t<T>(sig);
+    }
+    const T dist = vsqrt(d.squared_norm());
+    const T overlap = ra + rb - dist;
+    // Out of reach: hand the law a gap beyond its reach, so that it returns regime none.
+    const T law_overlap = select(overlap > -reach, overlap, -reach - 1.0);
+    const V3<T> n = d * (1.0 / vmax(dist, constant<T>(1e-300)));
+    const T la = ra - 0.5 * overlap, lb = rb - 0.5 * overlap;
+    const V3<T> wa = gather3<T>(w, ia), wb = gather3<T>(w, ib);
+    const V3<T> rate{strain_rate[0] * d.x, strain_rate[1] * d.y, strain_rate[2] * d.z};
+    const V3<T> vc = gather3<T>(v, ia) - gather3<T>(v, ib) + rate - (la * wa + lb * wb).cross(n);
+    V3<T> xi = load3<T>(s.tangential, k);
+    V3<T> theta = V3<T>::zero();
+    if constexpr (Rolling::kHasHistory) theta = load3<T>(s.rolling, k);
+    const detail::Resolved<T> res = detail::resolve<Normal, Rolling, T>(
+        law, n, law_overlap, vc, wa - wb, reff, meff, sig, mu, params, dt, xi, theta);
+    store3<T>(s.tangential, k, xi);
+    store3<T>(s.force, k, res.force);
+    store3<T>(s.moment, k, n.cross(res.tangential));
+    if constexpr (Rolling::kHasHistory) {
+      store3<T>(s.rolling, k, theta);
+      store3<T>(s.rolling_torque, k, res.rolling_torque);
+    }
+    store<T>(s.overlap.data() + k, overlap);
+    for (int i = 0; i < kLanesOf<T>; ++i) {
+      if constexpr (std::is_same_v<T, double>) s.regime[k] = to_case(res.regime);
+      else s.regime[k + i] = to_case(res.regime[i]);
+    }
+  }
+
   template <class Normal, class Rolling>
   void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
-    ContactSet& s = *c;
-    for (std::size_t k = begin; k < end; ++k) {
-      const Index a = s.first[k], b = s.second[k];
-      Vec3 d = x[a] - x[b];
-      for (int q = 0; q < 3; ++q) d[q] -= length[q] * std::nearbyint(d[q] * inv_length[q]);
-      const double r2 = d.squaredNorm();
-      const double rsum = r[a] + r[b];
-      const double cut = rsum + s.reach[k];
-      if (r2 >= cut * cut) {
-        s.tangential[k].setZero();
-        if constexpr (Rolling::kHasHistory) s.rolling[k].setZero();
-        s.force[k].setZero();
-        s.torque_first[k].setZero();
-        s.torque_second[k].setZero();
-        s.normal_force[k] = 0.0;
-        s.stiffness[k] = 0.0;
-        s.overlap[k] = rsum - std::sqrt(r2);
-        s.regime[k] = ContactCase::none;
-        continue;
-      }
-      const double dist = std::sqrt(r2);
-      const Vec3 n = d * (1.0 / dist);
-      const double overlap = rsum - dist;
-      const double la = r[a] - 0.5 * overlap, lb = r[b] - 0.5 * overlap;
-      const Vec3 vc = v[a] - v[b] + strain_rate.cwiseProduct(d) - (la * w[a] + lb * w[b]).cross(n);
-      Vec3* theta = nullptr;
-      if constexpr (Rolling::kHasHistory) theta = &s.rolling[k];
-      const detail::Resolved res = detail::resolve<Normal, Rolling>(
-          law, n, overlap, vc, w[a] - w[b], s.effective_radius[k], s.effective_mass[k],
-          s.roughness[k], s.mu[k], (*table)[s.properties[k]], dt, s.tangential[k], theta);
-      const Vec3 c_t = n.cross(res.tangential);
-      s.force[k] = res.force;
-      s.torque_first[k] = -la * c_t + res.rolling_torque;
-      s.torque_second[k] = -lb * c_t - res.rolling_torque;
-      s.normal_force[k] = res.normal_force;
-      s.stiffness[k] = res.stiffness;
-      s.overlap[k] = overlap;
-      s.regime[k] = res.regime;
-    }
+    std::size_t k = begin;
+    for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling>(law, k);
+    for (; k < end; ++k) lanes<double, Normal, Rolling>(law, k);
   }
 };
 
 struct WallKernel {
+  const Simulation* sim;
   const Vec3* x;
   const Vec3* v;
   const Vec3* w;
@@ -513,37 +642,33 @@ struct WallKernel {
     for (std::size_t k = begin; k < end; ++k) {
       const Index p = s.first[k];
       const Wall& wall = walls[s.second[k]];
-      const double dist = wall.normal_sign * (x[p][wall.axis] - wall.position);
-      const double overlap = r[p] - dist;
-      if (overlap <= -s.reach[k] || (s.reach[k] == 0.0 && overlap <= 0.0)) {
-        s.tangential[k].setZero();
-        if constexpr (Rolling::kHasHistory) s.rolling[k].setZero();
-        s.force[k].setZero();
-        s.torque_first[k].setZero();
-        s.normal_force[k] = 0.0;
-        s.stiffness[k] = 0.0;
-        s.overlap[k] = overlap;
-        s.regime[k] = ContactCase::none;
-        continue;
-      }
-      Vec3 n = Vec3::Zero();
-      n[wall.axis] = wall.normal_sign;
+      const ContactConstants cc = sim->wall_constants(p, s.second[k]);
+      const double overlap = r[p] - wall.normal_sign * (x[p][wall.axis] - wall.position);
+      const double law_overlap = overlap > -cc.reach ? overlap : -cc.reach - 1.0;
+      V3<double> n = V3<double>::zero();
+      (&n.x)[wall.axis] = wall.normal_sign;
       const double la = r[p] - 0.5 * overlap;
-      Vec3 vc = v[p] - la * w[p].cross(n);
-      vc[wall.axis] -= wall.velocity;
-      Vec3* theta = nullptr;
-      if constexpr (Rolling::kHasHistory) theta = &s.rolling[k];
-      const detail::Resolved res = detail::resolve<Normal, Rolling>(
-          law, n, overlap, vc, w[p], s.effective_radius[k], s.effective_mass[k], s.roughness[k],
-          s.mu[k],
-          (*table)[s.properties[k]], dt,
-          s.tangential[k], theta);
-      s.force[k] = res.force;
-      s.torque_first[k] = -la * n.cross(res.tangential) + res.rolling_torque;
-      s.normal_force[k] = res.normal_force;
-      s.stiffness[k] = res.stiffness;
+      const V3<double> wp{w[p].x(), w[p].y(), w[p].z()};
+      V3<double> vc = V3<double>{v[p].x(), v[p].y(), v[p].z()} - (la * wp).cross(n);
+      (&vc.x)[wall.axis] -= wall.velocity;
+      V3<double> xi = load3<double>(s.tangential, k);
+      V3<double> theta = V3<double>::zero();
+      if constexpr (Rolling::kHasHistory) theta = load3<double>(s.rolling, k);
+      const PairProperties& pp = (*table)[cc.properties];
+      const detail::PairParams<double> params{pp.effective_modulus, pp.effective_shear_modulus,
+                                              pp.friction, pp.damping_ratio, pp.rolling_friction};
+      const detail::Resolved<double> res = detail::resolve<Normal, Rolling, double>(
+          law, n, law_overlap, vc, wp, cc.effective_radius, cc.effective_mass, cc.roughness, cc.mu,
+          params, dt, xi, theta);
+      store3<double>(s.tangential, k, xi);
+      store3<double>(s.force, k, res.force);
+      store3<double>(s.moment, k, n.cross(res.tangential));
+      if constexpr (Rolling::kHasHistory) {
+        store3<double>(s.rolling, k, theta);
+        store3<double>(s.rolling_torque, k, res.rolling_torque);
+      }
       s.overlap[k] = overlap;
-      s.regime[k] = res.regime;
+      s.regime[k] = to_case(res.regime);
     }
   }
 };
@@ -570,9 +695,10 @@ void Simulation::evaluate_forces(bool kick) {
   }
   const double dt = dt_;
   const PairKernel pk{particles_.position.data(), particles_.velocity.data(),
-                      particles_.angular_velocity.data(), particles_.radius.data(), length,
-                      inv_length, rate, &pairs_table_, dt, &pairs_};
-  const WallKernel wk{particles_.position.data(), particles_.velocity.data(),
+                      particles_.angular_velocity.data(), particles_.radius.data(),
+                      particles_.mass.data(), particles_.roughness.data(), particles_.material.data(),
+                      length, inv_length, rate, &pairs_table_, dt, &pairs_};
+  const WallKernel wk{this, particles_.position.data(), particles_.velocity.data(),
                       particles_.angular_velocity.data(), particles_.radius.data(), walls_.data(),
                       &pairs_table_, dt, &wall_pairs_};
   std::visit(
@@ -591,23 +717,31 @@ void Simulation::evaluate_forces(bool kick) {
   // Gather: each particle sums its contacts in contact-index order (thread-count independent).
   const Vec3 g = config_.gravity;
   const double h = 0.5 * dt_, lambda = config_.local_damping;
+  const bool rolling = model_.has_rolling();
   parallel_->for_range(particles_.size(), kGrain, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       for (Index e = incident_start_[p]; e < incident_start_[p + 1]; ++e) {
         const Index entry = incident_[e];
         const Index k = entry >> 1;
+        // Torque = -(lever arm) moment (+ rolling torque): the lever arm is the distance from
+        // the centre to the middle of the overlap, r - delta / 2.
+        const double arm = particles_.radius[p] - 0.5 * pairs_.overlap[k];
         if (entry & 1u) {
           f -= pairs_.force[k];
-          t += pairs_.torque_second[k];
+          t -= arm * pairs_.moment[k];
+          if (rolling) t -= pairs_.rolling_torque[k];
         } else {
           f += pairs_.force[k];
-          t += pairs_.torque_first[k];
+          t -= arm * pairs_.moment[k];
+          if (rolling) t += pairs_.rolling_torque[k];
         }
       }
       for (Index k = wall_start_[p]; k < wall_start_[p + 1]; ++k) {
+        const double arm = particles_.radius[p] - 0.5 * wall_pairs_.overlap[k];
         f += wall_pairs_.force[k];
-        t += wall_pairs_.torque_first[k];
+        t -= arm * wall_pairs_.moment[k];
+        if (rolling) t += wall_pairs_.rolling_torque[k];
       }
       f += particles_.mass[p] * g;
       particles_.force[p] = f;
@@ -691,10 +825,11 @@ void Simulation::update_servos() {
     if (wall.control != WallControl::stress) continue;
     double k_sum = 0.0, gamma_sum = 0.0;
     for (std::size_t k = 0; k < wall_pairs_.size(); ++k) {
-      if (wall_pairs_.second[k] != w || wall_pairs_.stiffness[k] <= 0.0) continue;
-      k_sum += wall_pairs_.stiffness[k];
-      gamma_sum += pairs_table_[wall_pairs_.properties[k]].damping_ratio *
-                   std::sqrt(wall_pairs_.effective_mass[k] * wall_pairs_.stiffness[k]);
+      if (wall_pairs_.second[k] != w || wall_pairs_.regime[k] == ContactCase::none) continue;
+      const ContactConstants c = wall_constants(wall_pairs_.first[k], static_cast<Index>(w));
+      const double stiffness = normal_response(c, wall_pairs_.overlap[k]).stiffness;
+      k_sum += stiffness;
+      gamma_sum += damping_coefficient(c, stiffness);
     }
     const double error = wall.target_stress - wall_stress(w);  // > 0: push inwards
     const double inward_prev = wall.normal_sign * wall.velocity;

@@ -84,6 +84,18 @@ class Simulation {
   const ContactSet& pair_contacts() const noexcept { return pairs_; }
   const ContactSet& wall_contacts() const noexcept { return wall_pairs_; }
 
+  /// Constants of the sphere pair (a, b), and of sphere p against wall w.
+  ContactConstants pair_constants(Index a, Index b) const;
+  ContactConstants wall_constants(Index p, Index w) const;
+  /// The normal law's answer for a contact with these constants at this overlap [m].
+  NormalResult normal_response(const ContactConstants& c, double overlap) const;
+  /// Viscous coefficient gamma = a_d sqrt(m* k) of a contact of normal stiffness k [N s/m].
+  double damping_coefficient(const ContactConstants& c, double stiffness) const;
+  /// Unit normal of pair contact k, from `second` to `first` (minimum image).
+  Vec3 pair_normal(std::size_t k) const;
+  /// Unit normal of wall contact k, from the wall into the sphere.
+  Vec3 wall_normal(std::size_t k) const;
+
   double time() const noexcept { return time_; }
   std::uint64_t steps_done() const noexcept { return steps_; }
   std::uint64_t rebuilds() const noexcept { return rebuilds_; }

@@ -49,15 +49,15 @@ inline Particles random_gas(std::size_t n, double box, double r_min, double r_ma
 /// elastic force 4/3 E* sqrt(R*) delta^(3/2) [J].
 inline double hertz_elastic_energy(const Simulation& sim) {
   double e = 0.0;
-  for (const ContactSet* c : {&sim.pair_contacts(), &sim.wall_contacts()}) {
-    for (std::size_t k = 0; k < c->size(); ++k) {
-      const double d = c->overlap[k];
-      if (d <= 0.0) continue;
-      const PairProperties& pp = sim.pair_table()[c->properties[k]];
-      e += 2.0 / 5.0 * 4.0 / 3.0 * pp.effective_modulus * std::sqrt(c->effective_radius[k]) *
-           std::pow(d, 2.5);
-    }
-  }
+  auto add = [&](const ContactConstants& cc, double d) {
+    if (d <= 0.0) return;
+    const PairProperties& pp = sim.pair_table()[cc.properties];
+    e += 2.0 / 5.0 * 4.0 / 3.0 * pp.effective_modulus * std::sqrt(cc.effective_radius) * std::pow(d, 2.5);
+  };
+  const ContactSet& c = sim.pair_contacts();
+  for (std::size_t k = 0; k < c.size(); ++k) add(sim.pair_constants(c.first[k], c.second[k]), c.overlap[k]);
+  const ContactSet& w = sim.wall_contacts();
+  for (std::size_t k = 0; k < w.size(); ++k) add(sim.wall_constants(w.first[k], w.second[k]), w.overlap[k]);
   return e;
 }
 

@@ -14,17 +14,9 @@ void ContactSet::resize(std::size_t n, bool with_rolling) {
   second.resize(n);
   tangential.resize(n);
   rolling.resize(with_rolling ? n : 0);
-  effective_radius.resize(n);
-  effective_mass.resize(n);
-  roughness.resize(n);
-  mu.resize(n);
-  reach.resize(n);
-  properties.resize(n);
   force.resize(n);
-  torque_first.resize(n);
-  torque_second.resize(n);
-  normal_force.resize(n);
-  stiffness.resize(n);
+  moment.resize(n);
+  rolling_torque.resize(with_rolling ? n : 0);
   overlap.resize(n);
   regime.resize(n);
 }

@@ -1,5 +1,6 @@
 #pragma once
-/// What every normal contact law takes and returns.
+/// What every normal contact law takes and returns. Laws are templates on the number type T
+/// (double, or simd::Real for several contacts at once; see core/simd.hpp).
 #include <cstdint>
 
 namespace sdem {
@@ -13,20 +14,29 @@ enum class ContactCase : std::uint8_t {
 };
 
 /// Geometry and material of one contact as a normal law sees it.
-struct NormalKinematics {
-  double overlap;            ///< delta = r_a + r_b - |x_a - x_b| [m]; negative for a gap
-  double effective_radius;   ///< R* [m] (a wall counts as infinite radius)
-  double effective_modulus;  ///< E* [Pa]
-  double roughness;          ///< sigma of the pair, eq. 8 [m]
-  double mu;                 ///< roughness parameter mu of the pair, eq. 18 [-]
+template <class T>
+struct NormalKinematicsT {
+  T overlap;            ///< delta = r_a + r_b - |x_a - x_b| [m]; negative for a gap
+  T effective_radius;   ///< R* [m] (a wall counts as infinite radius)
+  T effective_modulus;  ///< E* [Pa]
+  T roughness;          ///< sigma of the pair, eq. 8 [m]
+  T mu;                 ///< roughness parameter mu of the pair, eq. 18 [-]
 };
 
 /// The normal law's answer: the elastic force and what damping and friction need.
-struct NormalResult {
-  double force;           ///< elastic normal force, repulsive positive [N]
-  double stiffness;       ///< dF/d(delta) [N/m]
-  double contact_radius;  ///< a of the Hertz contact that carries the same force [m]
-  ContactCase regime;     ///< which branch produced the force
+template <class T>
+struct NormalResultT {
+  T force;           ///< elastic normal force, repulsive positive [N]
+  T stiffness;       ///< dF/d(delta) [N/m]
+  T contact_radius;  ///< a of the Hertz contact that carries the same force [m]
+  T regime;          ///< ContactCase as a number (0 none, 1 I, 2 II, 3 III)
 };
+
+using NormalKinematics = NormalKinematicsT<double>;
+using NormalResult = NormalResultT<double>;
+
+inline ContactCase to_case(double regime) noexcept {
+  return static_cast<ContactCase>(static_cast<int>(regime));
+}
 
 }  // namespace sdem

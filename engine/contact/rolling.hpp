@@ -1,8 +1,7 @@
 #pragma once
 /// Optional rolling resistance (elastic-plastic spring, Ai et al. 2011 type C without viscosity).
-#include "engine/core/types.hpp"
+#include "engine/core/simd.hpp"
 
-#include <cmath>
 #include <string_view>
 
 namespace sdem {
@@ -19,23 +18,22 @@ struct SpringRolling {
   static constexpr std::string_view kName = "spring";
   static constexpr bool kHasHistory = true;
 
-  /// Returns the rolling torque on the first sphere [N m] (the second gets its negative).
-  static Vec3 evaluate(Vec3& theta, const Vec3& omega_rel_t, double dt, double normal_force,
-                       double normal_stiffness, double effective_radius,
-                       double rolling_friction) noexcept {
-    if (rolling_friction == 0.0) return Vec3::Zero();
-    const double kr =
-        2.25 * normal_stiffness * rolling_friction * rolling_friction * effective_radius *
-        effective_radius;
-    theta += omega_rel_t * dt;
-    Vec3 m = -kr * theta;
-    const double limit = rolling_friction * effective_radius * normal_force;
-    const double m2 = m.squaredNorm();
-    if (m2 > limit * limit) {
-      m *= limit / std::sqrt(m2);
-      theta = kr > 0.0 ? Vec3(-m / kr) : Vec3(Vec3::Zero());
-    }
-    return m;
+  /// Returns the rolling torque on the first body [N m] (the second gets its negative).
+  template <class T>
+  static V3<T> evaluate(V3<T>& theta, const V3<T>& omega_rel_t, double dt, const T& normal_force,
+                        const T& normal_stiffness, const T& effective_radius,
+                        const T& rolling_friction) noexcept {
+    const T kr = 2.25 * normal_stiffness * rolling_friction * rolling_friction * effective_radius *
+                 effective_radius;
+    theta += omega_rel_t * constant<T>(dt);
+    const V3<T> m = -(kr * theta);
+    const T limit = rolling_friction * effective_radius * normal_force;
+    const T m2 = m.squared_norm();
+    const auto over = m2 > limit * limit;
+    const T one = constant<T>(1.0);
+    const V3<T> capped = m * (limit / vsqrt(select(m2 > 0.0, m2, one)));
+    theta = select(over, select(kr > 0.0, -(capped * (one / select(kr > 0.0, kr, one))), V3<T>::zero()), theta);
+    return select(over, capped, m);
   }
 };
 

@@ -46,15 +46,16 @@ CellResponse cell_axis_response(const Simulation& sim) {
   const ContactSet& c = sim.pair_contacts();
   CellResponse out{Vec3::Zero(), Vec3::Zero()};
   for (std::size_t i = 0; i < c.size(); ++i) {
-    if (c.regime[i] == ContactCase::none || c.stiffness[i] <= 0.0) continue;
+    if (c.regime[i] == ContactCase::none) continue;
+    const ContactConstants cc = sim.pair_constants(c.first[i], c.second[i]);
+    const double stiffness = sim.normal_response(cc, c.overlap[i]).stiffness;
     const Vec3 l = sim.domain().minimum_image(p.position[c.first[i]] - p.position[c.second[i]]);
     const double len2 = l.squaredNorm();
-    if (len2 == 0.0) continue;
-    const double gamma = sim.pair_table()[c.properties[i]].damping_ratio *
-                         std::sqrt(c.effective_mass[i] * c.stiffness[i]);
+    if (len2 == 0.0 || stiffness <= 0.0) continue;
+    const double gamma = sim.damping_coefficient(cc, stiffness);
     for (int q = 0; q < 3; ++q) {
       const double w = (l[q] * l[q]) * (l[q] * l[q]) / len2;  // (n_q l_q)^2
-      out.stiffness[q] += c.stiffness[i] * w;
+      out.stiffness[q] += stiffness * w;
       out.damping[q] += gamma * w;
     }
   }

@@ -56,7 +56,7 @@ TEST_CASE("A sphere sliding on a floor obeys Coulomb and ends rolling at 5/7 v0"
     for (std::size_t k = 0; k < wc.size(); ++k) {
       const Vec3 n(0.0, 0.0, 1.0);
       const Vec3 f = wc.force[k];
-      const double fn = wc.normal_force[k];
+      const double fn = n.dot(f);
       const double ft = (f - n * n.dot(f)).norm();
       if (fn > 0.0) worst = std::max(worst, ft / (friction * fn));
     }

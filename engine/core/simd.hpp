@@ -1,0 +1,70 @@
+#pragma once
+/// A minimal SIMD layer for the force loops (GCC/Clang vector extensions). Contact laws are
+/// written once, as templates on the number type T: double for single contacts (the `sdem law`
+/// command, tests, walls) and simd::Real for kLanes contacts at once in the pair loop. Only
+/// IEEE-exact operations are used (+, -, *, /, sqrt, comparisons, selects) and FMA contraction
+/// is off, so a contact gets the same bits whichever path computes it.
+#include <cmath>
+#include <cstdint>
+#include <type_traits>
+
+namespace sdem::simd {
+
+inline constexpr int kLanes = 4;
+using Real = double __attribute__((vector_size(kLanes * sizeof(double))));
+using Mask = std::int64_t __attribute__((vector_size(kLanes * sizeof(double))));
+
+inline Real splat(double x) noexcept { return Real{} + x; }
+inline Real sqrt(Real a) noexcept {
+  Real r;
+  for (int i = 0; i < kLanes; ++i) r[i] = std::sqrt(a[i]);
+  return r;
+}
+inline Real select(Mask m, Real a, Real b) noexcept { return m ? a : b; }
+inline Real abs(Real a) noexcept { return a < 0.0 ? -a : a; }
+inline Real max(Real a, Real b) noexcept { return a > b ? a : b; }
+inline Real min(Real a, Real b) noexcept { return a < b ? a : b; }
+
+}  // namespace sdem::simd
+
+namespace sdem {
+
+/// Scalar counterparts with the same names, so that templated law code reads the same for both.
+inline double select(bool m, double a, double b) noexcept { return m ? a : b; }
+inline simd::Real select(simd::Mask m, simd::Real a, simd::Real b) noexcept { return m ? a : b; }
+inline double vmax(double a, double b) noexcept { return a > b ? a : b; }
+inline simd::Real vmax(simd::Real a, simd::Real b) noexcept { return simd::max(a, b); }
+inline double vmin(double a, double b) noexcept { return a < b ? a : b; }
+inline simd::Real vmin(simd::Real a, simd::Real b) noexcept { return simd::min(a, b); }
+inline double vsqrt(double a) noexcept { return std::sqrt(a); }
+inline simd::Real vsqrt(simd::Real a) noexcept { return simd::sqrt(a); }
+
+/// A constant of type T.
+template <class T>
+inline T constant(double x) noexcept {
+  if constexpr (std::is_same_v<T, double>) return x;
+  else return simd::splat(x);
+}
+
+/// A 3-vector of T (double or simd::Real), for the templated contact code.
+template <class T>
+struct V3 {
+  T x, y, z;
+  friend V3 operator+(const V3& a, const V3& b) noexcept { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+  friend V3 operator-(const V3& a, const V3& b) noexcept { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+  friend V3 operator-(const V3& a) noexcept { return {-a.x, -a.y, -a.z}; }
+  friend V3 operator*(const T& s, const V3& a) noexcept { return {s * a.x, s * a.y, s * a.z}; }
+  friend V3 operator*(const V3& a, const T& s) noexcept { return {s * a.x, s * a.y, s * a.z}; }
+  V3& operator+=(const V3& b) noexcept { x += b.x; y += b.y; z += b.z; return *this; }
+  T dot(const V3& b) const noexcept { return x * b.x + y * b.y + z * b.z; }
+  T squared_norm() const noexcept { return x * x + y * y + z * z; }
+  V3 cross(const V3& b) const noexcept { return {y * b.z - z * b.y, z * b.x - x * b.z, x * b.y - y * b.x}; }
+  static V3 zero() noexcept { return {constant<T>(0.0), constant<T>(0.0), constant<T>(0.0)}; }
+};
+
+template <class M, class T>
+inline V3<T> select(const M& m, const V3<T>& a, const V3<T>& b) noexcept {
+  return {select(m, a.x, b.x), select(m, a.y, b.y), select(m, a.z, b.z)};
+}
+
+}  // namespace sdem
