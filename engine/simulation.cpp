@@ -556,6 +556,10 @@ struct PairKernel {
   const PairTable* table;
   double dt;
   ContactSet* c;
+  // Direct accumulation (one thread): forces and torques are added to the spheres here, in
+  // contact order, which is the order of the gather: the same additions, the same bits.
+  Vec3* force_out;
+  Vec3* torque_out;
 
   // Contacts k .. k + lanes - 1.
   template <class T, class Normal, class Rolling>
@@ -605,12 +609,34 @@ struct PairKernel {
         law, n, law_overlap, vc, wa - wb, reff, meff, sig, mu, params, dt, xi, theta);
     store3<T>(s.tangential, k, xi);
     store3<T>(s.force, k, res.force);
-    store3<T>(s.moment, k, n.cross(res.tangential));
+    const V3<T> moment = n.cross(res.tangential);
     if constexpr (Rolling::kHasHistory) {
       store3<T>(s.rolling, k, theta);
       store3<T>(s.rolling_torque, k, res.rolling_torque);
     }
     store<T>(s.overlap.data() + k, overlap);
+    if (force_out == nullptr) {
+      store3<T>(s.moment, k, moment);
+    } else {
+      for (int i = 0; i < kLanesOf<T>; ++i) {
+        auto lane = [i](const T& v) {
+          if constexpr (std::is_same_v<T, double>) return v;
+          else return v[i];
+        };
+        const Vec3 f(lane(res.force.x), lane(res.force.y), lane(res.force.z));
+        const Vec3 m(lane(moment.x), lane(moment.y), lane(moment.z));
+        const Index a = ia[i], b = ib[i];
+        force_out[a] += f;
+        torque_out[a] -= lane(la) * m;
+        force_out[b] -= f;
+        torque_out[b] -= lane(lb) * m;
+        if constexpr (Rolling::kHasHistory) {
+          const Vec3 mr(lane(res.rolling_torque.x), lane(res.rolling_torque.y), lane(res.rolling_torque.z));
+          torque_out[a] += mr;
+          torque_out[b] -= mr;
+        }
+      }
+    }
     for (int i = 0; i < kLanesOf<T>; ++i) {
       if constexpr (std::is_same_v<T, double>) s.regime[k] = to_case(res.regime);
       else s.regime[k + i] = to_case(res.regime[i]);
@@ -685,6 +711,13 @@ void Simulation::compute_forces() {
 
 void Simulation::evaluate_forces(bool kick) {
   if (needs_rebuild()) rebuild();
+  // One thread: accumulate in the force loop (no gather pass). Several: per-contact slots, then
+  // a per-sphere gather. Both add the same terms in the same order (bitwise identical).
+  const bool direct = parallel_->arena.max_concurrency() == 1;
+  if (direct) {
+    std::fill(particles_.force.begin(), particles_.force.end(), Vec3::Zero());
+    std::fill(particles_.torque.begin(), particles_.torque.end(), Vec3::Zero());
+  }
   Vec3 length = Vec3::Zero(), inv_length = Vec3::Zero(), rate = Vec3::Zero();
   for (int q = 0; q < 3; ++q) {
     if (domain_.periodic[q]) {
@@ -697,13 +730,16 @@ void Simulation::evaluate_forces(bool kick) {
   const PairKernel pk{particles_.position.data(), particles_.velocity.data(),
                       particles_.angular_velocity.data(), particles_.radius.data(),
                       particles_.mass.data(), particles_.roughness.data(), particles_.material.data(),
-                      length, inv_length, rate, &pairs_table_, dt, &pairs_};
+                      length, inv_length, rate, &pairs_table_, dt, &pairs_,
+                      direct ? particles_.force.data() : nullptr,
+                      direct ? particles_.torque.data() : nullptr};
   const WallKernel wk{this, particles_.position.data(), particles_.velocity.data(),
                       particles_.angular_velocity.data(), particles_.radius.data(), walls_.data(),
                       &pairs_table_, dt, &wall_pairs_};
   std::visit(
       [&](const auto& normal, const auto& rolling) {
-        parallel_->for_range(pairs_.size(), kGrain, [&](std::size_t b, std::size_t e) {
+        if (direct) pk.run(normal, rolling, 0, pairs_.size());
+        else parallel_->for_range(pairs_.size(), kGrain, [&](std::size_t b, std::size_t e) {
           pk.run(normal, rolling, b, e);
         });
         if (wall_pairs_.size() > 0) {
@@ -721,7 +757,11 @@ void Simulation::evaluate_forces(bool kick) {
   parallel_->for_range(particles_.size(), kGrain, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-      for (Index e = incident_start_[p]; e < incident_start_[p + 1]; ++e) {
+      if (direct) {
+        f = particles_.force[p];
+        t = particles_.torque[p];
+      }
+      for (Index e = direct ? incident_start_[p + 1] : incident_start_[p]; e < incident_start_[p + 1]; ++e) {
         const Index entry = incident_[e];
         const Index k = entry >> 1;
         // Torque = -(lever arm) moment (+ rolling torque): the lever arm is the distance from
