@@ -70,6 +70,7 @@ Simulation::Simulation(Particles particles, Domain domain, std::vector<Material>
     validate(materials_[m], "materials/" + std::to_string(m));
   }
   pairs_table_ = PairTable(materials_);
+  std::visit([this](auto& law) { law.prepare(pairs_table_); }, model_.normal);
   const std::size_t n = particles_.size();
   for (std::size_t i = 0; i < n; ++i) {
     const std::string where = "particle " + std::to_string(particles_.id[i]);

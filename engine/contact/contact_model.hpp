@@ -4,13 +4,14 @@
 /// contact law".
 #include "engine/contact/hertz.hpp"
 #include "engine/contact/rolling.hpp"
+#include "engine/contact/rough_gw.hpp"
 #include "engine/contact/tangential.hpp"
 
 #include <variant>
 
 namespace sdem {
 
-using NormalLaw = std::variant<HertzNormal>;
+using NormalLaw = std::variant<HertzNormal, RoughGwNormal>;
 using RollingLaw = std::variant<NoRolling, SpringRolling>;
 
 struct ContactModel {

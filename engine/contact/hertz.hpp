@@ -1,6 +1,7 @@
 #pragma once
 /// Hertz normal law between smooth elastic spheres.
 #include "engine/contact/normal.hpp"
+#include "engine/core/material.hpp"
 #include "engine/core/simd.hpp"
 
 #include <string_view>
@@ -11,6 +12,9 @@ struct HertzNormal {
   static constexpr std::string_view kName = "hertz";
   /// The force loop needs no roughness for this law (no sigma, mu or reach per contact).
   static constexpr bool kUsesRoughness = false;
+
+  /// Nothing to bind to the materials.
+  void prepare(const PairTable&) noexcept {}
 
   /// A smooth contact acts only while the spheres overlap.
   double reach(double /*roughness*/) const noexcept { return 0.0; }

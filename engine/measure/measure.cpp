@@ -2,6 +2,7 @@
 
 #include "engine/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -126,6 +127,40 @@ Coordination coordination(const Simulation& sim) {
   out.mean = n > 0 ? 2.0 * contacts / n : 0.0;
   const double active = n - static_cast<double>(n0 + n1);
   out.mechanical = active > 0 ? (2.0 * contacts - static_cast<double>(n1)) / active : 0.0;
+  return out;
+}
+
+CaseStatistics contact_cases(const Simulation& sim, double bin_min, double bin_max, int bins) {
+  CaseStatistics out;
+  out.bin_min = bin_min;
+  out.bin_width = (bin_max - bin_min) / bins;
+  out.bin_count.assign(static_cast<std::size_t>(bins), 0);
+  out.bin_mean_force.assign(static_cast<std::size_t>(bins), 0.0);
+  const ContactSet& c = sim.pair_contacts();
+  std::array<double, 3> sum{};
+  std::size_t active = 0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.regime[k] == ContactCase::none) continue;
+    ++active;
+    const double fn = c.force[k].dot(sim.pair_normal(k));
+    const int i = static_cast<int>(c.regime[k]) - 1;
+    ++out.count[i];
+    sum[i] += fn;
+    const double sigma = sim.pair_constants(c.first[k], c.second[k]).roughness;
+    if (sigma > 0.0) {
+      int b = static_cast<int>(std::floor((c.overlap[k] / sigma - bin_min) / out.bin_width));
+      b = std::clamp(b, 0, bins - 1);
+      ++out.bin_count[b];
+      out.bin_mean_force[b] += fn;
+    }
+  }
+  for (int i = 0; i < 3; ++i) {
+    out.share[i] = active > 0 ? static_cast<double>(out.count[i]) / active : 0.0;
+    out.mean_normal_force[i] = out.count[i] > 0 ? sum[i] / out.count[i] : 0.0;
+  }
+  for (int b = 0; b < bins; ++b) {
+    if (out.bin_count[b] > 0) out.bin_mean_force[b] /= out.bin_count[b];
+  }
   return out;
 }
 

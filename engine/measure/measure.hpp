@@ -3,7 +3,9 @@
 /// soil-mechanics convention), in Pa; see docs/PHYSICS.md, "Measurements".
 #include "engine/core/types.hpp"
 
+#include <array>
 #include <cstddef>
+#include <vector>
 
 namespace sdem {
 
@@ -38,6 +40,21 @@ struct Coordination {
   double mechanical;      ///< (2 C - N_1) / (N - N_0 - N_1), rattlers removed [-]
 };
 Coordination coordination(const Simulation& sim);
+
+/// Contacts by case of the normal law (eq. 43): count, share of active sphere-sphere contacts,
+/// mean normal force; and a histogram of delta / sigma with the mean normal force per bin
+/// (rough contacts only: smooth ones have no sigma).
+struct CaseStatistics {
+  std::array<std::size_t, 3> count{};        ///< cases I, II, III
+  std::array<double, 3> share{};             ///< of all active contacts [-]
+  std::array<double, 3> mean_normal_force{};  ///< [N]
+  double bin_min = -3.0;                     ///< lower edge of the first bin, delta/sigma [-]
+  double bin_width = 0.25;                   ///< [-]
+  std::vector<std::size_t> bin_count;        ///< contacts per bin (delta/sigma >= last edge: last bin)
+  std::vector<double> bin_mean_force;        ///< [N]
+};
+CaseStatistics contact_cases(const Simulation& sim, double bin_min = -3.0, double bin_max = 3.0,
+                             int bins = 24);
 
 /// Mean |net force| over spheres / mean |contact force| over active contacts [-] (0 if none).
 double unbalanced_force_ratio(const Simulation& sim);

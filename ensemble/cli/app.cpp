@@ -3,6 +3,7 @@
 #include "engine/core/error.hpp"
 #include "ensemble/bench/bench.hpp"
 #include "ensemble/demo/demo.hpp"
+#include "ensemble/law/law_table.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -47,7 +48,9 @@ int run(int argc, char** argv) {
   b->add_option("--dt", bench.time_step, "Time step [s]")->capture_default_str();
   b->add_option("--skin", bench.skin, "Verlet skin [m] (0 = engine default, r_min/4)")
       ->capture_default_str();
-  b->add_option("--law", bench.law, "Normal law: hertz")->capture_default_str();
+  b->add_option("--law", bench.law, "Normal law: hertz or rough-gw")->capture_default_str();
+  b->add_option("--coefficients", bench.coefficients, "rough-gw coefficient source: table or closed-form")
+      ->capture_default_str();
   b->add_option("--sigma-r", bench.sigma_r, "Relative roughness sigma_i / r_i [-]")
       ->capture_default_str();
   b->add_option("--mu", bench.mu, "Roughness parameter mu of eq. 18 [-]")->capture_default_str();
@@ -63,6 +66,17 @@ int run(int argc, char** argv) {
   bool no_plot = false;
   d->add_flag("--no-plot", no_plot, "Do not call gnuplot");
 
+  LawTableOptions law;
+  auto* l = app.add_subcommand("law", "Print the rough-gw normal law (eq. 43) as CSV: overlap,force,stiffness,case");
+  l->add_option("--mu", law.mu, "Roughness parameter mu of eq. 18, in [1, 50] [-]")->capture_default_str();
+  l->add_option("--sigma", law.sigma, "Roughness sigma of the pair, eq. 8 [m]")->required();
+  l->add_option("--radius", law.radius, "Effective radius R* [m]")->required();
+  l->add_option("--modulus", law.modulus, "Effective modulus E* [Pa]")->required();
+  l->add_option("--coefficients", law.coefficients, "Coefficient source: table or closed-form")->capture_default_str();
+  auto* from = l->add_option("--from", law.from, "First overlap [m], negative for a gap (default -3.5 sigma)");
+  auto* to = l->add_option("--to", law.to, "Last overlap [m] (default 3 sigma)");
+  l->add_option("--points", law.points, "Number of points")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -75,6 +89,12 @@ int run(int argc, char** argv) {
       const BenchResult r = run_bench(bench);
       if (bench_json) std::cout << to_json(r).dump() << '\n';
       else print_bench(r);
+      return kExitOk;
+    }
+    if (l->parsed()) {
+      law.has_from = from->count() > 0;
+      law.has_to = to->count() > 0;
+      write_law_table(law, std::cout);
       return kExitOk;
     }
     if (d->parsed()) {

@@ -1,0 +1,185 @@
+#pragma once
+/// The stochastic normal law of Zhao, Feng, Wang & Wang (2018), eq. 43 with Tables 1-3: a curve
+/// fit of the modified Greenwood-Williamson model of two rough spheres. It acts from a gap of
+/// 3 sigma. docs/PHYSICS.md, "Rough-surface normal law", gives the continuity treatment.
+#include "engine/contact/normal.hpp"
+#include "engine/core/material.hpp"
+#include "engine/core/simd.hpp"
+
+#include <optional>
+#include <string>
+#include <string_view>
+
+namespace sdem {
+
+/// Where the polynomial coefficients b_i(mu) come from.
+enum class RoughCoefficients {
+  table,        ///< Tables 1-3 at the seven mu nodes, linear in ln mu between nodes (default)
+  closed_form,  ///< the fits under Tables 1-3, case III b3 refitted (the printed one is wrong)
+  // gw_solver: a dense table from sdem's own Greenwood-Williamson solver (a later issue)
+};
+
+std::string_view to_string(RoughCoefficients c);
+/// Parses "table" or "closed-form"; InputError naming `field` otherwise.
+RoughCoefficients parse_rough_coefficients(const std::string& s, const std::string& field);
+
+/// Polynomial coefficients of the three cases for one mu, with the continuity treatment applied
+/// (named fields: P11* = 1 + c1 a + c2 a^2 + c3 a^3, P12* = d0 + d1 a' + d2 a'^2,
+/// P13* = e0 + e1 a' + ... + e4 a'^4, then corrections).
+struct RoughPolynomials {
+  double mu;  ///< [-]
+  // Case I, eq. 38 (b0 = 1, eq. 40), in alpha = sigma / delta.
+  double c1, c2, c3;
+  // Case II, eq. 41, in alpha' = delta / sigma.
+  double d0, d1, d2;
+  // Case III, eq. 42, in alpha'.
+  double e0, e1, e2, e3, e4;
+  // Continuity treatment (docs/PHYSICS.md):
+  double case1_jump;   ///< P12*(1) - P11*(1): added to P11* as jump * alpha^3
+  double case3_floor;  ///< P13*(-3): removed from P13* as floor * (alpha'/-3)^16
+  // Monotone envelope: P13* held constant on [flat_from[i], flat_to[i]] (a quartic rising from
+  // -3 to 0 has at most two dips; an empty interval has from > to).
+  double flat_from[2];
+  double flat_to[2];
+  double flat_value[2];
+
+  /// The paper's polynomials as printed, without the continuity treatment (for tests).
+  double raw_case1(double alpha) const noexcept;
+  double raw_case2(double alpha_prime) const noexcept;
+  double raw_case3(double alpha_prime) const noexcept;
+  /// The law's P* (with the treatment): case I in alpha, cases II/III in alpha'.
+  double case1(double alpha) const noexcept;
+  double case2(double alpha_prime) const noexcept;
+  double case3(double alpha_prime) const noexcept;
+  /// P13* with the floor removed, before the monotone envelope.
+  double corrected_case3(double alpha_prime) const noexcept;
+};
+
+/// Coefficients for mu in [1, 50] from the chosen source (InputError outside, naming `field`).
+RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const std::string& field = "mu");
+
+struct RoughGwNormal {
+  static constexpr std::string_view kName = "rough-gw";
+  static constexpr bool kUsesRoughness = true;
+  static constexpr double kReachSigmas = 3.0;  ///< interaction starts at a gap of 3 sigma (eq. 43)
+
+  RoughCoefficients source = RoughCoefficients::table;
+
+  /// Binds the law to the materials: mu per pair (given, or eq. 18 from N and beta). Called by
+  /// the simulation; validates mu and the coefficient source (InputError).
+  void prepare(const PairTable& pairs);
+
+  double reach(double roughness) const noexcept { return kReachSigmas * roughness; }
+  template <class T>
+  T reach_t(const T& roughness) const noexcept {
+    return kReachSigmas * roughness;
+  }
+  /// mu of a contact, eq. 18 when asperity statistics are given, else the material's mu.
+  template <class T>
+  T pair_mu(const T& sigma, const T& reff) const noexcept {
+    if (asperity_density_ > 0.0)
+      return 8.0 / 3.0 * sigma * asperity_density_ * vsqrt(2.0 * reff * asperity_radius_);
+    return constant<T>(fixed_ ? fixed_->mu : 0.0);
+  }
+
+  /// Eq. 43 with the continuity treatment. sigma = 0: exactly the Hertz law.
+  template <class T>
+  NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
+    if constexpr (std::is_same_v<T, double>) {
+      if (fixed_) return evaluate_with(*fixed_, k);
+      return evaluate_with(rough_polynomials_or_hertz(k.mu), k);
+    } else {
+      if (fixed_) return evaluate_with(*fixed_, k);
+      // mu varies per contact (eq. 18): one lane at a time, same arithmetic as the scalar path.
+      NormalResultT<T> out;
+      for (int i = 0; i < simd::kLanes; ++i) {
+        const NormalResult r = evaluate(NormalKinematics{k.overlap[i], k.effective_radius[i],
+                                                         k.effective_modulus[i], k.roughness[i], k.mu[i]});
+        out.force[i] = r.force;
+        out.stiffness[i] = r.stiffness;
+        out.contact_radius[i] = r.contact_radius;
+        out.regime[i] = r.regime;
+      }
+      return out;
+    }
+  }
+
+  /// Eq. 43 for one set of polynomials.
+  template <class T>
+  static NormalResultT<T> evaluate_with(const RoughPolynomials& c, const NormalKinematicsT<T>& k) noexcept;
+
+  const std::optional<RoughPolynomials>& fixed() const noexcept { return fixed_; }
+
+ private:
+  RoughPolynomials rough_polynomials_or_hertz(double mu) const noexcept;
+
+  std::optional<RoughPolynomials> fixed_;  ///< one mu for every contact
+  double asperity_density_ = 0.0;         ///< N of eq. 18 [1/m^2]
+  double asperity_radius_ = 0.0;          ///< beta of eq. 18 [m]
+};
+
+template <class T>
+NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPolynomials& c, const NormalKinematicsT<T>& k) noexcept {
+  const T zero = constant<T>(0.0), one = constant<T>(1.0);
+  const T sigma = k.roughness, delta = k.overlap;
+  const T e = k.effective_modulus;
+  const T kh = 4.0 / 3.0 * e * vsqrt(k.effective_radius);  // P_H(x) = kh x^(3/2), eq. 28
+  const auto rough = sigma > 0.0;
+  const T s = select(rough, sigma, one);  // avoids 0/0 in smooth lanes
+
+  // Hertz (sigma = 0): the same expressions as HertzNormal, bit for bit.
+  const auto touching = delta > 0.0;
+  const T dh = select(touching, delta, zero);
+  const T ah = vsqrt(k.effective_radius * dh);
+  const T hertz_force = 4.0 / 3.0 * e * ah * dh;
+  const T hertz_stiffness = 2.0 * e * ah;
+
+  // Case I, delta >= sigma: P = P_H(delta) P11*(alpha), alpha = sigma / delta (eq. 38).
+  const auto case1 = delta >= s;
+  const T d1 = select(case1, delta, s);
+  const T alpha = s / d1;
+  const T p11 = 1.0 + alpha * (c.c1 + alpha * (c.c2 + alpha * (c.c3 + c.case1_jump)));
+  const T dp11 = c.c1 + alpha * (2.0 * c.c2 + alpha * 3.0 * (c.c3 + c.case1_jump));
+  const T sq1 = vsqrt(d1);
+  const T force1 = kh * d1 * sq1 * p11;
+  // dP/d(delta) = kh sqrt(delta) (3/2 P11* - alpha dP11*/d alpha)
+  const T stiff1 = kh * sq1 * (1.5 * p11 - alpha * dp11);
+
+  // Cases II and III: P = P_H(sigma) P1j*(alpha'), alpha' = delta / sigma (eqs. 41, 42).
+  const T ap = delta / s;
+  const T ph_sigma = kh * s * vsqrt(s);
+  const T dph = kh * vsqrt(s);  // d/d(delta) of P_H(sigma) f(alpha') = kh sqrt(sigma) f'(alpha')
+  const T p12 = c.d0 + ap * (c.d1 + ap * c.d2);
+  const T dp12 = c.d1 + 2.0 * ap * c.d2;
+  const T u = ap * (-1.0 / 3.0);  // (alpha' / -3), 1 at alpha' = -3
+  const T u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u, u16 = u8 * u8;
+  const T p13_raw = c.e0 + ap * (c.e1 + ap * (c.e2 + ap * (c.e3 + ap * c.e4)));
+  const T dp13_raw = c.e1 + ap * (2.0 * c.e2 + ap * (3.0 * c.e3 + ap * 4.0 * c.e4));
+  const T p13_corr = p13_raw - c.case3_floor * u16;
+  const T dp13_corr = dp13_raw + c.case3_floor * 16.0 / 3.0 * u15;
+  const auto flat0 = (ap >= c.flat_from[0]) & (ap <= c.flat_to[0]);
+  const auto flat1 = (ap >= c.flat_from[1]) & (ap <= c.flat_to[1]);
+  const T p13 = select(flat0, constant<T>(c.flat_value[0]),
+                       select(flat1, constant<T>(c.flat_value[1]), p13_corr));
+  const T dp13 = select(flat0 | flat1, zero, dp13_corr);
+  const auto case2 = delta > 0.0;
+  const auto in_reach = ap > -3.0;
+
+  T force = select(case2, ph_sigma * p12, ph_sigma * p13);
+  T stiff = select(case2, dph * dp12, dph * dp13);
+  force = select(case1, force1, force);
+  stiff = select(case1, stiff1, stiff);
+  force = select(in_reach, vmax(force, zero), zero);
+  stiff = select(in_reach, vmax(stiff, zero), zero);
+  const T regime_rough = select(in_reach, select(case1, one, select(case2, constant<T>(2.0), constant<T>(3.0))), zero);
+
+  const T out_force = select(rough, force, hertz_force);
+  const T out_stiff = select(rough, stiff, hertz_stiffness);
+  // Radius of the Hertz contact with the same normal stiffness (k = 2 E* a): Mindlin's k_t = 8 G* a
+  // then keeps the Hertz ratio k_t / k_n = 4 G* / E*, which also holds asperity by asperity.
+  const T a_rough = out_stiff / (2.0 * e);
+  return {out_force, out_stiff, select(rough, a_rough, ah),
+          select(rough, regime_rough, select(touching, one, zero))};
+}
+
+}  // namespace sdem
