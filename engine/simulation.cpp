@@ -213,7 +213,11 @@ bool Simulation::needs_rebuild() const {
 }
 
 void Simulation::rebuild() {
-  if (config_.reorder) reorder(spatial_order(particles_.position, domain_, max_cutoff_));
+  // Reorder for locality at the first build and then every kReorderInterval builds: spheres move
+  // little between builds, and the sort costs about as much as the build itself.
+  constexpr std::uint64_t kReorderInterval = 16;
+  if (config_.reorder && rebuilds_ % kReorderInterval == 0)
+    reorder(spatial_order(particles_.position, domain_, max_cutoff_));
   rebuild_pairs();
   rebuild_wall_pairs();
   build_incidence();
@@ -371,6 +375,31 @@ void Simulation::rebuild_pairs() {
   });
   carry_history(pairs_, fresh);
   pairs_ = std::move(fresh);
+  cache_pair_terms();
+}
+
+void Simulation::cache_pair_terms() {
+  const bool rough = std::visit([](const auto& law) { return std::decay_t<decltype(law)>::kUsesRoughness; },
+                                model_.normal);
+  const std::size_t n = pairs_.size();
+  if (!rough) {
+    pairs_.roughness.clear();
+    pairs_.inv_roughness.clear();
+    pairs_.sigma_stiffness.clear();
+    return;
+  }
+  pairs_.roughness.resize(n);
+  pairs_.inv_roughness.resize(n);
+  pairs_.sigma_stiffness.resize(n);
+  parallel_->for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      const ContactConstants c = pair_constants(pairs_.first[k], pairs_.second[k]);
+      pairs_.roughness[k] = c.roughness;
+      RoughGwNormal::pair_terms(c.roughness, c.effective_radius,
+                                pairs_table_[c.properties].effective_modulus, pairs_.inv_roughness[k],
+                                pairs_.sigma_stiffness[k]);
+    }
+  });
 }
 
 void Simulation::rebuild_wall_pairs() {
@@ -477,7 +506,7 @@ template <class T>
 inline constexpr int kLanesOf = std::is_same_v<T, double> ? 1 : simd::kLanes;
 
 template <class T>
-inline T gather(const double* base, const Index* idx, int stride, int offset) noexcept {
+SDEM_ALWAYS_INLINE T gather(const double* base, const Index* idx, int stride, int offset) noexcept {
   if constexpr (std::is_same_v<T, double>) {
     return base[static_cast<std::size_t>(idx[0]) * stride + offset];
   } else {
@@ -505,7 +534,7 @@ inline void store(double* p, const T& v) noexcept {
 }
 
 template <class T>
-inline V3<T> gather3(const Vec3* base, const Index* idx) noexcept {
+SDEM_ALWAYS_INLINE V3<T> gather3(const Vec3* base, const Index* idx) noexcept {
   const double* d = base->data();
   return {gather<T>(d, idx, 3, 0), gather<T>(d, idx, 3, 1), gather<T>(d, idx, 3, 2)};
 }
@@ -588,9 +617,11 @@ struct PairKernel {
       params = gather_params<T>(*table, prop);
     }
     T sig = constant<T>(0.0), mu = constant<T>(0.0), reach = constant<T>(0.0);
+    T inv_sig = constant<T>(0.0), sig_stiff = constant<T>(0.0);
     if constexpr (Normal::kUsesRoughness) {
-      const T sa = gather<T>(sigma, ia, 1, 0), sb = gather<T>(sigma, ib, 1, 0);
-      sig = vsqrt(sa * sa + sb * sb);
+      sig = load<T>(s.roughness.data() + k);
+      inv_sig = load<T>(s.inv_roughness.data() + k);
+      sig_stiff = load<T>(s.sigma_stiffness.data() + k);
       mu = law.template pair_mu<T>(sig, reff);
       reach = law.template reach_t<T>(sig);
     }
@@ -607,7 +638,7 @@ struct PairKernel {
     V3<T> theta = V3<T>::zero();
     if constexpr (Rolling::kHasHistory) theta = load3<T>(s.rolling, k);
     const detail::Resolved<T> res = detail::resolve<Normal, Rolling, T>(
-        law, n, law_overlap, vc, wa - wb, reff, meff, sig, mu, params, dt, xi, theta);
+        law, n, law_overlap, vc, wa - wb, reff, meff, sig, mu, params, dt, xi, theta, inv_sig, sig_stiff);
     store3<T>(s.tangential, k, xi);
     store3<T>(s.force, k, res.force);
     const V3<T> moment = n.cross(res.tangential);

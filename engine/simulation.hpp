@@ -123,6 +123,7 @@ class Simulation {
   void rebuild();
   void reorder(const std::vector<Index>& order);
   void rebuild_pairs();
+  void cache_pair_terms();
   void rebuild_wall_pairs();
   void build_incidence();
   void kick_drift();

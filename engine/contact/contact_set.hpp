@@ -40,6 +40,12 @@ struct ContactSet {
   Vec3Column tangential;  ///< tangential spring displacement xi of first vs second [m]
   Vec3Column rolling;     ///< relative rolling rotation [rad] (empty without rolling)
 
+  // Pair constants cached at each rebuild for laws that use roughness (empty otherwise): sigma of
+  // the pair (eq. 8) and the law's own pair terms (NormalKinematicsT).
+  std::vector<double> roughness;        ///< [m]
+  std::vector<double> inv_roughness;    ///< [1/m]
+  std::vector<double> sigma_stiffness;  ///< [N/m]
+
   // Results of the last force evaluation.
   Vec3Column force;           ///< total force on `first` [N]
   Vec3Column moment;          ///< n x F_t [N]: torque on a body = -(lever arm) x moment

@@ -21,6 +21,11 @@ struct NormalKinematicsT {
   T effective_modulus;  ///< E* [Pa]
   T roughness;          ///< sigma of the pair, eq. 8 [m]
   T mu;                 ///< roughness parameter mu of the pair, eq. 18 [-]
+  // Optional per-pair terms a law may cache when the pair enters the Verlet list (0 = not
+  // given: the law computes them). The rough-gw law: 1 / sigma [1/m] and 4/3 E* sqrt(R* sigma)
+  // [N/m], which depend only on the pair.
+  T inv_roughness = T{};
+  T sigma_stiffness = T{};
 };
 
 /// The normal law's answer: the elastic force and what damping and friction need.

@@ -6,6 +6,7 @@
 #include "engine/core/material.hpp"
 #include "engine/core/simd.hpp"
 
+#include <cmath>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -104,6 +105,15 @@ struct RoughGwNormal {
     }
   }
 
+  /// The pair terms the force loop caches: 1 / sigma and 4/3 E* sqrt(R* sigma) (sigma = 1 m for a
+  /// smooth pair, whose terms are unused).
+  static void pair_terms(double sigma, double reff, double modulus, double& inv_sigma,
+                         double& sigma_stiffness) noexcept {
+    const double s = sigma > 0.0 ? sigma : 1.0;
+    inv_sigma = 1.0 / s;
+    sigma_stiffness = 4.0 / 3.0 * modulus * std::sqrt(reff * s);
+  }
+
   /// Eq. 43 for one set of polynomials.
   template <class T>
   static NormalResultT<T> evaluate_with(const RoughPolynomials& c, const NormalKinematicsT<T>& k) noexcept;
@@ -119,36 +129,58 @@ struct RoughGwNormal {
 };
 
 template <class T>
-NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPolynomials& c, const NormalKinematicsT<T>& k) noexcept {
+SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPolynomials& c,
+                                                                  const NormalKinematicsT<T>& k) noexcept {
   const T zero = constant<T>(0.0), one = constant<T>(1.0);
-  const T sigma = k.roughness, delta = k.overlap;
-  const T e = k.effective_modulus;
-  const T kh = 4.0 / 3.0 * e * vsqrt(k.effective_radius);  // P_H(x) = kh x^(3/2), eq. 28
+  const T sigma = k.roughness, delta = k.overlap, r = k.effective_radius;
+  const T e43 = 4.0 / 3.0 * k.effective_modulus;  // P_H(x) = 4/3 E* sqrt(R*) x^(3/2), eq. 28
   const auto rough = sigma > 0.0;
-  const T s = select(rough, sigma, one);  // avoids 0/0 in smooth lanes
-
-  // Hertz (sigma = 0): the same expressions as HertzNormal, bit for bit.
   const auto touching = delta > 0.0;
-  const T dh = select(touching, delta, zero);
-  const T ah = vsqrt(k.effective_radius * dh);
-  const T hertz_force = 4.0 / 3.0 * e * ah * dh;
-  const T hertz_stiffness = 2.0 * e * ah;
 
+  // Hertz (sigma = 0): the same expressions as HertzNormal, bit for bit. Skipped when every
+  // lane is rough (the common case in a rough study).
+  T hertz_force = zero, hertz_stiffness = zero, ah = zero;
+  bool any_smooth;
+  if constexpr (std::is_same_v<T, double>) any_smooth = !rough;
+  else {
+    any_smooth = false;
+    for (int i = 0; i < simd::kLanes; ++i) any_smooth = any_smooth || !rough[i];
+  }
+  if (any_smooth) {
+    const T dh = select(touching, delta, zero);
+    ah = vsqrt(r * dh);
+    hertz_force = 4.0 / 3.0 * k.effective_modulus * ah * dh;
+    hertz_stiffness = 2.0 * k.effective_modulus * ah;
+  }
+
+  const T s = select(rough, sigma, one);  // avoids 0/0 in smooth lanes
+  // Pair terms: cached by the force loop, computed here otherwise (same expressions, same bits).
+  T inv_s = k.inv_roughness, dph = k.sigma_stiffness;
+  bool given;
+  if constexpr (std::is_same_v<T, double>) given = inv_s > 0.0;
+  else {
+    given = true;
+    for (int i = 0; i < simd::kLanes; ++i) given = given && inv_s[i] > 0.0;
+  }
+  if (!given) {
+    inv_s = one / s;
+    dph = e43 * vsqrt(r * s);
+  }
   // Case I, delta >= sigma: P = P_H(delta) P11*(alpha), alpha = sigma / delta (eq. 38).
   const auto case1 = delta >= s;
   const T d1 = select(case1, delta, s);
   const T alpha = s / d1;
   const T p11 = 1.0 + alpha * (c.c1 + alpha * (c.c2 + alpha * (c.c3 + c.case1_jump)));
   const T dp11 = c.c1 + alpha * (2.0 * c.c2 + alpha * 3.0 * (c.c3 + c.case1_jump));
-  const T sq1 = vsqrt(d1);
-  const T force1 = kh * d1 * sq1 * p11;
-  // dP/d(delta) = kh sqrt(delta) (3/2 P11* - alpha dP11*/d alpha)
-  const T stiff1 = kh * sq1 * (1.5 * p11 - alpha * dp11);
+  const T a1 = vsqrt(r * d1);  // sqrt(R* delta)
+  const T force1 = e43 * d1 * a1 * p11;
+  // dP/d(delta) = 4/3 E* sqrt(R* delta) (3/2 P11* - alpha dP11*/d alpha)
+  const T stiff1 = e43 * a1 * (1.5 * p11 - alpha * dp11);
 
-  // Cases II and III: P = P_H(sigma) P1j*(alpha'), alpha' = delta / sigma (eqs. 41, 42).
-  const T ap = delta / s;
-  const T ph_sigma = kh * s * vsqrt(s);
-  const T dph = kh * vsqrt(s);  // d/d(delta) of P_H(sigma) f(alpha') = kh sqrt(sigma) f'(alpha')
+  // Cases II and III: P = P_H(sigma) P1j*(alpha'), alpha' = delta / sigma (eqs. 41, 42);
+  // dP/d(delta) = 4/3 E* sqrt(R* sigma) dP1j*/d alpha'.
+  const T ap = delta * inv_s;
+  const T ph_sigma = dph * s;
   const T p12 = c.d0 + ap * (c.d1 + ap * c.d2);
   const T dp12 = c.d1 + 2.0 * ap * c.d2;
   const T u = ap * (-1.0 / 3.0);  // (alpha' / -3), 1 at alpha' = -3
@@ -162,22 +194,22 @@ NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPolynomials& c, const N
   const T p13 = select(flat0, constant<T>(c.flat_value[0]),
                        select(flat1, constant<T>(c.flat_value[1]), p13_corr));
   const T dp13 = select(flat0 | flat1, zero, dp13_corr);
-  const auto case2 = delta > 0.0;
   const auto in_reach = ap > -3.0;
 
-  T force = select(case2, ph_sigma * p12, ph_sigma * p13);
-  T stiff = select(case2, dph * dp12, dph * dp13);
+  T force = select(touching, ph_sigma * p12, ph_sigma * p13);
+  T stiff = select(touching, dph * dp12, dph * dp13);
   force = select(case1, force1, force);
   stiff = select(case1, stiff1, stiff);
   force = select(in_reach, vmax(force, zero), zero);
   stiff = select(in_reach, vmax(stiff, zero), zero);
-  const T regime_rough = select(in_reach, select(case1, one, select(case2, constant<T>(2.0), constant<T>(3.0))), zero);
+  const T regime_rough =
+      select(in_reach, select(case1, one, select(touching, constant<T>(2.0), constant<T>(3.0))), zero);
 
   const T out_force = select(rough, force, hertz_force);
   const T out_stiff = select(rough, stiff, hertz_stiffness);
   // Radius of the Hertz contact with the same normal stiffness (k = 2 E* a): Mindlin's k_t = 8 G* a
   // then keeps the Hertz ratio k_t / k_n = 4 G* / E*, which also holds asperity by asperity.
-  const T a_rough = out_stiff / (2.0 * e);
+  const T a_rough = out_stiff * (0.5 / k.effective_modulus);
   return {out_force, out_stiff, select(rough, a_rough, ah),
           select(rough, regime_rough, select(touching, one, zero))};
 }

@@ -8,6 +8,9 @@
 #include <cstdint>
 #include <type_traits>
 
+/// Force inlining of the small templates of the force loop (GCC/Clang).
+#define SDEM_ALWAYS_INLINE __attribute__((always_inline)) inline
+
 namespace sdem::simd {
 
 inline constexpr int kLanes = 4;
