@@ -388,6 +388,9 @@ void Simulation::cache_pair_terms() {
     pairs_.sigma_stiffness.clear();
     return;
   }
+  const RoughGwNormal* law_checks_mu = nullptr;
+  if (const auto* rough_law = std::get_if<RoughGwNormal>(&model_.normal); rough_law && !rough_law->fixed())
+    law_checks_mu = rough_law;
   pairs_.roughness.resize(n);
   pairs_.inv_roughness.resize(n);
   pairs_.sigma_stiffness.resize(n);
@@ -395,6 +398,7 @@ void Simulation::cache_pair_terms() {
     for (std::size_t k = begin; k < end; ++k) {
       const ContactConstants c = pair_constants(pairs_.first[k], pairs_.second[k]);
       pairs_.roughness[k] = c.roughness;
+      if (c.roughness > 0.0 && law_checks_mu) law_checks_mu->check_pair_mu(c.mu, c.roughness, c.effective_radius);
       RoughGwNormal::pair_terms(c.roughness, c.effective_radius,
                                 pairs_table_[c.properties].effective_modulus, pairs_.inv_roughness[k],
                                 pairs_.sigma_stiffness[k]);

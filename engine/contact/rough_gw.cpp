@@ -139,7 +139,7 @@ RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const st
     p.flat_to[i] = 0.0;
     p.flat_value[i] = 0.0;
   }
-  const int n_grid = 6000;
+  const int n_grid = 1500;
   auto grid = [&](int i) { return -3.0 + 3.0 * i / n_grid; };
   double best = p.corrected_case3(-3.0), best_at = -3.0;
   int dips = 0;
@@ -181,17 +181,25 @@ RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const st
   return p;
 }
 
-RoughPolynomials RoughGwNormal::rough_polynomials_or_hertz(double mu) const noexcept {
-  // Only reached for contacts whose mu comes from eq. 18; rebuild checks the range first.
-  try {
-    return rough_polynomials(mu, source);
-  } catch (...) {
-    return rough_polynomials(mu < kMuMin ? kMuMin : kMuMax, source);
+const RoughPolynomials& RoughGwNormal::polynomials_for(double mu) const noexcept {
+  const double t = std::log(mu) / std::log(kMuMax) * (kMuGrid - 1);
+  int i = static_cast<int>(std::nearbyint(t));
+  i = i < 0 ? 0 : (i > kMuGrid - 1 ? kMuGrid - 1 : i);
+  return (*grid_)[static_cast<std::size_t>(i)];
+}
+
+void RoughGwNormal::check_pair_mu(double mu, double sigma, double reff) const {
+  if (!(mu >= kMuMin && mu <= kMuMax)) {
+    throw InputError("materials: eq. 18 gives mu = " + num(mu) + " for a contact with sigma = " + num(sigma) +
+                     " m and R* = " + num(reff) + " m, outside [1, 50] where the " +
+                     std::string(to_string(source)) +
+                     " coefficients hold; change asperity_density or asperity_radius (or give gw_mu)");
   }
 }
 
 void RoughGwNormal::prepare(const PairTable& pairs) {
   fixed_.reset();
+  grid_.reset();
   asperity_density_ = 0.0;
   asperity_radius_ = 0.0;
   if (pairs.count() == 0) return;
@@ -207,6 +215,13 @@ void RoughGwNormal::prepare(const PairTable& pairs) {
   if (first.asperity_density > 0.0) {
     asperity_density_ = first.asperity_density;
     asperity_radius_ = first.asperity_radius;
+    auto grid = std::make_shared<std::vector<RoughPolynomials>>();
+    grid->reserve(kMuGrid);
+    for (int i = 0; i < kMuGrid; ++i) {
+      const double mu = i == kMuGrid - 1 ? kMuMax : std::exp(std::log(kMuMax) * i / (kMuGrid - 1));
+      grid->push_back(rough_polynomials(mu, source));
+    }
+    grid_ = std::move(grid);
   } else {
     fixed_ = rough_polynomials(first.gw_mu, source, "materials/gw_mu");
   }

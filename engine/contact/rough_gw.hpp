@@ -7,7 +7,9 @@
 #include "engine/core/simd.hpp"
 
 #include <cmath>
+#include <memory>
 #include <optional>
+#include <vector>
 #include <string>
 #include <string_view>
 
@@ -75,6 +77,9 @@ struct RoughGwNormal {
   T reach_t(const T& roughness) const noexcept {
     return kReachSigmas * roughness;
   }
+  /// Refuses a contact whose eq. 18 mu lies outside [1, 50] (InputError with the fix).
+  void check_pair_mu(double mu, double sigma, double reff) const;
+
   /// mu of a contact, eq. 18 when asperity statistics are given, else the material's mu.
   template <class T>
   T pair_mu(const T& sigma, const T& reff) const noexcept {
@@ -88,7 +93,7 @@ struct RoughGwNormal {
   NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
     if constexpr (std::is_same_v<T, double>) {
       if (fixed_) return evaluate_with(*fixed_, k);
-      return evaluate_with(rough_polynomials_or_hertz(k.mu), k);
+      return evaluate_with(polynomials_for(k.mu), k);
     } else {
       if (fixed_) return evaluate_with(*fixed_, k);
       // mu varies per contact (eq. 18): one lane at a time, same arithmetic as the scalar path.
@@ -121,9 +126,13 @@ struct RoughGwNormal {
   const std::optional<RoughPolynomials>& fixed() const noexcept { return fixed_; }
 
  private:
-  RoughPolynomials rough_polynomials_or_hertz(double mu) const noexcept;
+  /// Polynomials for a contact whose mu comes from eq. 18: the nearest of kMuGrid log-spaced
+  /// precomputed sets (|d ln mu| <= ln(50) / (2 (kMuGrid - 1)) = 0.19 %).
+  const RoughPolynomials& polynomials_for(double mu) const noexcept;
 
+  static constexpr int kMuGrid = 1025;
   std::optional<RoughPolynomials> fixed_;  ///< one mu for every contact
+  std::shared_ptr<const std::vector<RoughPolynomials>> grid_;  ///< eq. 18: mu per contact
   double asperity_density_ = 0.0;         ///< N of eq. 18 [1/m^2]
   double asperity_radius_ = 0.0;          ///< beta of eq. 18 [m]
 };

@@ -234,3 +234,39 @@ TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[c
   const CaseStatistics cases = contact_cases(sim);
   CHECK(cases.count[0] + cases.count[1] + cases.count[2] == 1);
 }
+
+TEST_CASE("rough-gw with mu from eq. 18 per contact", "[contact][rough][simulation]") {
+  // mu = 8/3 sigma N sqrt(2 R* beta) (eq. 18). Two spheres pressed 1 sigma into each other.
+  const double r = 0.01, sigma_i = 1e-5, beta = 1e-5;
+  const double sigma = std::sqrt(2.0) * sigma_i, reff = 0.5 * r;
+  const double mu_target = 7.0;
+  const double n_asperities = mu_target / (8.0 / 3.0 * sigma * std::sqrt(2.0 * reff * beta));
+  Material m = test::elastic_material(1.0, 0.0);
+  m.asperity_density = n_asperities;
+  m.asperity_radius = beta;
+  auto make = [&](double density_scale) {
+    Material mm = m;
+    mm.asperity_density *= density_scale;
+    Particles p;
+    p.add(0, Vec3(0.0, 0.0, 0.0), r, mm.density, 0, sigma_i);
+    p.add(1, Vec3(2.0 * r - sigma, 0.0, 0.0), r, mm.density, 0, sigma_i);
+    ContactModel model;
+    model.normal = RoughGwNormal{};
+    SimulationConfig c;
+    c.time_step = 1e-7;
+    return std::make_unique<Simulation>(std::move(p), Domain{}, std::vector<Material>{mm}, model, c);
+  };
+  auto sim = make(1.0);
+  sim->compute_forces();
+  const RoughPolynomials exact = rough_polynomials(mu_target, RoughCoefficients::table);
+  const NormalResult want = RoughGwNormal::evaluate_with(
+      exact, NormalKinematics{sigma, reff, test::effective_modulus(m), sigma, mu_target});
+  REQUIRE(sim->pair_contacts().size() == 1);
+  // The law uses the nearest of 1,025 log-spaced mu sets: |d ln mu| <= 0.19 %, so P* moves by
+  // less than 0.1 % (dP*/d ln mu < 0.5 on the tables).
+  CHECK(std::abs(sim->pair_contacts().force[0].x()) == Approx(want.force).epsilon(1e-3));
+  auto too_rough = make(20.0);  // mu = 140
+  CHECK_THROWS_WITH(too_rough->compute_forces(),
+                    Catch::StartsWith("materials: eq. 18 gives mu = 140") &&
+                        Catch::Contains("change asperity_density or asperity_radius"));
+}
