@@ -1,0 +1,102 @@
+// The command line: exit codes (0 ok, 1 runtime failure, 2 bad input), messages, and the
+// `sdem law` CSV against the law evaluated directly.
+#include "engine/contact/rough_gw.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstdio>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+
+namespace {
+
+struct Result {
+  int code;
+  std::string out;
+};
+
+// Runs the sdem binary with arguments (stderr merged into stdout).
+Result run_sdem(const std::string& args) {
+  const std::string cmd = std::string(SDEM_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+}  // namespace
+
+TEST_CASE("sdem --help and subcommand help exit 0", "[cli]") {
+  const Result top = run_sdem("--help");
+  CHECK(top.code == 0);
+  CHECK_THAT(top.out, Catch::Contains("bench") && Catch::Contains("law") && Catch::Contains("demo") &&
+                          Catch::Contains("Exit codes: 0 ok, 1 runtime failure, 2 bad input"));
+  for (const char* sub : {"bench", "law", "demo"}) {
+    const Result r = run_sdem(std::string(sub) + " --help");
+    INFO(sub);
+    CHECK(r.code == 0);
+    CHECK_THAT(r.out, Catch::Contains("--"));
+  }
+}
+
+TEST_CASE("Bad input exits 2 with a message naming the option or line", "[cli][input]") {
+  Result r = run_sdem("frobnicate");
+  CHECK(r.code == 2);
+  r = run_sdem("law --mu 0.5 --sigma 1e-5 --radius 0.005 --modulus 1e9");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--mu: mu = 0.5 is outside [1, 50]"));
+  r = run_sdem("law --mu 10 --sigma -1e-5 --radius 0.005 --modulus 1e9");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--sigma: roughness must be >= 0 m (got -1e-05)"));
+  r = run_sdem("law --mu 10 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients fit");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--coefficients: unknown coefficient source 'fit'"));
+  r = run_sdem("bench --packing /nonexistent.txt");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("/nonexistent.txt: cannot open the packing file"));
+  r = run_sdem("bench --packing " SDEM_TEST_DATA "/bad_line.txt --steps 1");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("bad_line.txt:4: 'x0.2' is not a number"));
+  r = run_sdem("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 1 --law soft");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--law: unknown normal law 'soft'; use hertz or rough-gw"));
+}
+
+TEST_CASE("sdem law prints the law evaluated directly", "[cli][rough]") {
+  const Result r = run_sdem("law --mu 10 --sigma 2e-5 --radius 0.005 --modulus 2e9 --from -6.5e-5 --to 5.5e-5 --points 13");
+  REQUIRE(r.code == 0);
+  std::istringstream in(r.out);
+  std::string line;
+  std::getline(in, line);
+  CHECK(line == "overlap,force,stiffness,case");
+  const sdem::RoughPolynomials p = sdem::rough_polynomials(10.0, sdem::RoughCoefficients::table);
+  int rows = 0;
+  while (std::getline(in, line)) {
+    double d, f, k;
+    char kase[8];
+    REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%7s", &d, &f, &k, kase) == 4);
+    const sdem::NormalResult want =
+        sdem::RoughGwNormal::evaluate_with(p, sdem::NormalKinematics{d, 0.005, 2e9, 2e-5, 10.0});
+    CHECK(f == Approx(want.force).epsilon(1e-9).margin(1e-300));
+    CHECK(k == Approx(want.stiffness).epsilon(1e-9).margin(1e-300));
+    const std::string expected = d >= 2e-5 ? "I" : d > 0 ? "II" : d > -6e-5 ? "III" : "none";
+    CHECK(std::string(kase) == expected);
+    ++rows;
+  }
+  CHECK(rows == 13);
+}
+
+TEST_CASE("sdem bench --json reports the documented keys", "[cli][bench]") {
+  const Result r = run_sdem("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 10 --json");
+  REQUIRE(r.code == 0);
+  for (const char* key : {"\"particles\":2", "\"steps\":10", "\"threads\":1", "\"wall_s\"",
+                          "\"particle_steps_per_s\"", "\"contacts_start\":1", "\"contacts_end\""}) {
+    INFO(key);
+    CHECK_THAT(r.out, Catch::Contains(key));
+  }
+}
