@@ -23,7 +23,9 @@ find_package(Boost 1.74 REQUIRED)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 
 add_library(sdem_warnings INTERFACE)
-target_compile_options(sdem_warnings INTERFACE -Wall -Wextra -Wpedantic)
+target_compile_options(sdem_warnings INTERFACE -Wall -Wextra -Wpedantic
+  # 32-byte vector types in inline functions of one build: the ABI note does not apply.
+  -Wno-psabi)
 if(SDEM_NATIVE)
   target_compile_options(sdem_warnings INTERFACE -march=native)
 endif()
