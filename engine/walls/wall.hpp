@@ -2,6 +2,8 @@
 /// Rigid axis-aligned planar walls, moved at a prescribed velocity or by a stress servo.
 #include "engine/core/types.hpp"
 
+#include <vector>
+
 namespace sdem {
 
 enum class WallControl { velocity, stress };
@@ -21,5 +23,9 @@ struct Wall {
   Index material = 0;           ///< index into the simulation's materials
   double roughness = 0.0;       ///< sigma of the wall surface [m]
 };
+
+/// Six walls enclosing the box [lo, hi] with inward normals, in the order -x, +x, -y, +y, -z, +z
+/// (lower then upper wall of each axis); every other field is copied from `prototype`.
+std::vector<Wall> box_walls(const Vec3& lo, const Vec3& hi, const Wall& prototype);
 
 }  // namespace sdem

@@ -38,21 +38,13 @@ int run_demo(const DemoOptions& o) {
     particles.add(static_cast<Index>(i), x, r, m.density);
   }
   const double extent = side * spacing;
-  std::vector<Wall> walls;
-  for (int q = 0; q < 3; ++q) {
-    for (int sign : {+1, -1}) {
-      Wall w;
-      w.axis = q;
-      w.normal_sign = sign;
-      w.position = sign > 0 ? 0.0 : extent;
-      w.control = WallControl::stress;
-      w.target_stress = o.target_stress;
-      w.max_speed = 0.5;
-      w.relaxation = 0.2;
-      w.material = 1;  // frictionless walls, as in a laboratory cell
-      walls.push_back(w);
-    }
-  }
+  Wall servo;
+  servo.control = WallControl::stress;
+  servo.target_stress = o.target_stress;
+  servo.max_speed = 0.5;
+  servo.relaxation = 0.2;
+  servo.material = 1;  // frictionless walls, as in a laboratory cell
+  const std::vector<Wall> walls = box_walls(Vec3::Zero(), Vec3(extent, extent, extent), servo);
   SimulationConfig config;
   config.threads = o.threads;
   config.local_damping = 0.3;

@@ -17,21 +17,13 @@ TEST_CASE("Servo walls reach their target stress and respect their speed limit",
   Particles p = test::random_gas(300, box, 0.004, 0.006, m.density, 9, d);
   REQUIRE(p.size() == 300);
   const double target = 2e4, vmax = 0.2;
-  std::vector<Wall> walls;
-  for (int q = 0; q < 3; ++q) {
-    for (int sign : {+1, -1}) {
-      Wall w;
-      w.axis = q;
-      w.normal_sign = sign;
-      w.position = sign > 0 ? 0.0 : box;
-      w.control = WallControl::stress;
-      w.target_stress = target;
-      w.max_speed = vmax;
-      w.relaxation = 0.2;
-      w.material = 1;  // frictionless walls, as in a laboratory cell
-      walls.push_back(w);
-    }
-  }
+  Wall servo;
+  servo.control = WallControl::stress;
+  servo.target_stress = target;
+  servo.max_speed = vmax;
+  servo.relaxation = 0.2;
+  servo.material = 1;  // frictionless walls, as in a laboratory cell
+  const std::vector<Wall> walls = box_walls(Vec3::Zero(), Vec3(box, box, box), servo);
   SimulationConfig c;
   c.local_damping = 0.4;
   Material wall_material = m;
