@@ -177,8 +177,19 @@ void Simulation::set_local_damping(double lambda) {
 
 void Simulation::set_friction(double friction) {
   if (!(friction >= 0.0)) throw InputError("friction: must be >= 0 (got " + num(friction) + ")");
-  for (Material& m : materials_) m.friction = friction;
+  std::vector<Material> changed = materials_;
+  for (Material& m : changed) m.friction = friction;
+  set_materials(std::move(changed));
+}
+
+void Simulation::set_materials(std::vector<Material> materials) {
+  if (materials.size() != materials_.size())
+    throw InputError("materials: " + std::to_string(materials.size()) + " given, the simulation has " +
+                     std::to_string(materials_.size()));
+  for (std::size_t m = 0; m < materials.size(); ++m) validate(materials[m], "materials/" + std::to_string(m));
+  materials_ = std::move(materials);
   pairs_table_ = PairTable(materials_);
+  std::visit([this](auto& law) { law.prepare(pairs_table_); }, model_.normal);
 }
 
 void Simulation::set_strain_rate(const Vec3& rate) {

@@ -105,6 +105,8 @@ class Simulation {
   void set_local_damping(double lambda);
   /// Sets friction of every material pair (preparation stages may differ from the test).
   void set_friction(double friction);
+  /// Replaces the materials (same count; validated; the law is re-bound to them).
+  void set_materials(std::vector<Material> materials);
   double skin() const noexcept { return skin_; }
 
   /// Stable time step from the smallest particle and the stiffest current contact.

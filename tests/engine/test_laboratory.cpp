@@ -1,0 +1,162 @@
+// The virtual laboratory: isotropic compression in both cells, oedometer and triaxial loading,
+// and an FCC lattice whose porosity and stress are known exactly.
+#include "engine/core/error.hpp"
+#include "engine/loading/laboratory.hpp"
+#include "ensemble/run/random_stream.hpp"
+#include "tests/support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+
+using namespace sdem;
+
+namespace {
+
+UniformSource stream(std::uint64_t seed, StreamId id) {
+  auto s = std::make_shared<RandomStream>(seed, 0, 0, id);
+  return [s] { return s->uniform(); };
+}
+
+Laboratory make_lab(CellKind cell, std::size_t n, std::uint64_t seed) {
+  SpecimenSpec spec;
+  spec.count = n;
+  spec.sizes.mean = 0.005;
+  spec.sizes.relative_sd = 0.2;
+  spec.solid_fraction = 0.3;
+  spec.periodic = {cell == CellKind::periodic_lateral, cell == CellKind::periodic_lateral, false};
+  Specimen s = generate_specimen(spec, stream(seed, StreamId::sizes), stream(seed, StreamId::positions),
+                                 stream(seed, StreamId::roughness));
+  Material m = test::elastic_material(0.5, 0.3);
+  m.youngs_modulus = 5e8;
+  Material wall = m;
+  wall.friction = 0.0;
+  return Laboratory(std::move(s), cell, {m, wall}, 1, ContactModel{}, SimulationConfig{});
+}
+
+}  // namespace
+
+TEST_CASE("Isotropic compression reaches p0; walls and contacts agree", "[laboratory][isotropic]") {
+  const CellKind cell = GENERATE(CellKind::walls, CellKind::periodic_lateral);
+  Laboratory lab = make_lab(cell, 400, 3);
+  IsotropicSpec iso;
+  iso.pressure = 1e5;
+  iso.friction = 0.1;  // preparation friction differs from the test's 0.3
+  LabRecord last;
+  const StageSummary s = lab.isotropic(iso, [&](const LabRecord& r) { last = r; });
+  INFO("cell " << static_cast<int>(cell) << ", steps " << s.steps);
+  CHECK(last.stage == "isotropic");
+  const Mat3 c = last.stress_contacts;
+  for (int q = 0; q < 3; ++q) CHECK(c(q, q) == Approx(1e5).epsilon(0.01));
+  // In the quasi-static state the wall stresses equal the contact stress (within 2 %).
+  for (std::size_t w = 0; w < lab.simulation().walls().size(); ++w) {
+    const int q = lab.simulation().walls()[w].axis;
+    CHECK(lab.simulation().wall_stress(w) == Approx(c(q, q)).epsilon(0.02));
+  }
+  CHECK(last.unbalanced < 1e-3);
+  CHECK(last.porosity > 0.3);
+  CHECK(last.porosity < 0.5);
+  // The test's friction is back after the preparation.
+  CHECK(lab.simulation().pair_table()(0, 0).friction == 0.3);
+  CHECK(lab.simulation().pair_table()(0, 1).friction == 0.0);
+}
+
+TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "[laboratory][oedometer]") {
+  Laboratory lab = make_lab(CellKind::periodic_lateral, 400, 5);
+  IsotropicSpec iso;
+  iso.pressure = 1e5;
+  lab.isotropic(iso, {});
+  const Vec3 lateral = lab.simulation().domain().length;
+  LoadingSpec load;
+  load.final_strain = 0.02;
+  load.record_every = 0.005;
+  std::vector<LabRecord> records;
+  const double t0 = lab.simulation().time();
+  const StageSummary s = lab.oedometer(load, [&](const LabRecord& r) { records.push_back(r); });
+  REQUIRE(records.size() == 4);
+  // The default rate keeps the inertial number at the limit, computed at the start of the stage.
+  const double rate = records.front().axial_strain / (records.front().time - t0);
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    CHECK(records[i].nominal_strain == Approx(0.005 * (i + 1)).margin(1e-12));
+    CHECK(records[i].axial_strain == Approx(records[i].nominal_strain).epsilon(1e-3));
+    CHECK(records[i].axial_strain == Approx(rate * (records[i].time - t0)).epsilon(1e-9));
+  }
+  CHECK(lab.simulation().domain().length[0] == lateral[0]);  // lateral strain exactly zero
+  CHECK(lab.simulation().domain().length[1] == lateral[1]);
+  // 1D consolidation: the volumetric strain equals the axial strain.
+  CHECK(records.back().volumetric_strain == Approx(records.back().axial_strain).epsilon(1e-9));
+  CHECK(records.back().stress_contacts(2, 2) > 1e5);  // it loads
+  CHECK(s.max_inertial_number <= 1.2e-3);
+}
+
+TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[laboratory][triaxial]") {
+  Laboratory lab = make_lab(CellKind::walls, 400, 7);
+  IsotropicSpec iso;
+  iso.pressure = 1e5;
+  lab.isotropic(iso, {});
+  LoadingSpec load;
+  load.confining = 1e5;
+  load.final_strain = 0.02;
+  load.record_every = 0.002;
+  load.axial_strain_rate = 0.5;
+  std::vector<LabRecord> records;
+  lab.triaxial(load, [&](const LabRecord& r) { records.push_back(r); });
+  REQUIRE(records.size() == 10);
+  for (const LabRecord& r : records) {
+    CHECK(r.stress_walls(0, 0) == Approx(1e5).epsilon(0.01));
+    CHECK(r.stress_walls(1, 1) == Approx(1e5).epsilon(0.01));
+  }
+  CHECK(records.back().stress_walls(2, 2) > 1.1e5);  // deviatoric load builds up
+}
+
+TEST_CASE("FCC lattice: porosity and stress exactly", "[laboratory][measure]") {
+  // Periodic FCC lattice of 4 n^3 equal spheres. Touching: solid fraction pi / (3 sqrt 2).
+  // Compressed by an overlap d: each of the 6 N contacts carries the Hertz force F, and the
+  // Love-Weber stress is isotropic, sigma = 6 N F l / (3 V), l = 2 r - d.
+  const double r = 0.01, d = GENERATE(0.0, 1e-5);
+  const int n = 4;
+  const double a = (2.0 * r - d) * std::sqrt(2.0);  // cubic cell: neighbours at a / sqrt 2
+  Particles p;
+  const Vec3 basis[4] = {Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5), Vec3(0, 0.5, 0.5)};
+  Index id = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        for (const Vec3& b : basis) p.add(id++, a * (Vec3(i, j, k) + b + Vec3(0.25, 0.25, 0.25)), r, 2500.0);
+  Domain dom;
+  dom.periodic = {true, true, true};
+  dom.length = Vec3(n * a, n * a, n * a);
+  Material m = test::elastic_material(1.0, 0.0);
+  Simulation sim(std::move(p), dom, {m}, ContactModel{}, SimulationConfig{});
+  sim.compute_forces();
+  const double v = dom.length.prod();
+  const double N = 4.0 * n * n * n;
+  if (d == 0.0) {
+    CHECK(porosity(sim) == Approx(1.0 - kPi / (3.0 * std::sqrt(2.0))).epsilon(1e-12));
+    CHECK(contact_stress(sim).norm() < 1e-6);  // touching: no force beyond round-off
+  } else {
+    CHECK(coordination(sim).mean == Approx(12.0));
+    const double f = 4.0 / 3.0 * test::effective_modulus(m) * std::sqrt(0.5 * r) * std::pow(d, 1.5);
+    const double expected = 6.0 * N * f * (2.0 * r - d) / (3.0 * v);
+    const Mat3 s = contact_stress(sim);
+    for (int q = 0; q < 3; ++q) CHECK(s(q, q) == Approx(expected).epsilon(1e-9));
+    CHECK(std::abs(s(0, 1)) < 1e-9 * expected);
+    // Porosity: spheres minus the 6 N lens overlaps of height d, exactly.
+    const double h = d / 2.0;  // each sphere loses a cap of height d/2 per contact
+    const double cap = kPi * h * h * (3.0 * r - h) / 3.0;
+    const double solid = N * (4.0 / 3.0 * kPi * r * r * r) - 6.0 * N * 2.0 * cap;
+    CHECK(porosity(sim) == Approx(1.0 - solid / v).epsilon(1e-9));
+  }
+}
+
+TEST_CASE("Laboratory bad input", "[laboratory][input]") {
+  Laboratory lab = make_lab(CellKind::walls, 50, 9);
+  IsotropicSpec iso;
+  iso.pressure = -1.0;
+  CHECK_THROWS_WITH(lab.isotropic(iso, {}), "stages/isotropic/pressure: must be > 0 Pa (got -1)");
+  LoadingSpec load;
+  CHECK_THROWS_WITH(lab.oedometer(load, {}),
+                    "stages/oedometer: needs the periodic-lateral cell (fixed lateral lengths, walls top and bottom)");
+  load.confining = -5.0;
+  CHECK_THROWS_WITH(lab.triaxial(load, {}), "stages/triaxial/confining: must be > 0 Pa (got -5)");
+}
