@@ -4,6 +4,10 @@
 #include "ensemble/bench/bench.hpp"
 #include "ensemble/demo/demo.hpp"
 #include "ensemble/law/law_table.hpp"
+#include "ensemble/run/realisation.hpp"
+#include "ensemble/study/reader.hpp"
+
+#include <fstream>
 
 #include <CLI/CLI.hpp>
 
@@ -77,6 +81,18 @@ int run(int argc, char** argv) {
   auto* to = l->add_option("--to", law.to, "Last overlap [m] (default 3 sigma)");
   l->add_option("--points", law.points, "Number of points")->capture_default_str();
 
+  std::string study_path;
+  auto* v = app.add_subcommand("validate", "Check a study file (every error at once) without running it");
+  v->add_option("STUDY", study_path, "Study JSON file")->required();
+
+  std::string run_path, csv_path;
+  int run_case = 0, run_replicate = 0;
+  auto* r = app.add_subcommand("run", "Run one realisation of a study (the ensemble runner comes with issue 6)");
+  r->add_option("STUDY", run_path, "Study JSON file")->required();
+  r->add_option("--case", run_case, "Case index of the sweep")->capture_default_str();
+  r->add_option("--replicate", run_replicate, "Replicate index")->capture_default_str();
+  r->add_option("--csv", csv_path, "Write the records to this CSV file");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -89,6 +105,57 @@ int run(int argc, char** argv) {
       const BenchResult r = run_bench(bench);
       if (bench_json) std::cout << to_json(r).dump() << '\n';
       else print_bench(r);
+      return kExitOk;
+    }
+    if (v->parsed()) {
+      const StudySpec spec = read_study_file(study_path);
+      const auto cases = expand_cases(spec);
+      std::printf("%s: ok, %zu case(s) x %d realisation(s), %zu stage(s)\n", study_path.c_str(), cases.size(),
+                  spec.realisations, spec.stages.size());
+      return kExitOk;
+    }
+    if (r->parsed()) {
+      const StudySpec spec = read_study_file(run_path);
+      const auto cases = expand_cases(spec);
+      if (run_case < 0 || run_case >= static_cast<int>(cases.size()))
+        throw InputError("--case: must be in [0, " + std::to_string(cases.size() - 1) + "]");
+      if (run_replicate < 0 || run_replicate >= spec.realisations)
+        throw InputError("--replicate: must be in [0, " + std::to_string(spec.realisations - 1) + "]");
+      std::printf("%s: case %d %s, replicate %d\n", run_path.c_str(), run_case,
+                  cases[run_case].parameters.dump().c_str(), run_replicate);
+      std::printf("%-10s %8s %9s %9s %11s %11s %11s %8s %6s %6s %6s %6s %9s\n", "stage", "eps_a", "eps_a_act", "eps_v",
+                  "s_xx[Pa]", "s_yy[Pa]", "s_zz[Pa]", "porosity", "Z", "I", "II", "III", "inertial");
+      const RealisationResult res = run_realisation(cases[run_case].spec, spec.seed, run_case, run_replicate,
+                                                    [](const LabRecord& x) {
+        std::printf("%-10s %8.4f %9.5f %9.5f %11.4g %11.4g %11.4g %8.4f %6.3f %6.3f %6.3f %6.3f %9.2e\n",
+                    x.stage.c_str(), x.nominal_strain, x.axial_strain, x.volumetric_strain, x.stress_contacts(0, 0),
+                    x.stress_contacts(1, 1), x.stress_contacts(2, 2), x.porosity, x.coordination.mean,
+                    x.cases.share[0], x.cases.share[1], x.cases.share[2], x.inertial_number);
+        std::fflush(stdout);
+      });
+      std::printf("done in %.1f s\n", res.seconds);
+      if (!csv_path.empty()) {
+        const std::string tmp = csv_path + ".part";
+        std::ofstream out(tmp);
+        out << "stage,nominal_strain,axial_strain,volumetric_strain,sxx_walls,syy_walls,szz_walls,sxx,syy,szz,sxy,sxz,syz,"
+               "porosity,coordination,mechanical_coordination,case_I_share,case_II_share,case_III_share,"
+               "case_I_force,case_II_force,case_III_force,unbalanced,kinetic_energy,inertial_number,step,time\n";
+        out.precision(10);
+        for (const LabRecord& x : res.records) {
+          const Mat3& c = x.stress_contacts;
+          out << x.stage << ',' << x.nominal_strain << ',' << x.axial_strain << ',' << x.volumetric_strain << ','
+              << x.stress_walls(0, 0) << ',' << x.stress_walls(1, 1) << ',' << x.stress_walls(2, 2) << ',' << c(0, 0)
+              << ',' << c(1, 1) << ',' << c(2, 2) << ',' << 0.5 * (c(0, 1) + c(1, 0)) << ','
+              << 0.5 * (c(0, 2) + c(2, 0)) << ',' << 0.5 * (c(1, 2) + c(2, 1)) << ',' << x.porosity << ','
+              << x.coordination.mean << ',' << x.coordination.mechanical << ',' << x.cases.share[0] << ','
+              << x.cases.share[1] << ',' << x.cases.share[2] << ',' << x.cases.mean_normal_force[0] << ','
+              << x.cases.mean_normal_force[1] << ',' << x.cases.mean_normal_force[2] << ',' << x.unbalanced << ','
+              << x.kinetic_energy << ',' << x.inertial_number << ',' << x.step << ',' << x.time << '\n';
+        }
+        out.close();
+        std::rename(tmp.c_str(), csv_path.c_str());
+        std::printf("records: %s\n", csv_path.c_str());
+      }
       return kExitOk;
     }
     if (l->parsed()) {
@@ -104,6 +171,9 @@ int run(int argc, char** argv) {
   } catch (const InputError& e) {
     std::cerr << "sdem: error: " << e.what() << '\n';
     return kExitBadInput;
+  } catch (const RunFailure& e) {
+    std::cerr << "sdem: run failed: " << e.what() << '\n';
+    return kExitFailure;
   } catch (const std::exception& e) {
     std::cerr << "sdem: failed: " << e.what() << '\n';
     return kExitFailure;

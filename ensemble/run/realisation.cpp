@@ -1,0 +1,57 @@
+#include "ensemble/run/realisation.hpp"
+
+#include "ensemble/run/random_stream.hpp"
+
+#include <chrono>
+#include <memory>
+
+namespace sdem {
+
+RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,
+                                  const RecordSink& on_record) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::uint32_t key_case = spec.paired ? 0u : static_cast<std::uint32_t>(case_index);
+  auto stream = [&](StreamId id) {
+    auto s = std::make_shared<RandomStream>(seed, key_case, static_cast<std::uint32_t>(replicate), id);
+    return UniformSource([s] { return s->uniform(); });
+  };
+  SpecimenSpec sp;
+  sp.count = spec.count;
+  sp.sizes = spec.radius;
+  sp.roughness = spec.roughness;
+  sp.aspect = spec.aspect;
+  sp.solid_fraction = spec.solid_fraction;
+  sp.periodic = {spec.cell == CellKind::periodic_lateral, spec.cell == CellKind::periodic_lateral, false};
+  sp.density = spec.material.density;
+  Specimen specimen = generate_specimen(sp, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
+
+  ContactModel model;
+  if (spec.normal_law == "rough-gw") {
+    RoughGwNormal law;
+    law.source = spec.coefficients;
+    model.normal = law;
+  } else {
+    model.normal = HertzNormal{};
+  }
+  if (spec.rolling) model.rolling = SpringRolling{};
+  SimulationConfig config;
+  config.time_step_safety = spec.time_step_safety;
+  config.skin = spec.skin;
+  config.threads = spec.threads;
+  Laboratory lab(std::move(specimen), spec.cell, {spec.material, spec.wall_material}, 1, model, config);
+
+  RealisationResult out;
+  auto sink = [&](const LabRecord& r) {
+    out.records.push_back(r);
+    if (on_record) on_record(r);
+  };
+  for (const Stage& stage : spec.stages) {
+    if (const auto* iso = std::get_if<IsotropicStage>(&stage)) out.stages.push_back(lab.isotropic(iso->spec, sink));
+    else if (const auto* oed = std::get_if<OedometerStage>(&stage)) out.stages.push_back(lab.oedometer(oed->spec, sink));
+    else out.stages.push_back(lab.triaxial(std::get<TriaxialStage>(stage).spec, sink));
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return out;
+}
+
+}  // namespace sdem

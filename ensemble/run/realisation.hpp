@@ -1,0 +1,22 @@
+#pragma once
+/// One realisation of one case: a pure function of the case's spec, the study seed, the case
+/// index and the replicate index. Random streams are keyed by (seed, case, replicate, stream);
+/// in a paired study (the default) the case index is left out of the key, so replicate r draws
+/// the same sizes, positions and roughness factors in every case.
+#include "engine/loading/laboratory.hpp"
+#include "ensemble/study/study.hpp"
+
+#include <vector>
+
+namespace sdem {
+
+struct RealisationResult {
+  std::vector<LabRecord> records;
+  std::vector<StageSummary> stages;
+  double seconds = 0.0;  ///< wall-clock time [s]
+};
+
+RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,
+                                  const RecordSink& on_record = {});
+
+}  // namespace sdem

@@ -1,0 +1,436 @@
+#include "ensemble/study/reader.hpp"
+
+#include "engine/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <set>
+#include <sstream>
+
+namespace sdem {
+namespace {
+
+using nlohmann::json;
+
+std::string show(const json& v) {
+  std::string s = v.dump();
+  return s.size() > 40 ? s.substr(0, 37) + "..." : s;
+}
+
+std::string fmt(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Walks a JSON document, records problems with their JSON pointer.
+class Reader {
+ public:
+  explicit Reader(std::vector<std::string>& errors) : errors_(errors) {}
+
+  void error(const std::string& path, const std::string& what) { errors_.push_back(path + ": " + what); }
+
+  // Checks that `v` is an object whose keys are all in `allowed`.
+  bool object(const json& v, const std::string& path, const std::vector<std::string>& allowed) {
+    if (!v.is_object()) {
+      error(path.empty() ? "/" : path, "must be an object (got " + show(v) + ")");
+      return false;
+    }
+    for (const auto& [key, value] : v.items()) {
+      if (std::find(allowed.begin(), allowed.end(), key) == allowed.end()) {
+        std::string list;
+        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+        error(path + "/" + key, "unknown key; allowed here: " + list);
+      }
+    }
+    return true;
+  }
+
+  double number(const json& obj, const std::string& path, const std::string& key, double fallback,
+                const std::function<bool(double)>& ok, const std::string& rule) {
+    if (!obj.is_object() || !obj.contains(key)) return fallback;
+    const json& v = obj.at(key);
+    if (!v.is_number()) {
+      error(path + "/" + key, "must be a number (got " + show(v) + ")");
+      return fallback;
+    }
+    const double x = v.get<double>();
+    if (!std::isfinite(x) || !ok(x)) {
+      error(path + "/" + key, rule + " (got " + fmt(x) + ")");
+      return fallback;
+    }
+    return x;
+  }
+
+  std::int64_t integer(const json& obj, const std::string& path, const std::string& key, std::int64_t fallback,
+                       std::int64_t min, std::int64_t max) {
+    if (!obj.is_object() || !obj.contains(key)) return fallback;
+    const json& v = obj.at(key);
+    if (!v.is_number_integer() && !v.is_number_unsigned()) {
+      error(path + "/" + key, "must be an integer (got " + show(v) + ")");
+      return fallback;
+    }
+    const auto x = v.get<std::int64_t>();
+    if (x < min || x > max) {
+      error(path + "/" + key, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "] (got " +
+                                  std::to_string(x) + ")");
+      return fallback;
+    }
+    return x;
+  }
+
+  std::string text(const json& obj, const std::string& path, const std::string& key, const std::string& fallback) {
+    if (!obj.is_object() || !obj.contains(key)) return fallback;
+    const json& v = obj.at(key);
+    if (!v.is_string()) {
+      error(path + "/" + key, "must be a string (got " + show(v) + ")");
+      return fallback;
+    }
+    return v.get<std::string>();
+  }
+
+  // A string from a fixed set of names.
+  std::string choice(const json& obj, const std::string& path, const std::string& key, const std::string& fallback,
+                     const std::vector<std::string>& names) {
+    const std::string s = text(obj, path, key, fallback);
+    if (std::find(names.begin(), names.end(), s) == names.end()) {
+      std::string list;
+      for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+      error(path + "/" + key, "must be one of " + list + " (got \"" + s + "\")");
+      return fallback;
+    }
+    return s;
+  }
+
+  bool boolean(const json& obj, const std::string& path, const std::string& key, bool fallback) {
+    if (!obj.is_object() || !obj.contains(key)) return fallback;
+    const json& v = obj.at(key);
+    if (!v.is_boolean()) {
+      error(path + "/" + key, "must be true or false (got " + show(v) + ")");
+      return fallback;
+    }
+    return v.get<bool>();
+  }
+
+  const json& child(const json& obj, const std::string& key) {
+    static const json empty = json::object();
+    return obj.is_object() && obj.contains(key) ? obj.at(key) : empty;
+  }
+
+ private:
+  std::vector<std::string>& errors_;
+};
+
+auto positive = [](double x) { return x > 0.0; };
+auto non_negative = [](double x) { return x >= 0.0; };
+
+Material read_material(Reader& r, const json& v, const std::string& path, Material m) {
+  r.object(v, path, {"density", "youngs_modulus", "poisson_ratio", "friction", "restitution", "rolling_friction",
+                     "mu", "asperity_density", "asperity_radius"});
+  m.density = r.number(v, path, "density", m.density, positive, "must be > 0 kg/m^3");
+  m.youngs_modulus = r.number(v, path, "youngs_modulus", m.youngs_modulus, positive, "must be > 0 Pa");
+  m.poisson_ratio = r.number(v, path, "poisson_ratio", m.poisson_ratio, [](double x) { return x > -1.0 && x < 0.5; },
+                             "must be in (-1, 0.5)");
+  m.friction = r.number(v, path, "friction", m.friction, non_negative, "must be >= 0");
+  m.restitution = r.number(v, path, "restitution", m.restitution, [](double x) { return x > 0.0 && x <= 1.0; },
+                           "must be in (0, 1]");
+  m.rolling_friction = r.number(v, path, "rolling_friction", m.rolling_friction, non_negative, "must be >= 0");
+  m.gw_mu = r.number(v, path, "mu", m.gw_mu, [](double x) { return x >= 1.0 && x <= 50.0; },
+                     "must be in [1, 50], the range of the paper's coefficients");
+  m.asperity_density = r.number(v, path, "asperity_density", m.asperity_density, non_negative, "must be >= 0 1/m^2");
+  m.asperity_radius = r.number(v, path, "asperity_radius", m.asperity_radius, non_negative, "must be >= 0 m");
+  if ((m.asperity_density > 0.0) != (m.asperity_radius > 0.0))
+    r.error(path + "/asperity_radius", "asperity_density and asperity_radius must be given together (eq. 18)");
+  return m;
+}
+
+Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<std::string>& errors) {
+  const std::size_t before = errors.size();
+  const std::string type = r.choice(v, path, "type", "isotropic", {"isotropic", "oedometer", "triaxial"});
+  if (errors.size() > before) return IsotropicStage{};
+  if (type == "isotropic") {
+    r.object(v, path, {"type", "pressure", "tolerance", "unbalanced", "max_steps", "max_wall_speed", "relaxation",
+                       "local_damping", "friction"});
+    IsotropicStage s;
+    IsotropicSpec& o = s.spec;
+    o.pressure = r.number(v, path, "pressure", o.pressure, positive, "must be > 0 Pa");
+    o.tolerance = r.number(v, path, "tolerance", o.tolerance, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
+    o.unbalanced = r.number(v, path, "unbalanced", o.unbalanced, positive, "must be > 0");
+    o.max_steps = static_cast<std::uint64_t>(r.integer(v, path, "max_steps", static_cast<std::int64_t>(o.max_steps), 1, 1'000'000'000'000LL));
+    o.max_wall_speed = r.number(v, path, "max_wall_speed", o.max_wall_speed, non_negative, "must be >= 0 m/s (0 = automatic)");
+    o.relaxation = r.number(v, path, "relaxation", o.relaxation, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
+    o.local_damping = r.number(v, path, "local_damping", o.local_damping, [](double x) { return x >= 0.0 && x < 1.0; },
+                               "must be in [0, 1)");
+    o.friction = r.number(v, path, "friction", o.friction, [](double x) { return x >= 0.0 || x == -1.0; },
+                          "must be >= 0 (or -1: the material's)");
+    return s;
+  }
+  r.object(v, path, {"type", "final_strain", "record_every", "axial_strain_rate", "confining", "max_inertial_number",
+                     "local_damping", "relaxation"});
+  LoadingSpec o;
+  o.final_strain = r.number(v, path, "final_strain", o.final_strain, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
+  o.record_every = r.number(v, path, "record_every", o.record_every, positive, "must be > 0");
+  o.axial_strain_rate = r.number(v, path, "axial_strain_rate", o.axial_strain_rate, non_negative,
+                                 "must be >= 0 1/s (0 = from max_inertial_number)");
+  o.confining = r.number(v, path, "confining", o.confining, positive, "must be > 0 Pa");
+  o.max_inertial_number = r.number(v, path, "max_inertial_number", o.max_inertial_number, positive, "must be > 0");
+  o.local_damping = r.number(v, path, "local_damping", o.local_damping, [](double x) { return x >= 0.0 && x < 1.0; },
+                             "must be in [0, 1)");
+  o.relaxation = r.number(v, path, "relaxation", o.relaxation, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
+  if (o.record_every > o.final_strain) r.error(path + "/record_every", "must not exceed final_strain");
+  if (type == "oedometer") return OedometerStage{o};
+  return TriaxialStage{o};
+}
+
+std::string cell_name(CellKind c) { return c == CellKind::walls ? "walls" : "periodic-lateral"; }
+std::string distribution_name(SizeDistribution d) {
+  switch (d) {
+    case SizeDistribution::gaussian: return "gaussian";
+    case SizeDistribution::lognormal: return "lognormal";
+    case SizeDistribution::uniform: return "uniform";
+    case SizeDistribution::table: return "table";
+  }
+  return "gaussian";
+}
+
+json material_json(const Material& m) {
+  return {{"density", m.density}, {"youngs_modulus", m.youngs_modulus}, {"poisson_ratio", m.poisson_ratio},
+          {"friction", m.friction}, {"restitution", m.restitution}, {"rolling_friction", m.rolling_friction},
+          {"mu", m.gw_mu}, {"asperity_density", m.asperity_density}, {"asperity_radius", m.asperity_radius}};
+}
+
+}  // namespace
+
+StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
+  Reader r(errors);
+  StudySpec s;
+  if (!r.object(doc, "", {"name", "notes", "seed", "realisations", "database", "paired", "material", "wall_material",
+                          "particles", "roughness", "contact", "specimen", "stages", "simulation", "sweep"}))
+    return s;
+  s.name = r.text(doc, "", "name", s.name);
+  s.notes = r.text(doc, "", "notes", s.notes);
+  s.seed = static_cast<std::uint64_t>(r.integer(doc, "", "seed", 1, 0, std::numeric_limits<std::int64_t>::max()));
+  s.realisations = static_cast<int>(r.integer(doc, "", "realisations", 1, 1, 100000));
+  s.database = r.text(doc, "", "database", s.name + ".db");
+  s.paired = r.boolean(doc, "", "paired", true);
+
+  s.material = read_material(r, r.child(doc, "material"), "/material", Material{});
+  Material wall = s.material;
+  wall.friction = 0.0;
+  s.wall_material = read_material(r, r.child(doc, "wall_material"), "/wall_material", wall);
+  if (s.wall_material.gw_mu != s.material.gw_mu || s.wall_material.asperity_density != s.material.asperity_density ||
+      s.wall_material.asperity_radius != s.material.asperity_radius)
+    r.error("/wall_material/mu", "must equal /material/mu (and the asperity parameters): the rough-gw law uses one mu");
+
+  const json& particles = r.child(doc, "particles");
+  r.object(particles, "/particles", {"count", "radius"});
+  s.count = static_cast<std::size_t>(r.integer(particles, "/particles", "count", 1000, 1, 100'000'000));
+  const json& radius = r.child(particles, "radius");
+  const std::string rp = "/particles/radius";
+  r.object(radius, rp, {"distribution", "mean", "relative_sd", "truncation_sds", "min", "max", "table"});
+  const std::string dist = r.choice(radius, rp, "distribution", "gaussian", {"gaussian", "lognormal", "uniform", "table"});
+  SizeSpec& z = s.radius;
+  z.kind = dist == "lognormal" ? SizeDistribution::lognormal
+           : dist == "uniform" ? SizeDistribution::uniform
+           : dist == "table"   ? SizeDistribution::table
+                               : SizeDistribution::gaussian;
+  z.mean = r.number(radius, rp, "mean", z.mean, positive, "must be > 0 m");
+  z.relative_sd = r.number(radius, rp, "relative_sd", z.relative_sd,
+                           [&](double x) { return x >= 0.0 && (z.kind != SizeDistribution::gaussian || x < 1.0); },
+                           z.kind == SizeDistribution::gaussian ? "must be in [0, 1)" : "must be >= 0");
+  z.truncation_sds = r.number(radius, rp, "truncation_sds", z.truncation_sds, positive, "must be > 0");
+  z.min = r.number(radius, rp, "min", z.min, non_negative, "must be >= 0 m");
+  z.max = r.number(radius, rp, "max", z.max, non_negative, "must be >= 0 m");
+  if (radius.is_object() && radius.contains("table")) {
+    const json& t = radius.at("table");
+    if (!t.is_array() || t.empty()) r.error(rp + "/table", "must be a non-empty array of {\"radius\": m, \"fraction\": -}");
+    else
+      for (std::size_t i = 0; i < t.size(); ++i) {
+        const std::string tp = rp + "/table/" + std::to_string(i);
+        r.object(t[i], tp, {"radius", "fraction"});
+        z.table_radius.push_back(r.number(t[i], tp, "radius", 0.0, positive, "must be > 0 m"));
+        z.table_fraction.push_back(r.number(t[i], tp, "fraction", 0.0, non_negative, "must be >= 0"));
+      }
+  }
+  try {
+    validate(z, rp);
+  } catch (const InputError& e) {
+    errors.push_back(e.what());
+  }
+
+  const json& rough = r.child(doc, "roughness");
+  r.object(rough, "/roughness", {"relative", "cv"});
+  s.roughness.relative = r.number(rough, "/roughness", "relative", 0.0, non_negative, "must be >= 0 (sigma_i / R_i)");
+  s.roughness.cv = r.number(rough, "/roughness", "cv", 0.0, non_negative, "must be >= 0");
+
+  const json& contact = r.child(doc, "contact");
+  r.object(contact, "/contact", {"normal", "coefficients", "rolling"});
+  s.normal_law = r.choice(contact, "/contact", "normal", "rough-gw", {"hertz", "rough-gw"});
+  s.coefficients = r.choice(contact, "/contact", "coefficients", "table", {"table", "closed-form"}) == "table"
+                       ? RoughCoefficients::table
+                       : RoughCoefficients::closed_form;
+  s.rolling = r.boolean(contact, "/contact", "rolling", false);
+
+  const json& specimen = r.child(doc, "specimen");
+  r.object(specimen, "/specimen", {"cell", "aspect", "solid_fraction"});
+  s.cell = r.choice(specimen, "/specimen", "cell", "periodic-lateral", {"walls", "periodic-lateral"}) == "walls"
+               ? CellKind::walls
+               : CellKind::periodic_lateral;
+  s.solid_fraction = r.number(specimen, "/specimen", "solid_fraction", s.solid_fraction,
+                              [](double x) { return x > 0.0 && x <= 0.45; },
+                              "must be in (0, 0.45]: random placement jams near 0.38; the isotropic stage densifies");
+  if (specimen.is_object() && specimen.contains("aspect")) {
+    const json& a = specimen.at("aspect");
+    if (!a.is_array() || a.size() != 3 || !std::all_of(a.begin(), a.end(), [](const json& x) { return x.is_number() && x.get<double>() > 0.0; }))
+      r.error("/specimen/aspect", "must be three positive numbers [x, y, z] (got " + show(a) + ")");
+    else
+      s.aspect = Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+  }
+
+  if (doc.contains("stages")) {
+    const json& st = doc.at("stages");
+    if (!st.is_array() || st.empty()) r.error("/stages", "must be a non-empty array of stages");
+    else
+      for (std::size_t i = 0; i < st.size(); ++i) s.stages.push_back(read_stage(r, st[i], "/stages/" + std::to_string(i), errors));
+  } else {
+    r.error("/stages", "missing: give at least an isotropic stage, e.g. [{\"type\": \"isotropic\", \"pressure\": 5e5}]");
+  }
+  if (!s.stages.empty() && !std::holds_alternative<IsotropicStage>(s.stages.front()))
+    r.error("/stages/0/type", "the first stage must be \"isotropic\" (it brings the specimen to equilibrium)");
+  for (std::size_t i = 0; i < s.stages.size(); ++i) {
+    const std::string p = "/stages/" + std::to_string(i);
+    if (std::holds_alternative<OedometerStage>(s.stages[i]) && s.cell != CellKind::periodic_lateral)
+      r.error(p + "/type", "oedometer needs /specimen/cell \"periodic-lateral\"");
+    if (std::holds_alternative<TriaxialStage>(s.stages[i]) && s.cell != CellKind::walls)
+      r.error(p + "/type", "triaxial needs /specimen/cell \"walls\"");
+  }
+
+  const json& sim = r.child(doc, "simulation");
+  r.object(sim, "/simulation", {"time_step_safety", "skin", "threads"});
+  s.time_step_safety = r.number(sim, "/simulation", "time_step_safety", s.time_step_safety,
+                                [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
+  s.skin = r.number(sim, "/simulation", "skin", s.skin, non_negative, "must be >= 0 m (0 = r_min / 4)");
+  s.threads = static_cast<int>(r.integer(sim, "/simulation", "threads", 1, 1, 1024));
+
+  if (doc.contains("sweep")) {
+    const json& sw = doc.at("sweep");
+    if (!sw.is_object()) r.error("/sweep", "must be an object {\"/json/pointer\": [values, ...]}");
+    else
+      for (const auto& [key, values] : sw.items()) {
+        if (key.empty() || key[0] != '/') {
+          r.error("/sweep", "\"" + key + "\" must be a JSON pointer into the study, e.g. \"/roughness/relative\"");
+          continue;
+        }
+        if (!values.is_array() || values.empty()) {
+          r.error("/sweep", "\"" + key + "\" must map to a non-empty array of values");
+          continue;
+        }
+        s.sweep.push_back({key, std::vector<json>(values.begin(), values.end())});
+      }
+  }
+  return s;
+}
+
+json to_json(const StudySpec& s) {
+  json stages = json::array();
+  for (const Stage& st : s.stages) {
+    if (const auto* iso = std::get_if<IsotropicStage>(&st)) {
+      const IsotropicSpec& o = iso->spec;
+      stages.push_back({{"type", "isotropic"}, {"pressure", o.pressure}, {"tolerance", o.tolerance},
+                        {"unbalanced", o.unbalanced}, {"max_steps", o.max_steps}, {"max_wall_speed", o.max_wall_speed},
+                        {"relaxation", o.relaxation}, {"local_damping", o.local_damping}, {"friction", o.friction}});
+    } else {
+      const bool oed = std::holds_alternative<OedometerStage>(st);
+      const LoadingSpec& o = oed ? std::get<OedometerStage>(st).spec : std::get<TriaxialStage>(st).spec;
+      stages.push_back({{"type", oed ? "oedometer" : "triaxial"}, {"final_strain", o.final_strain},
+                        {"record_every", o.record_every}, {"axial_strain_rate", o.axial_strain_rate},
+                        {"confining", o.confining}, {"max_inertial_number", o.max_inertial_number},
+                        {"local_damping", o.local_damping}, {"relaxation", o.relaxation}});
+    }
+  }
+  json radius = {{"distribution", distribution_name(s.radius.kind)}, {"mean", s.radius.mean},
+                 {"relative_sd", s.radius.relative_sd}, {"truncation_sds", s.radius.truncation_sds},
+                 {"min", s.radius.min}, {"max", s.radius.max}};
+  if (s.radius.kind == SizeDistribution::table) {
+    radius["table"] = json::array();
+    for (std::size_t i = 0; i < s.radius.table_radius.size(); ++i)
+      radius["table"].push_back({{"radius", s.radius.table_radius[i]}, {"fraction", s.radius.table_fraction[i]}});
+  }
+  json sweep = json::object();
+  for (const SweepParameter& p : s.sweep) sweep[p.path] = p.values;
+  return {{"name", s.name}, {"notes", s.notes}, {"seed", s.seed}, {"realisations", s.realisations},
+          {"database", s.database}, {"paired", s.paired},
+          {"material", material_json(s.material)}, {"wall_material", material_json(s.wall_material)},
+          {"particles", {{"count", s.count}, {"radius", radius}}},
+          {"roughness", {{"relative", s.roughness.relative}, {"cv", s.roughness.cv}}},
+          {"contact", {{"normal", s.normal_law}, {"coefficients", std::string(to_string(s.coefficients))}, {"rolling", s.rolling}}},
+          {"specimen", {{"cell", cell_name(s.cell)}, {"aspect", {s.aspect.x(), s.aspect.y(), s.aspect.z()}},
+                        {"solid_fraction", s.solid_fraction}}},
+          {"stages", stages},
+          {"simulation", {{"time_step_safety", s.time_step_safety}, {"skin", s.skin}, {"threads", s.threads}}},
+          {"sweep", sweep}};
+}
+
+std::vector<StudyCase> expand_cases(const StudySpec& spec) {
+  json base = to_json(spec);
+  base["sweep"] = json::object();
+  std::size_t total = 1;
+  for (const SweepParameter& p : spec.sweep) total *= p.values.size();
+  std::vector<StudyCase> cases;
+  std::vector<std::string> errors;
+  for (std::size_t c = 0; c < total; ++c) {
+    json doc = base;
+    StudyCase sc;
+    sc.index = static_cast<int>(c);
+    std::size_t rest = c;
+    for (std::size_t i = spec.sweep.size(); i-- > 0;) {
+      const SweepParameter& p = spec.sweep[i];
+      const json& value = p.values[rest % p.values.size()];
+      rest /= p.values.size();
+      const json::json_pointer ptr(p.path);
+      if (!base.contains(ptr)) {
+        errors.push_back("/sweep: \"" + p.path + "\" names no key of the study (see docs/STUDY.md for the keys)");
+        continue;
+      }
+      doc[ptr] = value;
+      sc.parameters[p.path] = value;
+    }
+    std::vector<std::string> case_errors;
+    sc.spec = parse_study(doc, case_errors);
+    for (const std::string& e : case_errors) errors.push_back("case " + std::to_string(c) + " " + sc.parameters.dump() + ": " + e);
+    cases.push_back(std::move(sc));
+  }
+  if (!errors.empty()) {
+    std::sort(errors.begin(), errors.end());
+    errors.erase(std::unique(errors.begin(), errors.end()), errors.end());
+    std::string all;
+    for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
+    throw InputError(all);
+  }
+  return cases;
+}
+
+StudySpec read_study_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path + ": cannot open the study file");
+  json doc;
+  try {
+    doc = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw InputError(path + ": not valid JSON: " + e.what());
+  }
+  std::vector<std::string> errors;
+  StudySpec spec = parse_study(doc, errors);
+  if (!errors.empty()) {
+    std::string all;
+    for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
+    throw InputError(all);
+  }
+  expand_cases(spec);  // every case of the sweep must be valid too
+  return spec;
+}
+
+}  // namespace sdem

@@ -1,0 +1,34 @@
+#pragma once
+/// Reading and writing studies. The reader tracks the JSON pointer of every value, collects every
+/// error (not only the first), refuses unknown keys and says how to fix each problem:
+/// `/particles/radius/relative_sd: must be in [0, 1) (got 1.3)`.
+#include "ensemble/study/study.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace sdem {
+
+/// Parses a study; appends one message per problem to `errors` (the spec is meaningful only when
+/// none were added).
+StudySpec parse_study(const nlohmann::json& doc, std::vector<std::string>& errors);
+
+/// Reads and validates a study file, then every case of its sweep; InputError listing every
+/// problem (one per line) if there is any.
+StudySpec read_study_file(const std::string& path);
+
+/// The normalised study: every key, defaults filled in. parse(to_json(spec)) == spec.
+nlohmann::json to_json(const StudySpec& spec);
+
+/// The cases of the sweep (Cartesian product, first parameter slowest), each a full spec, and
+/// their parameter values as a JSON object {path: value}.
+struct StudyCase {
+  int index = 0;
+  nlohmann::json parameters = nlohmann::json::object();
+  StudySpec spec;
+};
+std::vector<StudyCase> expand_cases(const StudySpec& spec);
+
+}  // namespace sdem

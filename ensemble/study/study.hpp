@@ -1,0 +1,65 @@
+#pragma once
+/// A study: one JSON document describing material, particles, roughness, contact law, specimen,
+/// stages, recording, realisations, seed, output database and a sweep. docs/STUDY.md lists every
+/// key with unit, default and range. Plain structs; the reader (reader.hpp) fills them.
+#include "engine/contact/rough_gw.hpp"
+#include "engine/core/material.hpp"
+#include "engine/loading/laboratory.hpp"
+#include "engine/setup/specimen.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace sdem {
+
+struct IsotropicStage {
+  IsotropicSpec spec;
+};
+struct OedometerStage {
+  LoadingSpec spec;
+};
+struct TriaxialStage {
+  LoadingSpec spec;
+};
+using Stage = std::variant<IsotropicStage, OedometerStage, TriaxialStage>;
+
+/// One parameter of the sweep: a JSON pointer into the normalised study and its values.
+struct SweepParameter {
+  std::string path;                   ///< e.g. "/roughness/relative"
+  std::vector<nlohmann::json> values;
+};
+
+struct StudySpec {
+  std::string name = "study";
+  std::string notes;                  ///< the study's choices and their reasons
+  std::uint64_t seed = 1;
+  int realisations = 1;
+  std::string database = "study.db";
+  bool paired = true;                 ///< replicate r draws the same sizes and positions in every case
+
+  Material material;                  ///< the spheres
+  Material wall_material;             ///< the walls (frictionless by default)
+  std::size_t count = 1000;
+  SizeSpec radius;
+  RoughnessSpec roughness;
+  std::string normal_law = "rough-gw";          ///< "hertz" or "rough-gw"
+  RoughCoefficients coefficients = RoughCoefficients::table;
+  bool rolling = false;
+
+  CellKind cell = CellKind::periodic_lateral;
+  Vec3 aspect = Vec3(1.0, 1.0, 2.0);
+  double solid_fraction = 0.35;
+
+  std::vector<Stage> stages;
+  double time_step_safety = 0.2;      ///< [-]
+  double skin = 0.0;                  ///< [m]; 0 = r_min / 4
+  int threads = 1;                    ///< threads inside one realisation
+
+  std::vector<SweepParameter> sweep;
+};
+
+}  // namespace sdem

@@ -1,0 +1,83 @@
+// Study files: every invalid fixture gives exactly its expected error; the normalised spec
+// round-trips; the sweep expands to the Cartesian product; one realisation is the same for any
+// thread count.
+#include "engine/core/error.hpp"
+#include "ensemble/run/realisation.hpp"
+#include "ensemble/study/reader.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+using namespace sdem;
+
+namespace {
+std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+}  // namespace
+
+TEST_CASE("Every invalid study fixture gives its exact error", "[study][input]") {
+  const std::filesystem::path dir = std::filesystem::path(SDEM_TEST_DATA) / "invalid";
+  int fixtures = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() != ".json") continue;
+    ++fixtures;
+    const std::string expected = slurp(std::filesystem::path(entry.path()).replace_extension(".txt"));
+    INFO(entry.path().filename().string());
+    try {
+      read_study_file(entry.path().string());
+      FAIL("no error");
+    } catch (const InputError& e) {
+      if (expected == "NOTJSON") CHECK_THAT(e.what(), Catch::StartsWith(entry.path().string() + ": not valid JSON"));
+      else CHECK(std::string(e.what()) == expected);
+    }
+  }
+  CHECK(fixtures >= 10);
+}
+
+TEST_CASE("The normalised study round-trips and the sweep is a Cartesian product", "[study]") {
+  const StudySpec spec = read_study_file(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
+  const nlohmann::json normal = to_json(spec);
+  std::vector<std::string> errors;
+  const StudySpec again = parse_study(normal, errors);
+  CHECK(errors.empty());
+  CHECK(to_json(again) == normal);
+  CHECK(normal["particles"]["radius"]["truncation_sds"] == 2.0);  // defaults are filled in
+  CHECK(normal["wall_material"]["friction"] == 0.0);
+  // Two parameters: 2 x 3 cases, the first parameter slowest.
+  StudySpec two = spec;
+  two.sweep.push_back({"/material/friction", {0.1, 0.2, 0.3}});
+  const auto cases = expand_cases(two);
+  REQUIRE(cases.size() == 6);
+  CHECK(cases[0].parameters == nlohmann::json({{"/roughness/relative", 0.0}, {"/material/friction", 0.1}}));
+  CHECK(cases[4].parameters == nlohmann::json({{"/roughness/relative", 0.005}, {"/material/friction", 0.2}}));
+  CHECK(cases[4].spec.roughness.relative == 0.005);
+  CHECK(cases[4].spec.material.friction == 0.2);
+}
+
+TEST_CASE("A realisation is the same for 1 and 2 threads, and paired across cases", "[study][determinism]") {
+  StudySpec spec = read_study_file(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
+  const auto cases = expand_cases(spec);
+  StudySpec one = cases[1].spec, two = cases[1].spec;
+  one.threads = 1;
+  two.threads = 2;
+  const RealisationResult a = run_realisation(one, spec.seed, 1, 0);
+  const RealisationResult b = run_realisation(two, spec.seed, 1, 0);
+  REQUIRE(a.records.size() == 3);  // end of isotropic, 0.005, 0.01
+  REQUIRE(b.records.size() == a.records.size());
+  for (std::size_t i = 0; i < a.records.size(); ++i) {
+    CHECK(a.records[i].step == b.records[i].step);
+    CHECK(std::memcmp(a.records[i].stress_contacts.data(), b.records[i].stress_contacts.data(), 9 * sizeof(double)) == 0);
+    CHECK(a.records[i].porosity == b.records[i].porosity);
+  }
+  // Another replicate draws another specimen.
+  const RealisationResult c = run_realisation(one, spec.seed, 1, 1);
+  CHECK(c.records.front().porosity != a.records.front().porosity);
+}
