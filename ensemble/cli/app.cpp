@@ -7,6 +7,7 @@
 #include "ensemble/run/realisation.hpp"
 #include "ensemble/study/reader.hpp"
 
+#include <algorithm>
 #include <fstream>
 
 #include <CLI/CLI.hpp>
@@ -169,7 +170,17 @@ int run(int argc, char** argv) {
       return run_demo(demo) == 0 ? kExitOk : kExitFailure;
     }
   } catch (const InputError& e) {
-    std::cerr << "sdem: error: " << e.what() << '\n';
+    const std::string what = e.what();
+    if (what.find('\n') == std::string::npos) {
+      std::cerr << "sdem: error: " << what << '\n';
+    } else {  // several problems: one per line
+      std::cerr << "sdem: error: " << std::count(what.begin(), what.end(), '\n') + 1 << " problems:\n  ";
+      for (char c : what) {
+        std::cerr << c;
+        if (c == '\n') std::cerr << "  ";
+      }
+      std::cerr << '\n';
+    }
     return kExitBadInput;
   } catch (const RunFailure& e) {
     std::cerr << "sdem: run failed: " << e.what() << '\n';
