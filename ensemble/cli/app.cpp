@@ -4,7 +4,9 @@
 #include "ensemble/bench/bench.hpp"
 #include "ensemble/demo/demo.hpp"
 #include "ensemble/law/law_table.hpp"
+#include "ensemble/run/ensemble.hpp"
 #include "ensemble/run/realisation.hpp"
+#include "ensemble/stats/summary.hpp"
 #include "ensemble/study/reader.hpp"
 
 #include <algorithm>
@@ -86,13 +88,25 @@ int run(int argc, char** argv) {
   auto* v = app.add_subcommand("validate", "Check a study file (every error at once) without running it");
   v->add_option("STUDY", study_path, "Study JSON file")->required();
 
-  std::string run_path, csv_path;
+  std::string run_path, csv_path, shard_text;
   int run_case = 0, run_replicate = 0;
-  auto* r = app.add_subcommand("run", "Run one realisation of a study (the ensemble runner comes with issue 6)");
+  EnsembleOptions ens;
+  auto* r = app.add_subcommand("run", "Run every realisation of every case of a study into its SQLite database "
+                                      "(resumable); with --case/--replicate, one realisation without a database");
   r->add_option("STUDY", run_path, "Study JSON file")->required();
-  r->add_option("--case", run_case, "Case index of the sweep")->capture_default_str();
-  r->add_option("--replicate", run_replicate, "Replicate index")->capture_default_str();
-  r->add_option("--csv", csv_path, "Write the records to this CSV file");
+  r->add_option("--db", ens.database, "Database (default: the study's `database`)");
+  r->add_option("--threads", ens.threads, "Realisations run at once (0 = all cores)")->capture_default_str();
+  r->add_option("--shard", shard_text, "K/N: run this machine's share of the realisations into its own database");
+  r->add_flag("--quiet", ens.quiet, "No progress on stderr");
+  r->add_flag("--new", ens.start_new, "Replace an existing database");
+  auto* rc = r->add_option("--case", run_case, "Single mode: case index of the sweep");
+  auto* rr = r->add_option("--replicate", run_replicate, "Single mode: replicate index");
+  r->add_option("--csv", csv_path, "Single mode: write the records to this CSV file");
+
+  std::string summary_db, summary_format = "table";
+  auto* su = app.add_subcommand("summary", "Per case: realisations done / failed, and mean, sd, 95 % CI of each scalar");
+  su->add_option("--db", summary_db, "Result database")->required();
+  su->add_option("--format", summary_format, "table, csv or json")->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -114,6 +128,28 @@ int run(int argc, char** argv) {
       std::printf("%s: ok, %zu case(s) x %d realisation(s), %zu stage(s)\n", study_path.c_str(), cases.size(),
                   spec.realisations, spec.stages.size());
       return kExitOk;
+    }
+    if (su->parsed()) {
+      write_summary(summary_db, summary_format, std::cout);
+      return kExitOk;
+    }
+    if (r->parsed() && rc->count() == 0 && rr->count() == 0) {
+      ens.study = run_path;
+      if (!shard_text.empty()) {
+        const auto slash = shard_text.find('/');
+        try {
+          if (slash == std::string::npos) throw std::invalid_argument(shard_text);
+          ens.shard = std::stoi(shard_text.substr(0, slash));
+          ens.shards = std::stoi(shard_text.substr(slash + 1));
+        } catch (const std::exception&) {
+          throw InputError("--shard: must be K/N, e.g. 0/4 (got " + shard_text + ")");
+        }
+      }
+      const EnsembleOutcome res = run_ensemble(ens);
+      if (!ens.quiet)
+        std::fprintf(stderr, "sdem run: %d done, %d failed, %d already there; %.1f s (writing %.2f s)\n", res.done,
+                     res.failed, res.skipped, res.seconds, res.write_seconds);
+      return res.failed > 0 ? kExitFailure : kExitOk;
     }
     if (r->parsed()) {
       const StudySpec spec = read_study_file(run_path);

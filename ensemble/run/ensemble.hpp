@@ -1,0 +1,30 @@
+#pragma once
+/// `sdem run`: every realisation of every case of a study, in parallel (oneTBB pipeline: plan ->
+/// realisations in parallel -> one writer in plan order), into the study's SQLite database.
+/// Resumable: finished realisations are kept, interrupted ones redone, nothing duplicated.
+#include <string>
+
+namespace sdem {
+
+struct EnsembleOptions {
+  std::string study;
+  std::string database;  ///< empty: the study's `database`
+  int threads = 0;       ///< realisations run concurrently; 0 = all cores
+  int shard = 0;         ///< this machine's share K of N: realisations with (case x R + replicate) % N == K
+  int shards = 1;
+  bool quiet = false;
+  bool start_new = false;
+};
+
+struct EnsembleOutcome {
+  int planned = 0;  ///< realisations of this shard
+  int skipped = 0;  ///< already in the database
+  int done = 0;
+  int failed = 0;
+  double seconds = 0.0;
+  double write_seconds = 0.0;  ///< time spent writing results
+};
+
+EnsembleOutcome run_ensemble(const EnsembleOptions& options);
+
+}  // namespace sdem

@@ -1,0 +1,32 @@
+#include "ensemble/stats/stats.hpp"
+
+#include <boost/math/distributions/students_t.hpp>
+
+#include <cmath>
+
+namespace sdem {
+
+double student_t_quantile(double level, double dof) {
+  const boost::math::students_t_distribution<double> t(dof);
+  return boost::math::quantile(t, 0.5 * (1.0 + level));
+}
+
+SampleStats sample_stats(const std::vector<double>& x, double level) {
+  SampleStats s;
+  s.n = x.size();
+  if (s.n == 0) return s;
+  // Two-pass mean and variance (stable).
+  for (double v : x) s.mean += v;
+  s.mean /= static_cast<double>(s.n);
+  s.lower = s.upper = s.mean;
+  if (s.n < 2) return s;
+  double ss = 0.0;
+  for (double v : x) ss += (v - s.mean) * (v - s.mean);
+  s.sd = std::sqrt(ss / static_cast<double>(s.n - 1));
+  const double half = student_t_quantile(level, static_cast<double>(s.n - 1)) * s.sd / std::sqrt(static_cast<double>(s.n));
+  s.lower = s.mean - half;
+  s.upper = s.mean + half;
+  return s;
+}
+
+}  // namespace sdem

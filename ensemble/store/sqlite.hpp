@@ -1,0 +1,67 @@
+#pragma once
+/// Thin RAII over the SQLite C API: Database (one connection), Statement (prepared once, reset
+/// after each use), Transaction (BEGIN IMMEDIATE; rolls back in its destructor unless committed,
+/// and that destructor never throws). Errors throw RunFailure with SQLite's message.
+#include <sqlite3.h>
+
+#include <cstdint>
+#include <string>
+
+namespace sdem::sql {
+
+class Database {
+ public:
+  explicit Database(const std::string& path, bool read_only = false);
+  ~Database();
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  void exec(const std::string& sql);
+  sqlite3* handle() const noexcept { return db_; }
+  const std::string& path() const noexcept { return path_; }
+
+ private:
+  sqlite3* db_ = nullptr;
+  std::string path_;
+};
+
+class Statement {
+ public:
+  Statement(Database& db, const std::string& sql);
+  ~Statement();
+  Statement(const Statement&) = delete;
+  Statement& operator=(const Statement&) = delete;
+
+  Statement& bind(int index, double v);
+  Statement& bind(int index, std::int64_t v);
+  Statement& bind(int index, int v) { return bind(index, static_cast<std::int64_t>(v)); }
+  Statement& bind(int index, const std::string& v);
+  Statement& bind_null(int index);
+  /// Steps once; true while a row is available.
+  bool step();
+  /// Runs a statement that returns no rows, then resets it.
+  void run();
+  void reset();
+
+  double column_double(int i) const;
+  std::int64_t column_int(int i) const;
+  std::string column_text(int i) const;
+  bool column_is_null(int i) const;
+
+ private:
+  Database& db_;
+  sqlite3_stmt* stmt_ = nullptr;
+};
+
+class Transaction {
+ public:
+  explicit Transaction(Database& db);
+  ~Transaction();
+  void commit();
+
+ private:
+  Database& db_;
+  bool done_ = false;
+};
+
+}  // namespace sdem::sql

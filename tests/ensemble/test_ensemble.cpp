@@ -1,0 +1,130 @@
+// The ensemble runner on the smoke study: identical databases for 1 and 2 threads, resume after
+// a kill in the middle of a transaction (no loss, no duplicates), refusal of another study's
+// database, statistics against exact values, and the SQL views against the command's numbers.
+#include "ensemble/stats/stats.hpp"
+#include "ensemble/store/store.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+using namespace sdem;
+
+namespace {
+
+int run(const std::string& args, std::string* output = nullptr) {
+  const std::string cmd = std::string(SDEM_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = pclose(pipe);
+  if (output) *output = out;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string temp(const std::string& name) {
+  const auto p = std::filesystem::temp_directory_path() / ("sdem_test_" + name);
+  for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
+  return p.string();
+}
+
+// Every row of a query, as text.
+std::vector<std::string> rows(const std::string& db_path, const std::string& query) {
+  auto db = open_results(db_path);
+  sql::Statement q(*db, query);
+  std::vector<std::string> out;
+  while (q.step()) {
+    std::string row;
+    for (int i = 0; i < 8; ++i) row += q.column_text(i) + "|";
+    out.push_back(row);
+  }
+  return out;
+}
+
+const std::string kSmoke = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
+
+}  // namespace
+
+TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][determinism]") {
+  const std::string a = temp("t1.db"), b = temp("t2.db");
+  REQUIRE(run("run " + kSmoke + " --db " + a + " --threads 1 --quiet") == 0);
+  REQUIRE(run("run " + kSmoke + " --db " + b + " --threads 2 --quiet") == 0);
+  const std::string records = "SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 "
+                              "FROM records ORDER BY 1, 2, 3, 6";
+  const auto ra = rows(a, records), rb = rows(b, records);
+  CHECK(ra.size() == 2 * 3 * 9 * record_quantities().size());  // cases x replicates x records x quantities
+  CHECK(ra == rb);
+  const std::string scalars = "SELECT case_index, replicate, name, printf('%.17g', value), 0, 0, 0, 0 FROM scalars ORDER BY 1, 2, 3";
+  CHECK(rows(a, scalars) == rows(b, scalars));
+  const std::string hist = "SELECT case_index, replicate, record_index, bin, count, printf('%.17g', mean_force), 0, 0 "
+                           "FROM histograms ORDER BY 1, 2, 3, 4";
+  CHECK(rows(a, hist) == rows(b, hist));
+}
+
+TEST_CASE("A run killed mid-transaction resumes without loss or duplicates", "[ensemble][resume]") {
+  const std::string db = temp("resume.db");
+  // The third realisation's transaction is cut in the middle by the process's death (exit 9).
+  CHECK(run("run " + kSmoke + " --db " + db + " --threads 1 --quiet", nullptr) == 0);  // reference count
+  const auto full = rows(db, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records");
+  const std::string db3 = temp("resume3.db");
+  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + kSmoke +
+                                  " --db " + db3 + " --threads 1 --quiet > /dev/null 2>&1").c_str());
+  CHECK(WEXITSTATUS(killed) == 9);
+  CHECK(rows(db3, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM realisations")[0] == "2|0|0|0|0|0|0|0|");
+  std::string out;
+  CHECK(run("run " + kSmoke + " --db " + db3 + " --threads 2", &out) == 0);
+  CHECK_THAT(out, Catch::Contains("4 done, 0 failed, 2 already there"));
+  CHECK(rows(db3, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM realisations")[0] == "6|0|0|0|0|0|0|0|");
+  CHECK(rows(db3, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records") == full);
+  // Running again does nothing.
+  CHECK(run("run " + kSmoke + " --db " + db3, &out) == 0);
+  CHECK_THAT(out, Catch::Contains("0 done, 0 failed, 6 already there"));
+}
+
+TEST_CASE("A database of another study is refused", "[ensemble][input]") {
+  const std::string db = temp("other.db");
+  REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
+  std::string out;
+  CHECK(run("run " + std::string(SDEM_TEST_DATA) + "/studies/tiny.json --db " + db + " --quiet", &out) == 2);
+  CHECK_THAT(out, Catch::Contains("this database holds the results of a different study") &&
+                      Catch::Contains("--new to replace it"));
+}
+
+TEST_CASE("Statistics against exact values", "[stats]") {
+  // Student t quantiles from the standard table: t_0.975 with 4 and 9 degrees of freedom.
+  CHECK(student_t_quantile(0.95, 4.0) == Approx(2.776445).epsilon(1e-6));
+  CHECK(student_t_quantile(0.95, 9.0) == Approx(2.262157).epsilon(1e-6));
+  const SampleStats s = sample_stats({1.0, 2.0, 3.0, 4.0, 5.0});
+  CHECK(s.mean == 3.0);
+  CHECK(s.sd == Approx(std::sqrt(2.5)));
+  CHECK(s.upper - s.mean == Approx(2.776445 * std::sqrt(2.5) / std::sqrt(5.0)).epsilon(1e-6));
+  CHECK(s.mean - s.lower == Approx(s.upper - s.mean));
+  const SampleStats one = sample_stats({4.2});
+  CHECK(one.sd == 0.0);
+  CHECK(one.lower == 4.2);
+}
+
+TEST_CASE("The SQL views agree with sdem summary", "[ensemble][stats]") {
+  const std::string db = temp("views.db");
+  REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
+  std::string json;
+  REQUIRE(run("summary --db " + db + " --format json", &json) == 0);
+  const auto doc = nlohmann::json::parse(json);
+  auto h = open_results(db);
+  sql::Statement q(*h, "SELECT case_index, name, n, mean, sd FROM scalar_stats");
+  int compared = 0;
+  while (q.step()) {
+    const auto& sc = doc[static_cast<std::size_t>(q.column_int(0))]["scalars"][q.column_text(1)];
+    CHECK(sc["n"].get<int>() == q.column_int(2));
+    CHECK(sc["mean"].get<double>() == Approx(q.column_double(3)).epsilon(1e-12).margin(1e-300));
+    CHECK(sc["sd"].get<double>() == Approx(q.column_double(4)).epsilon(1e-6).margin(1e-9 * std::abs(q.column_double(3)) + 1e-300));
+    ++compared;
+  }
+  CHECK(compared > 20);
+}
