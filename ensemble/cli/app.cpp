@@ -6,7 +6,10 @@
 #include "ensemble/law/law_table.hpp"
 #include "ensemble/run/ensemble.hpp"
 #include "ensemble/run/realisation.hpp"
+#include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/summary.hpp"
+
+#include <filesystem>
 #include "ensemble/study/reader.hpp"
 
 #include <algorithm>
@@ -108,6 +111,25 @@ int run(int argc, char** argv) {
   su->add_option("--db", summary_db, "Result database")->required();
   su->add_option("--format", summary_format, "table, csv or json")->capture_default_str();
 
+  std::string bands_db, bands_quantity, bands_kind = "mean", bands_format = "csv";
+  double bands_level = 0.95;
+  auto* bd = app.add_subcommand("bands", "Confidence bands of a quantity along axial strain, per case (CSV: case,x,n,mean,sd,lower,upper)");
+  bd->add_option("--db", bands_db, "Result database")->required();
+  bd->add_option("--quantity", bands_quantity, "Quantity, e.g. porosity, mean_stress, case_III_share")->required();
+  bd->add_option("--level", bands_level, "Confidence level")->capture_default_str();
+  bd->add_option("--kind", bands_kind, "mean (t-interval of the mean), prediction (a new specimen), simultaneous (max-t bootstrap over the curve)")
+      ->capture_default_str();
+  bd->add_option("--format", bands_format, "csv or json")->capture_default_str();
+
+  std::string plot_db, plot_quantity, plot_out, plot_kind = "mean";
+  double plot_level = 0.95;
+  auto* pl = app.add_subcommand("plot", "Band plot of a quantity along axial strain (gnuplot PNG): mean line and shaded band per case");
+  pl->add_option("--db", plot_db, "Result database")->required();
+  pl->add_option("--quantity", plot_quantity, "Quantity")->required();
+  pl->add_option("--out", plot_out, "Output PNG")->required();
+  pl->add_option("--level", plot_level, "Confidence level")->capture_default_str();
+  pl->add_option("--kind", plot_kind, "mean, prediction or simultaneous")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -127,6 +149,53 @@ int run(int argc, char** argv) {
       const auto cases = expand_cases(spec);
       std::printf("%s: ok, %zu case(s) x %d realisation(s), %zu stage(s)\n", study_path.c_str(), cases.size(),
                   spec.realisations, spec.stages.size());
+      return kExitOk;
+    }
+    auto parse_kind = [](const std::string& k) {
+      if (k == "mean") return BandKind::mean;
+      if (k == "prediction") return BandKind::prediction;
+      if (k == "simultaneous") return BandKind::simultaneous;
+      throw InputError("--kind: must be mean, prediction or simultaneous (got " + k + ")");
+    };
+    if (bd->parsed()) {
+      write_bands(compute_bands(bands_db, bands_quantity, bands_level, parse_kind(bands_kind)), bands_format, std::cout);
+      return kExitOk;
+    }
+    if (pl->parsed()) {
+      const auto bands = compute_bands(plot_db, plot_quantity, plot_level, parse_kind(plot_kind));
+      const auto labels = case_labels(plot_db);
+      const std::string data = plot_out + ".dat", script = plot_out + ".gp";
+      {
+        std::ofstream d(data);
+        int last = -1;
+        for (const BandPoint& p : bands) {
+          if (p.case_index != last && last != -1) d << "\n\n";
+          last = p.case_index;
+          d << p.x << ' ' << p.mean << ' ' << p.lower << ' ' << p.upper << '\n';
+        }
+      }
+      std::ofstream g(script);
+      const std::string unit = quantity_unit(plot_quantity);
+      g << "set terminal pngcairo size 1000,650 noenhanced\nset output '" << plot_out << "'\nset grid\n"
+        << "set key top left box opaque\n"
+        << "set xlabel 'axial strain [-]'\nset ylabel '" << plot_quantity << " [" << unit << "]'\n"
+        << "set title '" << plot_quantity << ": mean and " << static_cast<int>(plot_level * 100 + 0.5) << " % " << plot_kind
+        << " band per case'\nset style fill transparent solid 0.25 noborder\nplot ";
+      for (std::size_t c = 0; c < labels.size(); ++c) {
+        std::string label = labels[c];
+        std::replace(label.begin(), label.end(), '\'', '"');
+        const std::string& escaped = label;
+        g << (c ? ", " : "") << "'" << data << "' index " << c << " using 1:3:4 with filledcurves lc " << c + 1
+          << " notitle, '' index " << c << " using 1:2 with lines lw 2 lc " << c + 1 << " title 'case " << c << " "
+          << escaped << "'";
+      }
+      g << "\n";
+      g.close();
+      if (std::system(("gnuplot '" + script + "'").c_str()) != 0)
+        throw RunFailure("gnuplot failed (scripts/install-deps installs gnuplot-nox)");
+      std::filesystem::remove(data);
+      std::filesystem::remove(script);
+      std::printf("plot: %s\n", plot_out.c_str());
       return kExitOk;
     }
     if (su->parsed()) {

@@ -128,3 +128,42 @@ TEST_CASE("The SQL views agree with sdem summary", "[ensemble][stats]") {
   }
   CHECK(compared > 20);
 }
+
+TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
+  const std::string db = temp("bands.db");
+  REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
+  std::string csv;
+  REQUIRE(run("bands --db " + db + " --quantity porosity", &csv) == 0);
+  CHECK_THAT(csv, Catch::StartsWith("case,x,n,mean,sd,lower,upper\n"));
+  // Recompute one point from the raw records.
+  auto h = open_results(db);
+  sql::Statement q(*h, "SELECT value FROM records WHERE case_index = 1 AND quantity = 'porosity' AND x = 0.005");
+  std::vector<double> v;
+  while (q.step()) v.push_back(q.column_double(0));
+  REQUIRE(v.size() == 3);
+  const SampleStats s = sample_stats(v);
+  char expected[200];
+  std::snprintf(expected, sizeof expected, "1,0.005,3,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
+  CHECK_THAT(csv, Catch::Contains(expected));
+  // Prediction band: mean +- t sd sqrt(1 + 1/n), wider than the band of the mean.
+  std::string pred;
+  REQUIRE(run("bands --db " + db + " --quantity porosity --kind prediction --format json", &pred) == 0);
+  const auto p = nlohmann::json::parse(pred);
+  bool found = false;
+  for (const auto& pt : p) {
+    if (pt["case"] == 1 && std::abs(pt["x"].get<double>() - 0.005) < 1e-12) {
+      found = true;
+      CHECK(pt["upper"].get<double>() - pt["mean"].get<double>() ==
+            Approx(student_t_quantile(0.95, 2.0) * s.sd * std::sqrt(1.0 + 1.0 / 3.0)));
+    }
+  }
+  CHECK(found);
+  // Simultaneous band: seeded, so the same twice; symmetric about the mean.
+  std::string sim1, sim2;
+  REQUIRE(run("bands --db " + db + " --quantity axial_stress --kind simultaneous", &sim1) == 0);
+  REQUIRE(run("bands --db " + db + " --quantity axial_stress --kind simultaneous", &sim2) == 0);
+  CHECK(sim1 == sim2);
+  std::string bad;
+  CHECK(run("bands --db " + db + " --quantity porosty", &bad) == 2);
+  CHECK_THAT(bad, Catch::Contains("--quantity: unknown quantity 'porosty'; use one of axial_strain"));
+}
