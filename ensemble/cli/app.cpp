@@ -7,7 +7,9 @@
 #include "ensemble/run/ensemble.hpp"
 #include "ensemble/run/realisation.hpp"
 #include "ensemble/stats/bands.hpp"
+#include "ensemble/stats/compare.hpp"
 #include "ensemble/stats/summary.hpp"
+#include "ensemble/store/merge.hpp"
 
 #include <filesystem>
 #include "ensemble/study/reader.hpp"
@@ -130,6 +132,21 @@ int run(int argc, char** argv) {
   pl->add_option("--level", plot_level, "Confidence level")->capture_default_str();
   pl->add_option("--kind", plot_kind, "mean, prediction or simultaneous")->capture_default_str();
 
+  std::string merge_out;
+  std::vector<std::string> merge_in;
+  auto* mg = app.add_subcommand("merge", "Combine shard databases of one study (never duplicating)");
+  mg->add_option("OUT", merge_out, "Output database (created, or extended if it holds the same study)")->required();
+  mg->add_option("IN", merge_in, "Shard databases")->required();
+
+  std::string cmp_db, cmp_quantity;
+  std::vector<int> cmp_cases;
+  double cmp_level = 0.95;
+  auto* cm = app.add_subcommand("compare", "Paired differences B - A between two cases over the same replicates, with their interval");
+  cm->add_option("--db", cmp_db, "Result database")->required();
+  cm->add_option("--quantity", cmp_quantity, "A recorded quantity (per grid point) or a scalar")->required();
+  cm->add_option("--case", cmp_cases, "Case A, then case B")->required()->expected(2);
+  cm->add_option("--level", cmp_level, "Confidence level")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -157,6 +174,15 @@ int run(int argc, char** argv) {
       if (k == "simultaneous") return BandKind::simultaneous;
       throw InputError("--kind: must be mean, prediction or simultaneous (got " + k + ")");
     };
+    if (mg->parsed()) {
+      const MergeOutcome m = merge_databases(merge_out, merge_in);
+      std::printf("%s: %d realisation(s) added, %d already there\n", merge_out.c_str(), m.added, m.duplicates);
+      return kExitOk;
+    }
+    if (cm->parsed()) {
+      write_comparison(cmp_db, cmp_quantity, cmp_cases.at(0), cmp_cases.at(1), cmp_level, std::cout);
+      return kExitOk;
+    }
     if (bd->parsed()) {
       write_bands(compute_bands(bands_db, bands_quantity, bands_level, parse_kind(bands_kind)), bands_format, std::cout);
       return kExitOk;

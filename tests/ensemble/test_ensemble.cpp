@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <sys/wait.h>
 #include <vector>
@@ -166,4 +167,60 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   std::string bad;
   CHECK(run("bands --db " + db + " --quantity porosty", &bad) == 2);
   CHECK_THAT(bad, Catch::Contains("--quantity: unknown quantity 'porosty'; use one of axial_strain"));
+}
+
+TEST_CASE("Merged shards equal a single run; shards of another study are refused", "[ensemble][shard]") {
+  const std::string whole = temp("whole.db"), s0 = temp("s0.db"), s1 = temp("s1.db"), s2 = temp("s2.db"),
+                    merged = temp("merged.db");
+  REQUIRE(run("run " + kSmoke + " --db " + whole + " --quiet") == 0);
+  REQUIRE(run("run " + kSmoke + " --db " + s0 + " --shard 0/3 --quiet") == 0);
+  REQUIRE(run("run " + kSmoke + " --db " + s1 + " --shard 1/3 --quiet") == 0);
+  REQUIRE(run("run " + kSmoke + " --db " + s2 + " --shard 2/3 --quiet") == 0);
+  std::string out;
+  REQUIRE(run("merge " + merged + " " + s0 + " " + s1 + " " + s2 + " " + s1, &out) == 0);  // s1 twice
+  CHECK_THAT(out, Catch::Contains("6 realisation(s) added, 2 already there"));
+  for (const std::string& q :
+       {std::string("SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 FROM records ORDER BY 1, 2, 3, 6"),
+        std::string("SELECT case_index, replicate, name, printf('%.17g', value), 0, 0, 0, 0 FROM scalars ORDER BY 1, 2, 3"),
+        std::string("SELECT case_index, replicate, status, seed, steps, 0, 0, 0 FROM realisations ORDER BY 1, 2")}) {
+    CHECK(rows(merged, q) == rows(whole, q));
+  }
+  const std::string other = temp("other_study.db");
+  REQUIRE(run("run " + std::string(SDEM_TEST_DATA) + "/studies/tiny.json --db " + other + " --quiet") == 0);
+  CHECK(run("merge " + temp("m2.db") + " " + s0 + " " + other, &out) == 2);
+  CHECK_THAT(out, Catch::Contains("holds the results of a different study"));
+}
+
+TEST_CASE("A failing realisation is recorded with its reason; the rest goes on", "[ensemble][failure]") {
+  // max_steps 100 cannot bring the cloud to equilibrium: every isotropic stage fails.
+  const std::string study = temp("failing.json"), db = temp("failing.db");
+  {
+    std::ofstream f(study);
+    f << R"({"name": "failing", "realisations": 2, "material": {"youngs_modulus": 5e8},
+             "particles": {"count": 40, "radius": {"mean": 0.005, "relative_sd": 0.1}},
+             "stages": [{"type": "isotropic", "pressure": 1e5, "max_steps": 100}]})";
+  }
+  std::string out;
+  CHECK(run("run " + study + " --db " + db, &out) == 1);  // some failed
+  CHECK_THAT(out, Catch::Contains("0 done, 2 failed"));
+  const auto r = rows(db, "SELECT status, error, 0, 0, 0, 0, 0, 0 FROM realisations ORDER BY replicate");
+  REQUIRE(r.size() == 2);
+  CHECK_THAT(r[0], Catch::StartsWith("failed|isotropic: not in equilibrium after 100 steps"));
+}
+
+TEST_CASE("sdem compare: paired differences over the same replicates", "[ensemble][stats]") {
+  const std::string db = temp("compare.db");
+  REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
+  std::string csv;
+  REQUIRE(run("compare --db " + db + " --quantity final_porosity --case 0 --case 1", &csv) == 0);
+  auto h = open_results(db);
+  sql::Statement q(*h, "SELECT b.value - a.value FROM scalars a JOIN scalars b ON a.replicate = b.replicate "
+                       "AND a.name = b.name WHERE a.name = 'final_porosity' AND a.case_index = 0 AND b.case_index = 1");
+  std::vector<double> d;
+  while (q.step()) d.push_back(q.column_double(0));
+  REQUIRE(d.size() == 3);
+  const SampleStats s = sample_stats(d);
+  char expected[200];
+  std::snprintf(expected, sizeof expected, "3,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
+  CHECK(csv == std::string("n,mean_difference,sd,lower,upper\n") + expected);
 }

@@ -1,0 +1,51 @@
+#include "ensemble/store/merge.hpp"
+
+#include "engine/core/error.hpp"
+#include "ensemble/store/store.hpp"
+#include "ensemble/study/reader.hpp"
+
+namespace sdem {
+
+MergeOutcome merge_databases(const std::string& out, const std::vector<std::string>& inputs) {
+  if (inputs.empty()) throw InputError("merge: give at least one input database");
+  std::string spec_text;
+  for (const std::string& in : inputs) {
+    auto db = open_results(in);
+    sql::Statement q(*db, "SELECT spec FROM study WHERE id = 1");
+    if (!q.step()) throw InputError(in + ": holds no study");
+    if (spec_text.empty()) spec_text = q.column_text(0);
+    else if (q.column_text(0) != spec_text)
+      throw InputError(in + ": holds the results of a different study than " + inputs.front() + "; merge only shards of one study");
+  }
+  std::vector<std::string> errors;
+  const StudySpec spec = parse_study(nlohmann::json::parse(spec_text), errors);
+  if (!errors.empty()) throw InputError(inputs.front() + ": the stored study does not parse: " + errors.front());
+  ResultStore store(out, spec, expand_cases(spec), false);  // refuses an OUT of another study
+  sql::Database& db = store.database();
+  MergeOutcome result;
+  for (const std::string& in : inputs) {
+    sql::Statement attach(db, "ATTACH DATABASE ? AS src");
+    attach.bind(1, in).run();
+    {
+      sql::Transaction t(db);
+      db.exec("CREATE TEMP TABLE fresh AS SELECT case_index, replicate FROM src.realisations "
+              "EXCEPT SELECT case_index, replicate FROM main.realisations");
+      {
+        sql::Statement counts(db, "SELECT (SELECT COUNT(*) FROM fresh), (SELECT COUNT(*) FROM src.realisations)");
+        counts.step();
+        result.added += static_cast<int>(counts.column_int(0));
+        result.duplicates += static_cast<int>(counts.column_int(1) - counts.column_int(0));
+      }  // finalised before the table is dropped
+      for (const char* table : {"realisations", "records", "histograms", "scalars"}) {
+        db.exec(std::string("INSERT INTO main.") + table + " SELECT s.* FROM src." + table +
+                " s JOIN fresh f ON f.case_index = s.case_index AND f.replicate = s.replicate");
+      }
+      db.exec("DROP TABLE fresh");
+      t.commit();
+    }
+    db.exec("DETACH DATABASE src");
+  }
+  return result;
+}
+
+}  // namespace sdem

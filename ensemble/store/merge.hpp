@@ -1,0 +1,17 @@
+#pragma once
+/// `sdem merge OUT IN...`: combines shard databases of one study. Refuses inputs of another study
+/// (their stored normalised specs must be identical); a realisation present in several inputs
+/// (or already in OUT) is taken once.
+#include <string>
+#include <vector>
+
+namespace sdem {
+
+struct MergeOutcome {
+  int added = 0;       ///< realisations copied into OUT
+  int duplicates = 0;  ///< realisations skipped because OUT had them already
+};
+
+MergeOutcome merge_databases(const std::string& out, const std::vector<std::string>& inputs);
+
+}  // namespace sdem
