@@ -1,6 +1,11 @@
 #include "ensemble/run/realisation.hpp"
 
+#include "ensemble/io/vtk.hpp"
 #include "ensemble/run/random_stream.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
 
 #include <chrono>
 #include <memory>
@@ -44,6 +49,14 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   auto sink = [&](const LabRecord& r) {
     out.records.push_back(r);
     if (on_record) on_record(r);
+    for (double e : spec.vtk_strains) {
+      if (std::abs(e - r.nominal_strain) > 1e-9 || (e == 0.0 && r.stage != "isotropic")) continue;
+      std::filesystem::create_directories(spec.vtk_directory);
+      char name[160];
+      std::snprintf(name, sizeof name, "/case%d_rep%d_%s_%.4f.vtk", case_index, replicate, r.stage.c_str(), e);
+      write_vtk(lab.simulation().particles(), spec.vtk_directory + name,
+                spec.name + " case " + std::to_string(case_index) + " replicate " + std::to_string(replicate));
+    }
   };
   for (const Stage& stage : spec.stages) {
     if (const auto* iso = std::get_if<IsotropicStage>(&stage)) out.stages.push_back(lab.isotropic(iso->spec, sink));

@@ -151,6 +151,9 @@ std::vector<std::pair<std::string, double>> realisation_scalars(const std::vecto
   out.push_back({"final_case_I_share", last.cases.share[0]});
   out.push_back({"final_case_II_share", last.cases.share[1]});
   out.push_back({"final_case_III_share", last.cases.share[2]});
+  double max_i = 0.0;
+  for (const LabRecord& r : records) max_i = std::max(max_i, r.inertial_number);
+  out.push_back({"max_inertial_number", max_i});
   return out;
 }
 

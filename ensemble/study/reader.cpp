@@ -208,7 +208,7 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   Reader r(errors);
   StudySpec s;
   if (!r.object(doc, "", {"name", "notes", "seed", "realisations", "database", "paired", "material", "wall_material",
-                          "particles", "roughness", "contact", "specimen", "stages", "simulation", "sweep"}))
+                          "particles", "roughness", "contact", "specimen", "stages", "simulation", "sweep", "vtk"}))
     return s;
   s.name = r.text(doc, "", "name", s.name);
   s.notes = r.text(doc, "", "notes", s.notes);
@@ -315,6 +315,17 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   s.skin = r.number(sim, "/simulation", "skin", s.skin, non_negative, "must be >= 0 m (0 = r_min / 4)");
   s.threads = static_cast<int>(r.integer(sim, "/simulation", "threads", 1, 1, 1024));
 
+  const json& vtk = r.child(doc, "vtk");
+  r.object(vtk, "/vtk", {"directory", "strains"});
+  s.vtk_directory = r.text(vtk, "/vtk", "directory", s.vtk_directory);
+  if (vtk.is_object() && vtk.contains("strains")) {
+    const json& st = vtk.at("strains");
+    if (!st.is_array() || !std::all_of(st.begin(), st.end(), [](const json& x) { return x.is_number() && x.get<double>() >= 0.0; }))
+      r.error("/vtk/strains", "must be an array of axial strains >= 0 (got " + show(st) + ")");
+    else
+      for (const json& x : st) s.vtk_strains.push_back(x.get<double>());
+  }
+
   if (doc.contains("sweep")) {
     const json& sw = doc.at("sweep");
     if (!sw.is_object()) r.error("/sweep", "must be an object {\"/json/pointer\": [values, ...]}");
@@ -371,7 +382,8 @@ json to_json(const StudySpec& s) {
                         {"solid_fraction", s.solid_fraction}}},
           {"stages", stages},
           {"simulation", {{"time_step_safety", s.time_step_safety}, {"skin", s.skin}, {"threads", s.threads}}},
-          {"sweep", sweep}};
+          {"sweep", sweep},
+          {"vtk", {{"directory", s.vtk_directory}, {"strains", s.vtk_strains}}}};
 }
 
 std::vector<StudyCase> expand_cases(const StudySpec& spec) {

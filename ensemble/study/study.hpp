@@ -60,6 +60,11 @@ struct StudySpec {
   int threads = 1;                    ///< threads inside one realisation
 
   std::vector<SweepParameter> sweep;
+
+  /// Optional particle snapshots (VTK, for ParaView) at these nominal axial strains of the
+  /// loading stages (0 = the end of the isotropic stage), written to vtk_directory.
+  std::vector<double> vtk_strains;
+  std::string vtk_directory = "vtk";
 };
 
 }  // namespace sdem

@@ -81,3 +81,20 @@ TEST_CASE("A realisation is the same for 1 and 2 threads, and paired across case
   const RealisationResult c = run_realisation(one, spec.seed, 1, 1);
   CHECK(c.records.front().porosity != a.records.front().porosity);
 }
+
+TEST_CASE("VTK snapshots at chosen strains", "[study][vtk]") {
+  StudySpec spec = read_study_file(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
+  const auto dir = std::filesystem::temp_directory_path() / "sdem_test_vtk";
+  std::filesystem::remove_all(dir);
+  spec.vtk_directory = dir.string();
+  spec.vtk_strains = {0.0, 0.01};
+  const auto cases = expand_cases(spec);
+  StudySpec c = cases[1].spec;
+  c.vtk_directory = dir.string();
+  c.vtk_strains = {0.0, 0.01};
+  run_realisation(c, spec.seed, 1, 0);
+  CHECK(std::filesystem::exists(dir / "case1_rep0_isotropic_0.0000.vtk"));
+  CHECK(std::filesystem::exists(dir / "case1_rep0_oedometer_0.0100.vtk"));
+  CHECK_FALSE(std::filesystem::exists(dir / "case1_rep0_oedometer_0.0050.vtk"));
+  std::filesystem::remove_all(dir);
+}
