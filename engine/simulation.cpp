@@ -47,12 +47,6 @@ inline Vec3 local_damping(const Vec3& f, const Vec3& v, double lambda) {
   return out;
 }
 
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(6);
-  s << v;
-  return s.str();
-}
 
 }  // namespace
 
@@ -75,12 +69,12 @@ Simulation::Simulation(Particles particles, Domain domain, std::vector<Material>
   for (std::size_t i = 0; i < n; ++i) {
     const std::string where = "particle " + std::to_string(particles_.id[i]);
     if (!(particles_.radius[i] > 0.0) || !std::isfinite(particles_.radius[i]))
-      throw InputError(where + ": radius must be > 0 m (got " + num(particles_.radius[i]) + ")");
+      throw InputError(where + ": radius must be > 0 m (got " + to_text(particles_.radius[i]) + ")");
     if (!(particles_.mass[i] > 0.0) || !std::isfinite(particles_.mass[i]))
-      throw InputError(where + ": mass must be > 0 kg (got " + num(particles_.mass[i]) +
+      throw InputError(where + ": mass must be > 0 kg (got " + to_text(particles_.mass[i]) +
                        "); check the material density");
     if (!(particles_.roughness[i] >= 0.0))
-      throw InputError(where + ": roughness must be >= 0 m (got " + num(particles_.roughness[i]) + ")");
+      throw InputError(where + ": roughness must be >= 0 m (got " + to_text(particles_.roughness[i]) + ")");
     if (particles_.material[i] >= materials_.size())
       throw InputError(where + ": material index " + std::to_string(particles_.material[i]) +
                        " is undefined (" + std::to_string(materials_.size()) + " materials)");
@@ -104,7 +98,7 @@ Simulation::Simulation(Particles particles, Domain domain, std::vector<Material>
     if (!(wall.max_speed > 0.0)) throw InputError(where + "/max_speed: must be > 0 m/s");
   }
   if (!(config_.local_damping >= 0.0 && config_.local_damping < 1.0))
-    throw InputError("local_damping: must be in [0, 1) (got " + num(config_.local_damping) + ")");
+    throw InputError("local_damping: must be in [0, 1) (got " + to_text(config_.local_damping) + ")");
   if (!(config_.time_step >= 0.0)) throw InputError("time_step: must be >= 0 s (0 = automatic)");
   if (!(config_.skin >= 0.0)) throw InputError("skin: must be >= 0 m (0 = automatic)");
   for (std::size_t i = 0; i < n; ++i) domain_.wrap(particles_.position[i]);
@@ -162,21 +156,21 @@ void Simulation::set_time_step(double dt) {
   }
   const TimeStepEstimate e = time_step_estimate();
   if (!(dt > 0.0) || dt > e.stable()) {
-    throw InputError("time_step: " + num(dt) + " s is above the stable time step " + num(e.stable()) +
-                     " s (Rayleigh " + num(e.rayleigh) + " s, stiffest contact " + num(e.contact) +
-                     " s); use at most " + num(0.2 * e.stable()) + " s or 0 for automatic");
+    throw InputError("time_step: " + to_text(dt) + " s is above the stable time step " + to_text(e.stable()) +
+                     " s (Rayleigh " + to_text(e.rayleigh) + " s, stiffest contact " + to_text(e.contact) +
+                     " s); use at most " + to_text(0.2 * e.stable()) + " s or 0 for automatic");
   }
   dt_ = dt;
 }
 
 void Simulation::set_local_damping(double lambda) {
   if (!(lambda >= 0.0 && lambda < 1.0))
-    throw InputError("local_damping: must be in [0, 1) (got " + num(lambda) + ")");
+    throw InputError("local_damping: must be in [0, 1) (got " + to_text(lambda) + ")");
   config_.local_damping = lambda;
 }
 
 void Simulation::set_friction(double friction) {
-  if (!(friction >= 0.0)) throw InputError("friction: must be >= 0 (got " + num(friction) + ")");
+  if (!(friction >= 0.0)) throw InputError("friction: must be >= 0 (got " + to_text(friction) + ")");
   std::vector<Material> changed = materials_;
   for (Material& m : changed) m.friction = friction;
   set_materials(std::move(changed));

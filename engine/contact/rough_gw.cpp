@@ -64,11 +64,6 @@ Node from_closed_form(double mu) {
   return n;
 }
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 }  // namespace
 
@@ -105,7 +100,7 @@ double RoughPolynomials::corrected_case3(double a) const noexcept {
 
 RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const std::string& field) {
   if (!(mu >= kMuMin && mu <= kMuMax)) {
-    throw InputError(field + ": mu = " + num(mu) + " is outside [1, 50], the range of the paper's " +
+    throw InputError(field + ": mu = " + to_text(mu) + " is outside [1, 50], the range of the paper's " +
                      std::string(to_string(source)) +
                      " coefficients; sdem does not extrapolate them (choose mu in [1, 50])");
   }
@@ -190,8 +185,8 @@ const RoughPolynomials& RoughGwNormal::polynomials_for(double mu) const noexcept
 
 void RoughGwNormal::check_pair_mu(double mu, double sigma, double reff) const {
   if (!(mu >= kMuMin && mu <= kMuMax)) {
-    throw InputError("materials: eq. 18 gives mu = " + num(mu) + " for a contact with sigma = " + num(sigma) +
-                     " m and R* = " + num(reff) + " m, outside [1, 50] where the " +
+    throw InputError("materials: eq. 18 gives mu = " + to_text(mu) + " for a contact with sigma = " + to_text(sigma) +
+                     " m and R* = " + to_text(reff) + " m, outside [1, 50] where the " +
                      std::string(to_string(source)) +
                      " coefficients hold; change asperity_density or asperity_radius (or give gw_mu)");
   }

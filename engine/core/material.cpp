@@ -8,19 +8,9 @@
 #include <sstream>
 
 namespace sdem {
-namespace {
-
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-}  // namespace
-
 void validate(const Material& m, const std::string& where) {
   auto fail = [&](const std::string& field, const std::string& rule, double got) {
-    throw InputError(where + "/" + field + ": " + rule + " (got " + fmt(got) + ")");
+    throw InputError(where + "/" + field + ": " + rule + " (got " + to_text(got) + ")");
   };
   if (!(m.density > 0.0) || !std::isfinite(m.density)) fail("density", "must be > 0 kg/m^3", m.density);
   if (!(m.youngs_modulus > 0.0) || !std::isfinite(m.youngs_modulus))

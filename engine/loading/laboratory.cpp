@@ -7,17 +7,6 @@
 #include <sstream>
 
 namespace sdem {
-namespace {
-
-std::string num(double v) {
-  std::ostringstream s;
-  s.precision(4);
-  s << v;
-  return s.str();
-}
-
-}  // namespace
-
 Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials,
                        Index wall_material, ContactModel model, SimulationConfig config)
     : cell_(cell), base_materials_(materials) {
@@ -101,7 +90,7 @@ LabRecord Laboratory::record(const std::string& stage, double nominal_strain, do
 }
 
 StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& sink) {
-  if (!(spec.pressure > 0.0)) throw InputError("stages/isotropic/pressure: must be > 0 Pa (got " + num(spec.pressure) + ")");
+  if (!(spec.pressure > 0.0)) throw InputError("stages/isotropic/pressure: must be > 0 Pa (got " + to_text(spec.pressure) + ")");
   if (!(spec.tolerance > 0.0)) throw InputError("stages/isotropic/tolerance: must be > 0");
   Simulation& sim = *sim_;
   if (spec.friction >= 0.0) {
@@ -153,8 +142,8 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
   out.steps = sim.steps_done() - start;
   if (!done) {
     throw RunFailure("isotropic: not in equilibrium after " + std::to_string(out.steps) +
-                     " steps (largest error of a principal stress " + num(100.0 * worst) + " %, unbalanced force ratio " +
-                     num(ub) + "); raise max_steps or the wall speed limit");
+                     " steps (largest error of a principal stress " + to_text(100.0 * worst) + " %, unbalanced force ratio " +
+                     to_text(ub) + "); raise max_steps or the wall speed limit");
   }
   // Hold the cell: walls and cell lengths fixed, friction of the test.
   for (Wall& w : sim.walls()) {
@@ -190,7 +179,7 @@ StageSummary Laboratory::oedometer(const LoadingSpec& spec, const RecordSink& si
 
 StageSummary Laboratory::triaxial(const LoadingSpec& spec, const RecordSink& sink) {
   if (cell_ != CellKind::walls) throw InputError("stages/triaxial: needs the cell of six walls");
-  if (!(spec.confining > 0.0)) throw InputError("stages/triaxial/confining: must be > 0 Pa (got " + num(spec.confining) + ")");
+  if (!(spec.confining > 0.0)) throw InputError("stages/triaxial/confining: must be > 0 Pa (got " + to_text(spec.confining) + ")");
   Simulation& sim = *sim_;
   std::vector<int> lateral = {0, 1, 2, 3};
   for (int w : lateral) {
@@ -205,7 +194,7 @@ StageSummary Laboratory::triaxial(const LoadingSpec& spec, const RecordSink& sin
 StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSpec& spec,
                                        const RecordSink& sink, const std::vector<int>& servo_walls) {
   if (!(spec.final_strain > 0.0 && spec.final_strain < 1.0))
-    throw InputError("stages/" + stage + "/final_strain: must be in (0, 1) (got " + num(spec.final_strain) + ")");
+    throw InputError("stages/" + stage + "/final_strain: must be in (0, 1) (got " + to_text(spec.final_strain) + ")");
   if (!(spec.record_every > 0.0)) throw InputError("stages/" + stage + "/record_every: must be > 0");
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);

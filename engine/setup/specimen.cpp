@@ -14,11 +14,6 @@
 namespace sdem {
 namespace {
 
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 // Lognormal with the given mean and relative sd: sigma_ln^2 = ln(1 + c^2), mu_ln = ln m - s^2/2.
 boost::math::lognormal_distribution<double> lognormal_of(double mean, double relative_sd) {
@@ -30,7 +25,7 @@ boost::math::lognormal_distribution<double> lognormal_of(double mean, double rel
 
 void validate(const SizeSpec& s, const std::string& where) {
   auto fail = [&](const std::string& field, const std::string& rule, double got) {
-    throw InputError(where + "/" + field + ": " + rule + " (got " + num(got) + ")");
+    throw InputError(where + "/" + field + ": " + rule + " (got " + to_text(got) + ")");
   };
   switch (s.kind) {
     case SizeDistribution::gaussian:
@@ -119,11 +114,11 @@ Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes,
   validate(spec.sizes, "specimen/radius");
   if (spec.count == 0) throw InputError("specimen/count: must be > 0");
   if (!(spec.solid_fraction > 0.0 && spec.solid_fraction < 0.74))
-    throw InputError("specimen/solid_fraction: must be in (0, 0.74) (got " + num(spec.solid_fraction) + ")");
+    throw InputError("specimen/solid_fraction: must be in (0, 0.74) (got " + to_text(spec.solid_fraction) + ")");
   if (!(spec.roughness.relative >= 0.0))
-    throw InputError("specimen/roughness/relative: must be >= 0 (got " + num(spec.roughness.relative) + ")");
+    throw InputError("specimen/roughness/relative: must be >= 0 (got " + to_text(spec.roughness.relative) + ")");
   if (!(spec.roughness.cv >= 0.0))
-    throw InputError("specimen/roughness/cv: must be >= 0 (got " + num(spec.roughness.cv) + ")");
+    throw InputError("specimen/roughness/cv: must be >= 0 (got " + to_text(spec.roughness.cv) + ")");
   for (int q = 0; q < 3; ++q) {
     if (!(spec.aspect[q] > 0.0)) throw InputError("specimen/aspect: every proportion must be > 0");
   }
@@ -200,9 +195,9 @@ Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes,
     if (!done) {
       double reached = 0.0;
       for (std::size_t k = 0; k < placed; ++k) reached += 4.0 / 3.0 * kPi * std::pow(radius[order[k]], 3);
-      throw InputError("specimen/solid_fraction: " + num(spec.solid_fraction) +
+      throw InputError("specimen/solid_fraction: " + to_text(spec.solid_fraction) +
                        " cannot be reached by random placement (stuck at " +
-                       num(reached / out.box_hi.prod()) + " after placing " + std::to_string(placed) + " of " +
+                       to_text(reached / out.box_hi.prod()) + " after placing " + std::to_string(placed) + " of " +
                        std::to_string(spec.count) +
                        " spheres); use a looser initial fraction (0.35 or less) and let the isotropic "
                        "compression densify the specimen");

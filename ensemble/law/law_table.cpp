@@ -17,24 +17,19 @@ const char* case_name(double regime) {
     default: return "none";
   }
 }
-std::string num(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 }  // namespace
 
 void write_law_table(const LawTableOptions& o, std::ostream& out) {
-  if (!(o.sigma >= 0.0)) throw InputError("--sigma: roughness must be >= 0 m (got " + num(o.sigma) + ")");
-  if (!(o.radius > 0.0)) throw InputError("--radius: the effective radius R* must be > 0 m (got " + num(o.radius) + ")");
-  if (!(o.modulus > 0.0)) throw InputError("--modulus: the effective modulus E* must be > 0 Pa (got " + num(o.modulus) + ")");
+  if (!(o.sigma >= 0.0)) throw InputError("--sigma: roughness must be >= 0 m (got " + to_text(o.sigma) + ")");
+  if (!(o.radius > 0.0)) throw InputError("--radius: the effective radius R* must be > 0 m (got " + to_text(o.radius) + ")");
+  if (!(o.modulus > 0.0)) throw InputError("--modulus: the effective modulus E* must be > 0 Pa (got " + to_text(o.modulus) + ")");
   if (o.points < 2) throw InputError("--points: must be >= 2 (got " + std::to_string(o.points) + ")");
   const RoughCoefficients source = parse_rough_coefficients(o.coefficients, "--coefficients");
   const RoughPolynomials poly = rough_polynomials(o.mu, source, "--mu");
   const double scale = o.sigma > 0.0 ? o.sigma : 0.01 * o.radius;
   const double from = o.has_from ? o.from : (o.sigma > 0.0 ? -3.5 * scale : 0.0);
   const double to = o.has_to ? o.to : 3.0 * scale;
-  if (!(to > from)) throw InputError("--to: must be greater than --from (got from " + num(from) + ", to " + num(to) + ")");
+  if (!(to > from)) throw InputError("--to: must be greater than --from (got from " + to_text(from) + ", to " + to_text(to) + ")");
   out << "overlap,force,stiffness,case\n";
   char line[160];
   for (int i = 0; i < o.points; ++i) {

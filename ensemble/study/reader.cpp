@@ -20,11 +20,6 @@ std::string show(const json& v) {
   return s.size() > 40 ? s.substr(0, 37) + "..." : s;
 }
 
-std::string fmt(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
 
 // Walks a JSON document, records problems with their JSON pointer.
 class Reader {
@@ -59,7 +54,7 @@ class Reader {
     }
     const double x = v.get<double>();
     if (!std::isfinite(x) || !ok(x)) {
-      error(path + "/" + key, rule + " (got " + fmt(x) + ")");
+      error(path + "/" + key, rule + " (got " + to_text(x) + ")");
       return fallback;
     }
     return x;
