@@ -66,6 +66,16 @@ void Laboratory::check_finite(const std::string& stage) const {
       throw RunFailure(stage + ": non-finite state of particle " + std::to_string(p.id[i]) + " at step " +
                        std::to_string(sim_->steps_done()) + " (time step too large for the contacts?)");
   }
+  // Overlaps beyond kMaxOverlap of the smaller radius leave the range of any contact law.
+  constexpr double kMaxOverlap = 0.25;
+  const ContactSet& c = sim_->pair_contacts();
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double r = std::min(p.radius[c.first[k]], p.radius[c.second[k]]);
+    if (c.overlap[k] > kMaxOverlap * r)
+      throw RunFailure(stage + ": excessive overlap " + to_text(c.overlap[k] / r) + " x the smaller radius between particles " +
+                       std::to_string(p.id[c.first[k]]) + " and " + std::to_string(p.id[c.second[k]]) + " at step " +
+                       std::to_string(sim_->steps_done()) + " (stress too high for the modulus?)");
+  }
 }
 
 LabRecord Laboratory::record(const std::string& stage, double nominal_strain, double strain_rate) const {
@@ -123,7 +133,7 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
   bool done = false;
   while (sim.steps_done() - start < spec.max_steps) {
     sim.run(spec.check_every);
-    check_finite("isotropic");
+    check_finite("isotropic");  // also excessive overlaps
     // The principal stresses of the cell: its axes are the principal directions the boundaries
     // control (wall stresses; Love-Weber sigma_kk on periodic axes). The contact stress may keep
     // a small shear that normal-stress control cannot remove (docs/PHYSICS.md).

@@ -160,3 +160,22 @@ TEST_CASE("Laboratory bad input", "[laboratory][input]") {
   load.confining = -5.0;
   CHECK_THROWS_WITH(lab.triaxial(load, {}), "stages/triaxial/confining: must be > 0 Pa (got -5)");
 }
+
+TEST_CASE("A stage fails on excessive overlap", "[laboratory][failure]") {
+  // 1 MPa on spheres of E = 1 MPa: Hertz overlaps of order R; the stage must stop, not go on.
+  SpecimenSpec spec;
+  spec.count = 60;
+  spec.sizes.mean = 0.005;
+  spec.sizes.relative_sd = 0.1;
+  Specimen s = generate_specimen(spec, stream(1, StreamId::sizes), stream(1, StreamId::positions),
+                                 stream(1, StreamId::roughness));
+  Material soft = test::elastic_material(0.5, 0.3);
+  soft.youngs_modulus = 1e6;
+  Material wall = soft;
+  wall.friction = 0.0;
+  Laboratory lab(std::move(s), CellKind::walls, {soft, wall}, 1, ContactModel{}, SimulationConfig{});
+  IsotropicSpec iso;
+  iso.pressure = 1e6;
+  CHECK_THROWS_AS(lab.isotropic(iso, {}), RunFailure);
+  CHECK_THROWS_WITH(lab.isotropic(iso, {}), Catch::StartsWith("isotropic: excessive overlap"));
+}
