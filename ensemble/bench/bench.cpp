@@ -43,7 +43,7 @@ BenchResult run_bench(const BenchOptions& o) {
   if (!pk.has_box)
     throw InputError(o.packing + ": no `box x0 x1 y0 y1 z0 z1` on a comment line; the benchmark "
                                  "needs the periodic cell");
-  // The scenario of docs/PERFORMANCE.md (../shared/bench/README.md, section 2).
+  // The scenario of docs/PERFORMANCE.md ("The benchmark scenario").
   Material m;
   m.density = 2650.0;
   m.youngs_modulus = 5e9;

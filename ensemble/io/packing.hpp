@@ -1,7 +1,7 @@
 #pragma once
 /// Reader for packing files: `# ... box x0 x1 y0 y1 z0 z1 ...` on a comment line, then one sphere
 /// per line, `id x y z radius` or `id x y z radius vx vy vz` (SI units). The format of
-/// ../shared/bench (see docs/PERFORMANCE.md).
+/// the benchmark packings in bench/data/ (see docs/PERFORMANCE.md).
 #include "engine/core/types.hpp"
 
 #include <array>
