@@ -221,6 +221,7 @@ void Simulation::rebuild() {
   // Reorder for locality at the first build and then every kReorderInterval builds: spheres move
   // little between builds, and the sort costs about as much as the build itself.
   constexpr std::uint64_t kReorderInterval = 16;
+  packed_stale_ = true;
   if (config_.reorder && rebuilds_ % kReorderInterval == 0)
     reorder(spatial_order(particles_.position, domain_, max_cutoff_));
   rebuild_pairs();
@@ -542,6 +543,33 @@ inline void store(double* p, const T& v) noexcept {
   else std::memcpy(p, &v, sizeof(T));
 }
 
+// Four fields of the spheres idx[0..lanes) from 32-byte records: one load per lane and a 4x4
+// transpose (GCC vector shuffles).
+template <class T>
+SDEM_ALWAYS_INLINE void gather4(const double* base, const Index* idx, T& a, T& b, T& c, T& d) noexcept {
+  if constexpr (std::is_same_v<T, double>) {
+    const double* q = base + 4 * static_cast<std::size_t>(idx[0]);
+    a = q[0];
+    b = q[1];
+    c = q[2];
+    d = q[3];
+  } else {
+    static_assert(simd::kLanes == 4);
+    using M = simd::Mask;
+    simd::Real r0, r1, r2, r3;
+    std::memcpy(&r0, base + 4 * static_cast<std::size_t>(idx[0]), sizeof r0);
+    std::memcpy(&r1, base + 4 * static_cast<std::size_t>(idx[1]), sizeof r1);
+    std::memcpy(&r2, base + 4 * static_cast<std::size_t>(idx[2]), sizeof r2);
+    std::memcpy(&r3, base + 4 * static_cast<std::size_t>(idx[3]), sizeof r3);
+    const simd::Real t0 = __builtin_shuffle(r0, r1, M{0, 4, 2, 6}), t1 = __builtin_shuffle(r0, r1, M{1, 5, 3, 7});
+    const simd::Real t2 = __builtin_shuffle(r2, r3, M{0, 4, 2, 6}), t3 = __builtin_shuffle(r2, r3, M{1, 5, 3, 7});
+    a = __builtin_shuffle(t0, t2, M{0, 1, 4, 5});
+    c = __builtin_shuffle(t0, t2, M{2, 3, 6, 7});
+    b = __builtin_shuffle(t1, t3, M{0, 1, 4, 5});
+    d = __builtin_shuffle(t1, t3, M{2, 3, 6, 7});
+  }
+}
+
 template <class T>
 SDEM_ALWAYS_INLINE V3<T> gather3(const Vec3* base, const Index* idx) noexcept {
   const double* d = base->data();
@@ -582,6 +610,9 @@ inline T minimum_image(const T& d, double length, double inv_length) noexcept {
 }
 
 struct PairKernel {
+  const double* qx;  // Simulation::Quad records as doubles, stride 4: (x, y, z, r), (v, m), (w, 0)
+  const double* qv;
+  const double* qw;
   const Vec3* x;
   const Vec3* v;
   const Vec3* w;
@@ -606,12 +637,20 @@ struct PairKernel {
     ContactSet& s = *c;
     const Index* ia = s.first.data() + k;
     const Index* ib = s.second.data() + k;
-    const V3<T> xa = gather3<T>(x, ia), xb = gather3<T>(x, ib);
+    const double* px = qx;
+    const double* pv = qv;
+    const double* pw = qw;
+    V3<T> xa, xb, va, vb, wa, wb;
+    T ra, rb, ma, mb, unused;
+    gather4<T>(px, ia, xa.x, xa.y, xa.z, ra);
+    gather4<T>(px, ib, xb.x, xb.y, xb.z, rb);
+    gather4<T>(pv, ia, va.x, va.y, va.z, ma);
+    gather4<T>(pv, ib, vb.x, vb.y, vb.z, mb);
+    gather4<T>(pw, ia, wa.x, wa.y, wa.z, unused);
+    gather4<T>(pw, ib, wb.x, wb.y, wb.z, unused);
     const V3<T> d{minimum_image(xa.x - xb.x, length[0], inv_length[0]),
                   minimum_image(xa.y - xb.y, length[1], inv_length[1]),
                   minimum_image(xa.z - xb.z, length[2], inv_length[2])};
-    const T ra = gather<T>(r, ia, 1, 0), rb = gather<T>(r, ib, 1, 0);
-    const T ma = gather<T>(m, ia, 1, 0), mb = gather<T>(m, ib, 1, 0);
     const T reff = ra * rb / (ra + rb);
     const T meff = ma * mb / (ma + mb);
     detail::PairParams<T> params;
@@ -640,9 +679,8 @@ struct PairKernel {
     const T law_overlap = select(overlap > -reach, overlap, -reach - 1.0);
     const V3<T> n = d * (1.0 / vmax(dist, constant<T>(1e-300)));
     const T la = ra - 0.5 * overlap, lb = rb - 0.5 * overlap;
-    const V3<T> wa = gather3<T>(w, ia), wb = gather3<T>(w, ib);
     const V3<T> rate{strain_rate[0] * d.x, strain_rate[1] * d.y, strain_rate[2] * d.z};
-    const V3<T> vc = gather3<T>(v, ia) - gather3<T>(v, ib) + rate - (la * wa + lb * wb).cross(n);
+    const V3<T> vc = va - vb + rate - (la * wa + lb * wb).cross(n);
     V3<T> xi = load3<T>(s.tangential, k);
     V3<T> theta = V3<T>::zero();
     if constexpr (Rolling::kHasHistory) theta = load3<T>(s.rolling, k);
@@ -768,7 +806,9 @@ void Simulation::evaluate_forces(bool kick) {
     }
   }
   const double dt = dt_;
-  const PairKernel pk{particles_.position.data(), particles_.velocity.data(),
+  if (!kick || packed_stale_) pack();
+  auto first_double = [](std::vector<Quad>& q) { return q.empty() ? nullptr : q.data()->v; };
+  const PairKernel pk{first_double(quad_x_), first_double(quad_v_), first_double(quad_w_), particles_.position.data(), particles_.velocity.data(),
                       particles_.angular_velocity.data(), particles_.radius.data(),
                       particles_.mass.data(), particles_.roughness.data(), particles_.material.data(),
                       length, inv_length, rate, &pairs_table_, dt, &pairs_,
@@ -848,6 +888,22 @@ void Simulation::evaluate_forces(bool kick) {
 // ---------------------------------------------------------------------------------------------
 // Integration (velocity Verlet) and servos
 
+void Simulation::pack() {
+  const std::size_t n = particles_.size();
+  quad_x_.resize(n);
+  quad_v_.resize(n);
+  quad_w_.resize(n);
+  parallel_->for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) {
+      const Vec3 &x = particles_.position[p], &v = particles_.velocity[p], &w = particles_.angular_velocity[p];
+      quad_x_[p] = {{x.x(), x.y(), x.z(), particles_.radius[p]}};
+      quad_v_[p] = {{v.x(), v.y(), v.z(), particles_.mass[p]}};
+      quad_w_[p] = {{w.x(), w.y(), w.z(), 0.0}};
+    }
+  });
+  packed_stale_ = false;
+}
+
 void Simulation::kick_drift() {
   const double dt = dt_, h = 0.5 * dt_;
   const double lambda = config_.local_damping;
@@ -886,12 +942,16 @@ void Simulation::kick_drift() {
               u[q] -= length[q] * std::nearbyint(u[q] * inv[q]);
             }
             acc = std::max(acc, u.squaredNorm());
+            quad_x_[p] = {{x.x(), x.y(), x.z(), particles_.radius[p]}};
+            quad_v_[p] = {{v.x(), v.y(), v.z(), particles_.mass[p]}};
+            quad_w_[p] = {{w.x(), w.y(), w.z(), 0.0}};
           }
           return acc;
         },
         [](double a, double b) { return std::max(a, b); });
   });
   max_displacement2_ = std::max(max_displacement2_, max_u2);
+  packed_stale_ = false;
   for (Wall& w : walls_) w.position += w.velocity * dt;
 }
 

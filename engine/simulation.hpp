@@ -165,6 +165,16 @@ class Simulation {
   std::vector<double> wall_at_build_;
   double max_displacement2_ = 0.0;  // max |u|^2 since the last build, from the drift
 
+  // The force loop's copy of the particle data, one 32-byte record per sphere: (x, y, z, r),
+  // (vx, vy, vz, m), (wx, wy, wz, 0). One vector load per sphere and lane instead of eleven
+  // scalar loads. Refreshed by the drift, and fully after rebuilds and external changes.
+  struct alignas(32) Quad {
+    double v[4];
+  };
+  void pack();
+  std::vector<Quad> quad_x_, quad_v_, quad_w_;
+  bool packed_stale_ = true;
+
   struct Parallel;
   std::unique_ptr<Parallel> parallel_;
 };
