@@ -389,6 +389,7 @@ void Simulation::cache_pair_terms() {
                                 model_.normal);
   const std::size_t n = pairs_.size();
   if (!rough) {
+    pairs_.all_rough = false;
     pairs_.roughness.clear();
     pairs_.inv_roughness.clear();
     pairs_.sigma_stiffness.clear();
@@ -400,6 +401,9 @@ void Simulation::cache_pair_terms() {
   pairs_.roughness.resize(n);
   pairs_.inv_roughness.resize(n);
   pairs_.sigma_stiffness.resize(n);
+  bool all_rough = true;
+  for (std::size_t i = 0; i < particles_.size() && all_rough; ++i) all_rough = particles_.roughness[i] > 0.0;
+  pairs_.all_rough = all_rough;
   parallel_->for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
       const ContactConstants c = pair_constants(pairs_.first[k], pairs_.second[k]);
@@ -685,7 +689,8 @@ struct PairKernel {
     V3<T> theta = V3<T>::zero();
     if constexpr (Rolling::kHasHistory) theta = load3<T>(s.rolling, k);
     const detail::Resolved<T> res = detail::resolve<Normal, Rolling, T>(
-        law, n, law_overlap, vc, wa - wb, reff, meff, sig, mu, params, dt, xi, theta, inv_sig, sig_stiff);
+        law, n, law_overlap, vc, wa - wb, reff, meff, sig, mu, params, dt, xi, theta, inv_sig, sig_stiff,
+        Normal::kUsesRoughness, s.all_rough);
     store3<T>(s.tangential, k, xi);
     store3<T>(s.force, k, res.force);
     const V3<T> moment = n.cross(res.tangential);

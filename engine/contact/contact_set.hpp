@@ -45,6 +45,7 @@ struct ContactSet {
   std::vector<double> roughness;        ///< [m]
   std::vector<double> inv_roughness;    ///< [1/m]
   std::vector<double> sigma_stiffness;  ///< [N/m]
+  bool all_rough = false;               ///< every cached pair has roughness > 0
 
   // Results of the last force evaluation.
   Vec3Column force;           ///< total force on `first` [N]

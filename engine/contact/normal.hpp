@@ -26,6 +26,8 @@ struct NormalKinematicsT {
   // [N/m], which depend only on the pair.
   T inv_roughness = T{};
   T sigma_stiffness = T{};
+  bool cached_terms = false;  ///< inv_roughness and sigma_stiffness are given (every lane)
+  bool all_rough = false;     ///< every lane has roughness > 0 (no smooth pair in the list)
 };
 
 /// The normal law's answer: the elastic force and what damping and friction need.

@@ -37,9 +37,10 @@ template <class Normal, class Rolling, class T>
 inline Resolved<T> resolve(const Normal& law, const V3<T>& n, const T& overlap, const V3<T>& vc,
                            const V3<T>& wrel, const T& reff, const T& meff, const T& sigma,
                            const T& mu, const PairParams<T>& pp, double dt, V3<T>& xi,
-                           V3<T>& theta, const T& inv_sigma = T{}, const T& sigma_stiffness = T{}) noexcept {
-  const NormalResultT<T> nr = law.evaluate(
-      NormalKinematicsT<T>{overlap, reff, pp.effective_modulus, sigma, mu, inv_sigma, sigma_stiffness});
+                           V3<T>& theta, const T& inv_sigma = T{}, const T& sigma_stiffness = T{},
+                           bool cached_terms = false, bool all_rough = false) noexcept {
+  const NormalResultT<T> nr = law.evaluate(NormalKinematicsT<T>{overlap, reff, pp.effective_modulus, sigma, mu,
+                                                                inv_sigma, sigma_stiffness, cached_terms, all_rough});
   const T zero = constant<T>(0.0);
   const auto on = nr.regime > 0.5;
   const T vn = vc.dot(n);

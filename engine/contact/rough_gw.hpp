@@ -149,12 +149,11 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   // Hertz (sigma = 0): the same expressions as HertzNormal, bit for bit. Skipped when every
   // lane is rough (the common case in a rough study).
   T hertz_force = zero, hertz_stiffness = zero, ah = zero;
+  // (No scan of the lanes: reading vector lanes one by one, even on a branch not taken, makes
+  // the compiler keep the vectors in memory.)
   bool any_smooth;
   if constexpr (std::is_same_v<T, double>) any_smooth = !rough;
-  else {
-    any_smooth = false;
-    for (int i = 0; i < simd::kLanes; ++i) any_smooth = any_smooth || !rough[i];
-  }
+  else any_smooth = !k.all_rough;  // known from the pair list
   if (any_smooth) {
     const T dh = select(touching, delta, zero);
     ah = vsqrt(r * dh);
@@ -165,13 +164,7 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const T s = select(rough, sigma, one);  // avoids 0/0 in smooth lanes
   // Pair terms: cached by the force loop, computed here otherwise (same expressions, same bits).
   T inv_s = k.inv_roughness, dph = k.sigma_stiffness;
-  bool given;
-  if constexpr (std::is_same_v<T, double>) given = inv_s > 0.0;
-  else {
-    given = true;
-    for (int i = 0; i < simd::kLanes; ++i) given = given && inv_s[i] > 0.0;
-  }
-  if (!given) {
+  if (!k.cached_terms) {
     inv_s = one / s;
     dph = e43 * vsqrt(r * s);
   }
