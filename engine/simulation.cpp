@@ -575,11 +575,6 @@ SDEM_ALWAYS_INLINE void gather4(const double* base, const Index* idx, T& a, T& b
 }
 
 template <class T>
-SDEM_ALWAYS_INLINE V3<T> gather3(const Vec3* base, const Index* idx) noexcept {
-  const double* d = base->data();
-  return {gather<T>(d, idx, 3, 0), gather<T>(d, idx, 3, 1), gather<T>(d, idx, 3, 2)};
-}
-template <class T>
 inline V3<T> load3(const Vec3Column& c, std::size_t k) noexcept {
   return {load<T>(c.x.data() + k), load<T>(c.y.data() + k), load<T>(c.z.data() + k)};
 }
@@ -617,12 +612,6 @@ struct PairKernel {
   const double* qx;  // Simulation::Quad records as doubles, stride 4: (x, y, z, r), (v, m), (w, 0)
   const double* qv;
   const double* qw;
-  const Vec3* x;
-  const Vec3* v;
-  const Vec3* w;
-  const double* r;
-  const double* m;
-  const double* sigma;
   const Index* material;
   Vec3 length;      // periodic lengths, 0 on other axes
   Vec3 inv_length;  // 1/L, 0 on other axes
@@ -813,9 +802,7 @@ void Simulation::evaluate_forces(bool kick) {
   const double dt = dt_;
   if (!kick || packed_stale_) pack();
   auto first_double = [](std::vector<Quad>& q) { return q.empty() ? nullptr : q.data()->v; };
-  const PairKernel pk{first_double(quad_x_), first_double(quad_v_), first_double(quad_w_), particles_.position.data(), particles_.velocity.data(),
-                      particles_.angular_velocity.data(), particles_.radius.data(),
-                      particles_.mass.data(), particles_.roughness.data(), particles_.material.data(),
+  const PairKernel pk{first_double(quad_x_), first_double(quad_v_), first_double(quad_w_), particles_.material.data(),
                       length, inv_length, rate, &pairs_table_, dt, &pairs_,
                       direct ? particles_.force.data() : nullptr,
                       direct ? particles_.torque.data() : nullptr};

@@ -7,7 +7,9 @@
 #include "engine/contact/rough_gw.hpp"
 #include "engine/contact/tangential.hpp"
 
+#include <string>
 #include <variant>
+#include <vector>
 
 namespace sdem {
 
@@ -24,5 +26,13 @@ struct ContactModel {
   }
   bool has_rolling() const { return std::holds_alternative<SpringRolling>(rolling); }
 };
+
+/// The registration table of normal laws: their names, as studies and the command line use them.
+const std::vector<std::string>& normal_law_names();
+
+/// The contact model for a normal law named in `normal_law_names()` (InputError naming `field`
+/// otherwise), the rough-gw coefficient source, and optional rolling resistance.
+ContactModel make_contact_model(const std::string& normal, RoughCoefficients coefficients, bool rolling,
+                                const std::string& field);
 
 }  // namespace sdem

@@ -14,17 +14,7 @@ namespace sdem {
 namespace {
 
 ContactModel bench_model(const BenchOptions& o) {
-  ContactModel model;
-  if (o.law == "hertz") {
-    model.normal = HertzNormal{};
-  } else if (o.law == "rough-gw") {
-    RoughGwNormal law;
-    law.source = parse_rough_coefficients(o.coefficients, "--coefficients");
-    model.normal = law;
-  } else {
-    throw InputError("--law: unknown normal law '" + o.law + "'; use hertz or rough-gw");
-  }
-  return model;
+  return make_contact_model(o.law, parse_rough_coefficients(o.coefficients, "--coefficients"), false, "--law");
 }
 
 double peak_rss_mb() {

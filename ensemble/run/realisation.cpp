@@ -30,15 +30,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   sp.density = spec.material.density;
   Specimen specimen = generate_specimen(sp, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
 
-  ContactModel model;
-  if (spec.normal_law == "rough-gw") {
-    RoughGwNormal law;
-    law.source = spec.coefficients;
-    model.normal = law;
-  } else {
-    model.normal = HertzNormal{};
-  }
-  if (spec.rolling) model.rolling = SpringRolling{};
+  const ContactModel model = make_contact_model(spec.normal_law, spec.coefficients, spec.rolling, "/contact/normal");
   SimulationConfig config;
   config.time_step_safety = spec.time_step_safety;
   config.skin = spec.skin;

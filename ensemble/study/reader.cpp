@@ -263,7 +263,7 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
 
   const json& contact = r.child(doc, "contact");
   r.object(contact, "/contact", {"normal", "coefficients", "rolling"});
-  s.normal_law = r.choice(contact, "/contact", "normal", "rough-gw", {"hertz", "rough-gw"});
+  s.normal_law = r.choice(contact, "/contact", "normal", "rough-gw", normal_law_names());
   s.coefficients = r.choice(contact, "/contact", "coefficients", "table", {"table", "closed-form"}) == "table"
                        ? RoughCoefficients::table
                        : RoughCoefficients::closed_form;
