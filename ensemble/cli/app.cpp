@@ -3,6 +3,7 @@
 #include "engine/core/error.hpp"
 #include "ensemble/bench/bench.hpp"
 #include "ensemble/demo/demo.hpp"
+#include "ensemble/law/gw_commands.hpp"
 #include "ensemble/law/law_table.hpp"
 #include "ensemble/run/ensemble.hpp"
 #include "ensemble/run/realisation.hpp"
@@ -90,6 +91,32 @@ int run(int argc, char** argv) {
   l->add_option("--points", law.points, "Number of points")->capture_default_str();
 
   std::string study_path;
+  GwOptions gwo;
+  auto* g = app.add_subcommand("gw", "Solve the Greenwood-Williamson rough-sphere model once: P* (eq. 43 "
+                                     "normalisation), or the pressure and deformation profile");
+  g->add_option("--model", gwo.model, "modified (eqs. 21-35) or classic (eqs. 13-17)")->capture_default_str();
+  g->add_option("--mu", gwo.mu, "Roughness parameter mu of eq. 18, > 0 [-]")->required();
+  g->add_option("--alpha-prime", gwo.alpha_prime, "delta / sigma (eq. 19), >= -3 [-]")->required();
+  g->add_flag("--profile", gwo.profile, "CSV of r*, p*, w* (Hertz and rough parts), in the P* normalisation's units");
+  g->add_flag("--json", gwo.json, "One JSON object: p_star, normalisation, iterations, residual, ...");
+  g->add_option("--cells", gwo.cells, "Annuli of the radial grid")->capture_default_str();
+  g->add_option("--extent", gwo.extent, "The grid ends where the gap reaches this [sigma]")->capture_default_str();
+
+  GwTableOptions gwt;
+  auto* gt = app.add_subcommand("gw-table", "Tabulate the modified model's P*(alpha', mu) for the rough-gw law's "
+                                            "gw-solver coefficient source");
+  gt->add_option("--mu-min", gwt.grid.mu_min, "Smallest mu [-]")->capture_default_str();
+  gt->add_option("--mu-max", gwt.grid.mu_max, "Largest mu [-]")->capture_default_str();
+  gt->add_option("--mu-points", gwt.grid.mu_points, "Log-spaced mu nodes")->capture_default_str();
+  gt->add_option("--mu", gwt.grid.mu_list, "Explicit mu nodes instead, comma-separated (e.g. the paper's 1,2,4,10,20,35,50)")
+      ->delimiter(',');
+  gt->add_option("--points", gwt.grid.points, "alpha' nodes on [-3, 1]")->capture_default_str();
+  gt->add_option("--case1-points", gwt.grid.case1_points, "M: case I nodes alpha = j / M")->capture_default_str();
+  gt->add_option("--cells", gwt.cells, "Annuli of the solver's radial grid")->capture_default_str();
+  gt->add_option("--threads", gwt.threads, "Worker threads (the table does not depend on them)")->capture_default_str();
+  gt->add_option("--out", gwt.out, "Table file to write")->required();
+  gt->add_flag("--quiet", gwt.quiet, "No progress on stderr");
+
   auto* v = app.add_subcommand("validate", "Check a study file (every error at once) without running it");
   v->add_option("STUDY", study_path, "Study JSON file")->required();
 
@@ -288,6 +315,14 @@ int run(int argc, char** argv) {
         std::rename(tmp.c_str(), csv_path.c_str());
         std::printf("records: %s\n", csv_path.c_str());
       }
+      return kExitOk;
+    }
+    if (g->parsed()) {
+      write_gw(gwo, std::cout);
+      return kExitOk;
+    }
+    if (gt->parsed()) {
+      write_gw_table(gwt);
       return kExitOk;
     }
     if (l->parsed()) {

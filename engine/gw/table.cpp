@@ -1,0 +1,346 @@
+#include "engine/gw/table.hpp"
+
+#include "engine/core/error.hpp"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <sstream>
+
+namespace sdem::gw {
+
+extern const char* const kDefaultTableText;  // generated from engine/gw/default_table.csv
+
+namespace {
+
+constexpr double kReachStart = -3.0;  ///< eq. 43: the law acts for alpha' > -3
+constexpr int kFloorPower = 16;       ///< f(-3) (alpha'/-3)^16 removed on [-3, 0], as the other sources do
+
+/// PCHIP slopes (Fritsch-Butland weighted harmonic mean inside, the shape-preserving three-point
+/// formula at the ends): the cubic Hermite interpolant of monotone data is monotone.
+std::vector<double> pchip_slopes(const std::vector<double>& x, const std::vector<double>& y) {
+  const std::size_t n = x.size();
+  std::vector<double> d(n, 0.0);
+  if (n < 2) return d;
+  std::vector<double> h(n - 1), delta(n - 1);
+  for (std::size_t k = 0; k + 1 < n; ++k) {
+    h[k] = x[k + 1] - x[k];
+    delta[k] = (y[k + 1] - y[k]) / h[k];
+  }
+  if (n == 2) {
+    d[0] = d[1] = delta[0];
+    return d;
+  }
+  for (std::size_t k = 1; k + 1 < n; ++k) {
+    if (delta[k - 1] * delta[k] <= 0.0) continue;
+    const double w1 = 2.0 * h[k] + h[k - 1], w2 = h[k] + 2.0 * h[k - 1];
+    d[k] = (w1 + w2) / (w1 / delta[k - 1] + w2 / delta[k]);
+  }
+  auto end_slope = [](double h0, double h1, double d0, double d1) {
+    double s = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+    if (s * d0 <= 0.0) s = 0.0;
+    else if (d0 * d1 <= 0.0 && std::abs(s) > 3.0 * std::abs(d0)) s = 3.0 * d0;
+    return s;
+  };
+  d[0] = end_slope(h[0], h[1], delta[0], delta[1]);
+  d[n - 1] = end_slope(h[n - 2], h[n - 3], delta[n - 2], delta[n - 3]);
+  return d;
+}
+
+/// Cubic Hermite on one interval: value and derivative in x (t in [0, 1], width w).
+double hermite(double y0, double y1, double m0, double m1, double w, double t, double& derivative) {
+  const double t2 = t * t, t3 = t2 * t;
+  const double value = (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * w * m0 + (-2 * t3 + 3 * t2) * y1 +
+                       (t3 - t2) * w * m1;
+  derivative = ((6 * t2 - 6 * t) * y0 + (3 * t2 - 4 * t + 1) * w * m0 + (-6 * t2 + 6 * t) * y1 +
+                (3 * t2 - 2 * t) * w * m1) / w;
+  return value;
+}
+
+std::string line_error(const std::string& source, int line, const std::string& what) {
+  return source + ":" + std::to_string(line) + ": " + what;
+}
+
+}  // namespace
+
+void Table::finish() {
+  // Node abscissae from the grid sizes (the same for every mu).
+  alpha_prime_.clear();
+  for (int k = 0; k < points_; ++k) alpha_prime_.push_back(k == points_ - 1 ? 1.0 : -3.0 + 4.0 * k / (points_ - 1));
+  for (int i = 1; i < case1_points_; ++i)
+    alpha_prime_.push_back(static_cast<double>(case1_points_) / (case1_points_ - i));
+  log_alpha_prime_.clear();
+  for (int i = 0; i < case1_points_; ++i) log_alpha_prime_.push_back(std::log(alpha_prime_[points_ - 1 + i]));
+  const std::vector<double> uniform(alpha_prime_.begin(), alpha_prime_.begin() + points_);
+  for (Curve& c : curves_) {
+    const std::vector<double> f(c.f.begin(), c.f.begin() + points_);
+    c.slope = pchip_slopes(uniform, f);
+    std::vector<double> lf;
+    for (int i = 0; i < case1_points_; ++i) lf.push_back(std::log(c.f[points_ - 1 + i]));
+    const std::vector<double> ls = case1_points_ >= 2 ? pchip_slopes(log_alpha_prime_, lf) : std::vector<double>{};
+    // Case I slopes stored after the uniform part; the node alpha' = 1 has both.
+    c.slope.insert(c.slope.end(), ls.begin(), ls.end());
+  }
+}
+
+Table::Blend Table::blend(double mu) const noexcept {
+  if (mu_.size() < 2 || mu <= mu_.front()) return {0, 0.0};
+  if (mu >= mu_.back()) return {static_cast<int>(mu_.size()) - 2, 1.0};
+  const auto it = std::upper_bound(mu_.begin(), mu_.end(), mu);
+  const int i = static_cast<int>(it - mu_.begin()) - 1;
+  const double t = (std::log(mu) - std::log(mu_[i])) / (std::log(mu_[i + 1]) - std::log(mu_[i]));
+  return {i, t};
+}
+
+double Table::curve_value(const Curve& c, double ap, double& slope) const noexcept {
+  if (ap <= 1.0) {
+    const double w = 4.0 / (points_ - 1);
+    int k = static_cast<int>(std::floor((ap - kReachStart) / w));
+    k = std::clamp(k, 0, points_ - 2);
+    const double t = (ap - alpha_prime_[k]) / w;
+    return hermite(c.f[k], c.f[k + 1], c.slope[k], c.slope[k + 1], w, t, slope);
+  }
+  const int m = case1_points_;
+  const int base = points_ - 1;  // index of alpha' = 1 in f; slopes of case I start at points_
+  const double last_ap = alpha_prime_[base + m - 1];
+  if (ap >= last_ap) {
+    // Beyond the last node: P*_delta = 1 + c alpha (eq. 39's Hertz limit), f = a'^1.5 + c a'^0.5.
+    const double g_last = c.f[base + m - 1] / std::pow(last_ap, 1.5);
+    const double cc = (g_last - 1.0) * last_ap;
+    slope = 1.5 * std::sqrt(ap) + 0.5 * cc / std::sqrt(ap);
+    return std::pow(ap, 1.5) + cc * std::sqrt(ap);
+  }
+  int i = static_cast<int>(std::floor(m * (1.0 - 1.0 / ap)));
+  i = std::clamp(i, 0, m - 2);
+  const double s0 = log_alpha_prime_[i], s1 = log_alpha_prime_[i + 1], s = std::log(ap);
+  double dl = 0.0;
+  const double l = hermite(std::log(c.f[base + i]), std::log(c.f[base + i + 1]), c.slope[points_ + i],
+                           c.slope[points_ + i + 1], s1 - s0, (s - s0) / (s1 - s0), dl);
+  const double f = std::exp(l);
+  slope = f * dl / ap;  // d f / d alpha' = f (d ln f / d ln alpha') / alpha'
+  return f;
+}
+
+Table::Value Table::evaluate(double ap, const Blend& b) const noexcept {
+  if (!(ap > kReachStart)) return {0.0, 0.0};
+  const Curve& lo = curves_[b.node];
+  const Curve& hi = curves_[std::min<std::size_t>(b.node + 1, curves_.size() - 1)];
+  double s_lo = 0.0, s_hi = 0.0;
+  const double f_lo = curve_value(lo, ap, s_lo);
+  const double f_hi = b.weight > 0.0 ? curve_value(hi, ap, s_hi) : 0.0;
+  const double w = b.weight;
+  double f = w > 0.0 ? (1.0 - w) * f_lo + w * f_hi : f_lo;
+  double slope = w > 0.0 ? (1.0 - w) * s_lo + w * s_hi : s_lo;
+  if (ap < 0.0) {
+    // Continuity at -3 sigma: remove f(-3) (alpha'/-3)^16 (decreasing weight: stays monotone).
+    const double f3 = w > 0.0 ? (1.0 - w) * lo.f[0] + w * hi.f[0] : lo.f[0];
+    const double u = ap / kReachStart;
+    const double u15 = std::pow(u, kFloorPower - 1);
+    f -= f3 * u15 * u;
+    slope += f3 * kFloorPower / -kReachStart * u15;
+  }
+  return {std::max(f, 0.0), std::max(slope, 0.0)};
+}
+
+std::string Table::text() const {
+  std::string out;
+  out += "# sdem Greenwood-Williamson table: P* of the modified model, normalised as eq. 43 (docs/PHYSICS.md)\n";
+  out += "# command: " + command_ + "\n";
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "# nodes: %zu mu in [%.10g, %.10g]; alpha' %d uniform on [-3, 1]; case I alpha = j / %d\n",
+                mu_.size(), mu_.front(), mu_.back(), points_, case1_points_);
+  out += buf;
+  out += "mu,alpha_prime,normalisation,p_star\n";
+  for (std::size_t i = 0; i < mu_.size(); ++i) {
+    for (std::size_t k = 0; k < alpha_prime_.size(); ++k) {
+      const double ap = alpha_prime_[k];
+      const bool delta = ap > 1.0;
+      const double p = delta ? curves_[i].f[k] / std::pow(ap, 1.5) : curves_[i].f[k];
+      std::snprintf(buf, sizeof buf, "%.10g,%.10g,%s,%.9g\n", mu_[i], ap, delta ? "delta" : "sigma", p);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+Table Table::parse(std::string_view text, const std::string& source) {
+  Table t;
+  std::istringstream in{std::string(text)};
+  std::string line;
+  int number = 0;
+  bool header = false;
+  struct Row {
+    double mu, ap, p;
+    bool delta;
+    int line;
+  };
+  std::vector<Row> rows;
+  while (std::getline(in, line)) {
+    ++number;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.empty()) continue;
+    if (line[0] == '#') {
+      if (line.rfind("# command: ", 0) == 0) t.command_ = line.substr(11);
+      continue;
+    }
+    if (!header) {
+      if (line != "mu,alpha_prime,normalisation,p_star")
+        throw InputError(line_error(source, number, "expected the header mu,alpha_prime,normalisation,p_star (got '" +
+                                                        line + "'); write tables with sdem gw-table"));
+      header = true;
+      continue;
+    }
+    Row r{};
+    r.line = number;
+    std::string f[4];
+    std::stringstream ls(line);
+    int n = 0;
+    while (n < 5 && std::getline(ls, f[std::min(n, 3)], ',')) ++n;
+    if (n != 4)
+      throw InputError(line_error(source, number, "expected 4 fields mu,alpha_prime,normalisation,p_star (got " +
+                                                      std::to_string(n) + ")"));
+    auto number_of = [&](const std::string& s, const char* name) {
+      double v = 0.0;
+      const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
+      if (res.ec != std::errc() || res.ptr != s.data() + s.size() || !std::isfinite(v))
+        throw InputError(line_error(source, number, std::string(name) + ": not a number ('" + s + "')"));
+      return v;
+    };
+    r.mu = number_of(f[0], "mu");
+    r.ap = number_of(f[1], "alpha_prime");
+    if (f[2] != "sigma" && f[2] != "delta")
+      throw InputError(line_error(source, number, "normalisation: must be sigma or delta (got '" + f[2] + "')"));
+    r.delta = f[2] == "delta";
+    r.p = number_of(f[3], "p_star");
+    if (r.delta != (r.ap > 1.0))
+      throw InputError(line_error(source, number, "normalisation: eq. 43 uses " + std::string(r.ap > 1.0 ? "delta" : "sigma") +
+                                                      " at alpha' = " + to_text(r.ap)));
+    if (!(r.mu > 0.0)) throw InputError(line_error(source, number, "mu: must be > 0 (got " + to_text(r.mu) + ")"));
+    if (!(r.p >= 0.0)) throw InputError(line_error(source, number, "p_star: must be >= 0 (got " + to_text(r.p) + ")"));
+    rows.push_back(r);
+  }
+  if (rows.empty()) throw InputError(source + ": no table rows; write tables with sdem gw-table");
+  // Grid sizes from the first mu's rows.
+  std::size_t per_mu = 0;
+  int sigma_rows = 0, delta_rows = 0;
+  while (per_mu < rows.size() && rows[per_mu].mu == rows[0].mu) {
+    (rows[per_mu].delta ? delta_rows : sigma_rows)++;
+    ++per_mu;
+  }
+  if (sigma_rows < 3)
+    throw InputError(source + ": needs at least 3 alpha' nodes on [-3, 1] per mu (got " + std::to_string(sigma_rows) + ")");
+  if (rows.size() % per_mu != 0)
+    throw InputError(source + ": every mu needs the same " + std::to_string(per_mu) + " rows (" +
+                     std::to_string(rows.size()) + " rows in all)");
+  t.points_ = sigma_rows;
+  t.case1_points_ = delta_rows + 1;
+  t.finish();  // abscissae only (no curves yet)
+  for (std::size_t start = 0; start < rows.size(); start += per_mu) {
+    const double mu = rows[start].mu;
+    if (!t.mu_.empty() && !(mu > t.mu_.back()))
+      throw InputError(line_error(source, rows[start].line, "mu: must increase from one block to the next (got " +
+                                                                to_text(mu) + " after " + to_text(t.mu_.back()) + ")"));
+    Curve c;
+    for (std::size_t k = 0; k < per_mu; ++k) {
+      const Row& r = rows[start + k];
+      const double expected = t.alpha_prime_[k];
+      if (r.mu != mu)
+        throw InputError(line_error(source, r.line, "mu: the block of mu " + to_text(mu) + " has " +
+                                                        std::to_string(per_mu) + " rows; this row has mu " + to_text(r.mu)));
+      if (std::abs(r.ap - expected) > 1e-8 * std::max(1.0, std::abs(expected)))
+        throw InputError(line_error(source, r.line, "alpha_prime: the grid has " + to_text(expected) + " here (got " +
+                                                        to_text(r.ap) + ")"));
+      const double f = r.delta ? r.p * std::pow(expected, 1.5) : r.p;
+      if (!c.f.empty() && f < c.f.back())
+        throw InputError(line_error(source, r.line, "p_star: the force must not fall as alpha' grows (" +
+                                                        to_text(f) + " after " + to_text(c.f.back()) +
+                                                        " in units of P_H(sigma))"));
+      if (r.delta && !(f > 0.0)) throw InputError(line_error(source, r.line, "p_star: must be > 0 in case I"));
+      c.f.push_back(f);
+    }
+    t.mu_.push_back(mu);
+    t.curves_.push_back(std::move(c));
+  }
+  t.finish();
+  return t;
+}
+
+Table Table::compute(const TableGrid& g, const SolverOptions& solver, const std::string& command, int threads,
+                     const std::function<void(int, int)>& progress) {
+  if (!g.mu_list.empty()) {
+    for (std::size_t i = 0; i < g.mu_list.size(); ++i)
+      if (!(g.mu_list[i] > 0.0) || (i > 0 && !(g.mu_list[i] > g.mu_list[i - 1])))
+        throw InputError("--mu: the nodes must be > 0 and increasing (got " + to_text(g.mu_list[i]) + " at position " +
+                         std::to_string(i + 1) + ")");
+    if (g.mu_list.size() < 2) throw InputError("--mu: give at least two nodes");
+  } else if (!(g.mu_min > 0.0) || !(g.mu_max > g.mu_min))
+    throw InputError("--mu-min, --mu-max: need 0 < mu-min < mu-max (got " + to_text(g.mu_min) + ", " +
+                     to_text(g.mu_max) + ")");
+  if (g.mu_list.empty() && (g.mu_points < 2 || g.mu_points > 10000))
+    throw InputError("--mu-points: must be in [2, 10000] (got " + std::to_string(g.mu_points) + ")");
+  if (g.points < 3 || g.points > 100000)
+    throw InputError("--points: must be in [3, 100000] (got " + std::to_string(g.points) + ")");
+  if (g.case1_points < 2 || g.case1_points > 100000)
+    throw InputError("--case1-points: must be in [2, 100000] (got " + std::to_string(g.case1_points) + ")");
+  if (threads < 1) throw InputError("--threads: must be >= 1 (got " + std::to_string(threads) + ")");
+  Table t;
+  t.command_ = command;
+  t.points_ = g.points;
+  t.case1_points_ = g.case1_points;
+  t.finish();
+  const int n = g.mu_list.empty() ? g.mu_points : static_cast<int>(g.mu_list.size());
+  for (int i = 0; i < n; ++i) {
+    const double l = std::log(g.mu_min) + (std::log(g.mu_max) - std::log(g.mu_min)) * i / (n - 1);
+    if (!g.mu_list.empty()) t.mu_.push_back(g.mu_list[i]);
+    else t.mu_.push_back(i == 0 ? g.mu_min : (i == n - 1 ? g.mu_max : std::exp(l)));
+  }
+  t.curves_.resize(n);
+  std::mutex mutex;
+  int done = 0;
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& range) {
+      for (int i = range.begin(); i != range.end(); ++i) {
+        // Continuation in alpha': each solve starts from its neighbour's displacement.
+        Curve c;
+        Solution previous;
+        bool have = false;
+        for (double ap : t.alpha_prime_) {
+          Solution s = solve(Model::modified, t.mu_[i], ap, solver, have ? &previous : nullptr);
+          c.f.push_back(s.force_sigma);
+          previous = std::move(s);
+          have = true;
+        }
+        // The model's force rises with alpha'; a fall beyond rounding would be a solver defect.
+        for (std::size_t k = 1; k < c.f.size(); ++k) {
+          if (c.f[k] < c.f[k - 1] * (1.0 - 1e-12))
+            throw RunFailure("gw-table: P* falls between alpha' " + to_text(t.alpha_prime_[k - 1]) + " and " +
+                             to_text(t.alpha_prime_[k]) + " at mu " + to_text(t.mu_[i]) +
+                             "; refine the grid (--cells) or the nodes");
+          c.f[k] = std::max(c.f[k], c.f[k - 1]);
+        }
+        t.curves_[i] = std::move(c);
+        if (progress) {
+          std::lock_guard<std::mutex> lock(mutex);
+          progress(++done, n);
+        }
+      }
+    });
+  });
+  t.finish();
+  return t;
+}
+
+const Table& default_table() {
+  static const Table t = Table::parse(kDefaultTableText, "engine/gw/default_table.csv");
+  return t;
+}
+
+}  // namespace sdem::gw

@@ -1,0 +1,133 @@
+#include "ensemble/law/gw_commands.hpp"
+
+#include "engine/core/error.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace sdem {
+
+namespace {
+
+gw::Model parse_model(const std::string& m) {
+  if (m == "modified") return gw::Model::modified;
+  if (m == "classic") return gw::Model::classic;
+  throw InputError("--model: must be modified or classic (got " + m + ")");
+}
+
+const char* case_name(double alpha_prime) {
+  return alpha_prime > 1.0 ? "case I" : (alpha_prime > 0.0 ? "case II" : "case III");
+}
+
+}  // namespace
+
+void write_gw(const GwOptions& o, std::ostream& out) {
+  if (!(o.mu > 0.0)) throw InputError("--mu: must be > 0 (got " + to_text(o.mu) + ")");
+  if (!(o.alpha_prime >= -3.0))
+    throw InputError("--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got " + to_text(o.alpha_prime) + ")");
+  if (o.cells < 8 || o.cells > 4096) throw InputError("--cells: must be in [8, 4096] (got " + std::to_string(o.cells) + ")");
+  if (!(o.extent >= 4.0)) throw InputError("--extent: must be >= 4 sigma (got " + to_text(o.extent) + ")");
+  gw::SolverOptions so;
+  so.cells = o.cells;
+  so.extent = o.extent;
+  so.estimate_grid_error = true;
+  const gw::Model model = parse_model(o.model);
+  const gw::Solution s = gw::solve(model, o.mu, o.alpha_prime, so);
+  const bool modified = model == gw::Model::modified;
+
+  if (o.profile && !o.json) {
+    const gw::Profile p = gw::profile(s);
+    char buf[320];
+    out << (modified ? "r_star,p_star,p_hertz,p_rough,w_star,w_hertz,w_rough,gap\n" : "r_star,p_star,w_star,gap\n");
+    for (std::size_t i = 0; i < p.radius.size(); ++i) {
+      const double pt = p.pressure_hertz[i] + p.pressure_rough[i], wt = p.displacement_hertz[i] + p.displacement_rough[i];
+      if (modified)
+        std::snprintf(buf, sizeof buf, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt,
+                      p.pressure_hertz[i], p.pressure_rough[i], wt, p.displacement_hertz[i], p.displacement_rough[i],
+                      p.gap[i]);
+      else
+        std::snprintf(buf, sizeof buf, "%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt, wt, p.gap[i]);
+      out << buf;
+    }
+    return;
+  }
+  const char* norm = s.normalisation == gw::Normalisation::delta ? "delta" : "sigma";
+  if (o.json) {
+    nlohmann::json j = {{"model", std::string(gw::to_string(model))},
+                        {"mu", s.mu},
+                        {"alpha_prime", s.alpha_prime},
+                        {"case", case_name(s.alpha_prime)},
+                        {"p_star", s.p_star},
+                        {"normalisation", norm},
+                        {"force_over_hertz_sigma", s.force_sigma},
+                        {"rough_force_over_hertz_sigma", s.rough_force_sigma},
+                        {"iterations", s.iterations},
+                        {"residual", s.residual},
+                        {"grid_error", s.grid_error},
+                        {"cells", o.cells},
+                        {"extent", o.extent}};
+    if (o.profile) {
+      const gw::Profile p = gw::profile(s);
+      j["profile"] = {{"r_star", p.radius},
+                      {"p_hertz", p.pressure_hertz},
+                      {"p_rough", p.pressure_rough},
+                      {"w_hertz", p.displacement_hertz},
+                      {"w_rough", p.displacement_rough},
+                      {"gap", p.gap}};
+    }
+    out << j.dump() << '\n';
+    return;
+  }
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "%s Greenwood-Williamson model, mu %g, alpha' %g (%s): P* = %.8g, normalised by P_H(%s)\n"
+                "  P / P_H(sigma) = %.8g, of which the summits carry %.8g\n"
+                "  Newton iterations %d, residual %.2g sigma; %d annuli, grid error estimate %.2g\n",
+                std::string(gw::to_string(model)).c_str(), s.mu, s.alpha_prime, case_name(s.alpha_prime), s.p_star,
+                norm, s.force_sigma, s.rough_force_sigma, s.iterations, s.residual, o.cells, s.grid_error);
+  out << buf;
+}
+
+std::string gw_table_command(const GwTableOptions& o) {
+  std::ostringstream c;
+  c.precision(10);
+  c << "sdem gw-table";
+  if (o.grid.mu_list.empty()) {
+    c << " --mu-min " << o.grid.mu_min << " --mu-max " << o.grid.mu_max << " --mu-points " << o.grid.mu_points;
+  } else {
+    c << " --mu ";
+    for (std::size_t i = 0; i < o.grid.mu_list.size(); ++i) c << (i ? "," : "") << o.grid.mu_list[i];
+  }
+  c << " --points " << o.grid.points << " --case1-points " << o.grid.case1_points << " --cells "
+    << o.cells << " --out " << o.out;
+  return c.str();
+}
+
+void write_gw_table(const GwTableOptions& o) {
+  if (o.out.empty()) throw InputError("--out: give the file to write");
+  gw::SolverOptions so;
+  so.cells = o.cells;
+  const auto t0 = std::chrono::steady_clock::now();
+  const gw::Table table = gw::Table::compute(o.grid, so, gw_table_command(o), o.threads, [&](int done, int total) {
+    if (!o.quiet) std::fprintf(stderr, "\rsdem gw-table: mu node %d of %d", done, total);
+  });
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const std::string part = o.out + ".part";
+  {
+    std::ofstream f(part, std::ios::binary);
+    if (!f) throw InputError("--out: cannot write " + part);
+    f << table.text();
+    if (!f.flush()) throw RunFailure("writing " + part + " failed");
+  }
+  std::filesystem::rename(part, o.out);
+  if (!o.quiet)
+    std::fprintf(stderr, "\nsdem gw-table: %zu mu x %d alpha' nodes in %.2f s; wrote %s\n", table.mu_nodes().size(),
+                 table.nodes(), seconds, o.out.c_str());
+}
+
+}  // namespace sdem
