@@ -68,13 +68,19 @@ Node from_closed_form(double mu) {
 }  // namespace
 
 std::string_view to_string(RoughCoefficients c) {
-  return c == RoughCoefficients::table ? "table" : "closed-form";
+  switch (c) {
+    case RoughCoefficients::table: return "table";
+    case RoughCoefficients::closed_form: return "closed-form";
+    case RoughCoefficients::gw_solver: return "gw-solver";
+  }
+  return "table";
 }
 
 RoughCoefficients parse_rough_coefficients(const std::string& s, const std::string& field) {
   if (s == "table") return RoughCoefficients::table;
   if (s == "closed-form") return RoughCoefficients::closed_form;
-  throw InputError(field + ": unknown coefficient source '" + s + "'; use table or closed-form");
+  if (s == "gw-solver") return RoughCoefficients::gw_solver;
+  throw InputError(field + ": unknown coefficient source '" + s + "'; use table, closed-form or gw-solver");
 }
 
 double RoughPolynomials::raw_case1(double a) const noexcept { return 1.0 + a * (c1 + a * (c2 + a * c3)); }
@@ -99,10 +105,12 @@ double RoughPolynomials::corrected_case3(double a) const noexcept {
 }
 
 RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const std::string& field) {
+  if (source == RoughCoefficients::gw_solver)
+    throw InputError(field + ": the gw-solver source has no polynomials; it interpolates engine/gw/default_table.csv");
   if (!(mu >= kMuMin && mu <= kMuMax)) {
     throw InputError(field + ": mu = " + to_text(mu) + " is outside [1, 50], the range of the paper's " +
                      std::string(to_string(source)) +
-                     " coefficients; sdem does not extrapolate them (choose mu in [1, 50])");
+                     " coefficients; sdem does not extrapolate them (choose mu in [1, 50], or the gw-solver source)");
   }
   const Node n = source == RoughCoefficients::table ? from_table(mu) : from_closed_form(mu);
   RoughPolynomials p{};
@@ -183,10 +191,56 @@ const RoughPolynomials& RoughGwNormal::polynomials_for(double mu) const noexcept
   return (*grid_)[static_cast<std::size_t>(i)];
 }
 
+double RoughGwNormal::mu_min() const {
+  return source == RoughCoefficients::gw_solver ? gw::default_table().mu_min() : kMuMin;
+}
+double RoughGwNormal::mu_max() const {
+  return source == RoughCoefficients::gw_solver ? gw::default_table().mu_max() : kMuMax;
+}
+
+void RoughGwNormal::bind_mu(double mu, const std::string& field) {
+  fixed_.reset();
+  grid_.reset();
+  gw_blend_.reset();
+  gw_table_ = nullptr;
+  asperity_density_ = 0.0;
+  asperity_radius_ = 0.0;
+  if (source != RoughCoefficients::gw_solver) {
+    fixed_ = rough_polynomials(mu, source, field);
+    return;
+  }
+  const gw::Table& t = gw::default_table();
+  if (!(mu >= t.mu_min() && mu <= t.mu_max())) {
+    throw InputError(field + ": mu = " + to_text(mu) + " is outside [" + to_text(t.mu_min()) + ", " +
+                     to_text(t.mu_max()) + "], the range of the gw-solver table; choose mu in it, or tabulate "
+                     "a wider range with sdem gw-table (docs/PHYSICS.md)");
+  }
+  gw_table_ = &t;
+  gw_blend_ = t.blend(mu);
+}
+
+NormalResult RoughGwNormal::evaluate_gw(const NormalKinematics& k) const noexcept {
+  const double sigma = k.roughness, delta = k.overlap;
+  if (!(sigma > 0.0)) {  // smooth pair: the Hertz law, the same expressions as HertzNormal
+    const double dh = delta > 0.0 ? delta : 0.0;
+    const double ah = std::sqrt(k.effective_radius * dh);
+    return {4.0 / 3.0 * k.effective_modulus * ah * dh, 2.0 * k.effective_modulus * ah, ah, delta > 0.0 ? 1.0 : 0.0};
+  }
+  const double ap = delta / sigma;
+  if (!(ap > -3.0)) return {0.0, 0.0, 0.0, 0.0};  // eq. 43: no force beyond a gap of 3 sigma
+  const gw::Table::Value v = gw_table_->evaluate(ap, gw_blend_ ? *gw_blend_ : gw_table_->blend(k.mu));
+  // P = P_H(sigma) f(alpha') (eq. 20), dP/d delta = 4/3 E* sqrt(R* sigma) df/d alpha'.
+  const double dph = 4.0 / 3.0 * k.effective_modulus * std::sqrt(k.effective_radius * sigma);
+  const double stiffness = dph * v.slope;
+  const double regime = ap >= 1.0 ? 1.0 : (ap > 0.0 ? 2.0 : 3.0);
+  return {dph * sigma * v.force, stiffness, stiffness * (0.5 / k.effective_modulus), regime};
+}
+
 void RoughGwNormal::check_pair_mu(double mu, double sigma, double reff) const {
-  if (!(mu >= kMuMin && mu <= kMuMax)) {
+  if (!(mu >= mu_min() && mu <= mu_max())) {
     throw InputError("materials: eq. 18 gives mu = " + to_text(mu) + " for a contact with sigma = " + to_text(sigma) +
-                     " m and R* = " + to_text(reff) + " m, outside [1, 50] where the " +
+                     " m and R* = " + to_text(reff) + " m, outside [" + to_text(mu_min()) + ", " + to_text(mu_max()) +
+                     "] where the " +
                      std::string(to_string(source)) +
                      " coefficients hold; change asperity_density or asperity_radius (or give gw_mu)");
   }
@@ -195,6 +249,8 @@ void RoughGwNormal::check_pair_mu(double mu, double sigma, double reff) const {
 void RoughGwNormal::prepare(const PairTable& pairs) {
   fixed_.reset();
   grid_.reset();
+  gw_blend_.reset();
+  gw_table_ = nullptr;
   asperity_density_ = 0.0;
   asperity_radius_ = 0.0;
   if (pairs.count() == 0) return;
@@ -210,6 +266,10 @@ void RoughGwNormal::prepare(const PairTable& pairs) {
   if (first.asperity_density > 0.0) {
     asperity_density_ = first.asperity_density;
     asperity_radius_ = first.asperity_radius;
+    if (source == RoughCoefficients::gw_solver) {  // the table interpolates in mu per contact
+      gw_table_ = &gw::default_table();
+      return;
+    }
     auto grid = std::make_shared<std::vector<RoughPolynomials>>();
     grid->reserve(kMuGrid);
     for (int i = 0; i < kMuGrid; ++i) {
@@ -218,7 +278,7 @@ void RoughGwNormal::prepare(const PairTable& pairs) {
     }
     grid_ = std::move(grid);
   } else {
-    fixed_ = rough_polynomials(first.gw_mu, source, "materials/gw_mu");
+    bind_mu(first.gw_mu, "materials/gw_mu");
   }
 }
 

@@ -5,6 +5,7 @@
 #include "engine/contact/normal.hpp"
 #include "engine/core/material.hpp"
 #include "engine/core/simd.hpp"
+#include "engine/gw/table.hpp"
 
 #include <cmath>
 #include <memory>
@@ -19,11 +20,11 @@ namespace sdem {
 enum class RoughCoefficients {
   table,        ///< Tables 1-3 at the seven mu nodes, linear in ln mu between nodes (default)
   closed_form,  ///< the fits under Tables 1-3, case III b3 refitted (the printed one is wrong)
-  // gw_solver: a dense table from sdem's own Greenwood-Williamson solver (a later issue)
+  gw_solver,    ///< sdem's own solution of the modified G-W model (engine/gw/default_table.csv), any mu in its range
 };
 
 std::string_view to_string(RoughCoefficients c);
-/// Parses "table" or "closed-form"; InputError naming `field` otherwise.
+/// Parses "table", "closed-form" or "gw-solver"; InputError naming `field` otherwise.
 RoughCoefficients parse_rough_coefficients(const std::string& s, const std::string& field);
 
 /// Polynomial coefficients of the three cases for one mu, with the continuity treatment applied
@@ -72,6 +73,14 @@ struct RoughGwNormal {
   /// the simulation; validates mu and the coefficient source (InputError).
   void prepare(const PairTable& pairs);
 
+  /// Binds one mu for every contact (InputError naming `field` if outside the source's range).
+  void bind_mu(double mu, const std::string& field);
+
+  /// The mu range where the coefficient source holds: [1, 50] for the paper's, the table's range
+  /// for gw-solver.
+  double mu_min() const;
+  double mu_max() const;
+
   double reach(double roughness) const noexcept { return kReachSigmas * roughness; }
   template <class T>
   T reach_t(const T& roughness) const noexcept {
@@ -91,6 +100,22 @@ struct RoughGwNormal {
   /// Eq. 43 with the continuity treatment. sigma = 0: exactly the Hertz law.
   template <class T>
   NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
+    if (gw_table_) {  // gw-solver: the table's interpolant, one lane at a time
+      if constexpr (std::is_same_v<T, double>) {
+        return evaluate_gw(k);
+      } else {
+        NormalResultT<T> out;
+        for (int i = 0; i < simd::kLanes; ++i) {
+          const NormalResult r = evaluate_gw(NormalKinematics{k.overlap[i], k.effective_radius[i],
+                                                              k.effective_modulus[i], k.roughness[i], k.mu[i]});
+          out.force[i] = r.force;
+          out.stiffness[i] = r.stiffness;
+          out.contact_radius[i] = r.contact_radius;
+          out.regime[i] = r.regime;
+        }
+        return out;
+      }
+    }
     if constexpr (std::is_same_v<T, double>) {
       if (fixed_) return evaluate_with(*fixed_, k);
       return evaluate_with(polynomials_for(k.mu), k);
@@ -125,6 +150,9 @@ struct RoughGwNormal {
 
   const std::optional<RoughPolynomials>& fixed() const noexcept { return fixed_; }
 
+  /// Eq. 43 with P* from the gw-solver table (scalar; sigma = 0: the Hertz law, as above).
+  NormalResult evaluate_gw(const NormalKinematics& k) const noexcept;
+
  private:
   /// Polynomials for a contact whose mu comes from eq. 18: the nearest of kMuGrid log-spaced
   /// precomputed sets (|d ln mu| <= ln(50) / (2 (kMuGrid - 1)) = 0.19 %).
@@ -132,6 +160,8 @@ struct RoughGwNormal {
 
   static constexpr int kMuGrid = 1025;
   std::optional<RoughPolynomials> fixed_;  ///< one mu for every contact
+  const gw::Table* gw_table_ = nullptr;    ///< gw-solver: the table (static lifetime)
+  std::optional<gw::Table::Blend> gw_blend_;  ///< gw-solver with one mu: its interpolation weights
   std::shared_ptr<const std::vector<RoughPolynomials>> grid_;  ///< eq. 18: mu per contact
   double asperity_density_ = 0.0;         ///< N of eq. 18 [1/m^2]
   double asperity_radius_ = 0.0;          ///< beta of eq. 18 [m]

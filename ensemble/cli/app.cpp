@@ -62,7 +62,7 @@ int run(int argc, char** argv) {
   b->add_option("--skin", bench.skin, "Verlet skin [m] (0 = engine default, r_min/4)")
       ->capture_default_str();
   b->add_option("--law", bench.law, "Normal law: hertz or rough-gw")->capture_default_str();
-  b->add_option("--coefficients", bench.coefficients, "rough-gw coefficient source: table or closed-form")
+  b->add_option("--coefficients", bench.coefficients, "rough-gw coefficient source: table, closed-form or gw-solver")
       ->capture_default_str();
   b->add_option("--sigma-r", bench.sigma_r, "Relative roughness sigma_i / r_i [-]")
       ->capture_default_str();
@@ -81,11 +81,11 @@ int run(int argc, char** argv) {
 
   LawTableOptions law;
   auto* l = app.add_subcommand("law", "Print the rough-gw normal law (eq. 43) as CSV: overlap,force,stiffness,case");
-  l->add_option("--mu", law.mu, "Roughness parameter mu of eq. 18, in [1, 50] [-]")->capture_default_str();
+  l->add_option("--mu", law.mu, "Roughness parameter mu of eq. 18, in [1, 50] ([0.5, 100] for gw-solver) [-]")->capture_default_str();
   l->add_option("--sigma", law.sigma, "Roughness sigma of the pair, eq. 8 [m]")->required();
   l->add_option("--radius", law.radius, "Effective radius R* [m]")->required();
   l->add_option("--modulus", law.modulus, "Effective modulus E* [Pa]")->required();
-  l->add_option("--coefficients", law.coefficients, "Coefficient source: table or closed-form")->capture_default_str();
+  l->add_option("--coefficients", law.coefficients, "Coefficient source: table, closed-form or gw-solver")->capture_default_str();
   auto* from = l->add_option("--from", law.from, "First overlap [m], negative for a gap (default -3.5 sigma)");
   auto* to = l->add_option("--to", law.to, "Last overlap [m] (default 3 sigma)");
   l->add_option("--points", law.points, "Number of points")->capture_default_str();

@@ -25,7 +25,9 @@ void write_law_table(const LawTableOptions& o, std::ostream& out) {
   if (!(o.modulus > 0.0)) throw InputError("--modulus: the effective modulus E* must be > 0 Pa (got " + to_text(o.modulus) + ")");
   if (o.points < 2) throw InputError("--points: must be >= 2 (got " + std::to_string(o.points) + ")");
   const RoughCoefficients source = parse_rough_coefficients(o.coefficients, "--coefficients");
-  const RoughPolynomials poly = rough_polynomials(o.mu, source, "--mu");
+  RoughGwNormal law;
+  law.source = source;
+  law.bind_mu(o.mu, "--mu");
   const double scale = o.sigma > 0.0 ? o.sigma : 0.01 * o.radius;
   const double from = o.has_from ? o.from : (o.sigma > 0.0 ? -3.5 * scale : 0.0);
   const double to = o.has_to ? o.to : 3.0 * scale;
@@ -34,7 +36,7 @@ void write_law_table(const LawTableOptions& o, std::ostream& out) {
   char line[160];
   for (int i = 0; i < o.points; ++i) {
     const double delta = from + (to - from) * i / (o.points - 1);
-    const NormalResult r = RoughGwNormal::evaluate_with(poly, NormalKinematics{delta, o.radius, o.modulus, o.sigma, o.mu});
+    const NormalResult r = law.evaluate(NormalKinematics{delta, o.radius, o.modulus, o.sigma, o.mu});
     std::snprintf(line, sizeof line, "%.10e,%.10e,%.10e,%s\n", delta, r.force, r.stiffness, case_name(r.regime));
     out << line;
   }

@@ -133,8 +133,7 @@ Material read_material(Reader& r, const json& v, const std::string& path, Materi
   m.restitution = r.number(v, path, "restitution", m.restitution, [](double x) { return x > 0.0 && x <= 1.0; },
                            "must be in (0, 1]");
   m.rolling_friction = r.number(v, path, "rolling_friction", m.rolling_friction, non_negative, "must be >= 0");
-  m.gw_mu = r.number(v, path, "mu", m.gw_mu, [](double x) { return x >= 1.0 && x <= 50.0; },
-                     "must be in [1, 50], the range of the paper's coefficients");
+  m.gw_mu = r.number(v, path, "mu", m.gw_mu, positive, "must be > 0");  // range: checked with /contact/coefficients
   m.asperity_density = r.number(v, path, "asperity_density", m.asperity_density, non_negative, "must be >= 0 1/m^2");
   m.asperity_radius = r.number(v, path, "asperity_radius", m.asperity_radius, non_negative, "must be >= 0 m");
   if ((m.asperity_density > 0.0) != (m.asperity_radius > 0.0))
@@ -264,10 +263,19 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   const json& contact = r.child(doc, "contact");
   r.object(contact, "/contact", {"normal", "coefficients", "rolling"});
   s.normal_law = r.choice(contact, "/contact", "normal", "rough-gw", normal_law_names());
-  s.coefficients = r.choice(contact, "/contact", "coefficients", "table", {"table", "closed-form"}) == "table"
-                       ? RoughCoefficients::table
-                       : RoughCoefficients::closed_form;
+  s.coefficients = parse_rough_coefficients(
+      r.choice(contact, "/contact", "coefficients", "table", {"table", "closed-form", "gw-solver"}), "/contact/coefficients");
   s.rolling = r.boolean(contact, "/contact", "rolling", false);
+  if (s.normal_law == "rough-gw" && s.material.asperity_density == 0.0 && s.material.gw_mu > 0.0) {
+    RoughGwNormal law;
+    law.source = s.coefficients;
+    if (!(s.material.gw_mu >= law.mu_min() && s.material.gw_mu <= law.mu_max()))
+      r.error("/material/mu", "must be in [" + to_text(law.mu_min()) + ", " + to_text(law.mu_max()) + "] for the " +
+                                  std::string(to_string(s.coefficients)) + " coefficients (got " + to_text(s.material.gw_mu) +
+                                  ")" + (s.coefficients == RoughCoefficients::gw_solver
+                                             ? std::string("; sdem gw-table tabulates other ranges")
+                                             : std::string("; \"coefficients\": \"gw-solver\" covers [0.5, 100]")));
+  }
 
   const json& specimen = r.child(doc, "specimen");
   r.object(specimen, "/specimen", {"cell", "aspect", "solid_fraction"});

@@ -161,11 +161,12 @@ TEST_CASE("rough-gw closed-form source stays within a stated bound of the tables
 TEST_CASE("rough-gw refuses mu outside [1, 50] and unknown sources", "[contact][rough][input]") {
   CHECK_THROWS_MATCHES(rough_polynomials(0.5, RoughCoefficients::table, "materials/0/gw_mu"), InputError,
                        Catch::Message("materials/0/gw_mu: mu = 0.5 is outside [1, 50], the range of the "
-                                      "paper's table coefficients; sdem does not extrapolate them (choose mu in [1, 50])"));
+                                      "paper's table coefficients; sdem does not extrapolate them (choose mu in [1, 50], "
+                                      "or the gw-solver source)"));
   CHECK_THROWS_WITH(rough_polynomials(60.0, RoughCoefficients::closed_form),
                     Catch::Contains("mu = 60 is outside [1, 50]"));
   CHECK_THROWS_MATCHES(parse_rough_coefficients("tables", "--coefficients"), InputError,
-                       Catch::Message("--coefficients: unknown coefficient source 'tables'; use table or closed-form"));
+                       Catch::Message("--coefficients: unknown coefficient source 'tables'; use table, closed-form or gw-solver"));
   Particles p;
   p.add(0, Vec3::Zero(), 0.01, 2500.0, 0, -1e-5);
   ContactModel model;
