@@ -19,9 +19,21 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-/// Influence matrix of N annuli of unit width: entry (i, j) is the displacement at mid-radius
-/// i + 1/2 of a unit pressure on the annulus [j, j + 1]. For width h the matrix is h times this
-/// (the disc displacement is homogeneous of degree 1), so one matrix per N serves every grid.
+/// Where the grid ends: the radius at which the gap without summit deformation reaches `extent`.
+double grid_end(Model model, double alpha_prime, double extent) {
+  // Classic model or no Hertz part: the gap r^2/2 - alpha' (below the true one, which adds w >= 0).
+  if (model == Model::classic || alpha_prime <= 0.0) return std::sqrt(2.0 * (alpha_prime + extent));
+  // The Hertz gap rises from 0 at sqrt(alpha') and is below r^2/2 - alpha': bisect g_H = L.
+  double lo = std::sqrt(alpha_prime), hi = std::sqrt(2.0 * (alpha_prime + extent));
+  for (int k = 0; k < 60; ++k) {
+    const double mid = 0.5 * (lo + hi);
+    (hertz_gap(alpha_prime, mid) < extent ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+}  // namespace
+
 const Eigen::MatrixXd& unit_influence(int n) {
   static std::mutex mutex;
   static std::map<int, std::unique_ptr<const Eigen::MatrixXd>> cache;
@@ -42,21 +54,6 @@ const Eigen::MatrixXd& unit_influence(int n) {
   }
   return *slot;
 }
-
-/// Where the grid ends: the radius at which the gap without summit deformation reaches `extent`.
-double grid_end(Model model, double alpha_prime, double extent) {
-  // Classic model or no Hertz part: the gap r^2/2 - alpha' (below the true one, which adds w >= 0).
-  if (model == Model::classic || alpha_prime <= 0.0) return std::sqrt(2.0 * (alpha_prime + extent));
-  // The Hertz gap rises from 0 at sqrt(alpha') and is below r^2/2 - alpha': bisect g_H = L.
-  double lo = std::sqrt(alpha_prime), hi = std::sqrt(2.0 * (alpha_prime + extent));
-  for (int k = 0; k < 60; ++k) {
-    const double mid = 0.5 * (lo + hi);
-    (hertz_gap(alpha_prime, mid) < extent ? lo : hi) = mid;
-  }
-  return hi;
-}
-
-}  // namespace
 
 std::string_view to_string(Model m) { return m == Model::classic ? "classic" : "modified"; }
 std::string_view to_string(Normalisation n) { return n == Normalisation::sigma ? "sigma" : "delta"; }
@@ -144,7 +141,10 @@ Solution solve(Model model, double mu, double alpha_prime, const SolverOptions& 
   int iterations = 0;
   Eigen::MatrixXd jacobian(n, n);
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(n);
-  for (; r.lpNorm<Eigen::Infinity>() > o.tolerance; ++iterations) {
+  // Converged when max |w - A p| <= tolerance max(1, max |w|): relative once w exceeds sigma,
+  // since rounding in A p grows with w.
+  auto converged = [&] { return r.lpNorm<Eigen::Infinity>() <= o.tolerance * std::max(1.0, w.lpNorm<Eigen::Infinity>()); };
+  for (; !converged(); ++iterations) {
     if (iterations == o.max_iterations)
       throw RunFailure("Greenwood-Williamson solver: no convergence after " + std::to_string(iterations) +
                        " Newton iterations (mu " + to_text(mu) + ", alpha' " + to_text(alpha_prime) +

@@ -26,6 +26,8 @@
 ///
 /// Iteration: Newton on the displacement equation w = A p(g + w), dense LU, backtracking on the
 /// residual norm (a damped Newton), from zero or from a neighbouring solution.
+#include <Eigen/Core>
+
 #include <string_view>
 #include <vector>
 
@@ -42,7 +44,7 @@ std::string_view to_string(Normalisation n);
 struct SolverOptions {
   int cells = 128;             ///< annuli of the radial grid [-]
   double extent = 8.0;         ///< the grid ends where the geometric gap reaches this [sigma]
-  double tolerance = 1e-12;    ///< converged when max |w - A p| is below this [sigma]
+  double tolerance = 1e-12;    ///< converged when max |w - A p| <= tolerance max(1, max |w|) [-]
   int max_iterations = 200;    ///< Newton iterations before giving up (RunFailure)
   bool estimate_grid_error = false;  ///< also solve on N/2 annuli for Solution::grid_error
 };
@@ -88,6 +90,12 @@ Profile profile(const Solution& s);
 double hertz_pressure(double alpha_prime, double rho) noexcept;
 double hertz_displacement(double alpha_prime, double rho) noexcept;
 double hertz_gap(double alpha_prime, double rho) noexcept;
+
+/// Influence matrix of n annuli of unit width, E* = 1: entry (i, j) is the displacement at radius
+/// i + 1/2 of a unit pressure on [j, j + 1]. The matrix for width h is h times this one (the disc
+/// displacement is homogeneous of degree 1 in lengths), so one serves every grid of n annuli.
+/// Built once per n, thread-safe.
+const Eigen::MatrixXd& unit_influence(int n);
 
 /// Surface displacement at radius r of a unit uniform pressure on the disc of radius b, for
 /// E* = 1 (Johnson, Contact Mechanics, 1985, section 3.4, with 1 / E* for (1 - nu^2) / E).

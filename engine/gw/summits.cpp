@@ -30,14 +30,25 @@ double asymptotic(double n, double h) {
   return std::pow(x, n) * sum;
 }
 
+double phi(double h) { return std::exp(-0.5 * h * h) / std::sqrt(2.0 * std::numbers::pi); }
+
+/// Where the gap is positive the table holds R_n = F_n / phi, which varies slowly (F_n falls like
+/// phi h^(-n-1)), so the interpolation error stays small relative to F_n in the tail; where it is
+/// negative, F_n itself (which grows like |h|^n). Derivatives: dF_n/dh = -n F_{n-1} and
+/// dR_n/dh = h R_n - n R_{n-1}. h = 0 is a node.
 struct SummitTable {
   std::vector<double> f32, f12, fm12;  ///< F_{3/2}, F_{1/2}, F_{-1/2} at kLow + i / kPerSigma
-  SummitTable() : f32(kNodes), f12(kNodes), fm12(kNodes) {
+  std::vector<double> r32, r12, rm12;  ///< the same divided by phi
+  SummitTable() : f32(kNodes), f12(kNodes), fm12(kNodes), r32(kNodes), r12(kNodes), rm12(kNodes) {
     for (int i = 0; i < kNodes; ++i) {
       const double h = kLow + static_cast<double>(i) / kPerSigma;
       f32[i] = summit_integral(1.5, h);
       f12[i] = summit_integral(0.5, h);
       fm12[i] = summit_integral(-0.5, h);
+      const double p = phi(h);
+      r32[i] = f32[i] / p;
+      r12[i] = f12[i] / p;
+      rm12[i] = fm12[i] / p;
     }
   }
 };
@@ -81,11 +92,21 @@ SummitValues summits(double h) noexcept {
   const double x = (h - kLow) * kPerSigma;
   const int i = std::min(static_cast<int>(x), kNodes - 2);
   const double s = x - i, dh = 1.0 / kPerSigma;
-  // Cubic Hermite on [i, i+1] with dF_{3/2}/dh = -3/2 F_{1/2}, dF_{1/2}/dh = -1/2 F_{-1/2}.
+  const double h0 = kLow + i * dh, h1 = h0 + dh;
+  // Cubic Hermite on [i, i+1] of R_{3/2} and R_{1/2} with their exact derivatives.
   const double h00 = (1.0 + 2.0 * s) * (1.0 - s) * (1.0 - s), h10 = s * (1.0 - s) * (1.0 - s);
   const double h01 = s * s * (3.0 - 2.0 * s), h11 = s * s * (s - 1.0);
-  const double f32 = h00 * t.f32[i] + h01 * t.f32[i + 1] - 1.5 * dh * (h10 * t.f12[i] + h11 * t.f12[i + 1]);
-  const double f12 = h00 * t.f12[i] + h01 * t.f12[i + 1] - 0.5 * dh * (h10 * t.fm12[i] + h11 * t.fm12[i + 1]);
+  if (h0 < 0.0) {  // F_n directly
+    const double f32 = h00 * t.f32[i] + h01 * t.f32[i + 1] - 1.5 * dh * (h10 * t.f12[i] + h11 * t.f12[i + 1]);
+    const double f12 = h00 * t.f12[i] + h01 * t.f12[i + 1] - 0.5 * dh * (h10 * t.fm12[i] + h11 * t.fm12[i + 1]);
+    return {f32, f12};
+  }
+  auto d32 = [&](int k, double hk) { return hk * t.r32[k] - 1.5 * t.r12[k]; };
+  auto d12 = [&](int k, double hk) { return hk * t.r12[k] - 0.5 * t.rm12[k]; };
+  const double r32 = h00 * t.r32[i] + h01 * t.r32[i + 1] + dh * (h10 * d32(i, h0) + h11 * d32(i + 1, h1));
+  const double r12 = h00 * t.r12[i] + h01 * t.r12[i + 1] + dh * (h10 * d12(i, h0) + h11 * d12(i + 1, h1));
+  const double p = phi(h);
+  const double f32 = p * r32, f12 = p * r12;
   return {f32, f12};
 }
 

@@ -8,7 +8,8 @@
 /// of the Gaussian (the "no truncation"; NOTES item 6).
 ///
 /// Evaluated from a table built once by adaptive Gauss-Kronrod quadrature on [-20, 12] (cubic
-/// Hermite interpolation with the exact derivatives, error below 1e-10), from the large-gap limit
+/// Hermite interpolation with the exact derivatives, of F_n / phi where h > 0; relative error
+/// below 1e-8 where F_n > 1e-14), from the large-gap limit
 /// F_n = 0 above 12 (F_{-1/2}(12) < 1e-31), and from the convergent-enough asymptotic series
 /// E[(X - h)^n] = |h|^n sum_k C(n, 2k) (2k - 1)!! |h|^(-2k) below -20 (error below 1e-16 relative).
 namespace sdem::gw {
