@@ -135,11 +135,17 @@ Table::Value Table::evaluate(double ap, const Blend& b) const noexcept {
   const double f_lo = curve_value(lo, ap, s_lo);
   const double f_hi = b.weight > 0.0 ? curve_value(hi, ap, s_hi) : 0.0;
   const double w = b.weight;
-  double f = w > 0.0 ? (1.0 - w) * f_lo + w * f_hi : f_lo;
-  double slope = w > 0.0 ? (1.0 - w) * s_lo + w * s_hi : s_lo;
+  // Geometric in mu: ln f linear in ln mu, exact where f is a power of mu (f ~ mu where the
+  // summits barely deform, f ~ alpha'^1.5 in case I), and a weighted geometric mean of
+  // non-decreasing positive curves is non-decreasing.
+  double f = f_lo, slope = s_lo;
+  if (w > 0.0) {
+    f = std::exp((1.0 - w) * std::log(f_lo) + w * std::log(f_hi));
+    slope = f * ((1.0 - w) * s_lo / f_lo + w * s_hi / f_hi);
+  }
   if (ap < 0.0) {
     // Continuity at -3 sigma: remove f(-3) (alpha'/-3)^16 (decreasing weight: stays monotone).
-    const double f3 = w > 0.0 ? (1.0 - w) * lo.f[0] + w * hi.f[0] : lo.f[0];
+    const double f3 = w > 0.0 ? std::exp((1.0 - w) * std::log(lo.f[0]) + w * std::log(hi.f[0])) : lo.f[0];
     const double u = ap / kReachStart;
     const double u15 = std::pow(u, kFloorPower - 1);
     f -= f3 * u15 * u;
@@ -262,7 +268,8 @@ Table Table::parse(std::string_view text, const std::string& source) {
         throw InputError(line_error(source, r.line, "p_star: the force must not fall as alpha' grows (" +
                                                         to_text(f) + " after " + to_text(c.f.back()) +
                                                         " in units of P_H(sigma))"));
-      if (r.delta && !(f > 0.0)) throw InputError(line_error(source, r.line, "p_star: must be > 0 in case I"));
+      if (!(f > 0.0))
+        throw InputError(line_error(source, r.line, "p_star: must be > 0 (the Gaussian summits always touch)"));
       c.f.push_back(f);
     }
     t.mu_.push_back(mu);

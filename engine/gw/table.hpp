@@ -9,7 +9,8 @@
 /// - in alpha' on [-3, 1]: monotone cubic Hermite (PCHIP, Fritsch-Butland slopes) of f;
 /// - in case I: PCHIP of ln f against ln alpha' (nearly linear: f ~ alpha'^(3/2) as alpha' grows),
 ///   and beyond the last node P*_delta -> 1 linearly in alpha, the Hertz limit of eq. 39;
-/// - in mu: linear in ln mu between nodes (non-negative weights, so monotone curves stay monotone);
+/// - in mu: ln f linear in ln mu between nodes (a weighted geometric mean: monotone curves stay
+///   monotone, and a force proportional to a power of mu is interpolated exactly);
 /// - at alpha' = -3: f(-3) (alpha'/-3)^16 removed on [-3, 0], as for the other sources, so the force
 ///   starts from zero; the weight decreases, so the curve stays monotone.
 /// Each step preserves monotonicity of the node data, which the reader checks: the force is

@@ -167,6 +167,8 @@ TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[c
   // Elastic, frictionless, no damping: the engine's normal force must be the law's force at the
   // engine's overlap, from a gap of 3 sigma to an overlap of 3 sigma, and the contact must be
   // found across the gap (the neighbour search takes the law's reach).
+  const auto source = GENERATE(RoughCoefficients::table, RoughCoefficients::gw_solver);
+  INFO("source " << to_string(source));
   Material m = test::elastic_material(1.0, 0.0);
   m.gw_mu = 10.0;
   const double r = 0.01, sigma_i = 1e-5;
@@ -175,11 +177,15 @@ TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[c
   p.add(0, Vec3(0.0, 0.0, 0.0), r, m.density, 0, sigma_i);
   p.add(1, Vec3(2.0 * r + 4.0 * sigma, 0.0, 0.0), r, m.density, 0, sigma_i);
   ContactModel model;
-  model.normal = RoughGwNormal{};
+  RoughGwNormal configured;
+  configured.source = source;
+  model.normal = configured;
   SimulationConfig c;
   c.time_step = 1e-7;
   Simulation sim(std::move(p), Domain{}, {m}, model, c);
-  const RoughPolynomials poly = rough_polynomials(10.0, RoughCoefficients::table);
+  RoughGwNormal law;  // the law on its own, bound to the same mu
+  law.source = source;
+  law.bind_mu(10.0, "mu");
   const double estar = test::effective_modulus(m), reff = 0.5 * r;
   const double speed = 2e-3;  // quasi-static: 2e-10 m per step
   int compared = 0;
@@ -195,7 +201,7 @@ TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[c
     const double delta = 2.0 * r - (sim.particles().position[b] - sim.particles().position[a]).norm();
     if (delta > 3.0 * sigma) break;
     if (s % 1000 != 0) continue;
-    const NormalResult want = RoughGwNormal::evaluate_with(poly, NormalKinematics{delta, reff, estar, sigma, 10.0});
+    const NormalResult want = law.evaluate(NormalKinematics{delta, reff, estar, sigma, 10.0});
     const ContactSet& cs = sim.pair_contacts();
     double got = 0.0;
     ContactCase regime = ContactCase::none;
@@ -222,6 +228,8 @@ TEST_CASE("rough-gw with mu from eq. 18 per contact", "[contact][rough][simulati
   // mu = 8/3 sigma N sqrt(2 R* beta) (eq. 18). Two spheres pressed 1 sigma into each other.
   const double r = 0.01, sigma_i = 1e-5, beta = 1e-5;
   const double sigma = std::sqrt(2.0) * sigma_i, reff = 0.5 * r;
+  const auto source = GENERATE(RoughCoefficients::table, RoughCoefficients::gw_solver);
+  INFO("source " << to_string(source));
   const double mu_target = 7.0;
   const double n_asperities = mu_target / (8.0 / 3.0 * sigma * std::sqrt(2.0 * reff * beta));
   Material m = test::elastic_material(1.0, 0.0);
@@ -234,20 +242,25 @@ TEST_CASE("rough-gw with mu from eq. 18 per contact", "[contact][rough][simulati
     p.add(0, Vec3(0.0, 0.0, 0.0), r, mm.density, 0, sigma_i);
     p.add(1, Vec3(2.0 * r - sigma, 0.0, 0.0), r, mm.density, 0, sigma_i);
     ContactModel model;
-    model.normal = RoughGwNormal{};
+    RoughGwNormal configured;
+    configured.source = source;
+    model.normal = configured;
     SimulationConfig c;
     c.time_step = 1e-7;
     return std::make_unique<Simulation>(std::move(p), Domain{}, std::vector<Material>{mm}, model, c);
   };
   auto sim = make(1.0);
   sim->compute_forces();
-  const RoughPolynomials exact = rough_polynomials(mu_target, RoughCoefficients::table);
-  const NormalResult want = RoughGwNormal::evaluate_with(
-      exact, NormalKinematics{sigma, reff, test::effective_modulus(m), sigma, mu_target});
+  RoughGwNormal exact;
+  exact.source = source;
+  exact.bind_mu(mu_target, "mu");
+  const NormalResult want = exact.evaluate(NormalKinematics{sigma, reff, test::effective_modulus(m), sigma, mu_target});
   REQUIRE(sim->pair_contacts().size() == 1);
-  // The law uses the nearest of 1,025 log-spaced mu sets: |d ln mu| <= 0.19 %, so P* moves by
-  // less than 0.1 % (dP*/d ln mu < 0.5 on the tables).
-  CHECK(std::abs(sim->pair_contacts().force[0].x()) == Approx(want.force).epsilon(1e-3));
+  // The table source uses the nearest of 1,025 log-spaced mu sets: |d ln mu| <= 0.19 %, so P*
+  // moves by less than 0.1 % (dP*/d ln mu < 0.5 on the tables). gw-solver interpolates at the
+  // contact's own mu.
+  CHECK(std::abs(sim->pair_contacts().force[0].x()) ==
+        Approx(want.force).epsilon(source == RoughCoefficients::gw_solver ? 1e-9 : 1e-3));
   auto too_rough = make(20.0);  // mu = 140
   CHECK_THROWS_WITH(too_rough->compute_forces(),
                     Catch::StartsWith("materials: eq. 18 gives mu = 140") &&

@@ -1,6 +1,7 @@
 // The command line: exit codes (0 ok, 1 runtime failure, 2 bad input), messages, and the
 // `sdem law` CSV against the law evaluated directly.
 #include "engine/contact/rough_gw.hpp"
+#include "tests/cli_support.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -10,33 +11,16 @@
 #include <string>
 #include <sys/wait.h>
 
-namespace {
-
-struct Result {
-  int code;
-  std::string out;
-};
-
-// Runs the sdem binary with arguments (stderr merged into stdout).
-Result run_sdem(const std::string& args) {
-  const std::string cmd = std::string(SDEM_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-}  // namespace
+using Result = sdem::test::CliResult;
+using sdem::test::run_sdem;
 
 TEST_CASE("sdem --help and subcommand help exit 0", "[cli]") {
   const Result top = run_sdem("--help");
   CHECK(top.code == 0);
   CHECK_THAT(top.out, Catch::Contains("bench") && Catch::Contains("law") && Catch::Contains("demo") &&
+                          Catch::Contains("gw-table") && Catch::Contains("gw ") &&
                           Catch::Contains("Exit codes: 0 ok, 1 runtime failure, 2 bad input"));
-  for (const char* sub : {"bench", "law", "demo"}) {
+  for (const char* sub : {"bench", "law", "demo", "gw", "gw-table"}) {
     const Result r = run_sdem(std::string(sub) + " --help");
     INFO(sub);
     CHECK(r.code == 0);

@@ -4,6 +4,8 @@
 #include "ensemble/stats/stats.hpp"
 #include "ensemble/store/store.hpp"
 
+#include "tests/cli_support.hpp"
+
 #include <catch2/catch.hpp>
 
 #include <array>
@@ -19,14 +21,9 @@ using namespace sdem;
 namespace {
 
 int run(const std::string& args, std::string* output = nullptr) {
-  const std::string cmd = std::string(SDEM_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
-  const int status = pclose(pipe);
-  if (output) *output = out;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  const test::CliResult r = test::run_sdem(args);
+  if (output) *output = r.out;
+  return r.code;
 }
 
 std::string temp(const std::string& name) {

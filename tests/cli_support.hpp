@@ -1,0 +1,28 @@
+#pragma once
+// Running the sdem binary from a test: exit code and output (stderr merged into stdout).
+#include <catch2/catch.hpp>
+
+#include <array>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+namespace sdem::test {
+
+struct CliResult {
+  int code;
+  std::string out;
+};
+
+inline CliResult run_sdem(const std::string& args) {
+  const std::string cmd = std::string(SDEM_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+}  // namespace sdem::test
