@@ -1,6 +1,6 @@
 // Force evaluation alone (positions fixed, no rebuilds), Hertz against rough-gw on the same
 // packing, alternating, 1 thread: isolates the cost of the law from the dynamics it causes.
-// Usage: bench_law_forces PACKING [repeats=1000] [sigma_r=0.005] [mu=10]
+// Usage: bench_law_forces PACKING [repeats=1000] [sigma_r=0.005] [mu=10] [coefficients=table]
 #include "engine/simulation.hpp"
 #include "ensemble/io/packing.hpp"
 
@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   if (argc < 2) return 2;
   const int repeats = argc > 2 ? std::atoi(argv[2]) : 1000;
   const double sigma_r = argc > 3 ? std::atof(argv[3]) : 0.005, mu = argc > 4 ? std::atof(argv[4]) : 10.0;
+  const sdem::RoughCoefficients source = sdem::parse_rough_coefficients(argc > 5 ? argv[5] : "table", "coefficients");
   const sdem::Packing pk = sdem::read_packing_file(argv[1]);
   std::vector<double> ratios;
   for (int round = 0; round < 7; ++round) {
@@ -30,7 +31,11 @@ int main(int argc, char** argv) {
       sdem::Material m;
       m.gw_mu = mu;
       sdem::ContactModel model;
-      if (law == 1) model.normal = sdem::RoughGwNormal{};
+      if (law == 1) {
+        sdem::RoughGwNormal rough;
+        rough.source = source;
+        model.normal = rough;
+      }
       sdem::Simulation sim(std::move(p), d, {m}, model, c);
       sim.compute_forces();
       const auto t0 = std::chrono::steady_clock::now();

@@ -201,7 +201,7 @@ double RoughGwNormal::mu_max() const {
 void RoughGwNormal::bind_mu(double mu, const std::string& field) {
   fixed_.reset();
   grid_.reset();
-  gw_blend_.reset();
+  gw_curve_.reset();
   gw_table_ = nullptr;
   asperity_density_ = 0.0;
   asperity_radius_ = 0.0;
@@ -216,7 +216,7 @@ void RoughGwNormal::bind_mu(double mu, const std::string& field) {
                      "a wider range with sdem gw-table (docs/PHYSICS.md)");
   }
   gw_table_ = &t;
-  gw_blend_ = t.blend(mu);
+  gw_curve_ = std::make_shared<const gw::Table::Curve>(t.curve(mu));
 }
 
 NormalResult RoughGwNormal::evaluate_gw(const NormalKinematics& k) const noexcept {
@@ -226,11 +226,14 @@ NormalResult RoughGwNormal::evaluate_gw(const NormalKinematics& k) const noexcep
     const double ah = std::sqrt(k.effective_radius * dh);
     return {4.0 / 3.0 * k.effective_modulus * ah * dh, 2.0 * k.effective_modulus * ah, ah, delta > 0.0 ? 1.0 : 0.0};
   }
-  const double ap = delta / sigma;
+  // Pair terms: cached by the force loop, computed here otherwise (same expressions, same bits).
+  const double inv_s = k.cached_terms ? k.inv_roughness : 1.0 / sigma;
+  const double ap = delta * inv_s;
   if (!(ap > -3.0)) return {0.0, 0.0, 0.0, 0.0};  // eq. 43: no force beyond a gap of 3 sigma
-  const gw::Table::Value v = gw_table_->evaluate(ap, gw_blend_ ? *gw_blend_ : gw_table_->blend(k.mu));
+  const gw::Table::Value v = gw_curve_ ? gw_table_->evaluate(ap, *gw_curve_) : gw_table_->evaluate(ap, gw_table_->blend(k.mu));
   // P = P_H(sigma) f(alpha') (eq. 20), dP/d delta = 4/3 E* sqrt(R* sigma) df/d alpha'.
-  const double dph = 4.0 / 3.0 * k.effective_modulus * std::sqrt(k.effective_radius * sigma);
+  const double dph =
+      k.cached_terms ? k.sigma_stiffness : 4.0 / 3.0 * k.effective_modulus * std::sqrt(k.effective_radius * sigma);
   const double stiffness = dph * v.slope;
   const double regime = ap >= 1.0 ? 1.0 : (ap > 0.0 ? 2.0 : 3.0);
   return {dph * sigma * v.force, stiffness, stiffness * (0.5 / k.effective_modulus), regime};
@@ -249,7 +252,7 @@ void RoughGwNormal::check_pair_mu(double mu, double sigma, double reff) const {
 void RoughGwNormal::prepare(const PairTable& pairs) {
   fixed_.reset();
   grid_.reset();
-  gw_blend_.reset();
+  gw_curve_.reset();
   gw_table_ = nullptr;
   asperity_density_ = 0.0;
   asperity_radius_ = 0.0;

@@ -107,7 +107,9 @@ struct RoughGwNormal {
         NormalResultT<T> out;
         for (int i = 0; i < simd::kLanes; ++i) {
           const NormalResult r = evaluate_gw(NormalKinematics{k.overlap[i], k.effective_radius[i],
-                                                              k.effective_modulus[i], k.roughness[i], k.mu[i]});
+                                                              k.effective_modulus[i], k.roughness[i], k.mu[i],
+                                                              k.inv_roughness[i], k.sigma_stiffness[i],
+                                                              k.cached_terms, k.all_rough});
           out.force[i] = r.force;
           out.stiffness[i] = r.stiffness;
           out.contact_radius[i] = r.contact_radius;
@@ -161,7 +163,7 @@ struct RoughGwNormal {
   static constexpr int kMuGrid = 1025;
   std::optional<RoughPolynomials> fixed_;  ///< one mu for every contact
   const gw::Table* gw_table_ = nullptr;    ///< gw-solver: the table (static lifetime)
-  std::optional<gw::Table::Blend> gw_blend_;  ///< gw-solver with one mu: its interpolation weights
+  std::shared_ptr<const gw::Table::Curve> gw_curve_;  ///< gw-solver with one mu: its curve
   std::shared_ptr<const std::vector<RoughPolynomials>> grid_;  ///< eq. 18: mu per contact
   double asperity_density_ = 0.0;         ///< N of eq. 18 [1/m^2]
   double asperity_radius_ = 0.0;          ///< beta of eq. 18 [m]

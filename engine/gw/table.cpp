@@ -1,6 +1,7 @@
 #include "engine/gw/table.hpp"
 
 #include "engine/core/error.hpp"
+#include "engine/core/simd.hpp"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -22,39 +23,35 @@ namespace {
 constexpr double kReachStart = -3.0;  ///< eq. 43: the law acts for alpha' > -3
 constexpr int kFloorPower = 16;       ///< f(-3) (alpha'/-3)^16 removed on [-3, 0], as the other sources do
 
-/// PCHIP slopes (Fritsch-Butland weighted harmonic mean inside, the shape-preserving three-point
-/// formula at the ends): the cubic Hermite interpolant of monotone data is monotone.
-std::vector<double> pchip_slopes(const std::vector<double>& x, const std::vector<double>& y) {
-  const std::size_t n = x.size();
-  std::vector<double> d(n, 0.0);
-  if (n < 2) return d;
-  std::vector<double> h(n - 1), delta(n - 1);
-  for (std::size_t k = 0; k + 1 < n; ++k) {
-    h[k] = x[k + 1] - x[k];
-    delta[k] = (y[k + 1] - y[k]) / h[k];
-  }
-  if (n == 2) {
-    d[0] = d[1] = delta[0];
-    return d;
-  }
-  for (std::size_t k = 1; k + 1 < n; ++k) {
-    if (delta[k - 1] * delta[k] <= 0.0) continue;
-    const double w1 = 2.0 * h[k] + h[k - 1], w2 = h[k] + 2.0 * h[k - 1];
-    d[k] = (w1 + w2) / (w1 / delta[k - 1] + w2 / delta[k]);
-  }
+/// The PCHIP slope at node k of n (Fritsch-Butland weighted harmonic mean inside, the
+/// shape-preserving three-point formula at the ends), from the nodes next to it only: the cubic
+/// Hermite interpolant of monotone data with these slopes is monotone.
+template <class X, class Y>
+double pchip_slope(const X& x, const Y& y, int n, int k) noexcept {
+  if (n == 2) return (y(1) - y(0)) / (x(1) - x(0));
   auto end_slope = [](double h0, double h1, double d0, double d1) {
     double s = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
     if (s * d0 <= 0.0) s = 0.0;
     else if (d0 * d1 <= 0.0 && std::abs(s) > 3.0 * std::abs(d0)) s = 3.0 * d0;
     return s;
   };
-  d[0] = end_slope(h[0], h[1], delta[0], delta[1]);
-  d[n - 1] = end_slope(h[n - 2], h[n - 3], delta[n - 2], delta[n - 3]);
-  return d;
+  if (k == 0) {
+    const double h0 = x(1) - x(0), h1 = x(2) - x(1);
+    return end_slope(h0, h1, (y(1) - y(0)) / h0, (y(2) - y(1)) / h1);
+  }
+  if (k == n - 1) {
+    const double h0 = x(n - 1) - x(n - 2), h1 = x(n - 2) - x(n - 3);
+    return end_slope(h0, h1, (y(n - 1) - y(n - 2)) / h0, (y(n - 2) - y(n - 3)) / h1);
+  }
+  const double h0 = x(k) - x(k - 1), h1 = x(k + 1) - x(k);
+  const double d0 = (y(k) - y(k - 1)) / h0, d1 = (y(k + 1) - y(k)) / h1;
+  if (d0 * d1 <= 0.0) return 0.0;
+  const double w1 = 2.0 * h1 + h0, w2 = h1 + 2.0 * h0;
+  return (w1 + w2) / (w1 / d0 + w2 / d1);
 }
 
 /// Cubic Hermite on one interval: value and derivative in x (t in [0, 1], width w).
-double hermite(double y0, double y1, double m0, double m1, double w, double t, double& derivative) {
+SDEM_ALWAYS_INLINE double hermite(double y0, double y1, double m0, double m1, double w, double t, double& derivative) {
   const double t2 = t * t, t3 = t2 * t;
   const double value = (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * w * m0 + (-2 * t3 + 3 * t2) * y1 +
                        (t3 - t2) * w * m1;
@@ -77,16 +74,40 @@ void Table::finish() {
     alpha_prime_.push_back(static_cast<double>(case1_points_) / (case1_points_ - i));
   log_alpha_prime_.clear();
   for (int i = 0; i < case1_points_; ++i) log_alpha_prime_.push_back(std::log(alpha_prime_[points_ - 1 + i]));
-  const std::vector<double> uniform(alpha_prime_.begin(), alpha_prime_.begin() + points_);
-  for (Curve& c : curves_) {
-    const std::vector<double> f(c.f.begin(), c.f.begin() + points_);
-    c.slope = pchip_slopes(uniform, f);
-    std::vector<double> lf;
-    for (int i = 0; i < case1_points_; ++i) lf.push_back(std::log(c.f[points_ - 1 + i]));
-    const std::vector<double> ls = case1_points_ >= 2 ? pchip_slopes(log_alpha_prime_, lf) : std::vector<double>{};
-    // Case I slopes stored after the uniform part; the node alpha' = 1 has both.
-    c.slope.insert(c.slope.end(), ls.begin(), ls.end());
+  for (Node& c : curves_) {
+    c.lf.clear();
+    for (double f : c.f) c.lf.push_back(std::log(f));
   }
+}
+
+// Node values at a mu between nodes, in the curve layout (j < points_: f on [-3, 1]; else ln f
+// at case I node j - points_): geometric in mu, ln f linear in ln mu.
+double Table::blended(const Blend& b, int j) const noexcept {
+  const Node& lo = curves_[b.node];
+  const int k = j < points_ ? j : j - 1;  // node index: case I node 0 is alpha' = 1
+  if (b.weight == 0.0) return j < points_ ? lo.f[k] : lo.lf[k];
+  const Node& hi = curves_[b.node + 1];
+  const double l = (1.0 - b.weight) * lo.lf[k] + b.weight * hi.lf[k];
+  return j < points_ ? std::exp(l) : l;
+}
+
+template <class Y>
+double Table::node_slope(const Y& y, int j) const noexcept {
+  if (j < points_)
+    return pchip_slope([this](int i) { return alpha_prime_[i]; }, y, points_, j);
+  const int p = points_;
+  return pchip_slope([this](int i) { return log_alpha_prime_[i]; }, [&y, p](int i) { return y(p + i); },
+                     case1_points_, j - p);
+}
+
+Table::Curve Table::curve(double mu) const {
+  const Blend b = blend(mu);
+  Curve c;
+  const int n = points_ + case1_points_;
+  for (int j = 0; j < n; ++j) c.y.push_back(blended(b, j));
+  auto y = [&c](int j) { return c.y[j]; };
+  for (int j = 0; j < n; ++j) c.slope.push_back(node_slope(y, j));
+  return c;
 }
 
 Table::Blend Table::blend(double mu) const noexcept {
@@ -98,20 +119,20 @@ Table::Blend Table::blend(double mu) const noexcept {
   return {i, t};
 }
 
-double Table::curve_value(const Curve& c, double ap, double& slope) const noexcept {
+template <class Y, class S>
+double Table::interpolate(double ap, const Y& y, const S& slope_of, double& slope) const noexcept {
   if (ap <= 1.0) {
     const double w = 4.0 / (points_ - 1);
     int k = static_cast<int>(std::floor((ap - kReachStart) / w));
     k = std::clamp(k, 0, points_ - 2);
     const double t = (ap - alpha_prime_[k]) / w;
-    return hermite(c.f[k], c.f[k + 1], c.slope[k], c.slope[k + 1], w, t, slope);
+    return hermite(y(k), y(k + 1), slope_of(k), slope_of(k + 1), w, t, slope);
   }
-  const int m = case1_points_;
-  const int base = points_ - 1;  // index of alpha' = 1 in f; slopes of case I start at points_
-  const double last_ap = alpha_prime_[base + m - 1];
+  const int m = case1_points_, p = points_;
+  const double last_ap = alpha_prime_[p + m - 2];
   if (ap >= last_ap) {
     // Beyond the last node: P*_delta = 1 + c alpha (eq. 39's Hertz limit), f = a'^1.5 + c a'^0.5.
-    const double g_last = c.f[base + m - 1] / std::pow(last_ap, 1.5);
+    const double g_last = std::exp(y(p + m - 1)) / std::pow(last_ap, 1.5);
     const double cc = (g_last - 1.0) * last_ap;
     slope = 1.5 * std::sqrt(ap) + 0.5 * cc / std::sqrt(ap);
     return std::pow(ap, 1.5) + cc * std::sqrt(ap);
@@ -120,38 +141,36 @@ double Table::curve_value(const Curve& c, double ap, double& slope) const noexce
   i = std::clamp(i, 0, m - 2);
   const double s0 = log_alpha_prime_[i], s1 = log_alpha_prime_[i + 1], s = std::log(ap);
   double dl = 0.0;
-  const double l = hermite(std::log(c.f[base + i]), std::log(c.f[base + i + 1]), c.slope[points_ + i],
-                           c.slope[points_ + i + 1], s1 - s0, (s - s0) / (s1 - s0), dl);
+  const double l = hermite(y(p + i), y(p + i + 1), slope_of(p + i), slope_of(p + i + 1), s1 - s0, (s - s0) / (s1 - s0), dl);
   const double f = std::exp(l);
   slope = f * dl / ap;  // d f / d alpha' = f (d ln f / d ln alpha') / alpha'
   return f;
 }
 
-Table::Value Table::evaluate(double ap, const Blend& b) const noexcept {
-  if (!(ap > kReachStart)) return {0.0, 0.0};
-  const Curve& lo = curves_[b.node];
-  const Curve& hi = curves_[std::min<std::size_t>(b.node + 1, curves_.size() - 1)];
-  double s_lo = 0.0, s_hi = 0.0;
-  const double f_lo = curve_value(lo, ap, s_lo);
-  const double f_hi = b.weight > 0.0 ? curve_value(hi, ap, s_hi) : 0.0;
-  const double w = b.weight;
-  // Geometric in mu: ln f linear in ln mu, exact where f is a power of mu (f ~ mu where the
-  // summits barely deform, f ~ alpha'^1.5 in case I), and a weighted geometric mean of
-  // non-decreasing positive curves is non-decreasing.
-  double f = f_lo, slope = s_lo;
-  if (w > 0.0) {
-    f = std::exp((1.0 - w) * std::log(f_lo) + w * std::log(f_hi));
-    slope = f * ((1.0 - w) * s_lo / f_lo + w * s_hi / f_hi);
-  }
+Table::Value Table::with_floor(double ap, double f, double slope, double f3) const noexcept {
   if (ap < 0.0) {
     // Continuity at -3 sigma: remove f(-3) (alpha'/-3)^16 (decreasing weight: stays monotone).
-    const double f3 = w > 0.0 ? std::exp((1.0 - w) * std::log(lo.f[0]) + w * std::log(hi.f[0])) : lo.f[0];
     const double u = ap / kReachStart;
-    const double u15 = std::pow(u, kFloorPower - 1);
+    const double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u;
     f -= f3 * u15 * u;
     slope += f3 * kFloorPower / -kReachStart * u15;
   }
   return {std::max(f, 0.0), std::max(slope, 0.0)};
+}
+
+Table::Value Table::evaluate(double ap, const Curve& c) const noexcept {
+  if (!(ap > kReachStart)) return {0.0, 0.0};
+  double slope = 0.0;
+  const double f = interpolate(ap, [&c](int j) { return c.y[j]; }, [&c](int j) { return c.slope[j]; }, slope);
+  return with_floor(ap, f, slope, c.y[0]);
+}
+
+Table::Value Table::evaluate(double ap, const Blend& b) const noexcept {
+  if (!(ap > kReachStart)) return {0.0, 0.0};
+  auto y = [this, &b](int j) { return blended(b, j); };
+  double slope = 0.0;
+  const double f = interpolate(ap, y, [this, &y](int j) { return node_slope(y, j); }, slope);
+  return with_floor(ap, f, slope, y(0));
 }
 
 std::string Table::text() const {
@@ -253,7 +272,7 @@ Table Table::parse(std::string_view text, const std::string& source) {
     if (!t.mu_.empty() && !(mu > t.mu_.back()))
       throw InputError(line_error(source, rows[start].line, "mu: must increase from one block to the next (got " +
                                                                 to_text(mu) + " after " + to_text(t.mu_.back()) + ")"));
-    Curve c;
+    Node c;
     for (std::size_t k = 0; k < per_mu; ++k) {
       const Row& r = rows[start + k];
       const double expected = t.alpha_prime_[k];
@@ -316,7 +335,7 @@ Table Table::compute(const TableGrid& g, const SolverOptions& solver, const std:
     tbb::parallel_for(tbb::blocked_range<int>(0, n, 1), [&](const tbb::blocked_range<int>& range) {
       for (int i = range.begin(); i != range.end(); ++i) {
         // Continuation in alpha': each solve starts from its neighbour's displacement.
-        Curve c;
+        Node c;
         Solution previous;
         bool have = false;
         for (double ap : t.alpha_prime_) {

@@ -28,7 +28,7 @@ TEST_CASE("The interpolant matches direct solves between the nodes", "[gw][table
   // Random points off the nodes (fixed seed): alpha' in (-2.5, 1), case I alpha in (0.01, 1)
   // and beyond the last node, mu log-uniform in the table's range. The solver runs at the
   // table's own grid, so the difference is the interpolation error alone: geometric in mu with
-  // 33 nodes (step 0.166 in ln mu) and cubic in alpha'.
+  // 33 nodes (step 0.166 in ln mu), then cubic in alpha'.
   const Table& t = default_table();
   std::mt19937_64 rng(20261214);
   std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -52,7 +52,7 @@ TEST_CASE("The interpolant is continuous, non-decreasing and zero at a gap of 3 
   const Table& t = default_table();
   for (double mu : {0.5, 0.73, 3.3, 10.0, 49.0, 100.0}) {
     INFO("mu " << mu);
-    const Table::Blend b = t.blend(mu);
+    const Table::Curve b = t.curve(mu);
     double previous = 0.0, ap = -3.0;
     double worst_jump = 0.0;
     while (ap < 1500.0) {
@@ -72,6 +72,18 @@ TEST_CASE("The interpolant is continuous, non-decreasing and zero at a gap of 3 
     CHECK(t.evaluate(-3.0, b).force == 0.0);
     CHECK(t.evaluate(-3.0 + 1e-6, b).force < 1e-6 * t.evaluate(0.0, b).force);
     CHECK(t.evaluate(-4.0, b).force == 0.0);
+  }
+}
+
+TEST_CASE("A precomputed curve gives the bits of the on-the-fly interpolation", "[gw][table]") {
+  const Table& t = default_table();
+  for (double mu : {0.5, 0.61, 9.9, 100.0}) {
+    const Table::Curve c = t.curve(mu);
+    for (double ap = -3.1; ap < 300.0; ap += ap < 2.0 ? 0.0173 : 1.37) {
+      INFO("mu " << mu << ", alpha' " << ap);
+      CHECK(t.evaluate(ap, c).force == t.evaluate(ap, mu).force);
+      CHECK(t.evaluate(ap, c).slope == t.evaluate(ap, mu).slope);
+    }
   }
 }
 
