@@ -104,6 +104,8 @@ struct RoughGwNormal {
       if constexpr (std::is_same_v<T, double>) {
         return evaluate_gw(k);
       } else {
+        // One mu, rough pairs with cached terms: vectorised. Otherwise one lane at a time.
+        if (gw_curve_ && k.all_rough && k.cached_terms) return evaluate_gw_vector(k);
         NormalResultT<T> out;
         for (int i = 0; i < simd::kLanes; ++i) {
           const NormalResult r = evaluate_gw(NormalKinematics{k.overlap[i], k.effective_radius[i],
@@ -154,6 +156,21 @@ struct RoughGwNormal {
 
   /// Eq. 43 with P* from the gw-solver table (scalar; sigma = 0: the Hertz law, as above).
   NormalResult evaluate_gw(const NormalKinematics& k) const noexcept;
+
+  /// The same for four rough contacts with cached pair terms and one mu: the table's
+  /// interpolation in vector form (the scalar path runs the same template, so the same bits).
+  NormalResultT<simd::Real> evaluate_gw_vector(const NormalKinematicsT<simd::Real>& k) const noexcept {
+    using T = simd::Real;
+    const T ap = k.overlap * k.inv_roughness;
+    T f, slope;
+    gw::detail::interpolate(gw_table_->view(*gw_curve_), ap, f, slope);
+    const auto in_reach = ap > -3.0;
+    const T zero = constant<T>(0.0);
+    const T stiffness = select(in_reach, k.sigma_stiffness * slope, zero);
+    const T regime = select(ap >= 1.0, constant<T>(1.0), select(ap > 0.0, constant<T>(2.0), constant<T>(3.0)));
+    return {select(in_reach, k.sigma_stiffness * k.roughness * f, zero), stiffness,
+            stiffness * (0.5 / k.effective_modulus), select(in_reach, regime, zero)};
+  }
 
  private:
   /// Polynomials for a contact whose mu comes from eq. 18: the nearest of kMuGrid log-spaced

@@ -27,6 +27,8 @@ inline Real select(Mask m, Real a, Real b) noexcept { return m ? a : b; }
 inline Real abs(Real a) noexcept { return a < 0.0 ? -a : a; }
 inline Real max(Real a, Real b) noexcept { return a > b ? a : b; }
 inline Real min(Real a, Real b) noexcept { return a < b ? a : b; }
+/// a[i[lane]] for every lane.
+inline Real gather(const double* a, Mask i) noexcept { return Real{a[i[0]], a[i[1]], a[i[2]], a[i[3]]}; }
 
 }  // namespace sdem::simd
 

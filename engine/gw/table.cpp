@@ -20,8 +20,7 @@ extern const char* const kDefaultTableText;  // generated from engine/gw/default
 
 namespace {
 
-constexpr double kReachStart = -3.0;  ///< eq. 43: the law acts for alpha' > -3
-constexpr int kFloorPower = 16;       ///< f(-3) (alpha'/-3)^16 removed on [-3, 0], as the other sources do
+using detail::kReachStart;
 
 /// The PCHIP slope at node k of n (Fritsch-Butland weighted harmonic mean inside, the
 /// shape-preserving three-point formula at the ends), from the nodes next to it only: the cubic
@@ -50,16 +49,6 @@ double pchip_slope(const X& x, const Y& y, int n, int k) noexcept {
   return (w1 + w2) / (w1 / d0 + w2 / d1);
 }
 
-/// Cubic Hermite on one interval: value and derivative in x (t in [0, 1], width w).
-SDEM_ALWAYS_INLINE double hermite(double y0, double y1, double m0, double m1, double w, double t, double& derivative) {
-  const double t2 = t * t, t3 = t2 * t;
-  const double value = (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * w * m0 + (-2 * t3 + 3 * t2) * y1 +
-                       (t3 - t2) * w * m1;
-  derivative = ((6 * t2 - 6 * t) * y0 + (3 * t2 - 4 * t + 1) * w * m0 + (-6 * t2 + 6 * t) * y1 +
-                (3 * t2 - 2 * t) * w * m1) / w;
-  return value;
-}
-
 std::string line_error(const std::string& source, int line, const std::string& what) {
   return source + ":" + std::to_string(line) + ": " + what;
 }
@@ -72,41 +61,36 @@ void Table::finish() {
   for (int k = 0; k < points_; ++k) alpha_prime_.push_back(k == points_ - 1 ? 1.0 : -3.0 + 4.0 * k / (points_ - 1));
   for (int i = 1; i < case1_points_; ++i)
     alpha_prime_.push_back(static_cast<double>(case1_points_) / (case1_points_ - i));
-  log_alpha_prime_.clear();
-  for (int i = 0; i < case1_points_; ++i) log_alpha_prime_.push_back(std::log(alpha_prime_[points_ - 1 + i]));
   for (Node& c : curves_) {
-    c.lf.clear();
-    for (double f : c.f) c.lf.push_back(std::log(f));
+    c.g.clear();
+    c.lg.clear();
+    for (std::size_t k = 0; k < c.f.size(); ++k) {
+      const double ap = alpha_prime_[k];
+      c.g.push_back(ap > 0.0 ? c.f[k] - ap * std::sqrt(ap) : c.f[k]);  // the summits' share
+      c.lg.push_back(std::log(c.g.back()));
+    }
   }
 }
 
-// Node values at a mu between nodes, in the curve layout (j < points_: f on [-3, 1]; else ln f
-// at case I node j - points_): geometric in mu, ln f linear in ln mu.
+// The summit force at node j and a mu between nodes: geometric in mu (ln g linear in ln mu).
 double Table::blended(const Blend& b, int j) const noexcept {
   const Node& lo = curves_[b.node];
-  const int k = j < points_ ? j : j - 1;  // node index: case I node 0 is alpha' = 1
-  if (b.weight == 0.0) return j < points_ ? lo.f[k] : lo.lf[k];
+  if (b.weight == 0.0) return lo.g[j];
   const Node& hi = curves_[b.node + 1];
-  const double l = (1.0 - b.weight) * lo.lf[k] + b.weight * hi.lf[k];
-  return j < points_ ? std::exp(l) : l;
+  return std::exp((1.0 - b.weight) * lo.lg[j] + b.weight * hi.lg[j]);
 }
 
 template <class Y>
 double Table::node_slope(const Y& y, int j) const noexcept {
-  if (j < points_)
-    return pchip_slope([this](int i) { return alpha_prime_[i]; }, y, points_, j);
-  const int p = points_;
-  return pchip_slope([this](int i) { return log_alpha_prime_[i]; }, [&y, p](int i) { return y(p + i); },
-                     case1_points_, j - p);
+  return pchip_slope([this](int i) { return alpha_prime_[i]; }, y, nodes(), j);
 }
 
 Table::Curve Table::curve(double mu) const {
   const Blend b = blend(mu);
   Curve c;
-  const int n = points_ + case1_points_;
-  for (int j = 0; j < n; ++j) c.y.push_back(blended(b, j));
+  for (int j = 0; j < nodes(); ++j) c.y.push_back(blended(b, j));
   auto y = [&c](int j) { return c.y[j]; };
-  for (int j = 0; j < n; ++j) c.slope.push_back(node_slope(y, j));
+  for (int j = 0; j < nodes(); ++j) c.slope.push_back(node_slope(y, j));
   return c;
 }
 
@@ -119,58 +103,31 @@ Table::Blend Table::blend(double mu) const noexcept {
   return {i, t};
 }
 
-template <class Y, class S>
-double Table::interpolate(double ap, const Y& y, const S& slope_of, double& slope) const noexcept {
-  if (ap <= 1.0) {
-    const double w = 4.0 / (points_ - 1);
-    int k = static_cast<int>(std::floor((ap - kReachStart) / w));
-    k = std::clamp(k, 0, points_ - 2);
-    const double t = (ap - alpha_prime_[k]) / w;
-    return hermite(y(k), y(k + 1), slope_of(k), slope_of(k + 1), w, t, slope);
-  }
-  const int m = case1_points_, p = points_;
-  const double last_ap = alpha_prime_[p + m - 2];
-  if (ap >= last_ap) {
-    // Beyond the last node: P*_delta = 1 + c alpha (eq. 39's Hertz limit), f = a'^1.5 + c a'^0.5.
-    const double g_last = std::exp(y(p + m - 1)) / std::pow(last_ap, 1.5);
-    const double cc = (g_last - 1.0) * last_ap;
-    slope = 1.5 * std::sqrt(ap) + 0.5 * cc / std::sqrt(ap);
-    return std::pow(ap, 1.5) + cc * std::sqrt(ap);
-  }
-  int i = static_cast<int>(std::floor(m * (1.0 - 1.0 / ap)));
-  i = std::clamp(i, 0, m - 2);
-  const double s0 = log_alpha_prime_[i], s1 = log_alpha_prime_[i + 1], s = std::log(ap);
-  double dl = 0.0;
-  const double l = hermite(y(p + i), y(p + i + 1), slope_of(p + i), slope_of(p + i + 1), s1 - s0, (s - s0) / (s1 - s0), dl);
-  const double f = std::exp(l);
-  slope = f * dl / ap;  // d f / d alpha' = f (d ln f / d ln alpha') / alpha'
-  return f;
-}
-
-Table::Value Table::with_floor(double ap, double f, double slope, double f3) const noexcept {
-  if (ap < 0.0) {
-    // Continuity at -3 sigma: remove f(-3) (alpha'/-3)^16 (decreasing weight: stays monotone).
-    const double u = ap / kReachStart;
-    const double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u;
-    f -= f3 * u15 * u;
-    slope += f3 * kFloorPower / -kReachStart * u15;
-  }
-  return {std::max(f, 0.0), std::max(slope, 0.0)};
-}
-
 Table::Value Table::evaluate(double ap, const Curve& c) const noexcept {
   if (!(ap > kReachStart)) return {0.0, 0.0};
-  double slope = 0.0;
-  const double f = interpolate(ap, [&c](int j) { return c.y[j]; }, [&c](int j) { return c.slope[j]; }, slope);
-  return with_floor(ap, f, slope, c.y[0]);
+  const detail::CurveView v = view(c);
+  double f = 0.0, slope = 0.0;
+  detail::interpolate(v, ap, f, slope);
+  return {f, slope};
 }
 
 Table::Value Table::evaluate(double ap, const Blend& b) const noexcept {
   if (!(ap > kReachStart)) return {0.0, 0.0};
+  // The curve's arithmetic, with the four node values and slopes it reads computed here.
   auto y = [this, &b](int j) { return blended(b, j); };
-  double slope = 0.0;
-  const double f = interpolate(ap, y, [this, &y](int j) { return node_slope(y, j); }, slope);
-  return with_floor(ap, f, slope, y(0));
+  const detail::CurveView v = view(Curve{});
+  const long k = detail::locate(v, ap);
+  const double g_last = y(nodes() - 1);
+  double f = 0.0, slope = 0.0;
+  detail::interpolate_at(v, ap, k, y(static_cast<int>(k)), y(static_cast<int>(k) + 1),
+                         node_slope(y, static_cast<int>(k)), node_slope(y, static_cast<int>(k) + 1), g_last, y(0), f,
+                         slope);
+  return {f, slope};
+}
+
+detail::CurveView Table::view(const Curve& c) const noexcept {
+  return {alpha_prime_.data(), c.y.data(), c.slope.data(), points_, case1_points_, uniform_width(),
+          c.y.empty() ? 0.0 : c.y.back(), c.y.empty() ? 0.0 : c.y.front()};
 }
 
 std::string Table::text() const {
@@ -287,8 +244,17 @@ Table Table::parse(std::string_view text, const std::string& source) {
         throw InputError(line_error(source, r.line, "p_star: the force must not fall as alpha' grows (" +
                                                         to_text(f) + " after " + to_text(c.f.back()) +
                                                         " in units of P_H(sigma))"));
-      if (!(f > 0.0))
-        throw InputError(line_error(source, r.line, "p_star: must be > 0 (the Gaussian summits always touch)"));
+      const double g = expected > 0.0 ? f - expected * std::sqrt(expected) : f;
+      if (!(g > 0.0))
+        throw InputError(line_error(source, r.line, "p_star: the summits' share P / P_H(sigma) - alpha'^1.5 must be > 0 "
+                                                        "(got " + to_text(g) + "; the Gaussian summits always touch)"));
+      if (!c.f.empty()) {
+        const double ap0 = t.alpha_prime_[k - 1];
+        const double g0 = ap0 > 0.0 ? c.f.back() - ap0 * std::sqrt(ap0) : c.f.back();
+        if (g < g0)
+          throw InputError(line_error(source, r.line, "p_star: the summits' share of the force must not fall as "
+                                                          "alpha' grows (" + to_text(g) + " after " + to_text(g0) + ")"));
+      }
       c.f.push_back(f);
     }
     t.mu_.push_back(mu);

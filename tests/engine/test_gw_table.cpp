@@ -3,6 +3,7 @@
 // independent of the thread count, and its reader's messages.
 #include "engine/contact/rough_gw.hpp"
 #include "engine/core/error.hpp"
+#include "engine/core/simd.hpp"
 #include "engine/gw/table.hpp"
 #include "tests/paper_tables.hpp"
 
@@ -83,6 +84,39 @@ TEST_CASE("A precomputed curve gives the bits of the on-the-fly interpolation", 
       INFO("mu " << mu << ", alpha' " << ap);
       CHECK(t.evaluate(ap, c).force == t.evaluate(ap, mu).force);
       CHECK(t.evaluate(ap, c).slope == t.evaluate(ap, mu).slope);
+    }
+  }
+}
+
+TEST_CASE("The law's vector path gives the scalar path's bits with gw-solver", "[gw][table][contact]") {
+  // The force loop evaluates four contacts at a time; a contact must get the same force whichever
+  // lane or path it lands in (results must not depend on the thread count).
+  RoughGwNormal law;
+  law.source = RoughCoefficients::gw_solver;
+  law.bind_mu(13.0, "mu");
+  const double reff = 4e-3, estar = 3e9;
+  for (double sigma : {1e-6, 3.3e-5}) {
+    for (double base = -3.3; base < 40.0; base += 0.37) {
+      NormalKinematicsT<simd::Real> k{};
+      for (int i = 0; i < simd::kLanes; ++i) {
+        const double ap = base * (1.0 + 0.9 * i);
+        k.overlap[i] = ap * sigma;
+        k.effective_radius[i] = reff;
+        k.effective_modulus[i] = estar;
+        k.roughness[i] = sigma;
+        k.mu[i] = 13.0;
+        RoughGwNormal::pair_terms(sigma, reff, estar, k.inv_roughness[i], k.sigma_stiffness[i]);
+      }
+      k.cached_terms = true;
+      k.all_rough = true;
+      const NormalResultT<simd::Real> v = law.evaluate(k);
+      for (int i = 0; i < simd::kLanes; ++i) {
+        INFO("alpha' " << k.overlap[i] / sigma);
+        const NormalResult s = law.evaluate(NormalKinematics{k.overlap[i], reff, estar, sigma, 13.0});
+        CHECK(v.force[i] == s.force);
+        CHECK(v.stiffness[i] == s.stiffness);
+        CHECK(v.regime[i] == s.regime);
+      }
     }
   }
 }
