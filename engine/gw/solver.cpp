@@ -156,10 +156,19 @@ Solution solve(Model model, double mu, double alpha_prime, const SolverOptions& 
     const Eigen::VectorXd step = lu.solve(-r);
     // Backtracking (Armijo on |r|^2): halve the step until the residual falls.
     double lambda = 1.0, trial_norm2 = 0.0;
-    for (int k = 0; k < 40; ++k, lambda *= 0.5) {
+    bool decreased = false;
+    for (int k = 0; k < 40 && !decreased; ++k, lambda *= 0.5) {
       trial = w + lambda * step;
       trial_norm2 = evaluate(trial, pt, nullptr, r);
-      if (trial_norm2 <= (1.0 - 1e-4 * lambda) * norm2) break;
+      decreased = trial_norm2 <= (1.0 - 1e-4 * lambda) * norm2;
+    }
+    if (!decreased) {
+      // No step lowers the residual: rounding in A p has been reached. Accept it if it is small
+      // (1e-8 of the deformation), otherwise the iteration has failed.
+      evaluate(w, p, &dp, r);
+      if (r.lpNorm<Eigen::Infinity>() <= 1e-8 * std::max(1.0, w.lpNorm<Eigen::Infinity>())) break;
+      throw RunFailure("Greenwood-Williamson solver: Newton stalled (mu " + to_text(mu) + ", alpha' " +
+                       to_text(alpha_prime) + ", residual " + to_text(r.lpNorm<Eigen::Infinity>()) + " sigma)");
     }
     w = trial;
     norm2 = evaluate(w, p, &dp, r);

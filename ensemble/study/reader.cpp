@@ -412,6 +412,14 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
       }
       doc[ptr] = value;
       sc.parameters[p.path] = value;
+      // The rough-gw law uses one mu for spheres and walls: sweeping the spheres' mu (or their
+      // asperity parameters) sweeps the walls' too, unless the sweep names the walls' itself.
+      for (const char* key : {"mu", "asperity_density", "asperity_radius"}) {
+        const std::string own = std::string("/material/") + key, wall = std::string("/wall_material/") + key;
+        const bool wall_swept = std::any_of(spec.sweep.begin(), spec.sweep.end(),
+                                            [&](const SweepParameter& q) { return q.path == wall; });
+        if (p.path == own && !wall_swept && base.contains(json::json_pointer(wall))) doc[json::json_pointer(wall)] = value;
+      }
     }
     std::vector<std::string> case_errors;
     sc.spec = parse_study(doc, case_errors);

@@ -63,9 +63,12 @@ TEST_CASE("The normalised study round-trips and the sweep is a Cartesian product
 }
 
 TEST_CASE("A realisation is the same for 1 and 2 threads, and paired across cases", "[study][determinism]") {
+  const auto source = GENERATE(RoughCoefficients::table, RoughCoefficients::gw_solver);
+  INFO("coefficients " << to_string(source));
   StudySpec spec = read_study_file(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
   const auto cases = expand_cases(spec);
   StudySpec one = cases[1].spec, two = cases[1].spec;
+  one.coefficients = two.coefficients = source;
   one.threads = 1;
   two.threads = 2;
   const RealisationResult a = run_realisation(one, spec.seed, 1, 0);
@@ -97,4 +100,15 @@ TEST_CASE("VTK snapshots at chosen strains", "[study][vtk]") {
   CHECK(std::filesystem::exists(dir / "case1_rep0_oedometer_0.0100.vtk"));
   CHECK_FALSE(std::filesystem::exists(dir / "case1_rep0_oedometer_0.0050.vtk"));
   std::filesystem::remove_all(dir);
+}
+
+TEST_CASE("A sweep of mu with the gw-solver source reaches beyond the paper's range", "[study][gw]") {
+  // studies/mu-sweep.json: mu = 0.5 ... 100 with gw-solver; the walls follow the spheres' mu.
+  const StudySpec spec = read_study_file(std::string(SDEM_SOURCE_DIR) + "/studies/mu-sweep.json");
+  CHECK(spec.coefficients == RoughCoefficients::gw_solver);
+  const auto cases = expand_cases(spec);
+  REQUIRE(cases.size() == 4);
+  CHECK(cases.front().spec.material.gw_mu == 0.5);
+  CHECK(cases.back().spec.material.gw_mu == 100.0);
+  for (const StudyCase& c : cases) CHECK(c.spec.wall_material.gw_mu == c.spec.material.gw_mu);
 }
