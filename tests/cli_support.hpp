@@ -25,4 +25,12 @@ inline CliResult run_sdem(const std::string& args) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
+/// The command must exit 2 (bad input) with a message containing `message`.
+inline void expect_bad_input(const std::string& args, const std::string& message) {
+  const CliResult r = run_sdem(args);
+  INFO("sdem " << args);
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains(message));
+}
+
 }  // namespace sdem::test

@@ -198,13 +198,17 @@ double RoughGwNormal::mu_max() const {
   return source == RoughCoefficients::gw_solver ? gw::default_table().mu_max() : kMuMax;
 }
 
-void RoughGwNormal::bind_mu(double mu, const std::string& field) {
+void RoughGwNormal::unbind() noexcept {
   fixed_.reset();
   grid_.reset();
   gw_curve_.reset();
   gw_table_ = nullptr;
   asperity_density_ = 0.0;
   asperity_radius_ = 0.0;
+}
+
+void RoughGwNormal::bind_mu(double mu, const std::string& field) {
+  unbind();
   if (source != RoughCoefficients::gw_solver) {
     fixed_ = rough_polynomials(mu, source, field);
     return;
@@ -250,12 +254,7 @@ void RoughGwNormal::check_pair_mu(double mu, double sigma, double reff) const {
 }
 
 void RoughGwNormal::prepare(const PairTable& pairs) {
-  fixed_.reset();
-  grid_.reset();
-  gw_curve_.reset();
-  gw_table_ = nullptr;
-  asperity_density_ = 0.0;
-  asperity_radius_ = 0.0;
+  unbind();
   if (pairs.count() == 0) return;
   const PairProperties& first = pairs[0];
   for (unsigned k = 0; k < pairs.count() * pairs.count(); ++k) {

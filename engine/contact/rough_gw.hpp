@@ -176,6 +176,7 @@ struct RoughGwNormal {
   /// Polynomials for a contact whose mu comes from eq. 18: the nearest of kMuGrid log-spaced
   /// precomputed sets (|d ln mu| <= ln(50) / (2 (kMuGrid - 1)) = 0.19 %).
   const RoughPolynomials& polynomials_for(double mu) const noexcept;
+  void unbind() noexcept;  ///< forgets mu and everything derived from it
 
   static constexpr int kMuGrid = 1025;
   std::optional<RoughPolynomials> fixed_;  ///< one mu for every contact

@@ -29,26 +29,18 @@ TEST_CASE("sdem --help and subcommand help exit 0", "[cli]") {
 }
 
 TEST_CASE("Bad input exits 2 with a message naming the option or line", "[cli][input]") {
-  Result r = run_sdem("frobnicate");
-  CHECK(r.code == 2);
-  r = run_sdem("law --mu 0.5 --sigma 1e-5 --radius 0.005 --modulus 1e9");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--mu: mu = 0.5 is outside [1, 50]"));
-  r = run_sdem("law --mu 10 --sigma -1e-5 --radius 0.005 --modulus 1e9");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--sigma: roughness must be >= 0 m (got -1e-05)"));
-  r = run_sdem("law --mu 10 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients fit");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--coefficients: unknown coefficient source 'fit'"));
-  r = run_sdem("bench --packing /nonexistent.txt");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("/nonexistent.txt: cannot open the packing file"));
-  r = run_sdem("bench --packing " SDEM_TEST_DATA "/bad_line.txt --steps 1");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("bad_line.txt:4: 'x0.2' is not a number"));
-  r = run_sdem("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 1 --law soft");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--law: unknown normal law 'soft'; use hertz or rough-gw"));
+  using sdem::test::expect_bad_input;
+  CHECK(run_sdem("frobnicate").code == 2);
+  expect_bad_input("law --mu 0.5 --sigma 1e-5 --radius 0.005 --modulus 1e9", "--mu: mu = 0.5 is outside [1, 50]");
+  expect_bad_input("law --mu 10 --sigma -1e-5 --radius 0.005 --modulus 1e9", "--sigma: roughness must be >= 0 m (got -1e-05)");
+  expect_bad_input("law --mu 10 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients fit",
+                   "--coefficients: unknown coefficient source 'fit'");
+  expect_bad_input("law --mu 150 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients gw-solver",
+                   "--mu: mu = 150 is outside [0.5, 100], the range of the gw-solver table");
+  expect_bad_input("bench --packing /nonexistent.txt", "/nonexistent.txt: cannot open the packing file");
+  expect_bad_input("bench --packing " SDEM_TEST_DATA "/bad_line.txt --steps 1", "bad_line.txt:4: 'x0.2' is not a number");
+  expect_bad_input("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 1 --law soft",
+                   "--law: unknown normal law 'soft'; use hertz or rough-gw");
 }
 
 TEST_CASE("sdem law prints the law evaluated directly", "[cli][rough]") {

@@ -91,26 +91,17 @@ TEST_CASE("sdem gw-table writes a whole table that the law can read", "[cli][gw]
   CHECK(t.nodes() == 11 + 3);
   // Bad options: exit 2, the option named, nothing written.
   std::filesystem::remove(out);
-  r = run_sdem("gw-table --mu-min 5 --mu-max 2 --out " + out);
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--mu-min, --mu-max: need 0 < mu-min < mu-max (got 5, 2)"));
+  sdem::test::expect_bad_input("gw-table --mu-min 5 --mu-max 2 --out " + out,
+                               "--mu-min, --mu-max: need 0 < mu-min < mu-max (got 5, 2)");
   CHECK_FALSE(std::filesystem::exists(out));
-  r = run_sdem("gw-table --mu 4,2 --out " + out);
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--mu: the nodes must be > 0 and increasing (got 2 at position 2)"));
+  sdem::test::expect_bad_input("gw-table --mu 4,2 --out " + out,
+                               "--mu: the nodes must be > 0 and increasing (got 2 at position 2)");
 }
 
 TEST_CASE("sdem gw refuses bad options with exit 2", "[cli][gw][input]") {
-  auto r = run_sdem("gw --mu -1 --alpha-prime 0");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--mu: must be > 0 (got -1)"));
-  r = run_sdem("gw --mu 1 --alpha-prime -4");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got -4)"));
-  r = run_sdem("gw --mu 1 --alpha-prime 0 --model smooth");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--model: must be modified or classic (got smooth)"));
-  r = run_sdem("gw --mu 1 --alpha-prime 0 --cells 3");
-  CHECK(r.code == 2);
-  CHECK_THAT(r.out, Catch::Contains("--cells: must be in [8, 4096] (got 3)"));
+  using sdem::test::expect_bad_input;
+  expect_bad_input("gw --mu -1 --alpha-prime 0", "--mu: must be > 0 (got -1)");
+  expect_bad_input("gw --mu 1 --alpha-prime -4", "--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got -4)");
+  expect_bad_input("gw --mu 1 --alpha-prime 0 --model smooth", "--model: must be modified or classic (got smooth)");
+  expect_bad_input("gw --mu 1 --alpha-prime 0 --cells 3", "--cells: must be in [8, 4096] (got 3)");
 }
