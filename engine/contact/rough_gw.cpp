@@ -221,6 +221,7 @@ void RoughGwNormal::bind_mu(double mu, const std::string& field) {
   }
   gw_table_ = &t;
   gw_curve_ = std::make_shared<const gw::Table::Curve>(t.curve(mu));
+  gw_view_ = t.view(*gw_curve_);
 }
 
 NormalResult RoughGwNormal::evaluate_gw(const NormalKinematics& k) const noexcept {

@@ -100,7 +100,7 @@ struct RoughGwNormal {
   /// Eq. 43 with the continuity treatment. sigma = 0: exactly the Hertz law.
   template <class T>
   NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
-    if (gw_table_) {  // gw-solver: the table's interpolant, one lane at a time
+    if (gw_table_) {  // gw-solver: the table's interpolant
       if constexpr (std::is_same_v<T, double>) {
         return evaluate_gw(k);
       } else {
@@ -163,7 +163,7 @@ struct RoughGwNormal {
     using T = simd::Real;
     const T ap = k.overlap * k.inv_roughness;
     T f, slope;
-    gw::detail::interpolate(gw_table_->view(*gw_curve_), ap, f, slope);
+    gw::detail::interpolate(gw_view_, ap, f, slope);
     const auto in_reach = ap > -3.0;
     const T zero = constant<T>(0.0);
     const T stiffness = select(in_reach, k.sigma_stiffness * slope, zero);
@@ -182,6 +182,7 @@ struct RoughGwNormal {
   std::optional<RoughPolynomials> fixed_;  ///< one mu for every contact
   const gw::Table* gw_table_ = nullptr;    ///< gw-solver: the table (static lifetime)
   std::shared_ptr<const gw::Table::Curve> gw_curve_;  ///< gw-solver with one mu: its curve
+  gw::detail::CurveView gw_view_{};                   ///< gw_curve_'s arrays (they do not move)
   std::shared_ptr<const std::vector<RoughPolynomials>> grid_;  ///< eq. 18: mu per contact
   double asperity_density_ = 0.0;         ///< N of eq. 18 [1/m^2]
   double asperity_radius_ = 0.0;          ///< beta of eq. 18 [m]
