@@ -122,7 +122,11 @@ void write_gw_table(const GwTableOptions& o) {
     std::ofstream f(part, std::ios::binary);
     if (!f) throw InputError("--out: cannot write " + part);
     f << table.text();
-    if (!f.flush()) throw RunFailure("writing " + part + " failed");
+    if (!f.flush()) {
+      f.close();
+      std::filesystem::remove(part);
+      throw RunFailure("writing " + part + " failed (disk full?); nothing was written to " + o.out);
+    }
   }
   std::filesystem::rename(part, o.out);
   if (!o.quiet)
