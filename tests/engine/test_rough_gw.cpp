@@ -10,6 +10,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <memory>
 
 using namespace sdem;
 using namespace sdem::test;
@@ -22,6 +23,24 @@ NormalResult law_at(const RoughPolynomials& p, double delta, double sigma = kSig
   return RoughGwNormal::evaluate_with(p, NormalKinematics{delta, kR, kE, sigma, p.mu});
 }
 double hertz(double x) { return 4.0 / 3.0 * kE * std::sqrt(kR) * std::pow(x, 1.5); }
+
+// Two spheres under the rough-gw law with the given coefficient source (dt 1e-7 s).
+std::unique_ptr<Simulation> rough_pair_simulation(Particles p, const Material& m, RoughCoefficients source) {
+  ContactModel model;
+  RoughGwNormal law;
+  law.source = source;
+  model.normal = law;
+  SimulationConfig c;
+  c.time_step = 1e-7;
+  return std::make_unique<Simulation>(std::move(p), Domain{}, std::vector<Material>{m}, model, c);
+}
+
+RoughGwNormal bound_law(RoughCoefficients source, double mu) {
+  RoughGwNormal law;
+  law.source = source;
+  law.bind_mu(mu, "mu");
+  return law;
+}
 
 }  // namespace
 
@@ -176,16 +195,9 @@ TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[c
   Particles p;
   p.add(0, Vec3(0.0, 0.0, 0.0), r, m.density, 0, sigma_i);
   p.add(1, Vec3(2.0 * r + 4.0 * sigma, 0.0, 0.0), r, m.density, 0, sigma_i);
-  ContactModel model;
-  RoughGwNormal configured;
-  configured.source = source;
-  model.normal = configured;
-  SimulationConfig c;
-  c.time_step = 1e-7;
-  Simulation sim(std::move(p), Domain{}, {m}, model, c);
-  RoughGwNormal law;  // the law on its own, bound to the same mu
-  law.source = source;
-  law.bind_mu(10.0, "mu");
+  auto simulation = rough_pair_simulation(std::move(p), m, source);
+  Simulation& sim = *simulation;
+  const RoughGwNormal law = bound_law(source, 10.0);  // the law on its own, bound to the same mu
   const double estar = test::effective_modulus(m), reff = 0.5 * r;
   const double speed = 2e-3;  // quasi-static: 2e-10 m per step
   int compared = 0;
@@ -241,19 +253,11 @@ TEST_CASE("rough-gw with mu from eq. 18 per contact", "[contact][rough][simulati
     Particles p;
     p.add(0, Vec3(0.0, 0.0, 0.0), r, mm.density, 0, sigma_i);
     p.add(1, Vec3(2.0 * r - sigma, 0.0, 0.0), r, mm.density, 0, sigma_i);
-    ContactModel model;
-    RoughGwNormal configured;
-    configured.source = source;
-    model.normal = configured;
-    SimulationConfig c;
-    c.time_step = 1e-7;
-    return std::make_unique<Simulation>(std::move(p), Domain{}, std::vector<Material>{mm}, model, c);
+    return rough_pair_simulation(std::move(p), mm, source);
   };
   auto sim = make(1.0);
   sim->compute_forces();
-  RoughGwNormal exact;
-  exact.source = source;
-  exact.bind_mu(mu_target, "mu");
+  const RoughGwNormal exact = bound_law(source, mu_target);
   const NormalResult want = exact.evaluate(NormalKinematics{sigma, reff, test::effective_modulus(m), sigma, mu_target});
   REQUIRE(sim->pair_contacts().size() == 1);
   // The table source uses the nearest of 1,025 log-spaced mu sets: |d ln mu| <= 0.19 %, so P*
