@@ -51,7 +51,8 @@ target_link_libraries(sdem_engine PUBLIC Eigen3::Eigen PRIVATE TBB::tbb sdem_war
 target_include_directories(sdem_engine PRIVATE ${Boost_INCLUDE_DIRS})
 # Eigen 3.4's AVX-512 transpose (dense LU of the G-W solver) trips GCC 12's -Wmaybe-uninitialized,
 # a known false positive inside Eigen's own packet code.
-set_source_files_properties(engine/gw/solver.cpp bench/bench_gw.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(engine/gw/solver.cpp bench/bench_gw.cpp ensemble/stats/simultaneous.cpp
+                            ensemble/stats/coverage.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 # ---- ensemble: readers, runners, store, statistics, command line ----------------------------
 file(GLOB_RECURSE SDEM_ENSEMBLE_SOURCES CONFIGURE_DEPENDS ensemble/*.cpp)

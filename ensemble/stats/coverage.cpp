@@ -1,0 +1,87 @@
+#include "ensemble/stats/coverage.hpp"
+
+#include "ensemble/run/random_stream.hpp"
+#include "ensemble/stats/simultaneous.hpp"
+
+#include <Eigen/Core>
+
+#include <cmath>
+#include <vector>
+
+namespace sdem {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+double true_mean(double x) { return 0.40 - 0.05 * x + 0.01 * std::sin(3.0 * x); }
+
+// One synthetic curve into `row`.
+void draw_curve(const CoverageModel& m, RandomStream& rs, Eigen::RowVectorXd& row) {
+  row.resize(m.points);
+  const double offset = m.skewed ? m.offset_sd * (-std::log(rs.uniform()) - 1.0) : m.offset_sd * rs.normal();
+  // Random Fourier series, weights 1/k, scaled to unit variance at every x.
+  std::vector<double> a(m.modes), b(m.modes);
+  double norm = 0.0;
+  for (int k = 0; k < m.modes; ++k) {
+    a[k] = rs.normal() / (k + 1.0);
+    b[k] = rs.normal() / (k + 1.0);
+    norm += 1.0 / ((k + 1.0) * (k + 1.0));
+  }
+  norm = std::sqrt(norm);
+  for (int j = 0; j < m.points; ++j) {
+    const double x = m.points > 1 ? static_cast<double>(j) / (m.points - 1) : 0.0;
+    double w = 0.0;
+    for (int k = 0; k < m.modes; ++k) {
+      const double phase = kPi * (k + 1) * x;  // half periods: the ends are not tied
+      w += a[k] * std::cos(phase) + b[k] * std::sin(phase);
+    }
+    row(j) = true_mean(x) + offset + m.wiggle_sd * w / norm;
+  }
+}
+
+}  // namespace
+
+double CoverageResult::standard_error(double p) const {
+  return replications > 0 ? std::sqrt(p * (1.0 - p) / replications) : 0.0;
+}
+
+CoverageResult coverage(const CoverageModel& model, int n, int replications, double level, std::uint64_t seed) {
+  CoverageResult out;
+  out.n = n;
+  out.replications = replications;
+  const int m = model.points;
+  Eigen::MatrixXd y(n, m);
+  Eigen::RowVectorXd fresh(m), curve(m);
+  const double t = t_critical(level, n - 1.0);
+  long covered_points = 0, predicted_points = 0, simultaneous = 0;
+  for (int rep = 0; rep < replications; ++rep) {
+    RandomStream rs(seed, model.skewed ? 1u : 0u, static_cast<std::uint32_t>(rep), StreamId::other);
+    for (int i = 0; i < n; ++i) {
+      draw_curve(model, rs, curve);
+      y.row(i) = curve;
+    }
+    draw_curve(model, rs, fresh);
+    const Eigen::RowVectorXd mean = y.colwise().mean();
+    const Eigen::RowVectorXd sd = ((y.rowwise() - mean).array().square().colwise().sum() / (n - 1.0)).sqrt();
+    const CriticalValue c = simultaneous_critical_value(y, level);
+    ++out.methods[c.method];
+    out.mean_critical += c.value / replications;
+    out.mean_bonferroni += c.bonferroni / replications;
+    bool all = true;
+    for (int j = 0; j < m; ++j) {
+      const double x = m > 1 ? static_cast<double>(j) / (m - 1) : 0.0;
+      const double se = sd(j) / std::sqrt(static_cast<double>(n));
+      const double err = std::abs(mean(j) - true_mean(x));
+      if (err <= t * se) ++covered_points;
+      if (err > c.value * se) all = false;
+      if (std::abs(fresh(j) - mean(j)) <= t * sd(j) * std::sqrt(1.0 + 1.0 / n)) ++predicted_points;
+    }
+    if (all) ++simultaneous;
+  }
+  out.simultaneous = static_cast<double>(simultaneous) / replications;
+  out.pointwise = static_cast<double>(covered_points) / (static_cast<double>(replications) * m);
+  out.prediction = static_cast<double>(predicted_points) / (static_cast<double>(replications) * m);
+  return out;
+}
+
+}  // namespace sdem

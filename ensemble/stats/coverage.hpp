@@ -1,0 +1,39 @@
+#pragma once
+/// Coverage experiment for the bands of docs/STATISTICS.md: synthetic replicate curves with a
+/// known mean, the bands sdem computes from n of them, and how often they cover the truth (the
+/// mean curve for the mean and simultaneous bands, a new draw for the prediction band). Used by
+/// the coverage test (tests/ensemble/test_coverage.cpp) and printed by bench/bench_coverage.
+#include <cstdint>
+#include <map>
+#include <string>
+
+namespace sdem {
+
+/// The synthetic curves on m grid points x_j = j / (m - 1):
+///   Y(x) = mu(x) + offset + wiggle(x),
+/// mu(x) = 0.40 - 0.05 x + 0.01 sin(3 x); offset a random shift of sd `offset_sd` (Gaussian, or a
+/// centred exponential for `skewed`: skewness 2); wiggle a smooth Gaussian process of sd
+/// `wiggle_sd` (a random Fourier series of `modes` terms with weights 1/k).
+struct CoverageModel {
+  int points = 41;
+  double offset_sd = 0.01;
+  double wiggle_sd = 0.01;
+  int modes = 6;
+  bool skewed = false;
+};
+
+struct CoverageResult {
+  int n = 0;
+  int replications = 0;
+  double simultaneous = 0.0;  ///< share of replications whose simultaneous band covers all of mu
+  double pointwise = 0.0;     ///< share of (replication, point) whose mean interval covers mu_j
+  double prediction = 0.0;    ///< share of (replication, point) whose prediction interval covers a new draw
+  double mean_critical = 0.0; ///< mean critical value of the simultaneous band
+  double mean_bonferroni = 0.0;
+  std::map<std::string, int> methods;  ///< replications per simultaneous method
+  double standard_error(double p) const;  ///< binomial standard error of a share p over the replications
+};
+
+CoverageResult coverage(const CoverageModel& model, int n, int replications, double level, std::uint64_t seed);
+
+}  // namespace sdem
