@@ -81,6 +81,7 @@ void Laboratory::check_finite(const std::string& stage) const {
 LabRecord Laboratory::record(const std::string& stage, double nominal_strain, double strain_rate) const {
   LabRecord r;
   r.stage = stage;
+  r.stage_index = stage_index_;
   r.nominal_strain = nominal_strain;
   const SampleBox box = sim_->sample_box();
   r.axial_strain = -(box.length[2] - height0_) / height0_;
@@ -102,6 +103,8 @@ LabRecord Laboratory::record(const std::string& stage, double nominal_strain, do
 StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& sink) {
   if (!(spec.pressure > 0.0)) throw InputError("stages/isotropic/pressure: must be > 0 Pa (got " + to_text(spec.pressure) + ")");
   if (!(spec.tolerance > 0.0)) throw InputError("stages/isotropic/tolerance: must be > 0");
+  if (loading_started_) throw InputError("stages/isotropic: only the first stage may be isotropic");
+  ++stage_index_;
   Simulation& sim = *sim_;
   if (spec.friction >= 0.0) {
     std::vector<Material> prep = base_materials_;
@@ -206,9 +209,19 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   if (!(spec.final_strain > 0.0 && spec.final_strain < 1.0))
     throw InputError("stages/" + stage + "/final_strain: must be in (0, 1) (got " + to_text(spec.final_strain) + ")");
   if (!(spec.record_every > 0.0)) throw InputError("stages/" + stage + "/record_every: must be > 0");
+  // Strains are cumulative from the start of the first loading stage; a later stage continues.
+  if (!loading_started_) {
+    reset_reference();
+    loading_started_ = true;
+    strain_reached_ = 0.0;
+  }
+  const double start_strain = strain_reached_;
+  if (!(spec.final_strain > start_strain))
+    throw InputError("stages/" + stage + "/final_strain: must exceed the strain the previous loading stage reached (" +
+                     to_text(start_strain) + "); final_strain is cumulative (unloading is not supported yet)");
+  ++stage_index_;
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
-  reset_reference();
   const double p = std::max(sample_stress().trace() / 3.0, 1.0);
   const double rate = default_rate(spec, mean_diameter_, density_, p);
   const double wall_speed = 0.5 * rate * height0_;  // constant: engineering axial strain rate
@@ -221,8 +234,11 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
 
   StageSummary out;
   const std::uint64_t start = sim.steps_done();
-  const auto total = static_cast<std::uint64_t>(std::ceil(spec.final_strain / (rate * sim.time_step())));
-  double next = spec.record_every;
+  const auto total =
+      static_cast<std::uint64_t>(std::ceil((spec.final_strain - start_strain) / (rate * sim.time_step())));
+  // Grid points start + k record_every (k = 1, 2, ...), then the final strain.
+  std::uint64_t k = 1;
+  double next = start_strain + spec.record_every;
   auto strain = [&] { return (height0_ - (top.position - bottom.position)) / height0_; };
   for (std::uint64_t s = 0; s < total + 1; ++s) {
     sim.step();
@@ -233,11 +249,12 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
       LabRecord r = record(stage, nominal, rate);
       out.max_inertial_number = std::max(out.max_inertial_number, r.inertial_number);
       if (sink) sink(r);
-      while (next <= e + 1e-12) next += spec.record_every;
+      while (next <= e + 1e-12) next = start_strain + static_cast<double>(++k) * spec.record_every;
       if (e >= spec.final_strain) break;
     }
   }
   bottom.velocity = top.velocity = 0.0;
+  strain_reached_ = spec.final_strain;
   out.steps = sim.steps_done() - start;
   out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-9);
   return out;

@@ -23,9 +23,11 @@ enum class CellKind {
 /// One record of a stage (the same strain grid in every realisation).
 struct LabRecord {
   std::string stage;             ///< "isotropic", "oedometer", "triaxial"
-  double nominal_strain = 0.0;   ///< grid point of axial strain [-] (end of isotropic: 0)
-  double axial_strain = 0.0;     ///< -(H - H0) / H0, compression + [-]
-  double volumetric_strain = 0.0;  ///< -(V - V0) / V0, compression + [-]
+  int stage_index = 0;           ///< index of the stage in the laboratory's sequence (0 = the first)
+  double nominal_strain = 0.0;   ///< grid point of axial strain since the start of the first loading stage,
+                                 ///< cumulative over the test [-] (end of isotropic: 0)
+  double axial_strain = 0.0;     ///< -(H - H0) / H0, H0 at the start of the first loading stage, compression + [-]
+  double volumetric_strain = 0.0;  ///< -(V - V0) / V0, V0 likewise, compression + [-]
   Mat3 stress_walls = Mat3::Zero();     ///< wall stresses per axis (diagonal) [Pa]
   Mat3 stress_contacts = Mat3::Zero();  ///< Love-Weber [Pa]
   double porosity = 0.0;
@@ -59,7 +61,7 @@ struct IsotropicSpec {
 
 struct LoadingSpec {
   double axial_strain_rate = 0.0;  ///< [1/s]; 0 = from max_inertial_number
-  double final_strain = 0.2;       ///< [-]
+  double final_strain = 0.2;       ///< axial strain at the end, cumulative since the first loading stage [-]
   double record_every = 0.005;     ///< axial strain between records [-]
   double confining = 5e6;          ///< sigma_3 of the triaxial test [Pa] (lateral servo)
   double max_inertial_number = 1e-3;  ///< the default rate keeps I at this value; above it the stage is flagged
@@ -78,7 +80,8 @@ class Laboratory {
   StageSummary triaxial(const LoadingSpec& spec, const RecordSink& sink);
 
   Simulation& simulation() noexcept { return *sim_; }
-  /// The record of the current state (reference height and volume: the start of the stage).
+  /// The record of the current state (reference height and volume: the start of the first
+  /// loading stage, or of the isotropic stage's end before it).
   LabRecord record(const std::string& stage, double nominal_strain, double strain_rate) const;
   double mean_diameter() const noexcept { return mean_diameter_; }
 
@@ -95,6 +98,9 @@ class Laboratory {
   double mean_diameter_ = 0.0;
   double density_ = 0.0;
   double height0_ = 0.0, volume0_ = 0.0;
+  int stage_index_ = -1;          // index of the running stage
+  bool loading_started_ = false;  // the strain reference is fixed at the first loading stage
+  double strain_reached_ = 0.0;   // nominal cumulative strain at the end of the last loading stage [-]
   // Wall indices (box_walls order): -x, +x, -y, +y, -z, +z; periodic cells have only -z, +z.
   int bottom_ = 4, top_ = 5;
 };

@@ -9,6 +9,8 @@
 #include "ensemble/run/realisation.hpp"
 #include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/compare.hpp"
+#include "ensemble/stats/plot.hpp"
+#include "ensemble/stats/stopping.hpp"
 #include "ensemble/stats/summary.hpp"
 #include "ensemble/store/merge.hpp"
 
@@ -17,6 +19,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <optional>
 
 #include <CLI/CLI.hpp>
 
@@ -142,13 +145,17 @@ int run(int argc, char** argv) {
 
   std::string bands_db, bands_quantity, bands_kind = "mean", bands_format = "csv";
   double bands_level = 0.95;
-  auto* bd = app.add_subcommand("bands", "Confidence bands of a quantity along axial strain, per case (CSV: case,x,n,mean,sd,lower,upper)");
+  int bands_stage = -1;
+  auto* bd = app.add_subcommand("bands", "Confidence bands of a quantity along axial strain, per case and stage "
+                                         "(CSV: case,stage,x,n,mean,sd,lower,upper; docs/STATISTICS.md)");
   bd->add_option("--db", bands_db, "Result database")->required();
   bd->add_option("--quantity", bands_quantity, "Quantity, e.g. porosity, mean_stress, case_III_share")->required();
   bd->add_option("--level", bands_level, "Confidence level")->capture_default_str();
-  bd->add_option("--kind", bands_kind, "mean (t-interval of the mean), prediction (a new specimen), simultaneous (max-t bootstrap over the curve)")
+  bd->add_option("--kind", bands_kind, "mean (t-interval of the mean), prediction (a new specimen), simultaneous "
+                                       "(covers the whole curve of a stage: Euler-characteristic or Bonferroni t)")
       ->capture_default_str();
   bd->add_option("--format", bands_format, "csv or json")->capture_default_str();
+  auto* bd_stage = bd->add_option("--stage", bands_stage, "Only this stage (index in the study's stages, 0 = isotropic)");
 
   std::string plot_db, plot_quantity, plot_out, plot_kind = "mean";
   double plot_level = 0.95;
@@ -164,6 +171,19 @@ int run(int argc, char** argv) {
   auto* mg = app.add_subcommand("merge", "Combine shard databases of one study (never duplicating)");
   mg->add_option("OUT", merge_out, "Output database (created, or extended if it holds the same study)")->required();
   mg->add_option("IN", merge_in, "Shard databases")->required();
+
+  PlanOptions plan;
+  auto* pn = app.add_subcommand("plan", "From a pilot database: per case the realisations a target half-width needs "
+                                        "and the CPU time they cost");
+  pn->add_option("--db", plan.database, "Pilot result database")->required();
+  pn->add_option("--quantity", plan.quantity, "A scalar or a recorded quantity (every loading-stage grid point)")->required();
+  auto* pn_abs = pn->add_option("--half-width", plan.half_width, "Target half-width, in the quantity's unit");
+  auto* pn_rel = pn->add_option("--relative-half-width", plan.relative_half_width,
+                                "Target half-width as a fraction of the largest |mean|");
+  pn_abs->excludes(pn_rel);
+  pn->add_option("--kind", plan.kind, "mean or simultaneous")->capture_default_str();
+  pn->add_option("--level", plan.level, "Confidence level")->capture_default_str();
+  pn->add_option("--format", plan.format, "table or json")->capture_default_str();
 
   std::string cmp_db, cmp_quantity;
   std::vector<int> cmp_cases;
@@ -191,16 +211,15 @@ int run(int argc, char** argv) {
     if (v->parsed()) {
       const StudySpec spec = read_study_file(study_path);
       const auto cases = expand_cases(spec);
-      std::printf("%s: ok, %zu case(s) x %d realisation(s), %zu stage(s)\n", study_path.c_str(), cases.size(),
-                  spec.realisations, spec.stages.size());
+      if (spec.stopping)
+        std::printf("%s: ok, %zu case(s) x %d to %d realisation(s) (stopping rule on %s), %zu stage(s)\n",
+                    study_path.c_str(), cases.size(), spec.realisations, spec.stopping->max_realisations,
+                    spec.stopping->quantity.c_str(), spec.stages.size());
+      else
+        std::printf("%s: ok, %zu case(s) x %d realisation(s), %zu stage(s)\n", study_path.c_str(), cases.size(),
+                    spec.realisations, spec.stages.size());
       return kExitOk;
     }
-    auto parse_kind = [](const std::string& k) {
-      if (k == "mean") return BandKind::mean;
-      if (k == "prediction") return BandKind::prediction;
-      if (k == "simultaneous") return BandKind::simultaneous;
-      throw InputError("--kind: must be mean, prediction or simultaneous (got " + k + ")");
-    };
     if (mg->parsed()) {
       const MergeOutcome m = merge_databases(merge_out, merge_in);
       std::printf("%s: %d realisation(s) added, %d already there\n", merge_out.c_str(), m.added, m.duplicates);
@@ -211,48 +230,26 @@ int run(int argc, char** argv) {
       return kExitOk;
     }
     if (bd->parsed()) {
-      write_bands(compute_bands(bands_db, bands_quantity, bands_level, parse_kind(bands_kind)), bands_format, std::cout);
+      const auto stage = bd_stage->count() ? std::optional<int>(bands_stage) : std::nullopt;
+      const BandSet bands = compute_bands(bands_db, bands_quantity, bands_level, parse_band_kind(bands_kind), stage);
+      write_bands(bands, bands_format, std::cout, std::cerr);
+      return kExitOk;
+    }
+    if (pn->parsed()) {
+      if (pn_abs->count() + pn_rel->count() != 1)
+        throw InputError("plan: give --half-width H or --relative-half-width R");
+      write_plan(plan, std::cout);
       return kExitOk;
     }
     if (pl->parsed()) {
-      const auto bands = compute_bands(plot_db, plot_quantity, plot_level, parse_kind(plot_kind));
-      const auto labels = case_labels(plot_db);
-      const std::string data = plot_out + ".dat", script = plot_out + ".gp";
-      {
-        std::ofstream d(data);
-        int last = -1;
-        for (const BandPoint& p : bands) {
-          if (p.case_index != last && last != -1) d << "\n\n";
-          last = p.case_index;
-          d << p.x << ' ' << p.mean << ' ' << p.lower << ' ' << p.upper << '\n';
-        }
-      }
-      std::ofstream g(script);
-      const std::string unit = quantity_unit(plot_quantity);
-      g << "set terminal pngcairo size 1000,650 noenhanced\nset output '" << plot_out << "'\nset grid\n"
-        << "set key top left box opaque\n"
-        << "set xlabel 'axial strain [-]'\nset ylabel '" << plot_quantity << " [" << unit << "]'\n"
-        << "set title '" << plot_quantity << ": mean and " << static_cast<int>(plot_level * 100 + 0.5) << " % " << plot_kind
-        << " band per case'\nset style fill transparent solid 0.25 noborder\nplot ";
-      for (std::size_t c = 0; c < labels.size(); ++c) {
-        std::string label = labels[c];
-        std::replace(label.begin(), label.end(), '\'', '"');
-        const std::string& escaped = label;
-        g << (c ? ", " : "") << "'" << data << "' index " << c << " using 1:3:4 with filledcurves lc " << c + 1
-          << " notitle, '' index " << c << " using 1:2 with lines lw 2 lc " << c + 1 << " title 'case " << c << " "
-          << escaped << "'";
-      }
-      g << "\n";
-      g.close();
-      if (std::system(("gnuplot '" + script + "'").c_str()) != 0)
-        throw RunFailure("gnuplot failed (scripts/install-deps installs gnuplot-nox)");
-      std::filesystem::remove(data);
-      std::filesystem::remove(script);
+      const BandSet bands = compute_bands(plot_db, plot_quantity, plot_level, parse_band_kind(plot_kind));
+      for (const std::string& w : band_warnings(bands)) std::cerr << "sdem: warning: " << w << '\n';
+      write_band_plot(bands, plot_out);
       std::printf("plot: %s\n", plot_out.c_str());
       return kExitOk;
     }
     if (su->parsed()) {
-      write_summary(summary_db, summary_format, std::cout);
+      write_summary(summary_db, summary_format, std::cout, std::cerr);
       return kExitOk;
     }
     if (r->parsed() && rc->count() == 0 && rr->count() == 0) {
@@ -278,8 +275,9 @@ int run(int argc, char** argv) {
       const auto cases = expand_cases(spec);
       if (run_case < 0 || run_case >= static_cast<int>(cases.size()))
         throw InputError("--case: must be in [0, " + std::to_string(cases.size() - 1) + "]");
-      if (run_replicate < 0 || run_replicate >= spec.realisations)
-        throw InputError("--replicate: must be in [0, " + std::to_string(spec.realisations - 1) + "]");
+      const int replicates = spec.stopping ? spec.stopping->max_realisations : spec.realisations;
+      if (run_replicate < 0 || run_replicate >= replicates)
+        throw InputError("--replicate: must be in [0, " + std::to_string(replicates - 1) + "]");
       std::printf("%s: case %d %s, replicate %d\n", run_path.c_str(), run_case,
                   cases[run_case].parameters.dump().c_str(), run_replicate);
       std::printf("%-10s %8s %9s %9s %11s %11s %11s %8s %6s %6s %6s %6s %9s\n", "stage", "eps_a", "eps_a_act", "eps_v",

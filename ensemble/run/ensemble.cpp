@@ -2,11 +2,15 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/run/realisation.hpp"
+#include "ensemble/stats/stopping.hpp"
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"
 
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
+
+#include <atomic>
+#include <deque>
 
 #include <unistd.h>
 
@@ -39,14 +43,34 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   const std::vector<StudyCase> cases = expand_cases(spec);
   std::string db_path = o.database.empty() ? spec.database : o.database;
   if (o.shards > 1 && o.database.empty()) db_path += ".shard" + std::to_string(o.shard) + "of" + std::to_string(o.shards);
+  if (spec.stopping && o.shards > 1)
+    throw InputError("--shard: this study has a stopping rule (/stopping): each case stops at the first n whose band over "
+                     "replicates 0..n-1 meets the target, which no shard sees; run it on one machine (more --threads)");
   ResultStore store(db_path, spec, cases, o.start_new);
   const auto finished = store.finished();
 
-  std::vector<Job> plan;
   EnsembleOutcome out;
+  // Without a stopping rule the plan is fixed: every (case, replicate) of this shard. With one,
+  // each case runs replicates 0, 1, 2, ... until the writer, which sees them in order, finds its
+  // target met (or max_realisations reached); the input then stops feeding it, and results that
+  // arrive after the stop are discarded, so the stored set never depends on the thread count.
+  std::vector<Job> plan;
+  const int per_case = spec.stopping ? spec.stopping->max_realisations : spec.realisations;
+  std::vector<int> next_replicate(cases.size(), 0);
+  std::deque<std::atomic<bool>> stopped(cases.size());
   for (const StudyCase& c : cases) {
+    if (spec.stopping) {
+      int stored = 0;
+      for (const auto& [ci, r] : finished)
+        if (ci == c.index) stored = std::max(stored, r + 1);
+      next_replicate[c.index] = stored;
+      out.skipped += stored;
+      const StoppingState st = evaluate_stopping(store.database(), *spec.stopping, spec.realisations, c.index);
+      stopped[c.index] = st.stopped();
+      continue;
+    }
     for (int r = 0; r < spec.realisations; ++r) {
-      if ((c.index * spec.realisations + r) % o.shards != o.shard) continue;
+      if ((static_cast<long long>(c.index) * spec.realisations + r) % o.shards != o.shard) continue;
       ++out.planned;
       if (finished.count({c.index, r})) {
         ++out.skipped;
@@ -55,23 +79,50 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
       plan.push_back({c.index, r});
     }
   }
+  std::size_t cursor = 0;  // round robin over the cases of a stopping study
+  auto next_job = [&](Job& job) {
+    if (!spec.stopping) {
+      if (cursor >= plan.size()) return false;
+      job = plan[cursor++];
+      return true;
+    }
+    for (std::size_t k = 0; k < cases.size(); ++k) {
+      const std::size_t c = (cursor + k) % cases.size();
+      if (stopped[c] || next_replicate[c] >= per_case) continue;
+      job = {static_cast<int>(c), next_replicate[c]++};
+      cursor = c + 1;
+      ++out.planned;
+      return true;
+    }
+    return false;
+  };
   const auto t0 = std::chrono::steady_clock::now();
   const bool live = !o.quiet && isatty(STDERR_FILENO);
   auto progress = [&](bool final) {
     if (o.quiet) return;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const int processed = out.done + out.failed;
-    const double eta = processed > 0 ? elapsed / processed * (static_cast<double>(plan.size()) - processed) : 0.0;
-    std::fprintf(stderr, "%s%d/%zu realisations, %d failed, %d already done, elapsed %.0f s, ETA %.0f s%s",
-                 live ? "\r" : "", processed, plan.size(), out.failed, out.skipped, elapsed, eta,
-                 live && !final ? "" : "\n");
+    if (spec.stopping) {
+      std::fprintf(stderr, "%s%d realisations, %d failed, %d already done, elapsed %.0f s%s", live ? "\r" : "",
+                   processed, out.failed, out.skipped, elapsed, live && !final ? "" : "\n");
+    } else {
+      const double eta = processed > 0 ? elapsed / processed * (static_cast<double>(plan.size()) - processed) : 0.0;
+      std::fprintf(stderr, "%s%d/%zu realisations, %d failed, %d already done, elapsed %.0f s, ETA %.0f s%s",
+                   live ? "\r" : "", processed, plan.size(), out.failed, out.skipped, elapsed, eta,
+                   live && !final ? "" : "\n");
+    }
     std::fflush(stderr);
   };
-  if (!o.quiet)
-    std::fprintf(stderr, "sdem run: %s -> %s: %zu case(s) x %d realisation(s), %zu to run\n", o.study.c_str(),
-                 db_path.c_str(), cases.size(), spec.realisations, plan.size());
+  if (!o.quiet) {
+    if (spec.stopping)
+      std::fprintf(stderr, "sdem run: %s -> %s: %zu case(s) x %d to %d realisation(s), stopping on %s (%s band)\n",
+                   o.study.c_str(), db_path.c_str(), cases.size(), spec.realisations, spec.stopping->max_realisations,
+                   spec.stopping->quantity.c_str(), spec.stopping->kind.c_str());
+    else
+      std::fprintf(stderr, "sdem run: %s -> %s: %zu case(s) x %d realisation(s), %zu to run\n", o.study.c_str(),
+                   db_path.c_str(), cases.size(), spec.realisations, plan.size());
+  }
 
-  std::size_t next = 0;
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
   const int tokens = std::max(1, arena.max_concurrency());
   arena.execute([&] {
@@ -79,11 +130,9 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
         static_cast<std::size_t>(tokens),
         tbb::make_filter<void, Job>(tbb::filter_mode::serial_in_order,
                                     [&](tbb::flow_control& fc) {
-                                      if (next >= plan.size()) {
-                                        fc.stop();
-                                        return Job{0, 0};
-                                      }
-                                      return plan[next++];
+                                      Job job{0, 0};
+                                      if (!next_job(job)) fc.stop();
+                                      return job;
                                     }) &
             tbb::make_filter<Job, std::shared_ptr<Outcome>>(
                 tbb::filter_mode::parallel,
@@ -102,6 +151,10 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
                 }) &
             tbb::make_filter<std::shared_ptr<Outcome>, void>(
                 tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Outcome> oc) {
+                  if (spec.stopping && stopped[oc->job.case_index]) {
+                    ++out.discarded;  // started before its case stopped: not part of the study
+                    return;
+                  }
                   const auto w0 = std::chrono::steady_clock::now();
                   store.write(oc->job.case_index, oc->job.replicate, spec.seed, oc->result.get(), oc->error, oc->seconds);
                   out.write_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
@@ -112,11 +165,18 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
                       std::fprintf(stderr, "%scase %d replicate %d failed: %s\n", live ? "\n" : "",
                                    oc->job.case_index, oc->job.replicate, oc->error.c_str());
                   }
+                  if (spec.stopping) {
+                    const StoppingState st =
+                        evaluate_stopping(store.database(), *spec.stopping, spec.realisations, oc->job.case_index);
+                    stopped[oc->job.case_index] = st.stopped();
+                    if (!o.quiet)
+                      std::fprintf(stderr, "%scase %d: %s\n", live ? "\r" : "", oc->job.case_index, describe(st).c_str());
+                  }
                   progress(false);
                 }));
   });
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (live || plan.empty()) progress(true);
+  if (live || out.done + out.failed + out.discarded == 0) progress(true);
   return out;
 }
 

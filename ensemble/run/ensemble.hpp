@@ -17,10 +17,11 @@ struct EnsembleOptions {
 };
 
 struct EnsembleOutcome {
-  int planned = 0;  ///< realisations of this shard
+  int planned = 0;  ///< realisations of this shard (stopping rule: those started)
   int skipped = 0;  ///< already in the database
   int done = 0;
   int failed = 0;
+  int discarded = 0;  ///< stopping rule: finished after their case had stopped, not stored
   double seconds = 0.0;
   double write_seconds = 0.0;  ///< time spent writing results
 };

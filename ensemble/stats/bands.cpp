@@ -1,7 +1,8 @@
 #include "ensemble/stats/bands.hpp"
 
 #include "engine/core/error.hpp"
-#include "ensemble/run/random_stream.hpp"
+#include "ensemble/io/text.hpp"
+#include "ensemble/stats/simultaneous.hpp"
 #include "ensemble/stats/stats.hpp"
 #include "ensemble/store/store.hpp"
 
@@ -9,121 +10,237 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <map>
+#include <set>
 
 namespace sdem {
 
-std::string quantity_unit(const std::string& q) {
-  if (q.find("stress") != std::string::npos) return "Pa";
-  if (q.find("force") != std::string::npos) return "N";
-  if (q == "kinetic_energy") return "J";
-  return "-";
+BandKind parse_band_kind(const std::string& k, const std::string& option) {
+  if (k == "mean") return BandKind::mean;
+  if (k == "prediction") return BandKind::prediction;
+  if (k == "simultaneous") return BandKind::simultaneous;
+  throw InputError(option + ": must be mean, prediction or simultaneous (got " + k + ")");
 }
 
-std::vector<std::string> case_labels(const std::string& db_path) {
-  auto db = open_results(db_path);
-  sql::Statement q(*db, "SELECT case_index, parameters FROM cases ORDER BY case_index");
-  std::vector<std::string> out;
-  while (q.step()) out.push_back(q.column_text(1));
-  return out;
+const char* to_string(BandKind k) {
+  switch (k) {
+    case BandKind::mean: return "mean";
+    case BandKind::prediction: return "prediction";
+    case BandKind::simultaneous: return "simultaneous";
+  }
+  return "mean";
 }
 
-std::vector<BandPoint> compute_bands(const std::string& db_path, const std::string& quantity, double level,
-                                     BandKind kind, int bootstrap, std::uint64_t seed) {
+double BandBlock::max_half_width() const {
+  double w = 0.0;
+  for (const BandPoint& p : points) {
+    if (std::isnan(p.lower)) return kUndefined;
+    w = std::max(w, 0.5 * (p.upper - p.lower));
+  }
+  return w;
+}
+
+double BandBlock::max_abs_mean() const {
+  double m = 0.0;
+  for (const BandPoint& p : points) m = std::max(m, std::abs(p.mean));
+  return m;
+}
+
+void check_record_quantity(const std::string& quantity) {
   const auto& names = record_quantities();
-  if (std::find(names.begin(), names.end(), quantity) == names.end()) {
-    std::string list;
-    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-    throw InputError("--quantity: unknown quantity '" + quantity + "'; use one of " + list);
+  if (std::find(names.begin(), names.end(), quantity) != names.end()) return;
+  std::string list;
+  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+  throw InputError("--quantity: unknown quantity '" + quantity + "'; use one of " + list);
+}
+
+void check_level(double level, const std::string& option) {
+  if (!(level > 0.0 && level < 1.0)) throw InputError(option + ": must be in (0, 1), e.g. 0.95 (got " + to_text(level) + ")");
+}
+
+std::map<int, CaseInfo> case_info(sql::Database& db) {
+  std::map<int, CaseInfo> out;
+  {
+    sql::Statement q(db, "SELECT case_index, parameters FROM cases ORDER BY case_index");
+    while (q.step()) out[static_cast<int>(q.column_int(0))].parameters = q.column_text(1);
   }
-  if (!(level > 0.0 && level < 1.0)) throw InputError("--level: must be in (0, 1)");
-  auto db = open_results(db_path);
-  // Curves of the loading stage (with the end of the isotropic stage at x = 0), per case and
-  // replicate, only from realisations that are done.
-  sql::Statement q(*db,
-                   "SELECT r.case_index, r.replicate, r.x, r.value FROM records r JOIN realisations s "
-                   "ON s.case_index = r.case_index AND s.replicate = r.replicate AND s.status = 'done' "
-                   "WHERE r.quantity = ? ORDER BY r.case_index, r.x, r.replicate");
-  q.bind(1, quantity);
-  std::map<int, std::map<double, std::map<int, double>>> data;  // case -> x -> replicate -> value
-  while (q.step())
-    data[static_cast<int>(q.column_int(0))][q.column_double(2)][static_cast<int>(q.column_int(1))] = q.column_double(3);
-  std::vector<BandPoint> out;
-  for (const auto& [c, curve] : data) {
-    std::vector<BandPoint> pts;
-    for (const auto& [x, reps] : curve) {
-      std::vector<double> v;
-      for (const auto& [r, value] : reps) v.push_back(value);
-      const SampleStats s = sample_stats(v, level);
-      BandPoint p{c, x, s.n, s.mean, s.sd, s.lower, s.upper};
-      if (kind == BandKind::prediction && s.n > 1) {
-        const double half = student_t_quantile(level, s.n - 1.0) * s.sd * std::sqrt(1.0 + 1.0 / s.n);
-        p.lower = s.mean - half;
-        p.upper = s.mean + half;
-      }
-      pts.push_back(p);
-    }
-    if (kind == BandKind::simultaneous) {
-      // Max-t bootstrap: resample replicates (whole curves), M_b = max_x |mean*_x - mean_x| / se*_x;
-      // the band is mean_x +- quantile_level(M) se_x.
-      std::vector<int> replicates;
-      for (const auto& [x, reps] : curve)
-        for (const auto& [r, v] : reps)
-          if (std::find(replicates.begin(), replicates.end(), r) == replicates.end()) replicates.push_back(r);
-      const std::size_t n = replicates.size();
-      if (n >= 2) {
-        RandomStream rs(seed, static_cast<std::uint32_t>(c), 0, StreamId::other);
-        std::vector<double> maxima;
-        for (int b = 0; b < bootstrap; ++b) {
-          std::vector<int> pick(n);
-          for (auto& p : pick) p = replicates[std::min<std::size_t>(n - 1, static_cast<std::size_t>(rs.uniform() * n))];
-          double m = 0.0;
-          std::size_t i = 0;
-          for (const auto& [x, reps] : curve) {
-            std::vector<double> v;
-            for (int p : pick) {
-              const auto it = reps.find(p);
-              if (it != reps.end()) v.push_back(it->second);
-            }
-            const SampleStats s = sample_stats(v, level);
-            if (s.n > 1 && s.sd > 0.0) m = std::max(m, std::abs(s.mean - pts[i].mean) / (s.sd / std::sqrt(double(s.n))));
-            ++i;
-          }
-          maxima.push_back(m);
-        }
-        std::sort(maxima.begin(), maxima.end());
-        const double crit = maxima[std::min<std::size_t>(maxima.size() - 1, static_cast<std::size_t>(level * maxima.size()))];
-        for (BandPoint& p : pts) {
-          const double se = p.n > 0 ? p.sd / std::sqrt(double(p.n)) : 0.0;
-          p.lower = p.mean - crit * se;
-          p.upper = p.mean + crit * se;
-        }
-      }
-    }
-    out.insert(out.end(), pts.begin(), pts.end());
+  sql::Statement q(db, "SELECT case_index, status, COUNT(*) FROM realisations GROUP BY case_index, status");
+  while (q.step()) {
+    CaseInfo& c = out[static_cast<int>(q.column_int(0))];
+    (q.column_text(1) == "done" ? c.done : c.failed) = static_cast<int>(q.column_int(2));
   }
   return out;
 }
 
-void write_bands(const std::vector<BandPoint>& bands, const std::string& format, std::ostream& out) {
-  if (format == "csv") {
-    out << "case,x,n,mean,sd,lower,upper\n";
-    char line[256];
-    for (const BandPoint& p : bands) {
-      std::snprintf(line, sizeof line, "%d,%.10g,%zu,%.10g,%.10g,%.10g,%.10g\n", p.case_index, p.x, p.n, p.mean, p.sd,
-                    p.lower, p.upper);
-      out << line;
+std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quantity, int case_index) {
+  // Records exist only for realisations that are done (a failed one stores none).
+  sql::Statement q(db, std::string("SELECT case_index, stage, x, replicate, value FROM records WHERE quantity = ?") +
+                           (case_index >= 0 ? " AND case_index = ?" : "") + " ORDER BY case_index, stage, x, replicate");
+  q.bind(1, quantity);
+  if (case_index >= 0) q.bind(2, case_index);
+  std::vector<CurveBlock> out;
+  while (q.step()) {
+    const int c = static_cast<int>(q.column_int(0)), s = static_cast<int>(q.column_int(1));
+    const double x = q.column_double(2);
+    if (out.empty() || out.back().case_index != c || out.back().stage != s) {
+      out.emplace_back();
+      out.back().case_index = c;
+      out.back().stage = s;
     }
-  } else if (format == "json") {
-    nlohmann::json doc = nlohmann::json::array();
-    for (const BandPoint& p : bands)
-      doc.push_back({{"case", p.case_index}, {"x", p.x}, {"n", p.n}, {"mean", p.mean}, {"sd", p.sd},
-                     {"lower", p.lower}, {"upper", p.upper}});
-    out << doc.dump(2) << '\n';
-  } else {
-    throw InputError("--format: must be csv or json (got " + format + ")");
+    CurveBlock& b = out.back();
+    if (b.x.empty() || b.x.back() != x) {
+      b.x.push_back(x);
+      b.values.emplace_back();
+    }
+    b.values.back().emplace_back(static_cast<int>(q.column_int(3)), q.column_double(4));
   }
+  return out;
+}
+
+BandBlock band_of(const CurveBlock& curve, BandKind kind, double level) {
+  BandBlock out;
+  out.case_index = curve.case_index;
+  out.stage = curve.stage;
+  std::size_t n_min = std::numeric_limits<std::size_t>::max();
+  std::vector<double> v;
+  for (std::size_t j = 0; j < curve.x.size(); ++j) {
+    v.clear();
+    for (const auto& [r, value] : curve.values[j]) v.push_back(value);
+    const SampleStats s = sample_stats(v, level);
+    out.points.push_back({curve.x[j], s.n, s.mean, s.sd, s.lower, s.upper});
+    n_min = std::min(n_min, s.n);
+  }
+  out.critical_value = kUndefined;
+  if (out.points.empty() || n_min < 2) {
+    // Points with n < 2 keep undefined intervals; the others keep their pointwise ones.
+    if (kind != BandKind::mean) {
+      for (BandPoint& p : out.points) p.lower = p.upper = kUndefined;
+    }
+    return out;
+  }
+  if (kind == BandKind::mean) {
+    out.method = "pointwise-t";
+    out.critical_value = t_critical(level, n_min - 1.0);
+    return out;
+  }
+  if (kind == BandKind::prediction) {
+    out.method = "prediction-t";
+    out.critical_value = t_critical(level, n_min - 1.0);
+    for (BandPoint& p : out.points) {
+      const double half = t_critical(level, p.n - 1.0) * p.sd * std::sqrt(1.0 + 1.0 / p.n);
+      p.lower = p.mean - half;
+      p.upper = p.mean + half;
+    }
+    return out;
+  }
+  // Simultaneous: replicates present at every point; points with a real spread.
+  std::set<int> complete;
+  for (const auto& [r, value] : curve.values[0]) complete.insert(r);
+  for (const auto& point : curve.values) {
+    std::set<int> here;
+    for (const auto& [r, value] : point)
+      if (complete.count(r)) here.insert(r);
+    complete.swap(here);
+  }
+  const std::vector<int> reps(complete.begin(), complete.end());
+  std::vector<std::size_t> columns;
+  std::vector<double> column(reps.size());
+  for (std::size_t j = 0; j < curve.values.size(); ++j) {
+    std::size_t i = 0;
+    for (const auto& [r, value] : curve.values[j])
+      if (complete.count(r)) column[i++] = value;
+    if (!zero_spread(column.data(), column.size())) columns.push_back(j);
+  }
+  CriticalValue c;
+  if (reps.size() >= 2 && !columns.empty()) {
+    Eigen::MatrixXd y(reps.size(), columns.size());
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+      std::size_t i = 0;
+      for (const auto& [r, value] : curve.values[columns[k]])
+        if (complete.count(r)) y(static_cast<Eigen::Index>(i++), static_cast<Eigen::Index>(k)) = value;
+    }
+    c = simultaneous_critical_value(y, level);
+  } else {  // every point without spread (or too few complete curves): the widest valid choice
+    c = simultaneous_critical_value(static_cast<int>(n_min), static_cast<int>(curve.x.size()), 1e300, level);
+  }
+  out.method = c.method;
+  out.critical_value = c.value;
+  for (BandPoint& p : out.points) {
+    const double half = c.value * p.sd / std::sqrt(static_cast<double>(p.n));
+    p.lower = p.mean - half;
+    p.upper = p.mean + half;
+  }
+  return out;
+}
+
+BandSet compute_bands(const std::string& db_path, const std::string& quantity, double level, BandKind kind,
+                      std::optional<int> stage) {
+  check_record_quantity(quantity);
+  check_level(level);
+  auto db = open_results(db_path);
+  BandSet out;
+  out.quantity = quantity;
+  out.kind = kind;
+  out.level = level;
+  out.cases = case_info(*db);
+  if (stage) {
+    sql::Statement q(*db, "SELECT spec FROM study WHERE id = 1");
+    const int stages = q.step() ? static_cast<int>(nlohmann::json::parse(q.column_text(0)).at("stages").size()) : 0;
+    if (*stage < 0 || *stage >= stages)
+      throw InputError("--stage: must be in [0, " + std::to_string(stages - 1) + "], an index of the study's stages (got " +
+                       std::to_string(*stage) + ")");
+  }
+  for (const CurveBlock& curve : load_curves(*db, quantity))
+    if (!stage || curve.stage == *stage) out.blocks.push_back(band_of(curve, kind, level));
+  return out;
+}
+
+std::vector<std::string> band_warnings(const BandSet& bands) {
+  std::vector<std::string> out;
+  for (const auto& [c, info] : bands.cases)
+    if (info.failed > 0)
+      out.push_back("case " + std::to_string(c) + ": " + std::to_string(info.failed) + " of " +
+                    std::to_string(info.done + info.failed) + " realisation(s) failed; the band is over the " +
+                    std::to_string(info.done) +
+                    " done ones, and failures can bias it (sdem summary lists their reasons)");
+  for (const BandBlock& b : bands.blocks) {
+    const bool single = std::any_of(b.points.begin(), b.points.end(), [](const BandPoint& p) { return p.n < 2; });
+    if (single)
+      out.push_back("case " + std::to_string(b.case_index) + " stage " + std::to_string(b.stage) +
+                    ": one realisation only: intervals are undefined (empty in CSV, null in JSON); run at least 2");
+  }
+  return out;
+}
+
+void write_bands(const BandSet& bands, const std::string& format, std::ostream& out, std::ostream& warnings) {
+  if (format != "csv" && format != "json") throw InputError("--format: must be csv or json (got " + format + ")");
+  for (const std::string& w : band_warnings(bands)) warnings << "sdem: warning: " << w << '\n';
+  if (format == "csv") {
+    out << "case,stage,x,n,mean,sd,lower,upper\n";
+    for (const BandBlock& b : bands.blocks)
+      for (const BandPoint& p : b.points)
+        out << b.case_index << ',' << b.stage << ',' << csv_number(p.x) << ',' << p.n << ',' << csv_number(p.mean) << ','
+            << csv_number(p.sd) << ',' << csv_number(p.lower) << ',' << csv_number(p.upper) << '\n';
+    return;
+  }
+  nlohmann::json cases = nlohmann::json::array();
+  for (const BandBlock& b : bands.blocks) {
+    const auto info = bands.cases.find(b.case_index);
+    nlohmann::json points = nlohmann::json::array();
+    for (const BandPoint& p : b.points)
+      points.push_back({{"x", p.x}, {"n", p.n}, {"mean", json_number(p.mean)}, {"sd", json_number(p.sd)},
+                        {"lower", json_number(p.lower)}, {"upper", json_number(p.upper)}});
+    nlohmann::json params = nlohmann::json::object();
+    if (info != bands.cases.end()) params = nlohmann::json::parse(info->second.parameters);
+    cases.push_back({{"case", b.case_index}, {"stage", b.stage}, {"parameters", params},
+                     {"done", info != bands.cases.end() ? info->second.done : 0},
+                     {"failed", info != bands.cases.end() ? info->second.failed : 0},
+                     {"method", b.method.empty() ? nlohmann::json() : nlohmann::json(b.method)},
+                     {"critical_value", json_number(b.critical_value)}, {"points", points}});
+  }
+  out << nlohmann::json({{"quantity", bands.quantity}, {"kind", to_string(bands.kind)}, {"level", bands.level},
+                         {"cases", cases}})
+             .dump(2)
+      << '\n';
 }
 
 }  // namespace sdem

@@ -1,29 +1,82 @@
 #pragma once
-/// Confidence bands of a recorded quantity along the axial-strain grid, per case: the pointwise
-/// Student-t interval of the mean, the prediction band for a new specimen, or a simultaneous
-/// band over the whole curve (max-t bootstrap over replicates, seeded).
+/// Confidence bands of a recorded quantity along the strain grid, per case and stage: the
+/// pointwise Student-t interval of the mean, the prediction band for a new specimen, or a
+/// simultaneous band over the stage's whole curve (simultaneous.hpp). docs/STATISTICS.md.
+#include "ensemble/store/sqlite.hpp"
+
+#include <map>
+#include <optional>
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sdem {
 
 enum class BandKind { mean, prediction, simultaneous };
+/// "mean", "prediction" or "simultaneous"; InputError naming `option` otherwise.
+BandKind parse_band_kind(const std::string& text, const std::string& option = "--kind");
+const char* to_string(BandKind kind);
 
 struct BandPoint {
-  int case_index = 0;
-  double x = 0.0;  ///< axial strain (grid) [-]
+  double x = 0.0;  ///< grid point: axial strain since the first loading stage [-]
   std::size_t n = 0;
-  double mean = 0.0, sd = 0.0, lower = 0.0, upper = 0.0;
+  double mean = 0.0, sd = 0.0, lower = 0.0, upper = 0.0;  ///< NaN where undefined (n < 2)
 };
 
-/// Unit of a stored quantity ("Pa", "-", "J", "N").
-std::string quantity_unit(const std::string& quantity);
+/// The band of one case over one stage's grid.
+struct BandBlock {
+  int case_index = 0;
+  int stage = 0;                ///< index in the study's stages (0 = isotropic)
+  std::string method;           ///< "pointwise-t", "prediction-t", "euler-t", "bonferroni-t"; "" for n < 2
+  double critical_value = 0.0;  ///< c of mean +- c sd / sqrt(n) (prediction: c sd sqrt(1 + 1/n)); NaN for n < 2
+  std::vector<BandPoint> points;
+  double max_half_width() const;  ///< largest half-width over the points; NaN if any is undefined
+  double max_abs_mean() const;    ///< largest |mean| over the points
+};
 
-std::vector<BandPoint> compute_bands(const std::string& db_path, const std::string& quantity, double level,
-                                     BandKind kind, int bootstrap = 2000, std::uint64_t seed = 1);
-void write_bands(const std::vector<BandPoint>& bands, const std::string& format, std::ostream& out);
-/// Case labels "{json parameters}" by case index.
-std::vector<std::string> case_labels(const std::string& db_path);
+/// What the database says of a case: its sweep parameters and its realisations.
+struct CaseInfo {
+  std::string parameters;  ///< JSON object {pointer: value}
+  int done = 0;
+  int failed = 0;
+};
+std::map<int, CaseInfo> case_info(sql::Database& db);
+
+struct BandSet {
+  std::string quantity;
+  BandKind kind = BandKind::mean;
+  double level = 0.95;
+  std::map<int, CaseInfo> cases;
+  std::vector<BandBlock> blocks;  ///< by case, then stage
+};
+
+/// The values of a quantity on one (case, stage) grid: x ascending, per point (replicate, value).
+struct CurveBlock {
+  int case_index = 0;
+  int stage = 0;
+  std::vector<double> x;
+  std::vector<std::vector<std::pair<int, double>>> values;
+};
+
+/// Throws InputError unless `quantity` is a recorded quantity (records table).
+void check_record_quantity(const std::string& quantity);
+/// Throws InputError unless level is in (0, 1).
+void check_level(double level, const std::string& option = "--level");
+
+/// Curves of a quantity from the records of done realisations; one case only when case_index >= 0.
+std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quantity, int case_index = -1);
+BandBlock band_of(const CurveBlock& curve, BandKind kind, double level);
+
+/// Bands of every case (and stage; only `stage` when given).
+BandSet compute_bands(const std::string& db_path, const std::string& quantity, double level, BandKind kind,
+                      std::optional<int> stage = std::nullopt);
+/// CSV `case,stage,x,n,mean,sd,lower,upper` (empty fields where undefined) or JSON
+/// {"quantity", "kind", "level", "cases": [{"case", "stage", "parameters", "done", "failed", "method",
+/// "critical_value", "points": [{"x", "n", "mean", "sd", "lower", "upper"}]}]} (null where
+/// undefined). Warnings (failed realisations, n = 1) go to `warnings`.
+void write_bands(const BandSet& bands, const std::string& format, std::ostream& out, std::ostream& warnings);
+/// Warnings of a band set, one line each ("case 1: 2 realisation(s) failed ...").
+std::vector<std::string> band_warnings(const BandSet& bands);
 
 }  // namespace sdem

@@ -8,7 +8,7 @@ namespace sdem {
 
 double student_t_quantile(double level, double dof) {
   const boost::math::students_t_distribution<double> t(dof);
-  return boost::math::quantile(t, 0.5 * (1.0 + level));
+  return boost::math::quantile(boost::math::complement(t, 0.5 * (1.0 - level)));
 }
 
 SampleStats sample_stats(const std::vector<double>& x, double level) {
@@ -16,10 +16,10 @@ SampleStats sample_stats(const std::vector<double>& x, double level) {
   s.n = x.size();
   if (s.n == 0) return s;
   // Two-pass mean and variance (stable).
-  for (double v : x) s.mean += v;
-  s.mean /= static_cast<double>(s.n);
-  s.lower = s.upper = s.mean;
-  if (s.n < 2) return s;
+  double sum = 0.0;
+  for (double v : x) sum += v;
+  s.mean = sum / static_cast<double>(s.n);
+  if (s.n < 2) return s;  // sd and interval undefined
   double ss = 0.0;
   for (double v : x) ss += (v - s.mean) * (v - s.mean);
   s.sd = std::sqrt(ss / static_cast<double>(s.n - 1));

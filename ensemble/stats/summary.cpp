@@ -1,35 +1,27 @@
 #include "ensemble/stats/summary.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/io/text.hpp"
+#include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/stats.hpp"
+#include "ensemble/stats/stopping.hpp"
 #include "ensemble/store/store.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
-#include <cstdio>
 #include <map>
 #include <vector>
 
 namespace sdem {
 
-void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, double level) {
+void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, std::ostream& warnings,
+                   double level) {
   if (format != "table" && format != "csv" && format != "json")
     throw InputError("--format: must be table, csv or json (got " + format + ")");
+  check_level(level);
   auto db = open_results(db_path);
-  std::map<int, std::string> parameters;
-  {
-    sql::Statement q(*db, "SELECT case_index, parameters FROM cases ORDER BY case_index");
-    while (q.step()) parameters[static_cast<int>(q.column_int(0))] = q.column_text(1);
-  }
-  std::map<int, std::pair<int, int>> counts;  // done, failed
-  {
-    sql::Statement q(*db, "SELECT case_index, status, COUNT(*) FROM realisations GROUP BY case_index, status");
-    while (q.step()) {
-      auto& c = counts[static_cast<int>(q.column_int(0))];
-      (q.column_text(1) == "done" ? c.first : c.second) = static_cast<int>(q.column_int(2));
-    }
-  }
+  const auto cases = case_info(*db);
   std::map<int, std::map<std::string, std::vector<double>>> values;
   std::vector<std::string> order;
   {
@@ -40,39 +32,40 @@ void write_summary(const std::string& db_path, const std::string& format, std::o
       if (std::find(order.begin(), order.end(), name) == order.end()) order.push_back(name);
     }
   }
+  const std::map<int, StoppingState> stopping = stopping_states(*db);
   nlohmann::json doc = nlohmann::json::array();
   if (format == "csv") out << "case,parameters,done,failed,scalar,n,mean,sd,lower,upper\n";
-  char line[512];
-  for (const auto& [c, params] : parameters) {
-    const auto [done, failed] = counts[c];
-    nlohmann::json jc = {{"case", c}, {"parameters", nlohmann::json::parse(params)}, {"done", done},
-                         {"failed", failed}, {"scalars", nlohmann::json::object()}};
+  const std::string level_text = format_text("%g %%", 100.0 * level);
+  for (const auto& [c, info] : cases) {
+    if (info.failed > 0)
+      warnings << "sdem: warning: case " << c << ": " << info.failed << " realisation(s) failed; intervals are over the "
+               << info.done << " done ones, and failures can bias them\n";
+    if (info.done == 1) warnings << "sdem: warning: case " << c << ": one realisation: intervals are undefined\n";
+    nlohmann::json jc = {{"case", c}, {"parameters", nlohmann::json::parse(info.parameters)}, {"done", info.done},
+                         {"failed", info.failed}, {"scalars", nlohmann::json::object()}};
+    const auto st = stopping.find(c);
+    if (st != stopping.end()) jc["stopping"] = to_json(st->second);
     if (format == "table") {
-      out << "case " << c << " " << params << ": " << done << " done, " << failed << " failed\n";
-      std::snprintf(line, sizeof line, "  %-32s %4s %13s %13s %27s\n", "scalar", "n", "mean", "sd",
-                    "95 % CI of the mean");
-      out << line;
+      out << "case " << c << " " << info.parameters << ": " << info.done << " done, " << info.failed << " failed\n";
+      if (st != stopping.end()) out << "  stopping: " << describe(st->second) << '\n';
+      out << format_text("  %-32s %4s %13s %13s %27s\n", "scalar", "n", "mean", "sd",
+                         (level_text + " CI of the mean").c_str());
     }
     for (const std::string& name : order) {
       const auto it = values[c].find(name);
       if (it == values[c].end()) continue;
       const SampleStats s = sample_stats(it->second, level);
-      jc["scalars"][name] = {{"n", s.n}, {"mean", s.mean}, {"sd", s.sd}, {"lower", s.lower}, {"upper", s.upper}};
+      jc["scalars"][name] = {{"n", s.n}, {"mean", json_number(s.mean)}, {"sd", json_number(s.sd)},
+                             {"lower", json_number(s.lower)}, {"upper", json_number(s.upper)}};
       if (format == "table") {
-        std::snprintf(line, sizeof line, "  %-32s %4zu %13.6g %13.6g   [%12.6g, %12.6g]\n", name.c_str(), s.n, s.mean,
-                      s.sd, s.lower, s.upper);
-        out << line;
+        const std::string interval =
+            s.n < 2 ? std::string("undefined (n = 1)") : format_text("[%12.6g, %12.6g]", s.lower, s.upper);
+        out << format_text("  %-32s %4zu %13.6g %13s   %s\n", name.c_str(), s.n, s.mean,
+                           s.n < 2 ? "-" : format_text("%.6g", s.sd).c_str(), interval.c_str());
       } else if (format == "csv") {
-        std::snprintf(line, sizeof line, "%d,\"%s\",%d,%d,%s,%zu,%.10g,%.10g,%.10g,%.10g\n", c, params.c_str(), done,
-                      failed, name.c_str(), s.n, s.mean, s.sd, s.lower, s.upper);
-        // CSV: double the quotes inside the parameters field
-        std::string l(line);
-        std::string fixed;
-        const auto p0 = l.find(",\"") + 2, p1 = l.rfind("\",");
-        fixed = l.substr(0, p0);
-        for (std::size_t i = p0; i < p1; ++i) fixed += l[i] == '"' ? std::string("\"\"") : std::string(1, l[i]);
-        fixed += l.substr(p1);
-        out << fixed;
+        out << c << ',' << csv_field(info.parameters) << ',' << info.done << ',' << info.failed << ','
+            << csv_field(name) << ',' << s.n << ',' << csv_number(s.mean) << ',' << csv_number(s.sd) << ','
+            << csv_number(s.lower) << ',' << csv_number(s.upper) << '\n';
       }
     }
     doc.push_back(jc);

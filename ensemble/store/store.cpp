@@ -39,8 +39,8 @@ CREATE TABLE IF NOT EXISTS records (
   case_index INTEGER NOT NULL,
   replicate INTEGER NOT NULL,
   record_index INTEGER NOT NULL,
-  stage TEXT NOT NULL,
-  x REAL NOT NULL,             -- nominal axial strain of the grid
+  stage INTEGER NOT NULL,      -- index of the stage in the study's stages (0 = isotropic)
+  x REAL NOT NULL,             -- grid point: axial strain since the first loading stage, cumulative
   quantity TEXT NOT NULL,
   value REAL NOT NULL,
   PRIMARY KEY (case_index, replicate, record_index, quantity)
@@ -124,6 +124,15 @@ std::vector<double> record_values(const LabRecord& r) {
           r.coordination.mechanical, r.cases.share[0], r.cases.share[1], r.cases.share[2],
           r.cases.mean_normal_force[0], r.cases.mean_normal_force[1], r.cases.mean_normal_force[2], r.unbalanced,
           r.kinetic_energy, r.inertial_number};
+}
+
+const std::vector<std::string>& scalar_names() {
+  static const std::vector<std::string> names = {
+      "porosity_initial", "coordination_initial", "mechanical_coordination_initial", "case_I_share_initial",
+      "case_II_share_initial", "case_III_share_initial", "peak_deviatoric_stress", "final_axial_stress",
+      "final_mean_stress", "final_porosity", "final_volumetric_strain", "final_case_I_share", "final_case_II_share",
+      "final_case_III_share", "max_inertial_number"};
+  return names;
 }
 
 std::vector<std::pair<std::string, double>> realisation_scalars(const std::vector<LabRecord>& records) {
@@ -210,7 +219,7 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
       const LabRecord& r = result->records[i];
       const std::vector<double> values = record_values(r);
       for (std::size_t q = 0; q < names.size(); ++q)
-        rec.bind(1, case_index).bind(2, replicate).bind(3, static_cast<int>(i)).bind(4, r.stage)
+        rec.bind(1, case_index).bind(2, replicate).bind(3, static_cast<int>(i)).bind(4, r.stage_index)
             .bind(5, r.nominal_strain).bind(6, names[q]).bind(7, values[q]).run();
       for (std::size_t b = 0; b < r.cases.bin_count.size(); ++b)
         hist.bind(1, case_index).bind(2, replicate).bind(3, static_cast<int>(i)).bind(4, static_cast<int>(b))
@@ -238,8 +247,14 @@ std::unique_ptr<sql::Database> open_results(const std::string& path) {
   auto db = std::make_unique<sql::Database>(path, true);
   sql::Statement v(*db, "PRAGMA user_version");
   v.step();
-  if (v.column_int(0) != kSchemaVersion)
-    throw InputError(path + ": not an sdem database of schema version " + std::to_string(kSchemaVersion));
+  const auto version = v.column_int(0);
+  if (version == 1)
+    throw InputError(path + ": schema version 1 (an older sdem: records keyed by stage name, strain per stage); this "
+                            "sdem reads version " + std::to_string(kSchemaVersion) +
+                     " and would misread it: run the study again into a new database (sdem run STUDY --new)");
+  if (version != kSchemaVersion)
+    throw InputError(path + ": not an sdem database of schema version " + std::to_string(kSchemaVersion) +
+                     " (user_version " + std::to_string(version) + ")");
   return db;
 }
 

@@ -14,10 +14,14 @@
 
 namespace sdem {
 
-inline constexpr int kSchemaVersion = 1;
+/// 2: records.stage is the stage's index in the study (0 = isotropic), x the cumulative axial
+/// strain since the first loading stage. 1 (sdem 0.1 before the stage key): stage names.
+inline constexpr int kSchemaVersion = 2;
 
 /// Quantities stored per record (long format), in this order. Stable names (docs/DATABASE.md).
 const std::vector<std::string>& record_quantities();
+/// Names of the per-realisation scalars, in the order realisation_scalars() gives them.
+const std::vector<std::string>& scalar_names();
 /// Values of one record, in the order of record_quantities().
 std::vector<double> record_values(const LabRecord& r);
 /// Per-realisation scalars (name, value) from its records.

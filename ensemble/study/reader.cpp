@@ -1,6 +1,7 @@
 #include "ensemble/study/reader.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/store/store.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -119,6 +120,30 @@ class Reader {
   std::vector<std::string>& errors_;
 };
 
+// Keys of the study as a whole, which one case cannot change: why, or "" when the key may vary.
+std::string unsweepable(const std::string& pointer) {
+  static const std::vector<std::pair<std::string, std::string>> fixed = {
+      {"/name", "the study has one name"},
+      {"/notes", "the study has one set of notes"},
+      {"/seed", "every case draws from the study seed (paired replicates); give another study for another seed"},
+      {"/realisations", "the number of replicates is the study's; use \"stopping\" to let cases stop at different n"},
+      {"/database", "all cases go into the study's one database"},
+      {"/paired", "pairing is a property of the design, for all cases at once"},
+      {"/stopping", "the stopping rule is the study's"},
+      {"/sweep", "a sweep cannot sweep itself"},
+  };
+  for (const auto& [key, why] : fixed)
+    if (pointer == key || pointer.rfind(key + "/", 0) == 0) return why;
+  return {};
+}
+
+// A JSON pointer as one token of another pointer (RFC 6901: ~ -> ~0, / -> ~1).
+std::string escape_pointer_token(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '~' ? std::string("~0") : c == '/' ? std::string("~1") : std::string(1, c);
+  return out;
+}
+
 auto positive = [](double x) { return x > 0.0; };
 auto non_negative = [](double x) { return x >= 0.0; };
 
@@ -174,7 +199,7 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
   o.local_damping = r.number(v, path, "local_damping", o.local_damping, [](double x) { return x >= 0.0 && x < 1.0; },
                              "must be in [0, 1)");
   o.relaxation = r.number(v, path, "relaxation", o.relaxation, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
-  if (o.record_every > o.final_strain) r.error(path + "/record_every", "must not exceed final_strain");
+
   if (type == "oedometer") return OedometerStage{o};
   return TriaxialStage{o};
 }
@@ -202,7 +227,8 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   Reader r(errors);
   StudySpec s;
   if (!r.object(doc, "", {"name", "notes", "seed", "realisations", "database", "paired", "material", "wall_material",
-                          "particles", "roughness", "contact", "specimen", "stages", "simulation", "sweep", "vtk"}))
+                          "particles", "roughness", "contact", "specimen", "stages", "simulation", "sweep", "vtk",
+                          "stopping"}))
     return s;
   s.name = r.text(doc, "", "name", s.name);
   s.notes = r.text(doc, "", "notes", s.notes);
@@ -303,8 +329,29 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   }
   if (!s.stages.empty() && !std::holds_alternative<IsotropicStage>(s.stages.front()))
     r.error("/stages/0/type", "the first stage must be \"isotropic\" (it brings the specimen to equilibrium)");
+  double reached = 0.0;  // cumulative axial strain at the end of the previous loading stage
   for (std::size_t i = 0; i < s.stages.size(); ++i) {
     const std::string p = "/stages/" + std::to_string(i);
+    const json& raw = doc.at("stages")[i];
+    const bool typed = raw.is_object() && (!raw.contains("type") || (raw.at("type").is_string() &&
+                                                                     (raw.at("type") == "isotropic" || raw.at("type") == "oedometer" ||
+                                                                      raw.at("type") == "triaxial")));
+    if (!typed) continue;  // reported by read_stage
+    if (i > 0 && std::holds_alternative<IsotropicStage>(s.stages[i]))
+      r.error(p + "/type", "only the first stage may be \"isotropic\"");
+    if (!std::holds_alternative<IsotropicStage>(s.stages[i])) {
+      const LoadingSpec& o = std::holds_alternative<OedometerStage>(s.stages[i]) ? std::get<OedometerStage>(s.stages[i]).spec
+                                                                                : std::get<TriaxialStage>(s.stages[i]).spec;
+      if (!(o.final_strain > reached))
+        r.error(p + "/final_strain", "must exceed " + to_text(reached) +
+                                         ", the final_strain of the loading stage before it: final_strain is the axial "
+                                         "strain since the start of the first loading stage, cumulative (unloading is "
+                                         "not supported yet)");
+      else if (o.record_every > o.final_strain - reached)
+        r.error(p + "/record_every", "must not exceed the stage's strain range, final_strain - " + to_text(reached) + " = " +
+                                         to_text(o.final_strain - reached));
+      reached = std::max(reached, o.final_strain);
+    }
     if (std::holds_alternative<OedometerStage>(s.stages[i]) && s.cell != CellKind::periodic_lateral)
       r.error(p + "/type", "oedometer needs /specimen/cell \"periodic-lateral\"");
     if (std::holds_alternative<TriaxialStage>(s.stages[i]) && s.cell != CellKind::walls)
@@ -329,6 +376,41 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
       for (const json& x : st) s.vtk_strains.push_back(x.get<double>());
   }
 
+  if (doc.contains("stopping")) {
+    const json& st = doc.at("stopping");
+    const std::string p = "/stopping";
+    if (r.object(st, p, {"quantity", "kind", "half_width", "relative_half_width", "level", "max_realisations"})) {
+      StoppingRule rule;
+      const auto& records = record_quantities();
+      const auto& scalars = scalar_names();
+      rule.quantity = r.text(st, p, "quantity", "");
+      if (rule.quantity.empty()) r.error(p + "/quantity", "missing: a scalar (e.g. porosity_initial) or a recorded quantity (e.g. porosity)");
+      else if (std::find(records.begin(), records.end(), rule.quantity) == records.end() &&
+               std::find(scalars.begin(), scalars.end(), rule.quantity) == scalars.end()) {
+        std::string list;
+        for (const auto& n : scalars) list += (list.empty() ? "" : ", ") + n;
+        for (const auto& n : records) list += ", " + n;
+        r.error(p + "/quantity", "unknown quantity \"" + rule.quantity + "\"; use one of " + list);
+      }
+      rule.kind = r.choice(st, p, "kind", rule.kind, {"mean", "simultaneous"});
+      const bool absolute = st.contains("half_width"), relative = st.contains("relative_half_width");
+      if (absolute == relative)
+        r.error(p, "give exactly one of half_width (in the quantity's unit) and relative_half_width (a fraction of the "
+                   "largest |mean|)");
+      rule.half_width = r.number(st, p, "half_width", 0.0, positive, "must be > 0 (the quantity's unit)");
+      rule.relative_half_width = r.number(st, p, "relative_half_width", 0.0, [](double x) { return x > 0.0 && x < 1.0; },
+                                          "must be in (0, 1)");
+      rule.level = r.number(st, p, "level", rule.level, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
+      rule.max_realisations = static_cast<int>(r.integer(st, p, "max_realisations", rule.max_realisations, 2, 100000));
+      if (s.realisations < 2)
+        r.error("/realisations", "with a stopping rule this is the minimum number of realisations per case: must be >= 2 "
+                                 "(got " + std::to_string(s.realisations) + ")");
+      else if (rule.max_realisations < s.realisations)
+        r.error(p + "/max_realisations", "must be >= /realisations, the minimum (" + std::to_string(s.realisations) + ")");
+      s.stopping = rule;
+    }
+  }
+
   if (doc.contains("sweep")) {
     const json& sw = doc.at("sweep");
     if (!sw.is_object()) r.error("/sweep", "must be an object {\"/json/pointer\": [values, ...]}");
@@ -336,6 +418,10 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
       for (const auto& [key, values] : sw.items()) {
         if (key.empty() || key[0] != '/') {
           r.error("/sweep", "\"" + key + "\" must be a JSON pointer into the study, e.g. \"/roughness/relative\"");
+          continue;
+        }
+        if (const std::string why = unsweepable(key); !why.empty()) {
+          r.error("/sweep/" + escape_pointer_token(key), "\"" + key + "\" cannot vary between cases: " + why);
           continue;
         }
         if (!values.is_array() || values.empty()) {
@@ -375,7 +461,7 @@ json to_json(const StudySpec& s) {
   }
   json sweep = json::object();
   for (const SweepParameter& p : s.sweep) sweep[p.path] = p.values;
-  return {{"name", s.name}, {"notes", s.notes}, {"seed", s.seed}, {"realisations", s.realisations},
+  json out = {{"name", s.name}, {"notes", s.notes}, {"seed", s.seed}, {"realisations", s.realisations},
           {"database", s.database}, {"paired", s.paired},
           {"material", material_json(s.material)}, {"wall_material", material_json(s.wall_material)},
           {"particles", {{"count", s.count}, {"radius", radius}}},
@@ -387,6 +473,15 @@ json to_json(const StudySpec& s) {
           {"simulation", {{"time_step_safety", s.time_step_safety}, {"skin", s.skin}, {"threads", s.threads}}},
           {"sweep", sweep},
           {"vtk", {{"directory", s.vtk_directory}, {"strains", s.vtk_strains}}}};
+  // Written only when present: the normalised form of a study without one is unchanged.
+  if (s.stopping) {
+    const StoppingRule& r = *s.stopping;
+    json st = {{"quantity", r.quantity}, {"kind", r.kind}, {"level", r.level}, {"max_realisations", r.max_realisations}};
+    if (r.half_width > 0.0) st["half_width"] = r.half_width;
+    else st["relative_half_width"] = r.relative_half_width;
+    out["stopping"] = st;
+  }
+  return out;
 }
 
 std::vector<StudyCase> expand_cases(const StudySpec& spec) {

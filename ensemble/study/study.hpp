@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <variant>
 #include <vector>
@@ -31,6 +32,18 @@ using Stage = std::variant<IsotropicStage, OedometerStage, TriaxialStage>;
 struct SweepParameter {
   std::string path;                   ///< e.g. "/roughness/relative"
   std::vector<nlohmann::json> values;
+};
+
+/// Optional stopping rule (docs/STUDY.md, "stopping"): each case runs replicates 0, 1, 2, ...
+/// and stops at the first n >= `realisations` whose band of `quantity` is narrow enough, or when
+/// `max_realisations` have been run (failed ones included).
+struct StoppingRule {
+  std::string quantity;               ///< a scalar, or a recorded quantity (every loading-stage grid point)
+  std::string kind = "mean";          ///< "mean" (pointwise) or "simultaneous"
+  double half_width = 0.0;            ///< target half-width in the quantity's unit (0: relative instead)
+  double relative_half_width = 0.0;   ///< target relative to the largest |mean| over the curve [-]
+  double level = 0.95;                ///< confidence level [-]
+  int max_realisations = 200;         ///< replicates run at most, failed ones included
 };
 
 struct StudySpec {
@@ -60,6 +73,7 @@ struct StudySpec {
   int threads = 1;                    ///< threads inside one realisation
 
   std::vector<SweepParameter> sweep;
+  std::optional<StoppingRule> stopping;
 
   /// Optional particle snapshots (VTK, for ParaView) at these nominal axial strains of the
   /// loading stages (0 = the end of the isotropic stage), written to vtk_directory.

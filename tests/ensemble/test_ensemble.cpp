@@ -9,6 +9,7 @@
 #include <catch2/catch.hpp>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -103,9 +104,12 @@ TEST_CASE("Statistics against exact values", "[stats]") {
   CHECK(s.sd == Approx(std::sqrt(2.5)));
   CHECK(s.upper - s.mean == Approx(2.776445 * std::sqrt(2.5) / std::sqrt(5.0)).epsilon(1e-6));
   CHECK(s.mean - s.lower == Approx(s.upper - s.mean));
+  // One value: the mean, and no spread or interval (undefined, not zero-width).
   const SampleStats one = sample_stats({4.2});
-  CHECK(one.sd == 0.0);
-  CHECK(one.lower == 4.2);
+  CHECK(one.mean == 4.2);
+  CHECK(std::isnan(one.sd));
+  CHECK(std::isnan(one.lower));
+  CHECK(std::isnan(one.upper));
 }
 
 TEST_CASE("The SQL views agree with sdem summary", "[ensemble][stats]") {
@@ -132,7 +136,7 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
   std::string csv;
   REQUIRE(run("bands --db " + db + " --quantity porosity", &csv) == 0);
-  CHECK_THAT(csv, Catch::StartsWith("case,x,n,mean,sd,lower,upper\n"));
+  CHECK_THAT(csv, Catch::StartsWith("case,stage,x,n,mean,sd,lower,upper\n"));
   // Recompute one point from the raw records.
   auto h = open_results(db);
   sql::Statement q(*h, "SELECT value FROM records WHERE case_index = 1 AND quantity = 'porosity' AND x = 0.005");
@@ -141,22 +145,25 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   REQUIRE(v.size() == 3);
   const SampleStats s = sample_stats(v);
   char expected[200];
-  std::snprintf(expected, sizeof expected, "1,0.005,3,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
+  std::snprintf(expected, sizeof expected, "1,1,0.005,3,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
   CHECK_THAT(csv, Catch::Contains(expected));
   // Prediction band: mean +- t sd sqrt(1 + 1/n), wider than the band of the mean.
   std::string pred;
   REQUIRE(run("bands --db " + db + " --quantity porosity --kind prediction --format json", &pred) == 0);
   const auto p = nlohmann::json::parse(pred);
   bool found = false;
-  for (const auto& pt : p) {
-    if (pt["case"] == 1 && std::abs(pt["x"].get<double>() - 0.005) < 1e-12) {
-      found = true;
-      CHECK(pt["upper"].get<double>() - pt["mean"].get<double>() ==
-            Approx(student_t_quantile(0.95, 2.0) * s.sd * std::sqrt(1.0 + 1.0 / 3.0)));
-    }
+  for (const auto& block : p["cases"]) {
+    if (block["case"] != 1 || block["stage"] != 1) continue;
+    CHECK(block["method"] == "prediction-t");
+    for (const auto& pt : block["points"])
+      if (std::abs(pt["x"].get<double>() - 0.005) < 1e-12) {
+        found = true;
+        CHECK(pt["upper"].get<double>() - pt["mean"].get<double>() ==
+              Approx(student_t_quantile(0.95, 2.0) * s.sd * std::sqrt(1.0 + 1.0 / 3.0)));
+      }
   }
   CHECK(found);
-  // Simultaneous band: seeded, so the same twice; symmetric about the mean.
+  // Simultaneous band: deterministic, the same twice.
   std::string sim1, sim2;
   REQUIRE(run("bands --db " + db + " --quantity axial_stress --kind simultaneous", &sim1) == 0);
   REQUIRE(run("bands --db " + db + " --quantity axial_stress --kind simultaneous", &sim2) == 0);

@@ -1,0 +1,20 @@
+#pragma once
+/// Text output without fixed-size buffers: printf-style formatting into a std::string, CSV
+/// fields (RFC 4180 quoting) and numbers that are empty in CSV and null in JSON when undefined
+/// (NaN: an interval from one realisation).
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace sdem {
+
+/// printf into a string of whatever length the result needs.
+std::string format_text(const char* format, ...) __attribute__((format(printf, 1, 2)));
+/// A CSV field: quoted (with doubled quotes inside) when it holds a comma, quote or line break.
+std::string csv_field(const std::string& text);
+/// A number with 10 significant digits; "" when it is NaN (undefined).
+std::string csv_number(double value);
+/// A JSON number, or null when it is not finite.
+nlohmann::json json_number(double value);
+
+}  // namespace sdem

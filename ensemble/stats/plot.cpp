@@ -1,0 +1,116 @@
+#include "ensemble/stats/plot.hpp"
+
+#include "engine/core/error.hpp"
+#include "ensemble/stats/stats.hpp"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+extern char** environ;
+
+namespace sdem {
+namespace {
+
+// Runs a program with arguments, no shell; its exit status (-1 when it could not start).
+int run_program(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  pid_t pid = 0;
+  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
+  int status = 0;
+  if (waitpid(pid, &status, 0) < 0) return -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A gnuplot single-quoted string: a quote inside is written twice.
+std::string gnuplot_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string unit_of(const std::string& q) {
+  if (q.find("stress") != std::string::npos) return "Pa";
+  if (q.find("force") != std::string::npos) return "N";
+  if (q == "kinetic_energy") return "J";
+  return "-";
+}
+
+}  // namespace
+
+void write_band_plot(const BandSet& bands, const std::string& out_png) {
+  // Per case, its blocks in stage order: one curve.
+  std::map<int, std::vector<const BandBlock*>> by_case;
+  for (const BandBlock& b : bands.blocks) by_case[b.case_index].push_back(&b);
+  std::string pattern = (std::filesystem::temp_directory_path() / "sdem-plot-XXXXXX").string();
+  if (!mkdtemp(pattern.data())) throw RunFailure("plot: cannot create a temporary directory");
+  const std::filesystem::path dir = pattern;
+  struct Cleanup {
+    std::filesystem::path dir;
+    ~Cleanup() {
+      std::error_code ec;
+      std::filesystem::remove_all(dir, ec);
+    }
+  } cleanup{dir};
+  const auto data = dir / "bands.dat", script = dir / "plot.gp", png = dir / "plot.png";
+  {
+    std::ofstream d(data);
+    d.precision(10);
+    bool first = true;
+    for (const auto& [c, blocks] : by_case) {
+      if (!first) d << "\n\n";
+      first = false;
+      for (const BandBlock* b : blocks)
+        for (const BandPoint& p : b->points) {
+          d << p.x << ' ' << p.mean << ' ';
+          if (std::isnan(p.lower)) d << "NaN NaN\n";
+          else d << p.lower << ' ' << p.upper << '\n';
+        }
+    }
+  }
+  std::ofstream g(script);
+  g << "set terminal pngcairo size 1000,650 noenhanced\nset output " << gnuplot_quote(png.string()) << "\nset grid\n"
+    << "set key top left box opaque\nset datafile missing 'NaN'\n"
+    << "set xlabel 'axial strain since the first loading stage [-]'\nset ylabel "
+    << gnuplot_quote(bands.quantity + " [" + unit_of(bands.quantity) + "]") << "\nset title "
+    << gnuplot_quote(bands.quantity + ": mean and " + std::to_string(static_cast<int>(bands.level * 100 + 0.5)) + " % " +
+                     to_string(bands.kind) + " band per case")
+    << "\nset style fill transparent solid 0.25 noborder\n";
+  if (by_case.empty()) {
+    g << "set label 1 'no results' at graph 0.5, 0.5 center\nplot [0:1] [0:1] NaN notitle\n";
+  } else {
+    g << "plot ";
+    int index = 0;
+    for (const auto& [c, blocks] : by_case) {
+      const auto info = bands.cases.find(c);
+      std::string label = "case " + std::to_string(c);
+      if (info != bands.cases.end()) {
+        label += " " + info->second.parameters;
+        if (info->second.failed > 0)
+          label += " (" + std::to_string(info->second.failed) + " of " +
+                   std::to_string(info->second.done + info->second.failed) + " failed)";
+      }
+      g << (index ? ", " : "") << gnuplot_quote(data.string()) << " index " << index
+        << " using 1:3:4 with filledcurves lc " << c + 1 << " notitle, '' index " << index
+        << " using 1:2 with lines lw 2 lc " << c + 1 << " title " << gnuplot_quote(label);
+      ++index;
+    }
+    g << "\n";
+  }
+  g.close();
+  if (run_program({"gnuplot", script.string()}) != 0 || !std::filesystem::exists(png))
+    throw RunFailure("gnuplot failed (scripts/install-deps installs gnuplot-nox)");
+  std::filesystem::copy_file(png, out_png + ".part", std::filesystem::copy_options::overwrite_existing);
+  std::filesystem::rename(out_png + ".part", out_png);
+}
+
+}  // namespace sdem
