@@ -10,5 +10,8 @@
 namespace sdem {
 
 void write_band_plot(const BandSet& bands, const std::string& out_png);
+/// The gnuplot data (one block per case with results, its stages in order) and script.
+std::string band_plot_data(const BandSet& bands);
+std::string band_plot_script(const BandSet& bands, const std::string& data_path, const std::string& png_path);
 
 }  // namespace sdem

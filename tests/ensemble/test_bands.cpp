@@ -1,0 +1,365 @@
+// Bands, comparisons, summaries and plots of real (small) runs, checked against the raw stored
+// values and against independent computations: stages keyed and cumulative, n = 1 undefined,
+// failures counted, long parameters surviving CSV and JSON (parsed back by a CSV reader written
+// here), refusals with exit 2, version-1 databases refused, the stopping rule deterministic for
+// any thread count and after a kill, and sdem plan against a direct search.
+#include "ensemble/stats/bands.hpp"
+#include "ensemble/stats/plot.hpp"
+#include "ensemble/stats/stats.hpp"
+#include "ensemble/store/store.hpp"
+
+#include "tests/cli_support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <boost/math/distributions/students_t.hpp>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <sys/wait.h>
+
+using namespace sdem;
+using nlohmann::json;
+
+namespace {
+
+std::string temp(const std::string& name) {
+  const auto p = std::filesystem::temp_directory_path() / ("sdem_bands_" + name);
+  for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
+  return p.string();
+}
+
+json tiny() {
+  std::ifstream in(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
+  return json::parse(in);
+}
+
+std::string write_study(const json& doc, const std::string& name) {
+  const std::string path = temp(name + ".json");
+  std::ofstream(path) << doc.dump(2);
+  return path;
+}
+
+struct Split {
+  int code;
+  std::string out, err;
+};
+
+// Runs sdem with stdout and stderr kept apart.
+Split run_split(const std::string& args) {
+  const std::string out = temp("stdout.txt"), err = temp("stderr.txt");
+  const int status = std::system((std::string(SDEM_BINARY) + " " + args + " > " + out + " 2> " + err).c_str());
+  std::stringstream o, e;
+  o << std::ifstream(out).rdbuf();
+  e << std::ifstream(err).rdbuf();
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, o.str(), e.str()};
+}
+
+// RFC 4180 reader, independent of the writer: rows of fields.
+std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> row;
+  std::string field;
+  bool quoted = false, any = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') field += '"', ++i;
+      else if (c == '"') quoted = false;
+      else field += c;
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      row.push_back(field), field.clear();
+    } else if (c == '\n') {
+      row.push_back(field), field.clear();
+      rows.push_back(row), row.clear();
+      any = false;
+      continue;
+    } else {
+      field += c;
+    }
+    any = true;
+  }
+  if (any) row.push_back(field), rows.push_back(row);
+  return rows;
+}
+
+}  // namespace
+
+TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig-zag", "[ensemble][stats][stages]") {
+  json doc = tiny();
+  doc["stages"] = json::parse(R"([{"type": "isotropic", "pressure": 1e5},
+      {"type": "oedometer", "final_strain": 0.01, "record_every": 0.005},
+      {"type": "oedometer", "final_strain": 0.02, "record_every": 0.005}])");
+  doc["sweep"] = json::object();
+  const std::string study = write_study(doc, "two_stages"), db = temp("two_stages.db");
+  REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
+  auto h = open_results(db);
+  // The actual axial strain (from the wall positions, an independent measure) follows the
+  // cumulative grid across the stage change.
+  sql::Statement q(*h, "SELECT stage, x, value FROM records WHERE quantity = 'axial_strain' AND replicate = 0 ORDER BY record_index");
+  std::vector<std::tuple<int, double, double>> rec;
+  while (q.step()) rec.emplace_back(static_cast<int>(q.column_int(0)), q.column_double(1), q.column_double(2));
+  REQUIRE(rec.size() == 5);
+  const int stages[5] = {0, 1, 1, 2, 2};
+  const double xs[5] = {0.0, 0.005, 0.01, 0.015, 0.02};
+  for (int i = 0; i < 5; ++i) {
+    CHECK(std::get<0>(rec[i]) == stages[i]);
+    CHECK(std::get<1>(rec[i]) == Approx(xs[i]).margin(1e-12));
+    CHECK(std::get<2>(rec[i]) == Approx(xs[i]).margin(2e-4));
+  }
+  // bands: per case the x grid increases through the stages.
+  const Split b = run_split("bands --db " + db + " --quantity porosity");
+  REQUIRE(b.code == 0);
+  const auto rows = parse_csv(b.out);
+  REQUIRE(rows.size() == 6);
+  CHECK(rows[0] == std::vector<std::string>{"case", "stage", "x", "n", "mean", "sd", "lower", "upper"});
+  for (std::size_t i = 2; i < rows.size(); ++i) CHECK(std::stod(rows[i][2]) > std::stod(rows[i - 1][2]));
+  const Split one = run_split("bands --db " + db + " --quantity porosity --stage 2 --format json");
+  REQUIRE(one.code == 0);
+  const json j = json::parse(one.out);
+  REQUIRE(j["cases"].size() == 1);
+  CHECK(j["cases"][0]["stage"] == 2);
+  CHECK(j["cases"][0]["points"].size() == 2);
+  test::expect_bad_input("bands --db " + db + " --quantity porosity --stage 3", "--stage: must be in [0, 2]");
+  // A later stage must go beyond the previous one (cumulative final_strain).
+  doc["stages"][2]["final_strain"] = 0.01;
+  test::expect_bad_input("validate " + write_study(doc, "not_beyond"), "/stages/2/final_strain: must exceed 0.01");
+}
+
+TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band", "[ensemble][stats]") {
+  const std::string db = temp("sim.db");
+  REQUIRE(test::run_sdem("run " + std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json --db " + db + " --quiet").code == 0);
+  for (const std::string quantity : {"porosity", "axial_stress", "case_III_share"}) {
+    const Split s = run_split("bands --db " + db + " --quantity " + quantity + " --kind simultaneous --format json");
+    REQUIRE(s.code == 0);
+    for (const auto& block : json::parse(s.out)["cases"]) {
+      const int n = block["points"][0]["n"];
+      const int m = static_cast<int>(block["points"].size());
+      const boost::math::students_t_distribution<double> t(n - 1.0);
+      const double pointwise = boost::math::quantile(t, 0.975), bonferroni = boost::math::quantile(t, 1.0 - 0.025 / m);
+      INFO(quantity << " case " << block["case"] << " stage " << block["stage"] << " method " << block["method"]);
+      const double c = block["critical_value"];
+      CHECK(c >= pointwise * (1 - 1e-9));
+      CHECK(c <= bonferroni * (1 + 1e-9));
+      for (const auto& p : block["points"]) {
+        if (p["sd"].get<double>() == 0.0) continue;
+        const double half = 0.5 * (p["upper"].get<double>() - p["lower"].get<double>());
+        CHECK(half == Approx(c * p["sd"].get<double>() / std::sqrt(3.0)).epsilon(1e-9));
+        CHECK(std::abs(half) < 1e6 * std::abs(p["mean"].get<double>()) + 1e-300);  // no runaway band
+      }
+    }
+  }
+}
+
+TEST_CASE("One realisation: intervals undefined, never zero-width", "[ensemble][stats]") {
+  json doc = tiny();
+  doc["realisations"] = 1;
+  const std::string study = write_study(doc, "single"), db = temp("single.db");
+  REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
+  const Split csv = run_split("bands --db " + db + " --quantity porosity");
+  REQUIRE(csv.code == 0);
+  CHECK_THAT(csv.err, Catch::Contains("one realisation only: intervals are undefined"));
+  for (const auto& row : parse_csv(csv.out)) {
+    REQUIRE(row.size() == 8);
+    if (row[0] == "case") continue;
+    CHECK(row[3] == "1");
+    CHECK(row[5].empty());
+    CHECK(row[6].empty());
+    CHECK(row[7].empty());
+  }
+  const Split js = run_split("bands --db " + db + " --quantity porosity --kind simultaneous --format json");
+  REQUIRE(js.code == 0);
+  for (const auto& block : json::parse(js.out)["cases"]) {
+    CHECK(block["critical_value"].is_null());
+    for (const auto& p : block["points"]) CHECK((p["lower"].is_null() && p["upper"].is_null() && p["sd"].is_null()));
+  }
+  const Split sum = run_split("summary --db " + db + " --format json");
+  REQUIRE(sum.code == 0);
+  CHECK_THAT(sum.err, Catch::Contains("one realisation: intervals are undefined"));
+  CHECK(json::parse(sum.out)[0]["scalars"]["porosity_initial"]["lower"].is_null());
+}
+
+TEST_CASE("Failed realisations are counted in bands, summary and plot; labels follow the case", "[ensemble][stats][failure]") {
+  json doc = tiny();
+  // Case 0 cannot reach equilibrium in 100 steps: all its realisations fail; case 1 runs.
+  doc["sweep"] = json::parse(R"({"/stages/0/max_steps": [100, 2000000]})");
+  const std::string study = write_study(doc, "half_failed"), db = temp("half_failed.db");
+  REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 1);
+  const Split b = run_split("bands --db " + db + " --quantity porosity --format json");
+  REQUIRE(b.code == 0);
+  CHECK_THAT(b.err, Catch::Contains("case 0: 2 of 2 realisation(s) failed"));
+  const json j = json::parse(b.out);
+  REQUIRE(j["cases"].size() == 2);  // case 1, stages 0 and 1
+  for (const auto& block : j["cases"]) {
+    CHECK(block["case"] == 1);
+    CHECK(block["failed"] == 0);
+  }
+  const Split s = run_split("summary --db " + db);
+  CHECK_THAT(s.err, Catch::Contains("case 0: 2 realisation(s) failed"));
+  // The plot's only curve is case 1's, and says so.
+  const BandSet bands = compute_bands(db, "porosity", 0.95, BandKind::mean);
+  const std::string script = band_plot_script(bands, "d.dat", "p.png");
+  CHECK_THAT(script, Catch::Contains("index 0 using 1:2 with lines lw 2 lc 2 title 'case 1 {\"/stages/0/max_steps\":2000000}'"));
+  CHECK_THAT(script, !Catch::Contains("case 0"));
+  const std::string png = temp("plot.png");
+  REQUIRE(test::run_sdem("plot --db " + db + " --quantity porosity --out " + png).code == 0);
+  CHECK(std::filesystem::file_size(png) > 1000);
+}
+
+TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSON", "[ensemble][stats]") {
+  json doc = tiny();
+  doc["realisations"] = 2;
+  doc["stages"][1]["final_strain"] = 0.005;
+  // A 10,000-character sweep value with commas and quotes (the VTK directory is unused here).
+  std::string long_value(10000, 'a');
+  long_value.replace(10, 7, ",\"q\",b");
+  doc["sweep"] = {{"/vtk/directory", {long_value}}};
+  const std::string study = write_study(doc, "long"), db = temp("long.db");
+  REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
+  const std::string parameters = json({{"/vtk/directory", long_value}}).dump();
+  const Split csv = run_split("summary --db " + db + " --format csv");
+  REQUIRE(csv.code == 0);
+  const auto rows = parse_csv(csv.out);
+  REQUIRE(rows.size() == 1 + scalar_names().size());
+  std::set<std::string> names;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    REQUIRE(rows[i].size() == 10);
+    CHECK(rows[i][1] == parameters);
+    names.insert(rows[i][4]);
+    CHECK(std::stoi(rows[i][5]) == 2);
+  }
+  CHECK(names == std::set<std::string>(scalar_names().begin(), scalar_names().end()));
+  const Split js = run_split("summary --db " + db + " --format json");
+  CHECK(json::parse(js.out)[0]["parameters"]["/vtk/directory"] == long_value);
+  const Split bj = run_split("bands --db " + db + " --quantity porosity --format json");
+  CHECK(json::parse(bj.out)["cases"][0]["parameters"]["/vtk/directory"] == long_value);
+  const Split bc = run_split("bands --db " + db + " --quantity porosity");
+  for (const auto& row : parse_csv(bc.out)) CHECK(row.size() == 8);
+}
+
+TEST_CASE("The scalar names are those a realisation stores", "[ensemble][stats]") {
+  LabRecord r;
+  std::vector<std::string> names;
+  for (const auto& [name, value] : realisation_scalars({r, r})) names.push_back(name);
+  CHECK(names == scalar_names());
+}
+
+TEST_CASE("Refusals: compare cases and levels, study-wide sweeps, version-1 databases", "[ensemble][stats][input]") {
+  const std::string db = temp("refusals.db");
+  const std::string study = write_study(tiny(), "refusals");
+  REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
+  for (const std::string args : {"--case 0 --case 5", "--case 7 --case 1"}) {
+    const Split r = run_split("compare --db " + db + " --quantity porosity " + args);
+    CHECK(r.code == 2);
+    CHECK(r.out.empty());  // refused before printing
+    CHECK_THAT(r.err, Catch::Contains("--case: no case"));
+  }
+  for (const std::string level : {"1.5", "0", "-0.1", "1"}) {
+    const Split r = run_split("compare --db " + db + " --quantity porosity --case 0 --case 1 --level " + level);
+    CHECK(r.code == 2);
+    CHECK(r.out.empty());
+    CHECK_THAT(r.err, Catch::Contains("--level: must be in (0, 1)"));
+  }
+  test::expect_bad_input("bands --db " + db + " --quantity porosity --level 1.5", "--level: must be in (0, 1)");
+  test::expect_bad_input("summary --db " + db + " --format xml", "--format: must be table, csv or json");
+  for (const std::string key : {"/seed", "/realisations", "/database", "/name", "/stopping/level", "/paired"}) {
+    json doc = tiny();
+    doc["sweep"][key] = {1, 2};
+    test::expect_bad_input("validate " + write_study(doc, "sweep_fixed"), "\"" + key + "\" cannot vary between cases");
+  }
+  // A version-1 database (records keyed by stage name) is refused by name and version.
+  const std::string old = temp("v1.db");
+  {
+    sql::Database d(old);
+    d.exec("CREATE TABLE records (case_index INTEGER, stage TEXT); PRAGMA user_version = 1;");
+  }
+  for (const std::string cmd : {"bands --quantity porosity", "summary", "compare --quantity porosity --case 0 --case 1",
+                                "plan --quantity porosity --half-width 0.01"})
+    test::expect_bad_input(cmd + " --db " + old, "schema version 1");
+}
+
+TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a kill; the band meets the target",
+          "[ensemble][stats][stopping]") {
+  json doc = tiny();
+  doc["realisations"] = 2;
+  doc["stopping"] = {{"quantity", "porosity_initial"}, {"kind", "mean"}, {"relative_half_width", 0.004},
+                     {"max_realisations", 8}};
+  const std::string study = write_study(doc, "stopping");
+  const std::string a = temp("stop1.db"), b = temp("stop2.db"), c = temp("stop_killed.db");
+  REQUIRE(test::run_sdem("validate " + study).code == 0);
+  const test::CliResult r1 = test::run_sdem("run " + study + " --db " + a + " --threads 1");
+  REQUIRE(r1.code == 0);
+  CHECK_THAT(r1.out, Catch::Contains("case 1: n = "));
+  REQUIRE(test::run_sdem("run " + study + " --db " + b + " --threads 2 --quiet").code == 0);
+  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + study + " --db " + c +
+                                  " --threads 2 --quiet > /dev/null 2>&1").c_str());
+  CHECK(WEXITSTATUS(killed) == 9);
+  REQUIRE(test::run_sdem("run " + study + " --db " + c + " --threads 2 --quiet").code == 0);
+  auto values = [](const std::string& db) {
+    auto h = open_results(db);
+    sql::Statement q(*h, "SELECT case_index, replicate, printf('%.17g', value) FROM scalars WHERE name = 'porosity_initial' "
+                         "ORDER BY 1, 2");
+    std::vector<std::string> out;
+    while (q.step()) out.push_back(q.column_text(0) + "|" + q.column_text(1) + "|" + q.column_text(2));
+    return out;
+  };
+  CHECK(values(a) == values(b));
+  CHECK(values(a) == values(c));
+  // Independently: each case stopped at the first n >= 2 whose t-interval meets the target.
+  auto h = open_results(a);
+  for (int cs : {0, 1}) {
+    sql::Statement q(*h, "SELECT value FROM scalars WHERE name = 'porosity_initial' AND case_index = ? ORDER BY replicate");
+    q.bind(1, cs);
+    std::vector<double> v;
+    while (q.step()) v.push_back(q.column_double(0));
+    REQUIRE(v.size() >= 2);
+    REQUIRE(v.size() <= 8);
+    int first = -1;
+    for (std::size_t n = 2; n <= v.size() && first < 0; ++n) {
+      const SampleStats s = sample_stats(std::vector<double>(v.begin(), v.begin() + n));
+      if (s.half_width() <= 0.004 * std::abs(s.mean)) first = static_cast<int>(n);
+    }
+    CHECK((first == static_cast<int>(v.size()) || (first < 0 && v.size() == 8)));
+  }
+  const Split sum = run_split("summary --db " + a + " --format json");
+  CHECK(json::parse(sum.out)[0]["stopping"].contains("met"));
+  test::expect_bad_input("run " + study + " --db " + temp("shard.db") + " --shard 0/2", "--shard: this study has a stopping rule");
+  doc["realisations"] = 1;
+  test::expect_bad_input("validate " + write_study(doc, "stop_min"), "/realisations: with a stopping rule");
+}
+
+TEST_CASE("sdem plan: the realisations a target needs, against a direct search", "[ensemble][stats][plan]") {
+  const std::string db = temp("plan.db");
+  REQUIRE(test::run_sdem("run " + write_study(tiny(), "plan") + " --db " + db + " --quiet").code == 0);
+  const Split p = run_split("plan --db " + db + " --quantity porosity_initial --half-width 1e-4 --format json");
+  REQUIRE(p.code == 0);
+  auto h = open_results(db);
+  for (const auto& row : json::parse(p.out)) {
+    sql::Statement q(*h, "SELECT value FROM scalars WHERE name = 'porosity_initial' AND case_index = ?");
+    q.bind(1, row["case"].get<int>());
+    std::vector<double> v;
+    while (q.step()) v.push_back(q.column_double(0));
+    const SampleStats s = sample_stats(v);
+    CHECK(row["n"] == 2);
+    CHECK(row["sd"].get<double>() == Approx(s.sd));
+    CHECK(row["x"].is_null());
+    int n = 2;
+    while (boost::math::quantile(boost::math::students_t_distribution<double>(n - 1.0), 0.975) * s.sd / std::sqrt(n) > 1e-4) ++n;
+    CHECK(row["n_needed"] == n);
+    CHECK(row["cpu_seconds"].get<double>() >= 0.0);
+  }
+  const Split curve = run_split("plan --db " + db + " --quantity porosity --relative-half-width 0.001 --kind simultaneous --format json");
+  REQUIRE(curve.code == 0);
+  for (const auto& row : json::parse(curve.out)) {
+    CHECK(row["stage"] == 1);
+    CHECK(row["x"].is_number());
+    CHECK(row["n_needed"].get<int>() >= 2);
+  }
+  test::expect_bad_input("plan --db " + db + " --quantity porosity", "give --half-width H or --relative-half-width R");
+}
