@@ -266,8 +266,11 @@ int run(int argc, char** argv) {
       }
       const EnsembleOutcome res = run_ensemble(ens);
       if (!ens.quiet)
-        std::fprintf(stderr, "sdem run: %d done, %d failed, %d already there; %.1f s (writing %.2f s)\n", res.done,
-                     res.failed, res.skipped, res.seconds, res.write_seconds);
+        std::fprintf(stderr, "sdem run: %d done, %d failed, %d already there%s; %.1f s (writing %.2f s)\n", res.done,
+                     res.failed, res.skipped,
+                     res.discarded > 0 ? (", " + std::to_string(res.discarded) + " discarded (finished after their case "
+                                          "had stopped)").c_str() : "",
+                     res.seconds, res.write_seconds);
       return res.failed > 0 ? kExitFailure : kExitOk;
     }
     if (r->parsed()) {

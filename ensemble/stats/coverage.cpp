@@ -84,4 +84,48 @@ CoverageResult coverage(const CoverageModel& model, int n, int replications, dou
   return out;
 }
 
+double StoppingCoverage::standard_error() const {
+  return replications > 0 ? std::sqrt(coverage * (1.0 - coverage) / replications) : 0.0;
+}
+
+StoppingCoverage stopping_coverage(const CoverageModel& model, int minimum, int maximum, double half_width,
+                                   int replications, double level, std::uint64_t seed) {
+  StoppingCoverage out;
+  out.replications = replications;
+  const int m = model.points;
+  Eigen::RowVectorXd curve(m);
+  long covered = 0, exhausted = 0, total_n = 0;
+  for (int rep = 0; rep < replications; ++rep) {
+    RandomStream rs(seed, 2u + (model.skewed ? 1u : 0u), static_cast<std::uint32_t>(rep), StreamId::other);
+    Eigen::MatrixXd y(0, m);
+    bool covers = false, met = false;
+    for (int n = 1; n <= maximum; ++n) {
+      draw_curve(model, rs, curve);
+      y.conservativeResize(n, m);
+      y.row(n - 1) = curve;
+      if (n < minimum) continue;
+      const Eigen::RowVectorXd mean = y.colwise().mean();
+      const Eigen::RowVectorXd sd = ((y.rowwise() - mean).array().square().colwise().sum() / (n - 1.0)).sqrt();
+      const double c = m > 1 ? simultaneous_critical_value(y, level).value : t_critical(level, n - 1.0);
+      const double widest = c * sd.maxCoeff() / std::sqrt(static_cast<double>(n));
+      met = widest <= half_width;
+      if (met || n == maximum) {
+        covers = true;
+        for (int j = 0; j < m; ++j) {
+          const double x = m > 1 ? static_cast<double>(j) / (m - 1) : 0.0;
+          if (std::abs(mean(j) - true_mean(x)) > c * sd(j) / std::sqrt(static_cast<double>(n))) covers = false;
+        }
+        total_n += n;
+        break;
+      }
+    }
+    if (covers) ++covered;
+    if (!met) ++exhausted;
+  }
+  out.coverage = static_cast<double>(covered) / replications;
+  out.mean_n = static_cast<double>(total_n) / replications;
+  out.exhausted = static_cast<double>(exhausted) / replications;
+  return out;
+}
+
 }  // namespace sdem

@@ -36,4 +36,17 @@ struct CoverageResult {
 
 CoverageResult coverage(const CoverageModel& model, int n, int replications, double level, std::uint64_t seed);
 
+/// The same curves under the study's stopping rule: replicates are drawn one at a time from
+/// `minimum` on, until the band (simultaneous, or the mean band when model.points = 1) is
+/// nowhere wider than +-half_width, or `maximum` are drawn. Coverage of the band at the stop.
+struct StoppingCoverage {
+  int replications = 0;
+  double coverage = 0.0;     ///< share of replications whose band at the stop covers mu
+  double mean_n = 0.0;       ///< mean number of replicates at the stop
+  double exhausted = 0.0;    ///< share that reached `maximum` without meeting the target
+  double standard_error() const;
+};
+StoppingCoverage stopping_coverage(const CoverageModel& model, int minimum, int maximum, double half_width,
+                                   int replications, double level, std::uint64_t seed);
+
 }  // namespace sdem

@@ -32,6 +32,12 @@ void write_summary(const std::string& db_path, const std::string& format, std::o
       if (std::find(order.begin(), order.end(), name) == order.end()) order.push_back(name);
     }
   }
+  std::map<int, std::vector<std::pair<int, std::string>>> failures;  // case -> (replicate, reason)
+  {
+    sql::Statement q(*db, "SELECT case_index, replicate, error FROM realisations WHERE status = 'failed' "
+                          "ORDER BY case_index, replicate");
+    while (q.step()) failures[static_cast<int>(q.column_int(0))].emplace_back(static_cast<int>(q.column_int(1)), q.column_text(2));
+  }
   const std::map<int, StoppingState> stopping = stopping_states(*db);
   nlohmann::json doc = nlohmann::json::array();
   if (format == "csv") out << "case,parameters,done,failed,scalar,n,mean,sd,lower,upper\n";
@@ -43,11 +49,15 @@ void write_summary(const std::string& db_path, const std::string& format, std::o
     if (info.done == 1) warnings << "sdem: warning: case " << c << ": one realisation: intervals are undefined\n";
     nlohmann::json jc = {{"case", c}, {"parameters", nlohmann::json::parse(info.parameters)}, {"done", info.done},
                          {"failed", info.failed}, {"scalars", nlohmann::json::object()}};
+    nlohmann::json jf = nlohmann::json::array();
+    for (const auto& [r, why] : failures[c]) jf.push_back({{"replicate", r}, {"error", why}});
+    jc["failures"] = jf;
     const auto st = stopping.find(c);
     if (st != stopping.end()) jc["stopping"] = to_json(st->second);
     if (format == "table") {
       out << "case " << c << " " << info.parameters << ": " << info.done << " done, " << info.failed << " failed\n";
       if (st != stopping.end()) out << "  stopping: " << describe(st->second) << '\n';
+      for (const auto& [r, why] : failures[c]) out << "  failed: replicate " << r << ": " << why << '\n';
       out << format_text("  %-32s %4s %13s %13s %27s\n", "scalar", "n", "mean", "sd",
                          (level_text + " CI of the mean").c_str());
     }

@@ -202,6 +202,7 @@ TEST_CASE("Failed realisations are counted in bands, summary and plot; labels fo
   }
   const Split s = run_split("summary --db " + db);
   CHECK_THAT(s.err, Catch::Contains("case 0: 2 realisation(s) failed"));
+  CHECK_THAT(s.out, Catch::Contains("failed: replicate 1: isotropic: not in equilibrium after 100 steps"));
   // The plot's only curve is case 1's, and says so.
   const BandSet bands = compute_bands(db, "porosity", 0.95, BandKind::mean);
   const std::string script = band_plot_script(bands, "d.dat", "p.png");
