@@ -1,5 +1,7 @@
 #include "ensemble/law/gw_commands.hpp"
 
+#include "ensemble/io/text.hpp"
+
 #include "engine/core/error.hpp"
 
 #include <nlohmann/json.hpp>
@@ -42,17 +44,15 @@ void write_gw(const GwOptions& o, std::ostream& out) {
 
   if (o.profile && !o.json) {
     const gw::Profile p = gw::profile(s);
-    char buf[320];
     out << (modified ? "r_star,p_star,p_hertz,p_rough,w_star,w_hertz,w_rough,gap\n" : "r_star,p_star,w_star,gap\n");
     for (std::size_t i = 0; i < p.radius.size(); ++i) {
       const double pt = p.pressure_hertz[i] + p.pressure_rough[i], wt = p.displacement_hertz[i] + p.displacement_rough[i];
       if (modified)
-        std::snprintf(buf, sizeof buf, "%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt,
+        out << format_text("%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt,
                       p.pressure_hertz[i], p.pressure_rough[i], wt, p.displacement_hertz[i], p.displacement_rough[i],
                       p.gap[i]);
       else
-        std::snprintf(buf, sizeof buf, "%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt, wt, p.gap[i]);
-      out << buf;
+        out << format_text("%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt, wt, p.gap[i]);
     }
     return;
   }
@@ -83,14 +83,12 @@ void write_gw(const GwOptions& o, std::ostream& out) {
     out << j.dump() << '\n';
     return;
   }
-  char buf[512];
-  std::snprintf(buf, sizeof buf,
+  out << format_text(
                 "%s Greenwood-Williamson model, mu %g, alpha' %g (%s): P* = %.8g, normalised by P_H(%s)\n"
                 "  P / P_H(sigma) = %.8g, of which the summits carry %.8g\n"
                 "  Newton iterations %d, residual %.2g sigma; %d annuli, grid error estimate %.2g\n",
                 std::string(gw::to_string(model)).c_str(), s.mu, s.alpha_prime, case_name(s.alpha_prime), s.p_star,
                 norm, s.force_sigma, s.rough_force_sigma, s.iterations, s.residual, o.cells, s.grid_error);
-  out << buf;
 }
 
 std::string gw_table_command(const GwTableOptions& o) {

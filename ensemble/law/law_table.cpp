@@ -1,5 +1,7 @@
 #include "ensemble/law/law_table.hpp"
 
+#include "ensemble/io/text.hpp"
+
 #include "engine/contact/rough_gw.hpp"
 #include "engine/core/error.hpp"
 
@@ -33,12 +35,10 @@ void write_law_table(const LawTableOptions& o, std::ostream& out) {
   const double to = o.has_to ? o.to : 3.0 * scale;
   if (!(to > from)) throw InputError("--to: must be greater than --from (got from " + to_text(from) + ", to " + to_text(to) + ")");
   out << "overlap,force,stiffness,case\n";
-  char line[160];
   for (int i = 0; i < o.points; ++i) {
     const double delta = from + (to - from) * i / (o.points - 1);
     const NormalResult r = law.evaluate(NormalKinematics{delta, o.radius, o.modulus, o.sigma, o.mu});
-    std::snprintf(line, sizeof line, "%.10e,%.10e,%.10e,%s\n", delta, r.force, r.stiffness, case_name(r.regime));
-    out << line;
+    out << format_text("%.10e,%.10e,%.10e,%s\n", delta, r.force, r.stiffness, case_name(r.regime));
   }
 }
 

@@ -1,5 +1,6 @@
 #include "ensemble/run/realisation.hpp"
 
+#include "ensemble/io/text.hpp"
 #include "ensemble/io/vtk.hpp"
 #include "ensemble/run/random_stream.hpp"
 
@@ -44,8 +45,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
     for (double e : spec.vtk_strains) {
       if (std::abs(e - r.nominal_strain) > 1e-9 || (e == 0.0 && r.stage != "isotropic")) continue;
       std::filesystem::create_directories(spec.vtk_directory);
-      char name[160];
-      std::snprintf(name, sizeof name, "/case%d_rep%d_%s_%.4f.vtk", case_index, replicate, r.stage.c_str(), e);
+      const std::string name = format_text("/case%d_rep%d_%s_%.4f.vtk", case_index, replicate, r.stage.c_str(), e);
       write_vtk(lab.simulation().particles(), spec.vtk_directory + name,
                 spec.name + " case " + std::to_string(case_index) + " replicate " + std::to_string(replicate));
     }
