@@ -20,6 +20,8 @@
 #include <algorithm>
 #include <fstream>
 #include <optional>
+#include <tuple>
+#include <utility>
 
 #include <CLI/CLI.hpp>
 
@@ -48,6 +50,22 @@ void print_bench(const BenchResult& r) {
 }
 
 }  // namespace
+
+std::pair<int, int> parse_shard(const std::string& text) {
+  // Whole tokens only: K and N decimal, 0 <= K < N <= 1e6.
+  const auto bad = [&] { return InputError("--shard: must be K/N with whole numbers 0 <= K < N <= 1000000, e.g. 0/4 (got \"" + text + "\")"); };
+  const auto slash = text.find('/');
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size() || text.find('/', slash + 1) != std::string::npos)
+    throw bad();
+  const auto number = [&](const std::string& t) {
+    if (t.empty() || t.size() > 7 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      throw bad();
+    return std::stoi(t);
+  };
+  const int k = number(text.substr(0, slash)), n = number(text.substr(slash + 1));
+  if (n < 1 || n > 1'000'000 || k >= n) throw bad();
+  return {k, n};
+}
 
 int run(int argc, char** argv) {
   CLI::App app{"sdem: Monte Carlo stochastic-DEM ensembles of rough spheres.\n"
@@ -254,16 +272,7 @@ int run(int argc, char** argv) {
     }
     if (r->parsed() && rc->count() == 0 && rr->count() == 0) {
       ens.study = run_path;
-      if (!shard_text.empty()) {
-        const auto slash = shard_text.find('/');
-        try {
-          if (slash == std::string::npos) throw std::invalid_argument(shard_text);
-          ens.shard = std::stoi(shard_text.substr(0, slash));
-          ens.shards = std::stoi(shard_text.substr(slash + 1));
-        } catch (const std::exception&) {
-          throw InputError("--shard: must be K/N, e.g. 0/4 (got " + shard_text + ")");
-        }
-      }
+      if (!shard_text.empty()) std::tie(ens.shard, ens.shards) = parse_shard(shard_text);
       const EnsembleOutcome res = run_ensemble(ens);
       if (!ens.quiet)
         std::fprintf(stderr, "sdem run: %d done, %d failed, %d already there%s; %.1f s (writing %.2f s)\n", res.done,

@@ -1,6 +1,9 @@
 #pragma once
 /// The `sdem` command line. Exit codes: 0 ok, 1 runtime failure, 2 bad input (docs in README).
 
+#include <string>
+#include <utility>
+
 namespace sdem::cli {
 
 inline constexpr int kExitOk = 0;
@@ -8,5 +11,8 @@ inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
 
 int run(int argc, char** argv);
+
+/// `--shard K/N`, strictly: whole decimal numbers, 0 <= K < N <= 1e6; InputError otherwise.
+std::pair<int, int> parse_shard(const std::string& text);
 
 }  // namespace sdem::cli

@@ -1,6 +1,7 @@
 #include "ensemble/store/merge.hpp"
 
 #include "engine/core/error.hpp"
+#include "engine/core/physics_version.hpp"
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"
 
@@ -11,6 +12,10 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
   std::string spec_text;
   for (const std::string& in : inputs) {
     auto db = open_results(in);
+    const DatabaseFacts facts = inspect_database(in);
+    if (facts.physics != kPhysicsVersion)
+      throw InputError(in + ": written with physics identity " + std::to_string(facts.physics) + ", this build has " +
+                       std::to_string(kPhysicsVersion) + ": results of two physics would mix; merge with the sdem that wrote it");
     sql::Statement q(*db, "SELECT spec FROM study WHERE id = 1");
     if (!q.step()) throw InputError(in + ": holds no study");
     if (spec_text.empty()) spec_text = q.column_text(0);

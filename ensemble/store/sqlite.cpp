@@ -2,11 +2,44 @@
 
 #include "engine/core/error.hpp"
 
+#include <unistd.h>
+
+#include <cctype>
+#include <cstdio>
+#include <filesystem>
+
 namespace sdem::sql {
 
-Database::Database(const std::string& path, bool read_only) : path_(path) {
-  const int flags = read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
-  if (sqlite3_open_v2(path.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
+namespace {
+
+// RFC 3986 escaping of a path for an SQLite file: URI.
+std::string uri_path(const std::string& path) {
+  std::string out;
+  for (unsigned char c : path) {
+    if (std::isalnum(c) || c == '/' || c == '.' || c == '-' || c == '_' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+Database::Database(const std::string& path, OpenMode mode) : path_(path) {
+  int flags = SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE;
+  std::string name = path;
+  if (mode == OpenMode::read_only) {
+    flags = SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
+    const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
+    const bool dir_writable = ::access(dir.c_str(), W_OK) == 0;
+    const bool wal = std::filesystem::exists(path + "-wal");
+    name = "file:" + uri_path(std::filesystem::absolute(path).string()) + "?mode=ro" + (!dir_writable && !wal ? "&immutable=1" : "");
+  }
+  if (sqlite3_open_v2(name.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";
     sqlite3_close(db_);
     db_ = nullptr;

@@ -9,9 +9,14 @@
 
 namespace sdem::sql {
 
+/// How a database is opened: read-write (created if missing), or read-only through a URI
+/// (`mode=ro`; also `immutable=1` when the file's directory is not writable and there is no
+/// -wal file: then SQLite cannot make its -shm file, and with no WAL nothing committed is missed).
+enum class OpenMode { read_write, read_only };
+
 class Database {
  public:
-  explicit Database(const std::string& path, bool read_only = false);
+  explicit Database(const std::string& path, OpenMode mode = OpenMode::read_write);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;

@@ -1,6 +1,15 @@
 #include "ensemble/store/store.hpp"
 
 #include "engine/core/error.hpp"
+#include "engine/core/physics_version.hpp"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
 
 #include <algorithm>
 #include <cstdlib>
@@ -18,6 +27,7 @@ CREATE TABLE IF NOT EXISTS study (
   spec TEXT NOT NULL,          -- the normalised study (JSON)
   hash TEXT NOT NULL,          -- hash of spec
   sdem_version TEXT NOT NULL,
+  physics INTEGER NOT NULL,    -- kPhysicsVersion of the build that wrote it
   created TEXT NOT NULL
 ) STRICT;
 CREATE TABLE IF NOT EXISTS cases (
@@ -166,37 +176,128 @@ std::vector<std::pair<std::string, double>> realisation_scalars(const std::vecto
   return out;
 }
 
+DatabaseLock::DatabaseLock(const std::string& db_path) : path_(db_path + ".lock") {
+  fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) throw InputError(path_ + ": cannot create the lock file: " + std::strerror(errno));
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    char buf[32] = {0};
+    const ssize_t got = ::pread(fd_, buf, sizeof buf - 1, 0);
+    ::close(fd_);
+    fd_ = -1;
+    const std::string pid = got > 0 ? std::string(buf, static_cast<std::size_t>(got)) : std::string("?");
+    throw InputError(db_path + ": database in use by pid " + pid.substr(0, pid.find('\n')) +
+                     " (another sdem run or merge); wait for it to finish, or give another --db");
+  }
+  const std::string pid = std::to_string(::getpid()) + "\n";
+  if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
+    // The lock holds without the pid; only the message of a second process loses it.
+  }
+}
+
+DatabaseLock::~DatabaseLock() {
+  if (fd_ >= 0) ::close(fd_);  // releases the lock (the kernel does so on any exit, SIGKILL included)
+}
+
+DatabaseFacts inspect_database(const std::string& path) {
+  DatabaseFacts f;
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) return f;
+  f.exists = true;
+  if (std::filesystem::is_directory(status)) throw InputError(path + ": is a directory, not a database; give a file path");
+  if (!std::filesystem::is_regular_file(status)) throw InputError(path + ": is not a regular file; give a database file path");
+  if (std::filesystem::file_size(path, ec) == 0) {
+    f.empty = true;
+    return f;
+  }
+  {
+    std::ifstream in(path, std::ios::binary);
+    char header[16] = {0};
+    in.read(header, sizeof header);
+    if (!in || std::memcmp(header, "SQLite format 3", 16) != 0)
+      throw InputError(path + ": not an SQLite database (not a file sdem wrote); give another --db");
+  }
+  try {
+    sql::Database db(path, sql::OpenMode::read_only);
+    {
+      sql::Statement v(db, "PRAGMA user_version");
+      v.step();
+      f.version = static_cast<int>(v.column_int(0));
+    }
+    sql::Statement t(db, "SELECT name FROM sqlite_schema WHERE type = 'table'");
+    while (t.step()) {
+      const std::string name = t.column_text(0);
+      ++f.tables;
+      if (name == "study") f.has_study = true;
+    }
+    if (f.has_study && f.version == kSchemaVersion) {
+      sql::Statement q(db, "SELECT spec, physics FROM study WHERE id = 1");
+      if (q.step()) {
+        f.spec = q.column_text(0);
+        f.physics = static_cast<int>(q.column_int(1));
+      }
+    }
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputError(path + ": a damaged SQLite database (" + e.what() + "); give another --db");
+  }
+  f.sdem = f.has_study && f.version >= 1;
+  return f;
+}
+
+namespace {
+
+void refuse_unless_sdem(const std::string& path, const DatabaseFacts& f, const char* doing) {
+  if (f.sdem || !f.exists || f.empty) return;
+  if (f.tables == 0 && f.version == 0) return;  // an empty SQLite database
+  throw InputError(path + ": an SQLite database that is not sdem's (no study table" +
+                   (f.version ? ", user_version " + std::to_string(f.version) : std::string()) + "); " + doing +
+                   ": give another --db");
+}
+
+}  // namespace
+
 ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const std::vector<StudyCase>& cases,
-                         bool start_new) {
+                         bool start_new)
+    : lock_(path) {
+  // Everything is checked read-only, under the lock, before anything is written or deleted.
+  const DatabaseFacts facts = inspect_database(path);
+  refuse_unless_sdem(path, facts, start_new ? "not deleted" : "not changed");
+  const std::string text = to_json(spec).dump();
   if (start_new) {
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + std::string(suffix));
+  } else if (facts.sdem) {
+    if (facts.version != kSchemaVersion)
+      throw InputError(path + ": schema version " + std::to_string(facts.version) + " (an older sdem), this sdem writes " +
+                       std::to_string(kSchemaVersion) + "; give another --db, or --new to replace it");
+    if (!facts.spec.empty() && facts.physics != kPhysicsVersion)
+      throw InputError(path + ": written with physics identity " + std::to_string(facts.physics) + ", this build has " +
+                       std::to_string(kPhysicsVersion) + " (the laws or the integrator changed on purpose): its results "
+                       "would mix; give another --db, or --new to start again");
+    if (!facts.spec.empty() && facts.spec != text)
+      throw InputError(path + ": this database holds the results of a different study (the stored normalised "
+                              "study differs from " + spec.name + "); give another --db, or --new to replace it");
   }
   db_ = std::make_unique<sql::Database>(path);
   db_->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
-  {
-    sql::Statement v(*db_, "PRAGMA user_version");
-    v.step();
-    const auto version = v.column_int(0);
-    if (version != 0 && version != kSchemaVersion)
-      throw InputError(path + ": schema version " + std::to_string(version) + ", this sdem writes " +
-                       std::to_string(kSchemaVersion) + "; use another --db or --new");
-  }
   db_->exec(kSchema);
   db_->exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
-  const std::string text = to_json(spec).dump();
   sql::Statement q(*db_, "SELECT spec FROM study WHERE id = 1");
-  if (q.step()) {
-    if (q.column_text(0) != text)
-      throw InputError(path + ": this database holds the results of a different study (the stored normalised "
-                              "study differs from " + spec.name + "); give another --db, or --new to replace it");
-    return;
-  }
+  if (q.step()) return;
   sql::Transaction t(*db_);
-  sql::Statement ins(*db_, "INSERT INTO study VALUES (1, ?, ?, ?, ?, ?)");
-  ins.bind(1, spec.name).bind(2, text).bind(3, hash_text(text)).bind(4, std::string(SDEM_VERSION)).bind(5, now_utc()).run();
+  sql::Statement ins(*db_, "INSERT INTO study VALUES (1, ?, ?, ?, ?, ?, ?)");
+  ins.bind(1, spec.name).bind(2, text).bind(3, hash_text(text)).bind(4, std::string(SDEM_VERSION))
+      .bind(5, kPhysicsVersion).bind(6, now_utc()).run();
   sql::Statement c(*db_, "INSERT INTO cases VALUES (?, ?)");
   for (const StudyCase& sc : cases) c.bind(1, sc.index).bind(2, sc.parameters.dump()).run();
   t.commit();
+}
+
+ResultStore::~ResultStore() {
+  // Fold the WAL back into the database file: a finished database is one self-contained file
+  // (readable from read-only media).
+  if (db_) sqlite3_exec(db_->handle(), "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
 }
 
 std::set<std::pair<int, int>> ResultStore::finished() {
@@ -243,19 +344,18 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
 }
 
 std::unique_ptr<sql::Database> open_results(const std::string& path) {
-  if (!std::filesystem::exists(path)) throw InputError(path + ": no such database");
-  auto db = std::make_unique<sql::Database>(path, true);
-  sql::Statement v(*db, "PRAGMA user_version");
-  v.step();
-  const auto version = v.column_int(0);
-  if (version == 1)
+  const DatabaseFacts f = inspect_database(path);
+  if (!f.exists) throw InputError(path + ": no such database");
+  if (f.empty || !f.sdem)
+    throw InputError(path + ": not an sdem result database (no study table); give the --db of an sdem run");
+  if (f.version == 1)
     throw InputError(path + ": schema version 1 (an older sdem: records keyed by stage name, strain per stage); this "
                             "sdem reads version " + std::to_string(kSchemaVersion) +
                      " and would misread it: run the study again into a new database (sdem run STUDY --new)");
-  if (version != kSchemaVersion)
+  if (f.version != kSchemaVersion)
     throw InputError(path + ": not an sdem database of schema version " + std::to_string(kSchemaVersion) +
-                     " (user_version " + std::to_string(version) + ")");
-  return db;
+                     " (user_version " + std::to_string(f.version) + ")");
+  return std::make_unique<sql::Database>(path, sql::OpenMode::read_only);
 }
 
 }  // namespace sdem

@@ -27,10 +27,41 @@ std::vector<double> record_values(const LabRecord& r);
 /// Per-realisation scalars (name, value) from its records.
 std::vector<std::pair<std::string, double>> realisation_scalars(const std::vector<LabRecord>& records);
 
+/// An exclusive lock on `DB.lock` beside a database (flock), held for the lifetime of the
+/// object and released by the kernel on any exit, SIGKILL included; the file holds the pid of
+/// the holder. A second holder gets InputError "database in use by pid N" at once.
+class DatabaseLock {
+ public:
+  explicit DatabaseLock(const std::string& db_path);
+  ~DatabaseLock();
+  DatabaseLock(const DatabaseLock&) = delete;
+  DatabaseLock& operator=(const DatabaseLock&) = delete;
+
+ private:
+  std::string path_;
+  int fd_ = -1;
+};
+
+/// What a path holds, read without writing anything: InputError for a directory, a file that
+/// is not SQLite, or a damaged one.
+struct DatabaseFacts {
+  bool exists = false;
+  bool empty = false;      ///< a 0-byte file
+  bool sdem = false;       ///< has sdem's study table and a schema version
+  bool has_study = false;
+  int version = 0;         ///< PRAGMA user_version
+  int tables = 0;
+  int physics = 0;         ///< the physics identity that wrote it (current schema only)
+  std::string spec;        ///< the stored normalised study (current schema only)
+};
+DatabaseFacts inspect_database(const std::string& path);
+
 class ResultStore {
  public:
-  /// Opens `path` (created if missing). A database made from another study is refused unless
-  /// `start_new`, which deletes it first.
+  /// Opens `path` (created if missing) under its lock. Refused (InputError, nothing written):
+  /// a directory, a file that is not SQLite or is damaged, an SQLite database that is not
+  /// sdem's, another schema version or physics identity, another study's database (unless
+  /// `start_new`, which deletes an sdem database and its -wal/-shm first, never anything else).
   ResultStore(const std::string& path, const StudySpec& spec, const std::vector<StudyCase>& cases, bool start_new);
 
   /// Realisations already in the database (done or failed): (case, replicate).
@@ -42,13 +73,18 @@ class ResultStore {
              const std::string& error, double seconds);
 
   sql::Database& database() noexcept { return *db_; }
+  ~ResultStore();
+  ResultStore(const ResultStore&) = delete;
+  ResultStore& operator=(const ResultStore&) = delete;
 
  private:
+  DatabaseLock lock_;  // first member: taken before anything is read, released last
   std::unique_ptr<sql::Database> db_;
   int writes_ = 0;
 };
 
-/// Opens an existing database read-only, checking its schema version.
+/// Opens an existing sdem database read-only (works on read-only media), checking its schema
+/// version; InputError for anything else.
 std::unique_ptr<sql::Database> open_results(const std::string& path);
 
 }  // namespace sdem

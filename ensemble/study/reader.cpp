@@ -2,9 +2,11 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/store/store.hpp"
+#include "ensemble/study/json_reader.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -350,6 +352,10 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
       else if (o.record_every > o.final_strain - reached)
         r.error(p + "/record_every", "must not exceed the stage's strain range, final_strain - " + to_text(reached) + " = " +
                                          to_text(o.final_strain - reached));
+      else if ((o.final_strain - reached) / o.record_every > kMaxRecordsPerStage)
+        r.error(p + "/record_every", "gives " + to_text((o.final_strain - reached) / o.record_every) +
+                                         " records in the stage; at most " + to_text(kMaxRecordsPerStage) +
+                                         ": record less often (e.g. " + to_text((o.final_strain - reached) / 1000.0) + ")");
       reached = std::max(reached, o.final_strain);
     }
     if (std::holds_alternative<OedometerStage>(s.stages[i]) && s.cell != CellKind::periodic_lateral)
@@ -420,6 +426,12 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
           r.error("/sweep", "\"" + key + "\" must be a JSON pointer into the study, e.g. \"/roughness/relative\"");
           continue;
         }
+        try {
+          (void)json::json_pointer(key);
+        } catch (const json::exception&) {
+          r.error("/sweep", "\"" + key + "\" is not a valid JSON pointer (RFC 6901: \"/a/b\", with ~0 for ~ and ~1 for /)");
+          continue;
+        }
         if (const std::string why = unsweepable(key); !why.empty()) {
           r.error("/sweep/" + escape_pointer_token(key), "\"" + key + "\" cannot vary between cases: " + why);
           continue;
@@ -430,6 +442,24 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
         }
         s.sweep.push_back({key, std::vector<json>(values.begin(), values.end())});
       }
+    // The case count, checked before anything is expanded (a product can overflow any integer).
+    std::int64_t count = 1;
+    std::string factors;
+    for (const SweepParameter& p : s.sweep) {
+      factors += (factors.empty() ? "" : " x ") + std::to_string(p.values.size());
+      count = count > kMaxCases ? count : count * static_cast<std::int64_t>(std::min<std::size_t>(p.values.size(), kMaxCases + 1));
+    }
+    if (count > kMaxCases)
+      r.error("/sweep", factors + " values make more than " + std::to_string(kMaxCases) +
+                            " cases, the most one study holds: split it into several studies");
+    else {
+      const std::int64_t per_case = s.stopping ? s.stopping->max_realisations : s.realisations;
+      if (count * per_case > kMaxRealisationsTotal)
+        r.error(s.stopping ? "/stopping/max_realisations" : "/realisations",
+                std::to_string(count) + " case(s) x " + std::to_string(per_case) + " realisations = " +
+                    std::to_string(count * per_case) + "; at most " + std::to_string(kMaxRealisationsTotal) +
+                    " realisations in one study");
+    }
   }
   return s;
 }
@@ -488,7 +518,11 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
   json base = to_json(spec);
   base["sweep"] = json::object();
   std::size_t total = 1;
-  for (const SweepParameter& p : spec.sweep) total *= p.values.size();
+  for (const SweepParameter& p : spec.sweep) {
+    if (p.values.empty() || total > static_cast<std::size_t>(kMaxCases) / p.values.size())
+      throw InputError("/sweep: more than " + std::to_string(kMaxCases) + " cases (or a parameter without values)");
+    total *= p.values.size();
+  }
   std::vector<StudyCase> cases;
   std::vector<std::string> errors;
   for (std::size_t c = 0; c < total; ++c) {
@@ -532,14 +566,19 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
 }
 
 StudySpec read_study_file(const std::string& path) {
-  std::ifstream in(path);
+  if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a study file");
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the study file");
-  json doc;
-  try {
-    doc = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw InputError(path + ": not valid JSON: " + e.what());
+  std::string text;
+  {
+    std::ostringstream buffer;
+    buffer << in.rdbuf();
+    text = buffer.str();
   }
+  if (text.size() > kMaxStudyBytes)
+    throw InputError(path + ": " + std::to_string(text.size()) + " bytes; a study file is at most " +
+                     std::to_string(kMaxStudyBytes) + " bytes");
+  const json doc = parse_json_strict(text, path);
   std::vector<std::string> errors;
   StudySpec spec = parse_study(doc, errors);
   if (!errors.empty()) {

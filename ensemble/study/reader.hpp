@@ -6,10 +6,17 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace sdem {
+
+/// Limits of a study (docs/RELIABILITY.md): every one refused with its pointer.
+inline constexpr std::size_t kMaxStudyBytes = 16u << 20;        ///< a study file [bytes]
+inline constexpr std::int64_t kMaxCases = 100'000;              ///< cases of the sweep
+inline constexpr std::int64_t kMaxRealisationsTotal = 100'000'000;  ///< cases x realisations
+inline constexpr double kMaxRecordsPerStage = 1e6;              ///< grid points of one loading stage
 
 /// Parses a study; appends one message per problem to `errors` (the spec is meaningful only when
 /// none were added).

@@ -21,6 +21,7 @@
 #include <set>
 #include <sstream>
 #include <sys/wait.h>
+#include <unistd.h>
 
 using namespace sdem;
 using nlohmann::json;
@@ -51,11 +52,16 @@ struct Split {
 
 // Runs sdem with stdout and stderr kept apart.
 Split run_split(const std::string& args) {
-  const std::string out = temp("stdout.txt"), err = temp("stderr.txt");
+  // Per process and call: tests run in parallel.
+  static int calls = 0;
+  const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(++calls);
+  const std::string out = temp("stdout_" + tag + ".txt"), err = temp("stderr_" + tag + ".txt");
   const int status = std::system((std::string(SDEM_BINARY) + " " + args + " > " + out + " 2> " + err).c_str());
   std::stringstream o, e;
   o << std::ifstream(out).rdbuf();
   e << std::ifstream(err).rdbuf();
+  std::filesystem::remove(out);
+  std::filesystem::remove(err);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, o.str(), e.str()};
 }
 
@@ -278,7 +284,8 @@ TEST_CASE("Refusals: compare cases and levels, study-wide sweeps, version-1 data
   const std::string old = temp("v1.db");
   {
     sql::Database d(old);
-    d.exec("CREATE TABLE records (case_index INTEGER, stage TEXT); PRAGMA user_version = 1;");
+    d.exec("CREATE TABLE study (id INTEGER PRIMARY KEY, name TEXT, spec TEXT); "
+           "CREATE TABLE records (case_index INTEGER, stage TEXT); PRAGMA user_version = 1;");
   }
   for (const std::string cmd : {"bands --quantity porosity", "summary", "compare --quantity porosity --case 0 --case 1",
                                 "plan --quantity porosity --half-width 0.01"})

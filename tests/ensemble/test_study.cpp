@@ -35,8 +35,11 @@ TEST_CASE("Every invalid study fixture gives its exact error", "[study][input]")
       read_study_file(entry.path().string());
       FAIL("no error");
     } catch (const InputError& e) {
-      if (expected == "NOTJSON") CHECK_THAT(e.what(), Catch::StartsWith(entry.path().string() + ": not valid JSON"));
-      else CHECK(std::string(e.what()) == expected);
+      // Messages of the JSON reader start with the file's path: FIXTURE in the expected text.
+      std::string what = e.what();
+      for (std::size_t at; (at = what.find(entry.path().string())) != std::string::npos;)
+        what.replace(at, entry.path().string().size(), "FIXTURE");
+      CHECK(what == expected);
     }
   }
   CHECK(fixtures >= 10);
