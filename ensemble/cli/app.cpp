@@ -25,7 +25,11 @@
 
 #include <CLI/CLI.hpp>
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+
+#include <unistd.h>
 #include <iostream>
 
 namespace sdem::cli {
@@ -50,6 +54,17 @@ void print_bench(const BenchResult& r) {
 }
 
 }  // namespace
+
+void check_output_path(const std::string& path, const std::string& option) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw InputError(option + ": give a file path");
+  const fs::path p(path);
+  if (fs::is_directory(p)) throw InputError(option + ": " + path + " is a directory; give a file path");
+  const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir)) throw InputError(option + ": the directory " + dir.string() + " does not exist; create it first");
+  if (::access(dir.c_str(), W_OK) != 0)
+    throw InputError(option + ": cannot write into " + dir.string() + ": " + std::strerror(errno));
+}
 
 std::pair<int, int> parse_shard(const std::string& text) {
   // Whole tokens only: K and N decimal, 0 <= K < N <= 1e6.
@@ -260,6 +275,7 @@ int run(int argc, char** argv) {
       return kExitOk;
     }
     if (pl->parsed()) {
+      check_output_path(plot_out, "--out");
       const BandSet bands = compute_bands(plot_db, plot_quantity, plot_level, parse_band_kind(plot_kind));
       for (const std::string& w : band_warnings(bands)) std::cerr << "sdem: warning: " << w << '\n';
       write_band_plot(bands, plot_out);
@@ -287,6 +303,7 @@ int run(int argc, char** argv) {
       const auto cases = expand_cases(spec);
       if (run_case < 0 || run_case >= static_cast<int>(cases.size()))
         throw InputError("--case: must be in [0, " + std::to_string(cases.size() - 1) + "]");
+      if (!csv_path.empty()) check_output_path(csv_path, "--csv");
       const int replicates = spec.stopping ? spec.stopping->max_realisations : spec.realisations;
       if (run_replicate < 0 || run_replicate >= replicates)
         throw InputError("--replicate: must be in [0, " + std::to_string(replicates - 1) + "]");
@@ -322,7 +339,16 @@ int run(int argc, char** argv) {
               << x.kinetic_energy << ',' << x.inertial_number << ',' << x.step << ',' << x.time << '\n';
         }
         out.close();
-        std::rename(tmp.c_str(), csv_path.c_str());
+        if (!out) {
+          const std::string why = std::strerror(errno);
+          std::remove(tmp.c_str());
+          throw RunFailure(tmp + ": writing failed: " + why);
+        }
+        if (std::rename(tmp.c_str(), csv_path.c_str()) != 0) {
+          const std::string why = std::strerror(errno);
+          std::remove(tmp.c_str());
+          throw RunFailure(csv_path + ": cannot move the finished file into place: " + why);
+        }
         std::printf("records: %s\n", csv_path.c_str());
       }
       return kExitOk;

@@ -12,6 +12,9 @@ inline constexpr int kExitBadInput = 2;
 
 int run(int argc, char** argv);
 
+/// An output file's path before any work: not a directory, its directory exists and is
+/// writable; InputError naming `option` otherwise.
+void check_output_path(const std::string& path, const std::string& option);
 /// `--shard K/N`, strictly: whole decimal numbers, 0 <= K < N <= 1e6; InputError otherwise.
 std::pair<int, int> parse_shard(const std::string& text);
 

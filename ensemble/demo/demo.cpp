@@ -1,5 +1,7 @@
 #include "ensemble/demo/demo.hpp"
 
+#include "ensemble/io/process.hpp"
+
 #include "engine/core/error.hpp"
 #include "engine/measure/measure.hpp"
 #include "engine/simulation.hpp"
@@ -104,18 +106,17 @@ int run_demo(const DemoOptions& o) {
     const std::string png = o.out_dir + "/demo.png";
     const std::string script = o.out_dir + "/demo.gp";
     std::ofstream gp(script);
-    gp << "set terminal pngcairo size 900,600\nset output '" << png << "'\n"
+    gp << "set terminal pngcairo size 900,600\nset output " << gnuplot_quote(png) << "\n"
        << "set datafile separator ','\nset key autotitle columnhead\n"
        << "set xlabel 'time [s]'\nset ylabel 'stress [kPa]'\nset y2label 'porosity [-]'\n"
        << "set y2tics\nset ytics nomirror\nset grid\n"
        << "set title 'sdem demo: isotropic compression with six servo walls'\n"
-       << "plot '" << csv_path << "' using 2:($3/1000) with lines lw 2 title '{/Symbol s}_{xx} (walls)', "
+       << "plot " << gnuplot_quote(csv_path) << " using 2:($3/1000) with lines lw 2 title '{/Symbol s}_{xx} (walls)', "
        << "'' using 2:($5/1000) with lines lw 2 title '{/Symbol s}_{zz} (walls)', "
        << "'' using 2:($6/1000) with lines lw 2 dt 2 title 'p (contacts)', "
        << "'' using 2:7 axes x1y2 with lines lw 2 title 'porosity'\n";
     gp.close();
-    const std::string cmd = "gnuplot '" + script + "'";
-    if (std::system(cmd.c_str()) == 0) std::printf("  plot: %s\n", png.c_str());
+    if (run_program({"gnuplot", script}) == 0) std::printf("  plot: %s\n", png.c_str());
     else std::printf("  plot: gnuplot failed or is missing (scripts/install-deps installs it)\n");
   }
   return converged ? 0 : 1;

@@ -1,10 +1,9 @@
 #include "ensemble/stats/plot.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/io/process.hpp"
 #include "ensemble/stats/stats.hpp"
 
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,29 +14,8 @@
 #include <map>
 #include <sstream>
 
-extern char** environ;
-
 namespace sdem {
 namespace {
-
-// Runs a program with arguments, no shell; its exit status (-1 when it could not start).
-int run_program(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawnp(&pid, argv[0], nullptr, nullptr, argv.data(), environ) != 0) return -1;
-  int status = 0;
-  if (waitpid(pid, &status, 0) < 0) return -1;
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-// A gnuplot single-quoted string: a quote inside is written twice.
-std::string gnuplot_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("''") : std::string(1, c);
-  return out + "'";
-}
 
 std::string unit_of(const std::string& q) {
   if (q.find("stress") != std::string::npos) return "Pa";

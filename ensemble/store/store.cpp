@@ -260,8 +260,9 @@ void refuse_unless_sdem(const std::string& path, const DatabaseFacts& f, const c
 
 ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const std::vector<StudyCase>& cases,
                          bool start_new)
-    : lock_(path) {
-  // Everything is checked read-only, under the lock, before anything is written or deleted.
+    : lock_((refuse_unless_sdem(path, inspect_database(path), start_new ? "not deleted" : "not changed"), path)) {
+  // Everything is checked read-only before anything is written or deleted: once before the lock
+  // file is made (a foreign file gets no lock file beside it), then again under the lock.
   const DatabaseFacts facts = inspect_database(path);
   refuse_unless_sdem(path, facts, start_new ? "not deleted" : "not changed");
   const std::string text = to_json(spec).dump();
@@ -295,9 +296,10 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const s
 }
 
 ResultStore::~ResultStore() {
-  // Fold the WAL back into the database file: a finished database is one self-contained file
-  // (readable from read-only media).
-  if (db_) sqlite3_exec(db_->handle(), "PRAGMA wal_checkpoint(TRUNCATE)", nullptr, nullptr, nullptr);
+  // Fold the WAL back and leave WAL mode: a finished database is one self-contained file, which
+  // readers open without creating -wal/-shm files (so also from read-only media). The next
+  // run switches WAL on again. Fails harmlessly while a reader is connected.
+  if (db_) sqlite3_exec(db_->handle(), "PRAGMA journal_mode=DELETE", nullptr, nullptr, nullptr);
 }
 
 std::set<std::pair<int, int>> ResultStore::finished() {

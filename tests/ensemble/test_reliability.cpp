@@ -1,0 +1,259 @@
+// Reliability: bad databases and paths refused with exit 2 and left untouched, one writer per
+// database (two processes), read-only media (a read-only bind mount in a private mount
+// namespace), no shell in plot, output paths checked before work, strict --shard, physics
+// identity, SIGKILL at random moments and a full disk, each followed by a resume whose tables
+// equal an uninterrupted run's row for row. docs/RELIABILITY.md lists the promise each proves.
+#include "ensemble/store/store.hpp"
+
+#include "tests/cli_support.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <fcntl.h>
+
+#include <chrono>
+#include <csignal>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+extern char** environ;
+
+using namespace sdem;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("sdem_rel_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const fs::path p = dir / name;
+  std::error_code ec;
+  fs::remove_all(p, ec);
+  for (const char* s : {"-wal", "-shm", ".lock"}) fs::remove(p.string() + s, ec);
+  return p.string();
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+const std::string kSmoke = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
+const std::string kTiny = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
+
+// Starts sdem in the background (output discarded); its pid. `fsize`: RLIMIT_FSIZE [bytes], with
+// SIGXFSZ ignored so that writes beyond it fail with EFBIG.
+pid_t start_sdem(const std::vector<std::string>& args, rlim_t fsize = RLIM_INFINITY) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(null, 1);
+    ::dup2(null, 2);
+    if (fsize != RLIM_INFINITY) {
+      const rlimit lim{fsize, fsize};
+      ::setrlimit(RLIMIT_FSIZE, &lim);
+      std::signal(SIGXFSZ, SIG_IGN);
+    }
+    std::vector<char*> argv{const_cast<char*>(SDEM_BINARY)};
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    ::execv(SDEM_BINARY, argv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid) {
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+// Rows of sdem's tables, values at full precision, for row-for-row comparisons.
+std::vector<std::string> table_rows(const std::string& db) {
+  auto h = open_results(db);
+  std::vector<std::string> out;
+  for (const char* q : {"SELECT case_index || '|' || replicate || '|' || status || '|' || seed || '|' || steps FROM realisations ORDER BY 1",
+                        "SELECT case_index || '|' || replicate || '|' || record_index || '|' || stage || '|' || x || '|' || quantity "
+                        "|| '|' || printf('%.17g', value) FROM records ORDER BY case_index, replicate, record_index, quantity",
+                        "SELECT case_index || '|' || replicate || '|' || name || '|' || printf('%.17g', value) FROM scalars "
+                        "ORDER BY case_index, replicate, name",
+                        "SELECT case_index || '|' || replicate || '|' || record_index || '|' || bin || '|' || count FROM histograms "
+                        "ORDER BY case_index, replicate, record_index, bin"}) {
+    sql::Statement s(*h, q);
+    while (s.step()) out.push_back(s.column_text(0));
+  }
+  return out;
+}
+
+std::string integrity(const std::string& db) {
+  sql::Database d(db, sql::OpenMode::read_only);
+  sql::Statement q(d, "PRAGMA integrity_check");
+  q.step();
+  return q.column_text(0);
+}
+
+}  // namespace
+
+TEST_CASE("Databases that are not sdem's are refused with exit 2 and left untouched", "[reliability][input]") {
+  const std::string text = scratch("notes.txt");
+  std::ofstream(text) << "my notes, not a database\n";
+  const std::string corrupt = scratch("corrupt.db");
+  {
+    std::ofstream f(corrupt, std::ios::binary);
+    f << std::string("SQLite format 3\0", 16) << std::string(4080, '\x5a');
+  }
+  const std::string foreign = scratch("foreign.db");
+  {
+    sql::Database d(foreign);
+    d.exec("CREATE TABLE mine (x INTEGER); INSERT INTO mine VALUES (42); PRAGMA user_version = 7;");
+  }
+  const std::string dir = scratch("a_directory");
+  fs::create_directories(dir);
+  struct Case {
+    std::string db, message;
+  };
+  for (const Case& c : {Case{text, "not an SQLite database"}, Case{corrupt, "a damaged SQLite database"},
+                        Case{foreign, "an SQLite database that is not sdem's"}, Case{dir, "is a directory"}}) {
+    const std::string before = fs::is_directory(c.db) ? std::string("dir") : slurp(c.db);
+    for (const std::string extra : {"", " --new"}) {
+      test::expect_bad_input("run " + kTiny + " --db " + c.db + extra + " --quiet", c.message);
+      CHECK(fs::exists(c.db));
+      CHECK((fs::is_directory(c.db) ? std::string("dir") : slurp(c.db)) == before);
+      for (const char* suffix : {"-wal", "-shm", ".lock"}) CHECK_FALSE(fs::exists(c.db + suffix));
+    }
+    for (const std::string cmd : {"summary", "bands --quantity porosity", "plan --quantity porosity --half-width 1"})
+      test::expect_bad_input(cmd + " --db " + c.db, c.db + ":");
+    CHECK((fs::is_directory(c.db) ? std::string("dir") : slurp(c.db)) == before);
+  }
+  CHECK(fs::is_empty(dir));
+}
+
+TEST_CASE("One writer per database: a second run, merge or --new exits 2 and changes nothing", "[reliability][lock]") {
+  const std::string db = scratch("locked.db"), reference = scratch("reference.db");
+  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
+  const pid_t first = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"});
+  // Wait until the first run holds the lock (its pid is in the lock file).
+  const std::string pid = std::to_string(first);
+  for (int i = 0; i < 2000 && slurp(db + ".lock") != pid + "\n"; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  REQUIRE(slurp(db + ".lock") == pid + "\n");
+  test::expect_bad_input("run " + kSmoke + " --db " + db + " --quiet", "database in use by pid " + pid);
+  test::expect_bad_input("run " + kSmoke + " --db " + db + " --new --quiet", "database in use by pid " + pid);
+  test::expect_bad_input("merge " + db + " " + reference, "database in use by pid " + pid);
+  CHECK(wait_exit(first) == 0);
+  CHECK(table_rows(db) == table_rows(reference));
+  // Released at exit: the next run may open it (nothing left to do).
+  CHECK_THAT(test::run_sdem("run " + kSmoke + " --db " + db).out, Catch::Contains("0 done, 0 failed, 6 already there"));
+}
+
+TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]") {
+  const std::string dir = scratch("media");
+  fs::create_directories(dir);
+  const std::string db = dir + "/ro.db";
+  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  for (const char* suffix : {"-wal", "-shm"}) CHECK_FALSE(fs::exists(db + suffix));  // one self-contained file
+  const std::string probe = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && touch " + dir +
+                            "/x' > /dev/null 2>&1";
+  const int status = std::system(probe.c_str());
+  if (WEXITSTATUS(status) != 1 || fs::exists(dir + "/x")) {
+    WARN("no private mount namespace with a read-only bind mount here (unshare -m needs root): skipped");
+    return;
+  }
+  for (const std::string& cmd : {"summary --db " + db, "bands --db " + db + " --quantity porosity --kind simultaneous",
+                                "compare --db " + db + " --quantity porosity --case 0 --case 1",
+                                "plan --db " + db + " --quantity porosity --half-width 0.001"}) {
+    const std::string line = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY + " " + cmd +
+                             " > /dev/null'";
+    INFO(cmd);
+    CHECK(WEXITSTATUS(std::system(line.c_str())) == 0);
+  }
+  // A writing command fails cleanly there.
+  const std::string run = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY + " run " + kTiny +
+                          " --db " + db + " --quiet > /dev/null 2>&1'";
+  CHECK(WEXITSTATUS(std::system(run.c_str())) == 2);
+}
+
+TEST_CASE("plot runs gnuplot without a shell: quotes, spaces and $(...) in the file name", "[reliability][plot]") {
+  const std::string db = scratch("plot.db");
+  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  const std::string dir = scratch("plots");
+  fs::create_directories(dir);
+  const std::string name = dir + "/x';touch INJECTED;' $(touch INJECTED2) \"q\".png";
+  const pid_t pid = start_sdem({"plot", "--db", db, "--quantity", "porosity", "--out", name});
+  CHECK(wait_exit(pid) == 0);
+  CHECK(fs::file_size(name) > 1000);
+  CHECK_FALSE(fs::exists("INJECTED"));
+  CHECK_FALSE(fs::exists("INJECTED2"));
+  CHECK_FALSE(fs::exists(dir + "/INJECTED"));
+  test::expect_bad_input("plot --db " + db + " --quantity porosity --out " + dir + "/missing/p.png",
+                         "--out: the directory " + dir + "/missing does not exist");
+  test::expect_bad_input("plot --db " + db + " --quantity porosity --out " + dir, "is a directory");
+}
+
+TEST_CASE("Options are checked before any work: --csv, --shard", "[reliability][input]") {
+  const std::string dir = scratch("csvdir");
+  const test::CliResult r = test::run_sdem("run " + kTiny + " --case 0 --replicate 0 --csv " + dir + "/missing/f.csv");
+  CHECK(r.code == 2);
+  CHECK_THAT(r.out, Catch::Contains("--csv: the directory " + dir + "/missing does not exist"));
+  CHECK_THAT(r.out, !Catch::Contains("records:"));
+  for (const std::string shard : {"1/2/3", "1x/2", "2/3junk", "3/3", "-1/2", "0/0", "/2", "1/", "a/b", " 1/2", "1/99999999"})
+    test::expect_bad_input("run " + kTiny + " --db " + scratch("shard.db") + " --shard '" + shard + "' --quiet",
+                           "--shard: must be K/N with whole numbers 0 <= K < N");
+}
+
+TEST_CASE("Another physics identity is refused on resume and merge, with both identities", "[reliability][physics]") {
+  const std::string db = scratch("physics.db"), out = scratch("physics_merged.db");
+  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  {
+    sql::Database d(db);
+    d.exec("UPDATE study SET physics = 0");
+  }
+  test::expect_bad_input("run " + kTiny + " --db " + db + " --quiet", "written with physics identity 0, this build has 1");
+  test::expect_bad_input("merge " + out + " " + db, "written with physics identity 0, this build has 1");
+}
+
+TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables of an uninterrupted run", "[reliability][kill]") {
+  const std::string reference = scratch("kill_reference.db"), db = scratch("killed.db");
+  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
+  std::srand(20261216);
+  for (int round = 0; round < 6; ++round) {
+    const pid_t pid = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(50 + std::rand() % 700));
+    ::kill(pid, SIGKILL);
+    const int code = wait_exit(pid);
+    CHECK((code == 128 + SIGKILL || code == 0));
+    if (fs::exists(db)) CHECK(integrity(db) == "ok");
+  }
+  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --quiet").code == 0);
+  CHECK(table_rows(db) == table_rows(reference));
+}
+
+TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume completes it", "[reliability][disk]") {
+  const std::string reference = scratch("disk_reference.db"), db = scratch("disk.db");
+  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
+  const auto full = fs::file_size(reference);
+  const pid_t pid = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"}, full / 2);
+  CHECK(wait_exit(pid) == 1);
+  REQUIRE(fs::exists(db));
+  CHECK(integrity(db) == "ok");
+  {
+    auto h = open_results(db);
+    sql::Statement q(*h, "SELECT COUNT(*) FROM realisations");
+    q.step();
+    CHECK(q.column_int(0) < 6);
+  }
+  const test::CliResult resumed = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --quiet");
+  INFO(resumed.out);
+  REQUIRE(resumed.code == 0);
+  CHECK(table_rows(db) == table_rows(reference));
+}
