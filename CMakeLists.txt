@@ -29,6 +29,13 @@ target_compile_options(sdem_warnings INTERFACE -Wall -Wextra -Wpedantic
 if(SDEM_NATIVE)
   target_compile_options(sdem_warnings INTERFACE -march=native)
 endif()
+# AddressSanitizer + UndefinedBehaviorSanitizer for the whole build (scripts/run-tests --sanitize).
+option(SDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(SDEM_SANITIZE)
+  target_compile_options(sdem_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                 -fno-sanitize-recover=undefined)
+  target_link_options(sdem_warnings INTERFACE -fsanitize=address,undefined)
+endif()
 # Results must not depend on how the compiler contracts a*b+c: keep IEEE semantics explicit.
 target_compile_options(sdem_warnings INTERFACE -ffp-contract=off -fno-math-errno)
 
@@ -81,11 +88,24 @@ if(SDEM_BUILD_TESTS)
   include(CTest)
   include(Catch)
   file(GLOB_RECURSE SDEM_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
+  list(FILTER SDEM_TEST_SOURCES EXCLUDE REGEX ".*/tests/fuzz/.*")
   add_executable(sdem_tests ${SDEM_TEST_SOURCES})
   target_link_libraries(sdem_tests PRIVATE sdem_ensemble Catch2::Catch2 TBB::tbb sdem_warnings)
   target_compile_definitions(sdem_tests PRIVATE SDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
                                                 SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                                                 SDEM_BINARY="$<TARGET_FILE:sdem>")
   add_dependencies(sdem_tests sdem)
-  catch_discover_tests(sdem_tests)
+  # SDEM_TEST_SPEC selects the tests CTest sees (e.g. "~[slow]" for the sanitizer run in CI).
+  set(SDEM_TEST_SPEC "" CACHE STRING "Catch2 test spec of the tests registered with CTest (empty: all)")
+  if(SDEM_TEST_SPEC)
+    catch_discover_tests(sdem_tests TEST_SPEC ${SDEM_TEST_SPEC})
+  else()
+    catch_discover_tests(sdem_tests)
+  endif()
+
+  # The study-reader fuzzer (tests/fuzz): 10,000 mutated studies as one CTest test.
+  add_executable(sdem_fuzz_study tests/fuzz/fuzz_study.cpp)
+  target_link_libraries(sdem_fuzz_study PRIVATE sdem_ensemble sdem_warnings)
+  target_compile_definitions(sdem_fuzz_study PRIVATE SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_test(NAME fuzz_study COMMAND sdem_fuzz_study 10000 1)
 endif()

@@ -242,8 +242,8 @@ int run(int argc, char** argv) {
       return kExitOk;
     }
     if (v->parsed()) {
-      const StudySpec spec = read_study_file(study_path);
-      const auto cases = expand_cases(spec);
+      std::vector<StudyCase> cases;
+      const StudySpec spec = read_study_file(study_path, &cases);
       if (spec.stopping)
         std::printf("%s: ok, %zu case(s) x %d to %d realisation(s) (stopping rule on %s), %zu stage(s)\n",
                     study_path.c_str(), cases.size(), spec.realisations, spec.stopping->max_realisations,
@@ -263,6 +263,8 @@ int run(int argc, char** argv) {
       return kExitOk;
     }
     if (bd->parsed()) {
+      if (bands_format != "csv" && bands_format != "json")
+        throw InputError("--format: must be csv or json (got " + bands_format + ")");
       const auto stage = bd_stage->count() ? std::optional<int>(bands_stage) : std::nullopt;
       const BandSet bands = compute_bands(bands_db, bands_quantity, bands_level, parse_band_kind(bands_kind), stage);
       write_bands(bands, bands_format, std::cout, std::cerr);
@@ -299,8 +301,8 @@ int run(int argc, char** argv) {
       return res.failed > 0 ? kExitFailure : kExitOk;
     }
     if (r->parsed()) {
-      const StudySpec spec = read_study_file(run_path);
-      const auto cases = expand_cases(spec);
+      std::vector<StudyCase> cases;
+      const StudySpec spec = read_study_file(run_path, &cases);
       if (run_case < 0 || run_case >= static_cast<int>(cases.size()))
         throw InputError("--case: must be in [0, " + std::to_string(cases.size() - 1) + "]");
       if (!csv_path.empty()) check_output_path(csv_path, "--csv");

@@ -39,8 +39,8 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards)
     throw InputError("--shard: must be K/N with 0 <= K < N (got " + std::to_string(o.shard) + "/" + std::to_string(o.shards) + ")");
   if (o.threads < 0) throw InputError("--threads: must be >= 0 (0 = all cores)");
-  const StudySpec spec = read_study_file(o.study);
-  const std::vector<StudyCase> cases = expand_cases(spec);
+  std::vector<StudyCase> cases;
+  const StudySpec spec = read_study_file(o.study, &cases);
   std::string db_path = o.database.empty() ? spec.database : o.database;
   if (o.shards > 1 && o.database.empty()) db_path += ".shard" + std::to_string(o.shard) + "of" + std::to_string(o.shards);
   if (spec.stopping && o.shards > 1)

@@ -565,7 +565,7 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
   return cases;
 }
 
-StudySpec read_study_file(const std::string& path) {
+StudySpec read_study_file(const std::string& path, std::vector<StudyCase>* cases) {
   if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a study file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw InputError(path + ": cannot open the study file");
@@ -575,10 +575,14 @@ StudySpec read_study_file(const std::string& path) {
     buffer << in.rdbuf();
     text = buffer.str();
   }
+  return read_study_text(text, path, cases);
+}
+
+StudySpec read_study_text(const std::string& text, const std::string& source, std::vector<StudyCase>* cases) {
   if (text.size() > kMaxStudyBytes)
-    throw InputError(path + ": " + std::to_string(text.size()) + " bytes; a study file is at most " +
+    throw InputError(source + ": " + std::to_string(text.size()) + " bytes; a study file is at most " +
                      std::to_string(kMaxStudyBytes) + " bytes");
-  const json doc = parse_json_strict(text, path);
+  const json doc = parse_json_strict(text, source);
   std::vector<std::string> errors;
   StudySpec spec = parse_study(doc, errors);
   if (!errors.empty()) {
@@ -586,7 +590,8 @@ StudySpec read_study_file(const std::string& path) {
     for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
     throw InputError(all);
   }
-  expand_cases(spec);  // every case of the sweep must be valid too
+  std::vector<StudyCase> expanded = expand_cases(spec);  // every case of the sweep must be valid too
+  if (cases) *cases = std::move(expanded);
   return spec;
 }
 

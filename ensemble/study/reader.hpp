@@ -18,17 +18,6 @@ inline constexpr std::int64_t kMaxCases = 100'000;              ///< cases of th
 inline constexpr std::int64_t kMaxRealisationsTotal = 100'000'000;  ///< cases x realisations
 inline constexpr double kMaxRecordsPerStage = 1e6;              ///< grid points of one loading stage
 
-/// Parses a study; appends one message per problem to `errors` (the spec is meaningful only when
-/// none were added).
-StudySpec parse_study(const nlohmann::json& doc, std::vector<std::string>& errors);
-
-/// Reads and validates a study file, then every case of its sweep; InputError listing every
-/// problem (one per line) if there is any.
-StudySpec read_study_file(const std::string& path);
-
-/// The normalised study: every key, defaults filled in. parse(to_json(spec)) == spec.
-nlohmann::json to_json(const StudySpec& spec);
-
 /// The cases of the sweep (Cartesian product, first parameter slowest), each a full spec, and
 /// their parameter values as a JSON object {path: value}.
 struct StudyCase {
@@ -36,6 +25,21 @@ struct StudyCase {
   nlohmann::json parameters = nlohmann::json::object();
   StudySpec spec;
 };
+
+/// Parses a study; appends one message per problem to `errors` (the spec is meaningful only when
+/// none were added).
+StudySpec parse_study(const nlohmann::json& doc, std::vector<std::string>& errors);
+
+/// Reads and validates a study file, then every case of its sweep; InputError listing every
+/// problem (one per line) if there is any.
+/// With `cases`, the cases of the sweep too (expanded once, as the validation needs them).
+StudySpec read_study_file(const std::string& path, std::vector<StudyCase>* cases = nullptr);
+/// The same for a study's text; `source` names it in messages.
+StudySpec read_study_text(const std::string& text, const std::string& source, std::vector<StudyCase>* cases = nullptr);
+
+/// The normalised study: every key, defaults filled in. parse(to_json(spec)) == spec.
+nlohmann::json to_json(const StudySpec& spec);
+
 std::vector<StudyCase> expand_cases(const StudySpec& spec);
 
 }  // namespace sdem

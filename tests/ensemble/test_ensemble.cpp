@@ -50,7 +50,7 @@ const std::string kSmoke = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
 
 }  // namespace
 
-TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][determinism]") {
+TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][determinism][slow]") {
   const std::string a = temp("t1.db"), b = temp("t2.db");
   REQUIRE(run("run " + kSmoke + " --db " + a + " --threads 1 --quiet") == 0);
   REQUIRE(run("run " + kSmoke + " --db " + b + " --threads 2 --quiet") == 0);
@@ -66,7 +66,7 @@ TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][det
   CHECK(rows(a, hist) == rows(b, hist));
 }
 
-TEST_CASE("A run killed mid-transaction resumes without loss or duplicates", "[ensemble][resume]") {
+TEST_CASE("A run killed mid-transaction resumes without loss or duplicates", "[ensemble][resume][slow]") {
   const std::string db = temp("resume.db");
   // The third realisation's transaction is cut in the middle by the process's death (exit 9).
   CHECK(run("run " + kSmoke + " --db " + db + " --threads 1 --quiet", nullptr) == 0);  // reference count

@@ -7,6 +7,8 @@
 
 #include "tests/cli_support.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <catch2/catch.hpp>
 
 #include <fcntl.h>
@@ -177,6 +179,37 @@ TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]
     INFO(cmd);
     CHECK(WEXITSTATUS(std::system(line.c_str())) == 0);
   }
+  // A database killed in the middle of a run is still in WAL mode, with -wal and -shm beside it:
+  // readable there too (mode=ro without immutable, which would ignore the committed WAL frames).
+  const std::string killed = dir + "/killed.db";
+  const pid_t pid = start_sdem({"run", kSmoke, "--db", killed, "--threads", "2", "--quiet"});
+  for (int i = 0; i < 4000; ++i) {
+    try {  // the file appears before its tables
+      auto h = open_results(killed);
+      sql::Statement q(*h, "SELECT COUNT(*) FROM realisations");
+      q.step();
+      if (q.column_int(0) >= 2) break;
+    } catch (const std::exception&) {
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ::kill(pid, SIGKILL);
+  wait_exit(pid);
+  REQUIRE(fs::exists(killed + "-wal"));
+  std::string counted;
+  {
+    auto h = open_results(killed);
+    sql::Statement q(*h, "SELECT COUNT(*) FROM realisations");
+    q.step();
+    counted = std::to_string(q.column_int(0));
+  }
+  const std::string out = scratch("ro_summary.txt");
+  const std::string wal = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY +
+                          " summary --db " + killed + " --format json > " + out + "'";
+  CHECK(WEXITSTATUS(std::system(wal.c_str())) == 0);
+  int done = 0;
+  for (const auto& c : nlohmann::json::parse(slurp(out))) done += c["done"].get<int>() + c["failed"].get<int>();
+  CHECK(std::to_string(done) == counted);
   // A writing command fails cleanly there.
   const std::string run = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY + " run " + kTiny +
                           " --db " + db + " --quiet > /dev/null 2>&1'";
@@ -222,7 +255,7 @@ TEST_CASE("Another physics identity is refused on resume and merge, with both id
   test::expect_bad_input("merge " + out + " " + db, "written with physics identity 0, this build has 1");
 }
 
-TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables of an uninterrupted run", "[reliability][kill]") {
+TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables of an uninterrupted run", "[reliability][kill][slow]") {
   const std::string reference = scratch("kill_reference.db"), db = scratch("killed.db");
   REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
   std::srand(20261216);
@@ -238,7 +271,7 @@ TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables 
   CHECK(table_rows(db) == table_rows(reference));
 }
 
-TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume completes it", "[reliability][disk]") {
+TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume completes it", "[reliability][disk][slow]") {
   const std::string reference = scratch("disk_reference.db"), db = scratch("disk.db");
   REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
   const auto full = fs::file_size(reference);
