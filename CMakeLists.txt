@@ -13,6 +13,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SDEM_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
 option(SDEM_BUILD_TESTS "Build the Catch2 test suite" ON)
+option(SDEM_BUILD_BENCH "Build the benchmark programs in bench/" ON)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(TBB REQUIRED)
@@ -75,12 +76,14 @@ add_executable(sdem ensemble/cli/main.cpp)
 target_link_libraries(sdem PRIVATE sdem_ensemble sdem_warnings)
 
 # ---- benchmarks (built, not run by the test suite) ------------------------------------------
-file(GLOB SDEM_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
-foreach(src ${SDEM_BENCH_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE sdem_ensemble sdem_warnings)
-endforeach()
+if(SDEM_BUILD_BENCH)
+  file(GLOB SDEM_BENCH_SOURCES CONFIGURE_DEPENDS bench/*.cpp)
+  foreach(src ${SDEM_BENCH_SOURCES})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE sdem_ensemble sdem_warnings)
+  endforeach()
+endif()
 
 # ---- tests ----------------------------------------------------------------------------------
 if(SDEM_BUILD_TESTS)

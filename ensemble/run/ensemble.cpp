@@ -11,6 +11,7 @@
 
 #include <atomic>
 #include <deque>
+#include <exception>
 
 #include <unistd.h>
 
@@ -123,6 +124,34 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
                    db_path.c_str(), cases.size(), spec.realisations, plan.size());
   }
 
+  // The writer's work for one finished realisation (serial, in plan order).
+  auto write_outcome = [&](const Outcome& outcome) {
+    const Outcome* oc = &outcome;
+    if (spec.stopping && stopped[oc->job.case_index]) {
+      ++out.discarded;  // started before its case stopped: not part of the study
+      return;
+    }
+    const auto w0 = std::chrono::steady_clock::now();
+    store.write(oc->job.case_index, oc->job.replicate, spec.seed, oc->result.get(), oc->error, oc->seconds);
+    out.write_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    if (oc->result) ++out.done;
+    else {
+      ++out.failed;
+      if (!o.quiet)
+        std::fprintf(stderr, "%scase %d replicate %d failed: %s\n", live ? "\n" : "",
+                     oc->job.case_index, oc->job.replicate, oc->error.c_str());
+    }
+    if (spec.stopping) {
+      const StoppingState st =
+          evaluate_stopping(store.database(), *spec.stopping, spec.realisations, oc->job.case_index);
+      stopped[oc->job.case_index] = st.stopped();
+      if (!o.quiet)
+        std::fprintf(stderr, "%scase %d: %s\n", live ? "\r" : "", oc->job.case_index, describe(st).c_str());
+    }
+    progress(false);
+  };
+  std::atomic<bool> write_failed{false};
+  std::exception_ptr write_error;
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
   const int tokens = std::max(1, arena.max_concurrency());
   arena.execute([&] {
@@ -131,7 +160,7 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
         tbb::make_filter<void, Job>(tbb::filter_mode::serial_in_order,
                                     [&](tbb::flow_control& fc) {
                                       Job job{0, 0};
-                                      if (!next_job(job)) fc.stop();
+                                      if (write_failed || !next_job(job)) fc.stop();
                                       return job;
                                     }) &
             tbb::make_filter<Job, std::shared_ptr<Outcome>>(
@@ -151,30 +180,18 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
                 }) &
             tbb::make_filter<std::shared_ptr<Outcome>, void>(
                 tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Outcome> oc) {
-                  if (spec.stopping && stopped[oc->job.case_index]) {
-                    ++out.discarded;  // started before its case stopped: not part of the study
-                    return;
+                  // The writer never throws into the pipeline (a cancelled pipeline drops the
+                  // tokens in flight): the first error stops the input, and is rethrown below.
+                  if (write_failed) return;
+                  try {
+                    write_outcome(*oc);
+                  } catch (...) {
+                    write_error = std::current_exception();
+                    write_failed = true;
                   }
-                  const auto w0 = std::chrono::steady_clock::now();
-                  store.write(oc->job.case_index, oc->job.replicate, spec.seed, oc->result.get(), oc->error, oc->seconds);
-                  out.write_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-                  if (oc->result) ++out.done;
-                  else {
-                    ++out.failed;
-                    if (!o.quiet)
-                      std::fprintf(stderr, "%scase %d replicate %d failed: %s\n", live ? "\n" : "",
-                                   oc->job.case_index, oc->job.replicate, oc->error.c_str());
-                  }
-                  if (spec.stopping) {
-                    const StoppingState st =
-                        evaluate_stopping(store.database(), *spec.stopping, spec.realisations, oc->job.case_index);
-                    stopped[oc->job.case_index] = st.stopped();
-                    if (!o.quiet)
-                      std::fprintf(stderr, "%scase %d: %s\n", live ? "\r" : "", oc->job.case_index, describe(st).c_str());
-                  }
-                  progress(false);
                 }));
   });
+  if (write_error) std::rethrow_exception(write_error);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (live || out.done + out.failed + out.discarded == 0) progress(true);
   return out;

@@ -144,7 +144,8 @@ TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band"
   for (const std::string quantity : {"porosity", "axial_stress", "case_III_share"}) {
     const Split s = run_split("bands --db " + db + " --quantity " + quantity + " --kind simultaneous --format json");
     REQUIRE(s.code == 0);
-    for (const auto& block : json::parse(s.out)["cases"]) {
+    const json doc = json::parse(s.out);  // kept: a loop over a temporary's member dangles
+    for (const auto& block : doc["cases"]) {
       const int n = block["points"][0]["n"];
       const int m = static_cast<int>(block["points"].size());
       const boost::math::students_t_distribution<double> t(n - 1.0);
@@ -181,7 +182,8 @@ TEST_CASE("One realisation: intervals undefined, never zero-width", "[ensemble][
   }
   const Split js = run_split("bands --db " + db + " --quantity porosity --kind simultaneous --format json");
   REQUIRE(js.code == 0);
-  for (const auto& block : json::parse(js.out)["cases"]) {
+  const json bands = json::parse(js.out);
+  for (const auto& block : bands["cases"]) {
     CHECK(block["critical_value"].is_null());
     for (const auto& p : block["points"]) CHECK((p["lower"].is_null() && p["upper"].is_null() && p["sd"].is_null()));
   }
