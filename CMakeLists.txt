@@ -60,12 +60,13 @@ target_include_directories(sdem_engine PRIVATE ${Boost_INCLUDE_DIRS})
 # Eigen 3.4's AVX-512 transpose (dense LU of the G-W solver) trips GCC 12's -Wmaybe-uninitialized,
 # a known false positive inside Eigen's own packet code.
 set_source_files_properties(engine/gw/solver.cpp bench/bench_gw.cpp ensemble/stats/simultaneous.cpp
-                            ensemble/stats/coverage.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+                            ensemble/stats/coverage.cpp tests/ensemble/test_coverage.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
 
 # ---- ensemble: readers, runners, store, statistics, command line ----------------------------
 file(GLOB_RECURSE SDEM_ENSEMBLE_SOURCES CONFIGURE_DEPENDS ensemble/*.cpp)
 list(FILTER SDEM_ENSEMBLE_SOURCES EXCLUDE REGEX ".*/cli/main\\.cpp$")
 add_library(sdem_ensemble STATIC ${SDEM_ENSEMBLE_SOURCES})
+target_precompile_headers(sdem_ensemble PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector> <map>)
 target_include_directories(sdem_ensemble PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR}
                                                 ${Boost_INCLUDE_DIRS})
 target_link_libraries(sdem_ensemble PUBLIC sdem_engine nlohmann_json::nlohmann_json CLI11::CLI11
@@ -93,6 +94,10 @@ if(SDEM_BUILD_TESTS)
   file(GLOB_RECURSE SDEM_TEST_SOURCES CONFIGURE_DEPENDS tests/*.cpp)
   list(FILTER SDEM_TEST_SOURCES EXCLUDE REGEX ".*/tests/fuzz/.*")
   add_executable(sdem_tests ${SDEM_TEST_SOURCES})
+  # The heavy headers once per build, not once per test file; Catch2's runner needs no optimiser.
+  target_precompile_headers(sdem_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.hpp> <Eigen/Core>
+                                               <string> <vector> <map>)
+  set_source_files_properties(tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON COMPILE_OPTIONS -O0)
   target_link_libraries(sdem_tests PRIVATE sdem_ensemble Catch2::Catch2 TBB::tbb sdem_warnings)
   target_compile_definitions(sdem_tests PRIVATE SDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
                                                 SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -100,10 +105,12 @@ if(SDEM_BUILD_TESTS)
   add_dependencies(sdem_tests sdem)
   # SDEM_TEST_SPEC selects the tests CTest sees (e.g. "~[slow]" for the sanitizer run in CI).
   set(SDEM_TEST_SPEC "" CACHE STRING "Catch2 test spec of the tests registered with CTest (empty: all)")
+  # --warn NoTests: a CTest entry whose name does not match its test case (a ';' in a name cuts
+  # it) fails instead of passing with nothing run.
   if(SDEM_TEST_SPEC)
-    catch_discover_tests(sdem_tests TEST_SPEC ${SDEM_TEST_SPEC})
+    catch_discover_tests(sdem_tests TEST_SPEC ${SDEM_TEST_SPEC} EXTRA_ARGS --warn NoTests)
   else()
-    catch_discover_tests(sdem_tests)
+    catch_discover_tests(sdem_tests EXTRA_ARGS --warn NoTests)
   endif()
 
   # The study-reader fuzzer (tests/fuzz): 10,000 mutated studies as one CTest test.

@@ -36,7 +36,7 @@ Laboratory make_lab(CellKind cell, std::size_t n, std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("Isotropic compression reaches p0; walls and contacts agree", "[laboratory][isotropic]") {
+TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[laboratory][isotropic]") {
   const CellKind cell = GENERATE(CellKind::walls, CellKind::periodic_lateral);
   Laboratory lab = make_lab(cell, 400, 3);
   IsotropicSpec iso;

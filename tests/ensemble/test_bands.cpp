@@ -138,7 +138,7 @@ TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig
   test::expect_bad_input("validate " + write_study(doc, "not_beyond"), "/stages/2/final_strain: must exceed 0.01");
 }
 
-TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band", "[ensemble][stats]") {
+TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band", "[ensemble][stats][slow]") {
   const std::string db = temp("sim.db");
   REQUIRE(test::run_sdem("run " + std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json --db " + db + " --quiet").code == 0);
   for (const std::string quantity : {"porosity", "axial_stress", "case_III_share"}) {
@@ -157,7 +157,7 @@ TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band"
       for (const auto& p : block["points"]) {
         if (p["sd"].get<double>() == 0.0) continue;
         const double half = 0.5 * (p["upper"].get<double>() - p["lower"].get<double>());
-        CHECK(half == Approx(c * p["sd"].get<double>() / std::sqrt(3.0)).epsilon(1e-9));
+        CHECK(half == Approx(c * p["sd"].get<double>() / std::sqrt(static_cast<double>(n))).epsilon(1e-9));
         CHECK(std::abs(half) < 1e6 * std::abs(p["mean"].get<double>()) + 1e-300);  // no runaway band
       }
     }
@@ -193,7 +193,7 @@ TEST_CASE("One realisation: intervals undefined, never zero-width", "[ensemble][
   CHECK(json::parse(sum.out)[0]["scalars"]["porosity_initial"]["lower"].is_null());
 }
 
-TEST_CASE("Failed realisations are counted in bands, summary and plot; labels follow the case", "[ensemble][stats][failure]") {
+TEST_CASE("Failed realisations are counted in bands, summary and plot, and labels follow the case", "[ensemble][stats][failure]") {
   json doc = tiny();
   // Case 0 cannot reach equilibrium in 100 steps: all its realisations fail; case 1 runs.
   doc["sweep"] = json::parse(R"({"/stages/0/max_steps": [100, 2000000]})");
@@ -294,7 +294,7 @@ TEST_CASE("Refusals: compare cases and levels, study-wide sweeps, version-1 data
     test::expect_bad_input(cmd + " --db " + old, "schema version 1");
 }
 
-TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a kill; the band meets the target",
+TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a kill, and the band meets the target",
           "[ensemble][stats][stopping]") {
   json doc = tiny();
   doc["realisations"] = 2;
@@ -342,6 +342,32 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
   test::expect_bad_input("run " + study + " --db " + temp("shard.db") + " --shard 0/2", "--shard: this study has a stopping rule");
   doc["realisations"] = 1;
   test::expect_bad_input("validate " + write_study(doc, "stop_min"), "/realisations: with a stopping rule");
+}
+
+TEST_CASE("Stopping rule: failed replicates count towards max_realisations, not towards n", "[ensemble][stats][stopping]") {
+  json doc = tiny();
+  doc["realisations"] = 2;
+  doc["stopping"] = {{"quantity", "porosity"}, {"kind", "simultaneous"}, {"half_width", 1e-9}, {"max_realisations", 3}};
+  // Case 0 fails every replicate (no equilibrium in 100 steps); case 1 cannot meet 1e-9.
+  doc["sweep"] = json::parse(R"({"/stages/0/max_steps": [100, 2000000]})");
+  const std::string study = write_study(doc, "stop_failing"), db = temp("stop_failing.db");
+  CHECK(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 1);
+  auto h = open_results(db);
+  for (int c : {0, 1}) {
+    sql::Statement q(*h, "SELECT COUNT(*), SUM(status = 'failed') FROM realisations WHERE case_index = ?");
+    q.bind(1, c);
+    q.step();
+    CHECK(q.column_int(0) == 3);  // stopped at max_realisations, failed ones included
+    CHECK(q.column_int(1) == (c == 0 ? 3 : 0));
+  }
+  const Split s = run_split("summary --db " + db + " --format json");
+  const json sum = json::parse(s.out);
+  CHECK(sum[0]["stopping"]["done"] == 0);
+  CHECK(sum[0]["stopping"]["failed"] == 3);
+  CHECK(sum[0]["stopping"]["exhausted"] == true);
+  CHECK(sum[1]["stopping"]["met"] == false);
+  CHECK(sum[1]["stopping"]["exhausted"] == true);
+  CHECK_THAT(run_split("summary --db " + db).out, Catch::Contains("max_realisations reached, target NOT met"));
 }
 
 TEST_CASE("sdem plan: the realisations a target needs, against a direct search", "[ensemble][stats][plan]") {

@@ -47,6 +47,9 @@ std::vector<std::string> rows(const std::string& db_path, const std::string& que
 }
 
 const std::string kSmoke = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
+// 2 cases x 2 realisations of 60 spheres: where the test is about the numbers, not the scale.
+const std::string kTiny = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
+const std::string kTinyOther = std::string(SDEM_TEST_DATA) + "/studies/tiny-other.json";
 
 }  // namespace
 
@@ -88,9 +91,9 @@ TEST_CASE("A run killed mid-transaction resumes without loss or duplicates", "[e
 
 TEST_CASE("A database of another study is refused", "[ensemble][input]") {
   const std::string db = temp("other.db");
-  REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
+  REQUIRE(run("run " + kTiny + " --db " + db + " --quiet") == 0);
   std::string out;
-  CHECK(run("run " + std::string(SDEM_TEST_DATA) + "/studies/tiny.json --db " + db + " --quiet", &out) == 2);
+  CHECK(run("run " + kTinyOther + " --db " + db + " --quiet", &out) == 2);
   CHECK_THAT(out, Catch::Contains("this database holds the results of a different study") &&
                       Catch::Contains("--new to replace it"));
 }
@@ -114,7 +117,7 @@ TEST_CASE("Statistics against exact values", "[stats]") {
 
 TEST_CASE("The SQL views agree with sdem summary", "[ensemble][stats]") {
   const std::string db = temp("views.db");
-  REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
+  REQUIRE(run("run " + kTiny + " --db " + db + " --quiet") == 0);
   std::string json;
   REQUIRE(run("summary --db " + db + " --format json", &json) == 0);
   const auto doc = nlohmann::json::parse(json);
@@ -133,7 +136,7 @@ TEST_CASE("The SQL views agree with sdem summary", "[ensemble][stats]") {
 
 TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   const std::string db = temp("bands.db");
-  REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
+  REQUIRE(run("run " + kTiny + " --db " + db + " --quiet") == 0);
   std::string csv;
   REQUIRE(run("bands --db " + db + " --quantity porosity", &csv) == 0);
   CHECK_THAT(csv, Catch::StartsWith("case,stage,x,n,mean,sd,lower,upper\n"));
@@ -142,10 +145,10 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   sql::Statement q(*h, "SELECT value FROM records WHERE case_index = 1 AND quantity = 'porosity' AND x = 0.005");
   std::vector<double> v;
   while (q.step()) v.push_back(q.column_double(0));
-  REQUIRE(v.size() == 3);
+  REQUIRE(v.size() == 2);
   const SampleStats s = sample_stats(v);
   char expected[200];
-  std::snprintf(expected, sizeof expected, "1,1,0.005,3,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
+  std::snprintf(expected, sizeof expected, "1,1,0.005,2,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
   CHECK_THAT(csv, Catch::Contains(expected));
   // Prediction band: mean +- t sd sqrt(1 + 1/n), wider than the band of the mean.
   std::string pred;
@@ -159,7 +162,7 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
       if (std::abs(pt["x"].get<double>() - 0.005) < 1e-12) {
         found = true;
         CHECK(pt["upper"].get<double>() - pt["mean"].get<double>() ==
-              Approx(student_t_quantile(0.95, 2.0) * s.sd * std::sqrt(1.0 + 1.0 / 3.0)));
+              Approx(student_t_quantile(0.95, 1.0) * s.sd * std::sqrt(1.0 + 1.0 / 2.0)));
       }
   }
   CHECK(found);
@@ -173,16 +176,16 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   CHECK_THAT(bad, Catch::Contains("--quantity: unknown quantity 'porosty'; use one of axial_strain"));
 }
 
-TEST_CASE("Merged shards equal a single run; shards of another study are refused", "[ensemble][shard]") {
+TEST_CASE("Merged shards equal a single run, and shards of another study are refused", "[ensemble][shard]") {
   const std::string whole = temp("whole.db"), s0 = temp("s0.db"), s1 = temp("s1.db"), s2 = temp("s2.db"),
                     merged = temp("merged.db");
-  REQUIRE(run("run " + kSmoke + " --db " + whole + " --quiet") == 0);
-  REQUIRE(run("run " + kSmoke + " --db " + s0 + " --shard 0/3 --quiet") == 0);
-  REQUIRE(run("run " + kSmoke + " --db " + s1 + " --shard 1/3 --quiet") == 0);
-  REQUIRE(run("run " + kSmoke + " --db " + s2 + " --shard 2/3 --quiet") == 0);
+  REQUIRE(run("run " + kTiny + " --db " + whole + " --quiet") == 0);
+  REQUIRE(run("run " + kTiny + " --db " + s0 + " --shard 0/3 --quiet") == 0);
+  REQUIRE(run("run " + kTiny + " --db " + s1 + " --shard 1/3 --quiet") == 0);
+  REQUIRE(run("run " + kTiny + " --db " + s2 + " --shard 2/3 --quiet") == 0);
   std::string out;
   REQUIRE(run("merge " + merged + " " + s0 + " " + s1 + " " + s2 + " " + s1, &out) == 0);  // s1 twice
-  CHECK_THAT(out, Catch::Contains("6 realisation(s) added, 2 already there"));
+  CHECK_THAT(out, Catch::Contains("4 realisation(s) added, 1 already there"));
   for (const std::string& q :
        {std::string("SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 FROM records ORDER BY 1, 2, 3, 6"),
         std::string("SELECT case_index, replicate, name, printf('%.17g', value), 0, 0, 0, 0 FROM scalars ORDER BY 1, 2, 3"),
@@ -190,12 +193,12 @@ TEST_CASE("Merged shards equal a single run; shards of another study are refused
     CHECK(rows(merged, q) == rows(whole, q));
   }
   const std::string other = temp("other_study.db");
-  REQUIRE(run("run " + std::string(SDEM_TEST_DATA) + "/studies/tiny.json --db " + other + " --quiet") == 0);
+  REQUIRE(run("run " + kTinyOther + " --db " + other + " --quiet") == 0);
   CHECK(run("merge " + temp("m2.db") + " " + s0 + " " + other, &out) == 2);
   CHECK_THAT(out, Catch::Contains("holds the results of a different study"));
 }
 
-TEST_CASE("A failing realisation is recorded with its reason; the rest goes on", "[ensemble][failure]") {
+TEST_CASE("A failing realisation is recorded with its reason, and the rest goes on", "[ensemble][failure]") {
   // max_steps 100 cannot bring the cloud to equilibrium: every isotropic stage fails.
   const std::string study = temp("failing.json"), db = temp("failing.db");
   {
@@ -214,7 +217,7 @@ TEST_CASE("A failing realisation is recorded with its reason; the rest goes on",
 
 TEST_CASE("sdem compare: paired differences over the same replicates", "[ensemble][stats]") {
   const std::string db = temp("compare.db");
-  REQUIRE(run("run " + kSmoke + " --db " + db + " --quiet") == 0);
+  REQUIRE(run("run " + kTiny + " --db " + db + " --quiet") == 0);
   std::string csv;
   REQUIRE(run("compare --db " + db + " --quantity final_porosity --case 0 --case 1", &csv) == 0);
   auto h = open_results(db);
@@ -222,9 +225,9 @@ TEST_CASE("sdem compare: paired differences over the same replicates", "[ensembl
                        "AND a.name = b.name WHERE a.name = 'final_porosity' AND a.case_index = 0 AND b.case_index = 1");
   std::vector<double> d;
   while (q.step()) d.push_back(q.column_double(0));
-  REQUIRE(d.size() == 3);
+  REQUIRE(d.size() == 2);
   const SampleStats s = sample_stats(d);
   char expected[200];
-  std::snprintf(expected, sizeof expected, "3,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
+  std::snprintf(expected, sizeof expected, "2,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
   CHECK(csv == std::string("n,mean_difference,sd,lower,upper\n") + expected);
 }

@@ -141,7 +141,7 @@ TEST_CASE("Databases that are not sdem's are refused with exit 2 and left untouc
   CHECK(fs::is_empty(dir));
 }
 
-TEST_CASE("One writer per database: a second run, merge or --new exits 2 and changes nothing", "[reliability][lock]") {
+TEST_CASE("One writer per database: a second run, merge or --new exits 2 and changes nothing", "[reliability][lock][slow]") {
   const std::string db = scratch("locked.db"), reference = scratch("reference.db");
   REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
   const pid_t first = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"});
