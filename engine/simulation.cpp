@@ -254,7 +254,7 @@ void permute(Vec3Column& c, const std::vector<Index>& order) {
 
 // Re-keys a contact set after particles were renumbered (old index p -> new index_of[p]); keeps
 // it sorted by (first, second). For sphere pairs whose order flips, the history changes sign:
-// it is stored as the displacement of the first sphere relative to the second.
+// it is stored as the elastic tangential force on the first sphere from the second.
 void rekey(ContactSet& c, const std::vector<Index>& index_of, bool pairs) {
   const std::size_t n = c.size();
   for (std::size_t k = 0; k < n; ++k) {
@@ -279,6 +279,7 @@ void rekey(ContactSet& c, const std::vector<Index>& index_of, bool pairs) {
   permute(c.first, order);
   permute(c.second, order);
   permute(c.tangential, order);
+  permute(c.tangential_stiffness, order);
   permute(c.rolling, order);
   permute(c.force, order);
   permute(c.moment, order);
@@ -330,6 +331,7 @@ void carry_history(const ContactSet& old, ContactSet& now) {
       ++i;
     if (i < old.size() && old.first[i] == now.first[k] && old.second[i] == now.second[k]) {
       now.tangential.set(k, old.tangential[i]);
+      now.tangential_stiffness[k] = old.tangential_stiffness[i];
       now.force.set(k, old.force[i]);
       now.moment.set(k, old.moment[i]);
       now.overlap[k] = old.overlap[i];
@@ -344,6 +346,7 @@ void carry_history(const ContactSet& old, ContactSet& now) {
 
 void clear_slot(ContactSet& c, std::size_t k) {
   c.tangential.set(k, Vec3::Zero());
+  c.tangential_stiffness[k] = 0.0;
   c.force.set(k, Vec3::Zero());
   c.moment.set(k, Vec3::Zero());
   c.overlap[k] = 0.0;
@@ -674,13 +677,15 @@ struct PairKernel {
     const T la = ra - 0.5 * overlap, lb = rb - 0.5 * overlap;
     const V3<T> rate{strain_rate[0] * d.x, strain_rate[1] * d.y, strain_rate[2] * d.z};
     const V3<T> vc = va - vb + rate - (la * wa + lb * wb).cross(n);
-    V3<T> xi = load3<T>(s.tangential, k);
+    V3<T> spring = load3<T>(s.tangential, k);
+    T spring_stiffness = load<T>(s.tangential_stiffness.data() + k);
     V3<T> theta = V3<T>::zero();
     if constexpr (Rolling::kHasHistory) theta = load3<T>(s.rolling, k);
     const detail::Resolved<T> res = detail::resolve<Normal, Rolling, T>(
-        law, n, law_overlap, vc, wa - wb, reff, meff, sig, mu, params, dt, xi, theta, inv_sig, sig_stiff,
-        Normal::kUsesRoughness, s.all_rough);
-    store3<T>(s.tangential, k, xi);
+        law, n, law_overlap, vc, wa - wb, reff, meff, sig, mu, params, dt, spring, spring_stiffness, theta, inv_sig,
+        sig_stiff, Normal::kUsesRoughness, s.all_rough);
+    store3<T>(s.tangential, k, spring);
+    store<T>(s.tangential_stiffness.data() + k, spring_stiffness);
     store3<T>(s.force, k, res.force);
     const V3<T> moment = n.cross(res.tangential);
     if constexpr (Rolling::kHasHistory) {
@@ -750,7 +755,8 @@ struct WallKernel {
       const V3<double> wp{w[p].x(), w[p].y(), w[p].z()};
       V3<double> vc = V3<double>{v[p].x(), v[p].y(), v[p].z()} - (la * wp).cross(n);
       (&vc.x)[wall.axis] -= wall.velocity;
-      V3<double> xi = load3<double>(s.tangential, k);
+      V3<double> spring = load3<double>(s.tangential, k);
+      double spring_stiffness = s.tangential_stiffness[k];
       V3<double> theta = V3<double>::zero();
       if constexpr (Rolling::kHasHistory) theta = load3<double>(s.rolling, k);
       const PairProperties& pp = (*table)[cc.properties];
@@ -758,8 +764,9 @@ struct WallKernel {
                                               pp.friction, pp.damping_ratio, pp.rolling_friction};
       const detail::Resolved<double> res = detail::resolve<Normal, Rolling, double>(
           law, n, law_overlap, vc, wp, cc.effective_radius, cc.effective_mass, cc.roughness, cc.mu,
-          params, dt, xi, theta);
-      store3<double>(s.tangential, k, xi);
+          params, dt, spring, spring_stiffness, theta);
+      store3<double>(s.tangential, k, spring);
+      s.tangential_stiffness[k] = spring_stiffness;
       store3<double>(s.force, k, res.force);
       store3<double>(s.moment, k, n.cross(res.tangential));
       if constexpr (Rolling::kHasHistory) {

@@ -13,6 +13,7 @@ void ContactSet::resize(std::size_t n, bool with_rolling) {
   first.resize(n);
   second.resize(n);
   tangential.resize(n);
+  tangential_stiffness.resize(n);
   rolling.resize(with_rolling ? n : 0);
   force.resize(n);
   moment.resize(n);

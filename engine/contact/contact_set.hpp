@@ -37,7 +37,8 @@ struct ContactSet {
   std::vector<Index> second;
 
   // History, keyed by the pair.
-  Vec3Column tangential;  ///< tangential spring displacement xi of first vs second [m]
+  Vec3Column tangential;  ///< elastic tangential force F_s on first from second [N] (incremental spring)
+  std::vector<double> tangential_stiffness;  ///< k_t of the last step [N/m] (rescales F_s on unloading)
   Vec3Column rolling;     ///< relative rolling rotation [rad] (empty without rolling)
 
   // Pair constants cached at each rebuild for laws that use roughness (empty otherwise): sigma of

@@ -31,12 +31,13 @@ struct Resolved {
 };
 
 /// n: unit normal from the second body to the first; vc: velocity of the first body's surface
-/// relative to the second's at the contact point; wrel: omega_first - omega_second. Branch-free:
-/// a contact outside the law's reach yields zeros and resets its history.
+/// relative to the second's at the contact point; wrel: omega_first - omega_second; spring and
+/// spring_stiffness: the tangential history (MindlinTangential). Branch-free: a contact outside
+/// the law's reach yields zeros and resets its history.
 template <class Normal, class Rolling, class T>
 inline Resolved<T> resolve(const Normal& law, const V3<T>& n, const T& overlap, const V3<T>& vc,
                            const V3<T>& wrel, const T& reff, const T& meff, const T& sigma,
-                           const T& mu, const PairParams<T>& pp, double dt, V3<T>& xi,
+                           const T& mu, const PairParams<T>& pp, double dt, V3<T>& spring, T& spring_stiffness,
                            V3<T>& theta, const T& inv_sigma = T{}, const T& sigma_stiffness = T{},
                            bool cached_terms = false, bool all_rough = false) noexcept {
   const NormalResultT<T> nr = law.evaluate(NormalKinematicsT<T>{overlap, reff, pp.effective_modulus, sigma, mu,
@@ -47,11 +48,12 @@ inline Resolved<T> resolve(const Normal& law, const V3<T>& n, const T& overlap, 
   const V3<T> vt = vc - n * vn;
   T fn = nr.force - pp.damping_ratio * vsqrt(meff * nr.stiffness) * vn;
   fn = select(on & (fn > 0.0), fn, zero);  // no attraction: damping cannot pull the bodies together
-  xi = rotate_into_plane(xi, n);
-  V3<T> ft = MindlinTangential::evaluate(xi, vt, dt, fn, nr.contact_radius, pp.effective_shear_modulus,
-                                         pp.friction, pp.damping_ratio, meff);
+  spring = rotate_into_plane(spring, n);
+  V3<T> ft = MindlinTangential::evaluate(spring, spring_stiffness, vt, dt, fn, nr.contact_radius,
+                                         pp.effective_shear_modulus, pp.friction, pp.damping_ratio, meff);
   ft = select(on, ft, V3<T>::zero());
-  xi = select(on, xi, V3<T>::zero());
+  spring = select(on, spring, V3<T>::zero());
+  spring_stiffness = select(on, spring_stiffness, zero);
   V3<T> mr = V3<T>::zero();
   if constexpr (Rolling::kHasHistory) {
     theta = rotate_into_plane(theta, n);

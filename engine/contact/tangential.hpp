@@ -1,5 +1,5 @@
 #pragma once
-/// Mindlin tangential spring with history, Coulomb limit, and the tangent-plane rotation.
+/// Mindlin tangential spring (incremental, with history), Coulomb limit, and the tangent-plane rotation.
 #include "engine/core/simd.hpp"
 #include "engine/core/types.hpp"
 
@@ -24,31 +24,38 @@ inline void rotate_into_plane(Vec3& h, const Vec3& n) noexcept {
   h = Vec3(r.x, r.y, r.z);
 }
 
-/// Mindlin's no-slip tangential stiffness k_t = 8 G* a with a viscous part and a Coulomb cap.
+/// Mindlin's no-slip tangential stiffness k_t = 8 G* a (a: the radius of the Hertz contact that
+/// carries the same normal force) in incremental form, with a viscous part and a Coulomb cap
+/// (Thornton, Cummins & Cleary 2011, 2013; docs/PHYSICS.md, "Tangential law"). The history is the
+/// elastic tangential force F_s [N] and the stiffness k_t of the last step [N/m]:
+///   F_s <- F_s min(1, k_t / k_t,prev)   rescaled when k_t falls (normal unloading), never grown;
+///   F_s <- F_s - k_t v_t dt              dF_s = -k_t dxi: a change of k_t acts on new displacement only.
+/// A total form F = -k_t(delta) xi would jump with k_t at fixed xi and can return more energy over
+/// a normal-tangential cycle than it took; this form cannot (tests/engine/test_tangential.cpp).
 struct MindlinTangential {
-  /// Advances the tangential displacement xi [m] by v_t dt and returns the tangential force on
-  /// the first body [N]. When |F_t| would exceed friction x normal_force the contact slides: the
-  /// spring force is scaled to the limit, the damping part is dropped and xi is set to match
-  /// (with no spring yet, the damping force is capped and xi stays zero).
+  /// Advances the spring by v_t dt and returns the tangential force on the first body [N]. When
+  /// |F_t| would exceed friction x normal_force the contact slides: the spring force is scaled to
+  /// the limit and the damping part dropped (with no spring force yet, the damping force is
+  /// capped and F_s stays zero).
   template <class T>
-  static V3<T> evaluate(V3<T>& xi, const V3<T>& vt, double dt, const T& normal_force,
+  static V3<T> evaluate(V3<T>& spring, T& stiffness_prev, const V3<T>& vt, double dt, const T& normal_force,
                         const T& contact_radius, const T& shear_modulus, const T& friction,
                         const T& damping_ratio, const T& effective_mass) noexcept {
     const T kt = 8.0 * shear_modulus * contact_radius;
-    xi += vt * constant<T>(dt);
-    const V3<T> spring = -(kt * xi);
+    const T one = constant<T>(1.0);
+    const T ratio = select(kt < stiffness_prev, kt / select(stiffness_prev > 0.0, stiffness_prev, one), one);
+    spring = spring * ratio - (kt * constant<T>(dt)) * vt;
+    stiffness_prev = kt;
     const V3<T> f = spring - (damping_ratio * vsqrt(effective_mass * kt)) * vt;
     const T limit = friction * normal_force;
     const T f2 = f.squared_norm();
     const T s2 = spring.squared_norm();
     const auto slides = f2 > limit * limit;
     const auto with_spring = (s2 > 0.0) & (kt > 0.0);
-    const T one = constant<T>(1.0);
     const T scale_s = limit / vsqrt(select(s2 > 0.0, s2, one));
     const T scale_f = limit / vsqrt(select(f2 > 0.0, f2, one));
-    const T inv_kt = one / select(kt > 0.0, kt, one);
     const V3<T> sliding = select(with_spring, spring * scale_s, f * scale_f);
-    xi = select(slides, select(with_spring, -(sliding * inv_kt), V3<T>::zero()), xi);
+    spring = select(slides, select(with_spring, sliding, V3<T>::zero()), spring);
     return select(slides, sliding, f);
   }
 };

@@ -6,6 +6,8 @@
 /// refactoring) keep it.
 namespace sdem {
 
-inline constexpr int kPhysicsVersion = 1;
+/// 1: sdem 0.1. 2: incremental tangential spring (Thornton et al.), true strain rate for the
+/// inertial number and a constant true rate as the default loading (issue 17).
+inline constexpr int kPhysicsVersion = 2;
 
 }  // namespace sdem

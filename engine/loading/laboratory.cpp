@@ -173,9 +173,12 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
 
 namespace {
 
+// The loading rate: a user's axial_strain_rate is the nominal rate (constant wall speed,
+// relative to the height at the start of the first loading stage); by default the true rate
+// v_rel / H at which I = edot d sqrt(rho / p) equals the limit (GDR MiDi 2004), held constant by
+// wall speeds proportional to the current height.
 double default_rate(const LoadingSpec& spec, double mean_diameter, double density, double pressure) {
   if (spec.axial_strain_rate > 0.0) return spec.axial_strain_rate;
-  // I = edot d sqrt(rho / p) (GDR MiDi 2004): the rate at which I equals the limit.
   return spec.max_inertial_number / (mean_diameter * std::sqrt(density / pressure));
 }
 
@@ -223,30 +226,44 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
   const double p = std::max(sample_stress().trace() / 3.0, 1.0);
+  const bool true_rate = !(spec.axial_strain_rate > 0.0);
   const double rate = default_rate(spec, mean_diameter_, density_, p);
-  const double wall_speed = 0.5 * rate * height0_;  // constant: engineering axial strain rate
   Wall& bottom = sim.walls()[bottom_];
   Wall& top = sim.walls()[top_];
   bottom.control = top.control = WallControl::velocity;
-  bottom.velocity = +wall_speed;
-  top.velocity = -wall_speed;
-  for (int w : servo_walls) sim.walls()[w].max_speed = 10.0 * wall_speed;
+  // Each wall moves at half the relative speed: rate x H (true rate) or rate x H0 (nominal).
+  auto set_speed = [&] {
+    const double speed = 0.5 * rate * (true_rate ? top.position - bottom.position : height0_);
+    bottom.velocity = +speed;
+    top.velocity = -speed;
+    for (int w : servo_walls) sim.walls()[w].max_speed = 10.0 * speed;
+    return speed;
+  };
+  set_speed();
 
   StageSummary out;
   const std::uint64_t start = sim.steps_done();
-  const auto total =
-      static_cast<std::uint64_t>(std::ceil((spec.final_strain - start_strain) / (rate * sim.time_step())));
+  // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
+  const double duration = true_rate ? std::log((1.0 - start_strain) / (1.0 - spec.final_strain)) / rate
+                                    : (spec.final_strain - start_strain) / rate;
+  const double steps_needed = std::ceil(duration / sim.time_step());
+  if (!(steps_needed < 1e12))
+    throw InputError("stages/" + stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
+                     " steps; raise the rate (or leave it 0 for the rate of max_inertial_number)");
+  const auto total = static_cast<std::uint64_t>(steps_needed);
   // Grid points start + k record_every (k = 1, 2, ...), then the final strain.
   std::uint64_t k = 1;
   double next = start_strain + spec.record_every;
   auto strain = [&] { return (height0_ - (top.position - bottom.position)) / height0_; };
   for (std::uint64_t s = 0; s < total + 1; ++s) {
+    const double speed = true_rate ? set_speed() : bottom.velocity;
     sim.step();
     const double e = strain();
     if (e + 1e-12 >= next || e >= spec.final_strain) {
       check_finite(stage);
       const double nominal = e >= spec.final_strain ? spec.final_strain : next;
-      LabRecord r = record(stage, nominal, rate);
+      // The inertial number from the true strain rate: relative wall speed over current height.
+      LabRecord r = record(stage, nominal, 2.0 * speed / (top.position - bottom.position));
       out.max_inertial_number = std::max(out.max_inertial_number, r.inertial_number);
       if (sink) sink(r);
       while (next <= e + 1e-12) next = start_strain + static_cast<double>(++k) * spec.record_every;

@@ -35,7 +35,7 @@ struct LabRecord {
   CaseStatistics cases;
   double unbalanced = 0.0;
   double kinetic_energy = 0.0;    ///< [J]
-  double inertial_number = 0.0;   ///< edot d_mean sqrt(rho / p) [-]
+  double inertial_number = 0.0;   ///< edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H [-]
   std::uint64_t step = 0;
   double time = 0.0;              ///< [s]
 };
@@ -60,7 +60,8 @@ struct IsotropicSpec {
 };
 
 struct LoadingSpec {
-  double axial_strain_rate = 0.0;  ///< [1/s]; 0 = from max_inertial_number
+  double axial_strain_rate = 0.0;  ///< nominal rate, constant wall speed [1/s]; 0 = a constant true rate
+                                   ///< v_rel / H at which the inertial number is max_inertial_number
   double final_strain = 0.2;       ///< axial strain at the end, cumulative since the first loading stage [-]
   double record_every = 0.005;     ///< axial strain between records [-]
   double confining = 5e6;          ///< sigma_3 of the triaxial test [Pa] (lateral servo)

@@ -105,12 +105,14 @@ Coordination coordination(const Simulation& sim) {
   const ContactSet& c = sim.pair_contacts();
   const ContactSet& w = sim.wall_contacts();
   std::vector<unsigned> per(p.size(), 0);
-  std::size_t contacts = 0;
+  std::size_t contacts = 0, carrying = 0;
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.regime[k] == ContactCase::none) continue;
     ++contacts;
     ++per[c.first[k]];
     ++per[c.second[k]];
+    // In reach near -3 sigma, or clamped by the no-attraction rule, a contact can carry nothing.
+    if (c.force[k].dot(sim.pair_normal(k)) > 0.0) ++carrying;
   }
   for (std::size_t k = 0; k < w.size(); ++k) {
     if (w.regime[k] != ContactCase::none) ++per[w.first[k]];
@@ -127,6 +129,8 @@ Coordination coordination(const Simulation& sim) {
   out.mean = n > 0 ? 2.0 * contacts / n : 0.0;
   const double active = n - static_cast<double>(n0 + n1);
   out.mechanical = active > 0 ? (2.0 * contacts - static_cast<double>(n1)) / active : 0.0;
+  out.carrying = carrying;
+  out.active = n > 0 ? 2.0 * carrying / n : 0.0;
   return out;
 }
 

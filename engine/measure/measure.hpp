@@ -38,6 +38,8 @@ struct Coordination {
   std::size_t rattlers;   ///< spheres with fewer than 2 contacts (walls included)
   double mean;            ///< Z = 2 C / N [-]
   double mechanical;      ///< (2 C - N_1) / (N - N_0 - N_1), rattlers removed [-]
+  std::size_t carrying;   ///< of the contacts, those with a normal force F_n > 0
+  double active;          ///< 2 C_{F_n > 0} / N [-]: without contacts in reach that carry nothing
 };
 Coordination coordination(const Simulation& sim);
 

@@ -7,7 +7,9 @@
 #include "engine/simulation.hpp"
 #include "ensemble/run/random_stream.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -58,6 +60,7 @@ int run_demo(const DemoOptions& o) {
   std::filesystem::create_directories(o.out_dir);
   const std::string csv_path = o.out_dir + "/demo.csv";
   std::ofstream csv(csv_path);
+  if (!csv) throw InputError("--out: cannot write " + csv_path + ": " + std::strerror(errno));
   csv << "step,time_s,wall_stress_x_pa,wall_stress_y_pa,wall_stress_z_pa,contact_mean_stress_pa,"
          "porosity,coordination,unbalanced\n";
   std::printf("sdem demo: %zu spheres, six servo walls, isotropic target %.3g Pa, dt %.3g s\n",
@@ -90,6 +93,7 @@ int run_demo(const DemoOptions& o) {
     }
   }
   csv.close();
+  if (!csv) throw RunFailure(csv_path + ": writing failed: " + std::strerror(errno));
   const Mat3 wall = boundary_stress(sim);
   const Mat3 cont = contact_stress(sim);
   std::printf("\nsummary: %s after %llu steps (%.3f s simulated, %llu neighbour rebuilds)\n",

@@ -120,6 +120,7 @@ const std::vector<std::string>& record_quantities() {
       "axial_strain", "volumetric_strain", "porosity", "mean_stress", "deviatoric_stress", "axial_stress",
       "lateral_stress", "stress_xx", "stress_yy", "stress_zz", "stress_xy", "stress_xz", "stress_yz",
       "wall_stress_xx", "wall_stress_yy", "wall_stress_zz", "coordination", "mechanical_coordination",
+      "active_coordination",
       "case_I_share", "case_II_share", "case_III_share", "case_I_force", "case_II_force", "case_III_force",
       "unbalanced", "kinetic_energy", "inertial_number"};
   return names;
@@ -131,16 +132,18 @@ std::vector<double> record_values(const LabRecord& r) {
   return {r.axial_strain, r.volumetric_strain, r.porosity, s.trace() / 3.0, s(2, 2) - lateral, s(2, 2), lateral,
           s(0, 0), s(1, 1), s(2, 2), 0.5 * (s(0, 1) + s(1, 0)), 0.5 * (s(0, 2) + s(2, 0)), 0.5 * (s(1, 2) + s(2, 1)),
           r.stress_walls(0, 0), r.stress_walls(1, 1), r.stress_walls(2, 2), r.coordination.mean,
-          r.coordination.mechanical, r.cases.share[0], r.cases.share[1], r.cases.share[2],
+          r.coordination.mechanical, r.coordination.active, r.cases.share[0], r.cases.share[1], r.cases.share[2],
           r.cases.mean_normal_force[0], r.cases.mean_normal_force[1], r.cases.mean_normal_force[2], r.unbalanced,
           r.kinetic_energy, r.inertial_number};
 }
 
 const std::vector<std::string>& scalar_names() {
   static const std::vector<std::string> names = {
-      "porosity_initial", "coordination_initial", "mechanical_coordination_initial", "case_I_share_initial",
+      "porosity_initial", "coordination_initial", "mechanical_coordination_initial", "active_coordination_initial",
+      "case_I_share_initial",
       "case_II_share_initial", "case_III_share_initial", "peak_deviatoric_stress", "final_axial_stress",
-      "final_mean_stress", "final_porosity", "final_volumetric_strain", "final_case_I_share", "final_case_II_share",
+      "final_mean_stress", "final_porosity", "final_volumetric_strain", "final_active_coordination",
+      "final_case_I_share", "final_case_II_share",
       "final_case_III_share", "max_inertial_number"};
   return names;
 }
@@ -152,6 +155,7 @@ std::vector<std::pair<std::string, double>> realisation_scalars(const std::vecto
   out.push_back({"porosity_initial", prep.porosity});
   out.push_back({"coordination_initial", prep.coordination.mean});
   out.push_back({"mechanical_coordination_initial", prep.coordination.mechanical});
+  out.push_back({"active_coordination_initial", prep.coordination.active});
   out.push_back({"case_I_share_initial", prep.cases.share[0]});
   out.push_back({"case_II_share_initial", prep.cases.share[1]});
   out.push_back({"case_III_share_initial", prep.cases.share[2]});
@@ -167,6 +171,7 @@ std::vector<std::pair<std::string, double>> realisation_scalars(const std::vecto
   out.push_back({"final_mean_stress", s.trace() / 3.0});
   out.push_back({"final_porosity", last.porosity});
   out.push_back({"final_volumetric_strain", last.volumetric_strain});
+  out.push_back({"final_active_coordination", last.coordination.active});
   out.push_back({"final_case_I_share", last.cases.share[0]});
   out.push_back({"final_case_II_share", last.cases.share[1]});
   out.push_back({"final_case_III_share", last.cases.share[2]});

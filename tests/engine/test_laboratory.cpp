@@ -74,13 +74,25 @@ TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "
   const double t0 = lab.simulation().time();
   const StageSummary s = lab.oedometer(load, [&](const LabRecord& r) { records.push_back(r); });
   REQUIRE(records.size() == 4);
-  // The default rate keeps the inertial number at the limit, computed at the start of the stage.
-  const double rate = records.front().axial_strain / (records.front().time - t0);
+  // The default loading holds the true strain rate v_rel / H constant: H = H0 exp(-rate t), so
+  // -ln(1 - e) grows linearly in time (not e itself, as at a constant wall speed).
+  const double rate = -std::log(1.0 - records.front().axial_strain) / (records.front().time - t0);
+  double mass = 0.0, volume = 0.0;  // the particles' density (the specimen's, not the contact material's)
+  for (std::size_t i = 0; i < lab.simulation().particles().size(); ++i) {
+    mass += lab.simulation().particles().mass[i];
+    volume += 4.0 / 3.0 * kPi * std::pow(lab.simulation().particles().radius[i], 3);
+  }
+  const double rho = mass / volume;
   for (std::size_t i = 0; i < records.size(); ++i) {
     CHECK(records[i].nominal_strain == Approx(0.005 * (i + 1)).margin(1e-12));
     CHECK(records[i].axial_strain == Approx(records[i].nominal_strain).epsilon(1e-3));
-    CHECK(records[i].axial_strain == Approx(rate * (records[i].time - t0)).epsilon(1e-9));
+    CHECK(-std::log(1.0 - records[i].axial_strain) == Approx(rate * (records[i].time - t0)).epsilon(1e-6));
+    // The inertial number from the true rate: I = rate d sqrt(rho / p) with the record's p.
+    const double p = records[i].stress_contacts.trace() / 3.0;
+    CHECK(records[i].inertial_number == Approx(rate * lab.mean_diameter() * std::sqrt(rho / p)).epsilon(1e-5));
   }
+  // ... and the rate is the one at which I equals the limit at the start of the stage.
+  CHECK(records.front().inertial_number == Approx(1e-3).epsilon(0.2));
   CHECK(lab.simulation().domain().length[0] == lateral[0]);  // lateral strain exactly zero
   CHECK(lab.simulation().domain().length[1] == lateral[1]);
   // 1D consolidation: the volumetric strain equals the axial strain.

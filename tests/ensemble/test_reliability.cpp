@@ -3,6 +3,7 @@
 // namespace), no shell in plot, output paths checked before work, strict --shard, physics
 // identity, SIGKILL at random moments and a full disk, each followed by a resume whose tables
 // equal an uninterrupted run's row for row. docs/RELIABILITY.md lists the promise each proves.
+#include "engine/core/physics_version.hpp"
 #include "ensemble/store/store.hpp"
 
 #include "tests/cli_support.hpp"
@@ -251,8 +252,9 @@ TEST_CASE("Another physics identity is refused on resume and merge, with both id
     sql::Database d(db);
     d.exec("UPDATE study SET physics = 0");
   }
-  test::expect_bad_input("run " + kTiny + " --db " + db + " --quiet", "written with physics identity 0, this build has 1");
-  test::expect_bad_input("merge " + out + " " + db, "written with physics identity 0, this build has 1");
+  const std::string both = "written with physics identity 0, this build has " + std::to_string(kPhysicsVersion);
+  test::expect_bad_input("run " + kTiny + " --db " + db + " --quiet", both);
+  test::expect_bad_input("merge " + out + " " + db, both);
 }
 
 TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables of an uninterrupted run", "[reliability][kill][slow]") {
