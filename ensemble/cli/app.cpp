@@ -326,7 +326,7 @@ int run(int argc, char** argv) {
         const std::string tmp = csv_path + ".part";
         std::ofstream out(tmp);
         out << "stage,nominal_strain,axial_strain,volumetric_strain,sxx_walls,syy_walls,szz_walls,sxx,syy,szz,sxy,sxz,syz,"
-               "porosity,coordination,mechanical_coordination,case_I_share,case_II_share,case_III_share,"
+               "porosity,coordination,mechanical_coordination,active_coordination,case_I_share,case_II_share,case_III_share,"
                "case_I_force,case_II_force,case_III_force,unbalanced,kinetic_energy,inertial_number,step,time\n";
         out.precision(10);
         for (const LabRecord& x : res.records) {
@@ -335,7 +335,8 @@ int run(int argc, char** argv) {
               << x.stress_walls(0, 0) << ',' << x.stress_walls(1, 1) << ',' << x.stress_walls(2, 2) << ',' << c(0, 0)
               << ',' << c(1, 1) << ',' << c(2, 2) << ',' << 0.5 * (c(0, 1) + c(1, 0)) << ','
               << 0.5 * (c(0, 2) + c(2, 0)) << ',' << 0.5 * (c(1, 2) + c(2, 1)) << ',' << x.porosity << ','
-              << x.coordination.mean << ',' << x.coordination.mechanical << ',' << x.cases.share[0] << ','
+              << x.coordination.mean << ',' << x.coordination.mechanical << ',' << x.coordination.active << ','
+              << x.cases.share[0] << ','
               << x.cases.share[1] << ',' << x.cases.share[2] << ',' << x.cases.mean_normal_force[0] << ','
               << x.cases.mean_normal_force[1] << ',' << x.cases.mean_normal_force[2] << ',' << x.unbalanced << ','
               << x.kinetic_energy << ',' << x.inertial_number << ',' << x.step << ',' << x.time << '\n';
