@@ -146,3 +146,30 @@ TEST_CASE("Random closed normal-tangential cycles are passive: Hertz and rough, 
   }
   CHECK(made > 0);
 }
+
+TEST_CASE("On a flat part of the rough envelope k_n = 0: no tangential stiffness, no damping, nothing divided by it",
+          "[contact][tangential][rough]") {
+  // mu = 4, table source: the monotone envelope holds case III flat around alpha' = -2.4
+  // (`sdem law --mu 4 --sigma 1 --radius 1 --modulus 1 --from -3 --to 0` gives stiffness 0 there
+  // with a force of about 0.008 P_H(sigma)).
+  RoughGwNormal law;
+  law.source = RoughCoefficients::table;
+  law.bind_mu(4.0, "mu");
+  const double sigma = 2e-6, delta = -2.4 * sigma;
+  const NormalResultT<double> nr = law.evaluate(NormalKinematicsT<double>{delta, kR, kE, sigma, 4.0});
+  REQUIRE(nr.stiffness == 0.0);
+  REQUIRE(nr.force > 0.0);
+  const detail::PairParams<double> pp{kE, kG, 0.5, 0.3, 0.0};
+  const V3<double> n{0.0, 0.0, 1.0};
+  V3<double> spring{1e-3, 0.0, 0.0}, theta = V3<double>::zero();  // a force carried from a stiffer state
+  double stiffness = 50.0;
+  const detail::Resolved<double> r = detail::resolve<RoughGwNormal, NoRolling, double>(
+      law, n, delta, V3<double>{0.1, 0.0, -0.01}, V3<double>::zero(), kR, kMass, sigma, 4.0, pp, kDt, spring,
+      stiffness, theta);
+  CHECK(std::isfinite(r.force.x));
+  CHECK(std::isfinite(r.force.z));
+  CHECK(r.normal_force == Approx(nr.force));  // gamma_n = a_d sqrt(m* k_n) = 0: no damping
+  CHECK(r.tangential.squared_norm() == 0.0);   // k_t = 0 and gamma_t = 0
+  CHECK(spring.squared_norm() == 0.0);         // the stored force rescaled by k_t / k_t,prev = 0
+  CHECK(stiffness == 0.0);
+}
