@@ -119,14 +119,14 @@ BandBlock band_of(const CurveBlock& curve, BandKind kind, double level) {
   }
   if (kind == BandKind::mean) {
     out.method = "pointwise-t";
-    out.critical_value = t_critical(level, n_min - 1.0);
+    out.critical_value = student_t_quantile(level, n_min - 1.0);
     return out;
   }
   if (kind == BandKind::prediction) {
     out.method = "prediction-t";
-    out.critical_value = t_critical(level, n_min - 1.0);
+    out.critical_value = student_t_quantile(level, n_min - 1.0);
     for (BandPoint& p : out.points) {
-      const double half = t_critical(level, p.n - 1.0) * p.sd * std::sqrt(1.0 + 1.0 / p.n);
+      const double half = student_t_quantile(level, p.n - 1.0) * p.sd * std::sqrt(1.0 + 1.0 / p.n);
       p.lower = p.mean - half;
       p.upper = p.mean + half;
     }

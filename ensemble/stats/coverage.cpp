@@ -2,6 +2,7 @@
 
 #include "ensemble/run/random_stream.hpp"
 #include "ensemble/stats/simultaneous.hpp"
+#include "ensemble/stats/stats.hpp"
 
 #include <Eigen/Core>
 
@@ -52,7 +53,7 @@ CoverageResult coverage(const CoverageModel& model, int n, int replications, dou
   const int m = model.points;
   Eigen::MatrixXd y(n, m);
   Eigen::RowVectorXd fresh(m), curve(m);
-  const double t = t_critical(level, n - 1.0);
+  const double t = student_t_quantile(level, n - 1.0);
   long covered_points = 0, predicted_points = 0, simultaneous = 0;
   for (int rep = 0; rep < replications; ++rep) {
     RandomStream rs(seed, model.skewed ? 1u : 0u, static_cast<std::uint32_t>(rep), StreamId::other);
@@ -106,7 +107,7 @@ StoppingCoverage stopping_coverage(const CoverageModel& model, int minimum, int 
       if (n < minimum) continue;
       const Eigen::RowVectorXd mean = y.colwise().mean();
       const Eigen::RowVectorXd sd = ((y.rowwise() - mean).array().square().colwise().sum() / (n - 1.0)).sqrt();
-      const double c = m > 1 ? simultaneous_critical_value(y, level).value : t_critical(level, n - 1.0);
+      const double c = m > 1 ? simultaneous_critical_value(y, level).value : student_t_quantile(level, n - 1.0);
       const double widest = c * sd.maxCoeff() / std::sqrt(static_cast<double>(n));
       met = widest <= half_width;
       if (met || n == maximum) {

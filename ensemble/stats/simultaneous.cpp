@@ -1,5 +1,7 @@
 #include "ensemble/stats/simultaneous.hpp"
 
+#include "ensemble/stats/stats.hpp"
+
 #include <boost/math/distributions/students_t.hpp>
 #include <boost/math/tools/roots.hpp>
 
@@ -20,11 +22,6 @@ double t_tail(double c, double dof) {
 }
 
 }  // namespace
-
-double t_critical(double level, double dof) {
-  const boost::math::students_t_distribution<double> t(dof);
-  return boost::math::quantile(boost::math::complement(t, 0.5 * (1.0 - level)));
-}
 
 double euler_t_exceedance(double c, double dof, double length) {
   const double density = length / (2.0 * kPi) * std::pow(1.0 + c * c / dof, -0.5 * (dof - 1.0));
@@ -64,14 +61,14 @@ CriticalValue simultaneous_critical_value(int n, int m, double length, double le
   out.length = length;
   const double dof = n - 1.0;
   const double alpha = 1.0 - level;
-  out.pointwise = t_critical(level, dof);
+  out.pointwise = student_t_quantile(level, dof);
   if (m <= 1) {
     out.method = "pointwise-t";
     out.value = out.pointwise;
     out.bonferroni = out.pointwise;
     return out;
   }
-  out.bonferroni = t_critical(1.0 - alpha / m, dof);
+  out.bonferroni = student_t_quantile(1.0 - alpha / m, dof);
   out.method = "bonferroni-t";
   out.value = out.bonferroni;
   // With two replicates the unit residual vectors are +-(1, -1)/sqrt(2): they carry no

@@ -26,9 +26,6 @@ struct CriticalValue {
   int replicates = 0;        ///< n
 };
 
-/// Two-sided Student-t quantile t_{dof}(1 - alpha/2) for alpha = 1 - level.
-double t_critical(double level, double dof);
-
 /// The Euler-characteristic (Rice) bound of P(max_j |T_j| >= c) for a t-field with `dof` degrees
 /// of freedom and length L1: 2 [P(t_dof >= c) + L1 / (2 pi) (1 + c^2/dof)^(-(dof - 1)/2)].
 double euler_t_exceedance(double c, double dof, double length);

@@ -187,7 +187,7 @@ void write_plan(const PlanOptions& o, std::ostream& out) {
           }
         }
         const auto crit = [&](int n) {
-          return kind == BandKind::mean ? t_critical(o.level, n - 1.0)
+          return kind == BandKind::mean ? student_t_quantile(o.level, n - 1.0)
                                         : simultaneous_critical_value(n, std::max(m, 1), length, o.level).value;
         };
         for (const BandPoint& p : band.points) {
@@ -206,9 +206,9 @@ void write_plan(const PlanOptions& o, std::ostream& out) {
       const SampleStats s = sample_stats(scalar_values(*db, o.quantity, c), o.level);
       if (s.n >= 2) {
         sd = s.sd;
-        critical = t_critical(o.level, s.n - 1.0);
+        critical = student_t_quantile(o.level, s.n - 1.0);
         const double target = o.half_width > 0.0 ? o.half_width : o.relative_half_width * std::abs(s.mean);
-        n_needed = needed(s.sd, target, [&](int n) { return t_critical(o.level, n - 1.0); });
+        n_needed = needed(s.sd, target, [&](int n) { return student_t_quantile(o.level, n - 1.0); });
       }
     }
     row["sd"] = json_number(sd);
