@@ -103,6 +103,9 @@ if(SDEM_BUILD_TESTS)
                                                 SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
                                                 SDEM_BINARY="$<TARGET_FILE:sdem>")
   add_dependencies(sdem_tests sdem)
+  # What the golden results (tests/engine/test_golden.cpp) depend on besides the CPU.
+  string(TOUPPER "${CMAKE_BUILD_TYPE}" SDEM_BUILD_TYPE_UPPER)
+  target_compile_definitions(sdem_tests PRIVATE SDEM_GOLDEN_BUILD="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} [${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${SDEM_BUILD_TYPE_UPPER}}] native=${SDEM_NATIVE} sanitize=${SDEM_SANITIZE}")
   # SDEM_TEST_SPEC selects the tests CTest sees (e.g. "~[slow]" for the sanitizer run in CI).
   set(SDEM_TEST_SPEC "" CACHE STRING "Catch2 test spec of the tests registered with CTest (empty: all)")
   # --warn NoTests: a CTest entry whose name does not match its test case (a ';' in a name cuts
