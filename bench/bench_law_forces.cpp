@@ -29,12 +29,12 @@ int main(int argc, char** argv) {
       sdem::SimulationConfig c;
       c.time_step = 6e-6;
       sdem::Material m;
-      m.gw_mu = mu;
       sdem::ContactModel model;
       if (law == 1) {
-        sdem::RoughGwNormal rough;
-        rough.source = source;
-        model.normal = rough;
+        sdem::RoughGwParams rough;
+        rough.mu = mu;
+        rough.coefficients = source;
+        model.normal = sdem::RoughGwNormal(rough);
       }
       sdem::Simulation sim(std::move(p), d, {m}, model, c);
       sim.compute_forces();

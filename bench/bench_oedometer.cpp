@@ -39,7 +39,6 @@ int main(int argc, char** argv) {
   m.density = 2650.0;
   m.friction = 0.5;
   m.restitution = 0.5;
-  m.gw_mu = 10.0;
   Material wall = m;
   wall.friction = 0.0;
   ContactModel model;

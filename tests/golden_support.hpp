@@ -112,9 +112,6 @@ inline FinalState run(const Setup& s) {
   m.friction = 0.5;
   m.restitution = 0.5;
   m.rolling_friction = s.rolling ? 0.1 : 0.0;
-  m.gw_mu = s.mu;
-  m.asperity_density = s.asperity_density;
-  m.asperity_radius = s.asperity_radius;
   Material hard = m;
   hard.youngs_modulus = 2e10;
   hard.poisson_ratio = 0.2;
@@ -139,10 +136,14 @@ inline FinalState run(const Setup& s) {
   config.threads = s.threads;
   config.local_damping = s.local_damping;
   config.gravity = s.gravity;
-  Simulation sim(std::move(particles), domain, materials,
-                 make_contact_model(s.law, parse_rough_coefficients(s.coefficients, "coefficients"), s.rolling,
-                                    "law"),
-                 config);
+  NormalLawParams law = default_law_params(s.law, "law");
+  if (auto* rough = std::get_if<RoughGwParams>(&law)) {
+    rough->mu = s.mu;
+    rough->asperity_density = s.asperity_density;
+    rough->asperity_radius = s.asperity_radius;
+    rough->coefficients = parse_rough_coefficients(s.coefficients, "coefficients");
+  }
+  Simulation sim(std::move(particles), domain, materials, make_contact_model(law, s.rolling), config);
   sim.set_strain_rate(Vec3(-0.5, 0.2, 0.3));  // a deforming cell: the affine terms and the rate term
   sim.run(s.steps);
 
@@ -160,7 +161,7 @@ inline FinalState run(const Setup& s) {
     }
   }
   f.hash = {static_cast<double>(h >> 32), static_cast<double>(h & 0xffffffffull)};
-  f.sample.push_back(kinetic_energy(sim));
+  f.sample.push_back(kinetic_energy(sim.state()));
   f.sample.push_back(static_cast<double>(sim.pair_contacts().active()));
   f.sample.push_back(static_cast<double>(sim.rebuilds()));
   for (int q = 0; q < 3; ++q) f.sample.push_back(sim.domain().length[q]);

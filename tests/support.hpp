@@ -8,6 +8,20 @@
 
 namespace sdem::test {
 
+/// The rough-gw law with one mu [-] from `source`.
+inline RoughGwNormal rough_law(double mu, RoughCoefficients source = RoughCoefficients::table) {
+  RoughGwParams p;
+  p.mu = mu;
+  p.coefficients = source;
+  return RoughGwNormal(p);
+}
+
+/// One rough-gw contact as the law sees it: overlap [m], R* [m], E* [Pa], sigma [m], with the
+/// law's pair terms.
+inline NormalKinematics rough_contact(double overlap, double reff, double estar, double sigma) {
+  return {overlap, reff, estar, sigma, RoughGwNormal::pair_terms(PairGeometry{sigma, reff, estar}), sigma > 0.0};
+}
+
 inline Material elastic_material(double restitution = 1.0, double friction = 0.0) {
   Material m;
   m.density = 2500.0;
@@ -55,9 +69,9 @@ inline double hertz_elastic_energy(const Simulation& sim) {
     e += 2.0 / 5.0 * 4.0 / 3.0 * pp.effective_modulus * std::sqrt(cc.effective_radius) * std::pow(d, 2.5);
   };
   const ContactSet& c = sim.pair_contacts();
-  for (std::size_t k = 0; k < c.size(); ++k) add(sim.pair_constants(c.first[k], c.second[k]), c.overlap[k]);
+  for (std::size_t k = 0; k < c.size(); ++k) add(pair_constants(sim.state(), c.first[k], c.second[k]), c.overlap[k]);
   const ContactSet& w = sim.wall_contacts();
-  for (std::size_t k = 0; k < w.size(); ++k) add(sim.wall_constants(w.first[k], w.second[k]), w.overlap[k]);
+  for (std::size_t k = 0; k < w.size(); ++k) add(wall_constants(sim.state(), w.first[k], w.second[k]), w.overlap[k]);
   return e;
 }
 

@@ -1,25 +1,89 @@
 #include "engine/contact/contact_set.hpp"
 
 #include <algorithm>
+#include <type_traits>
 
 namespace sdem {
 
+namespace {
+
+template <class T>
+void permute(std::vector<T>& v, const std::vector<Index>& order) {
+  if (v.empty()) return;
+  std::vector<T> out(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
+  v = std::move(out);
+}
+
+void permute(Vec3Column& c, const std::vector<Index>& order) {
+  permute(c.x, order);
+  permute(c.y, order);
+  permute(c.z, order);
+}
+
+}  // namespace
+
 std::size_t ContactSet::active() const noexcept {
-  return static_cast<std::size_t>(std::count_if(regime.begin(), regime.end(),
-                                                [](ContactCase c) { return c != ContactCase::none; }));
+  return static_cast<std::size_t>(
+      std::count_if(regime.begin(), regime.end(), [](ContactCase c) { return c != ContactCase::none; }));
 }
 
 void ContactSet::resize(std::size_t n, bool with_rolling) {
   first.resize(n);
   second.resize(n);
-  tangential.resize(n);
-  tangential_stiffness.resize(n);
-  rolling.resize(with_rolling ? n : 0);
-  force.resize(n);
-  moment.resize(n);
-  rolling_torque.resize(with_rolling ? n : 0);
-  overlap.resize(n);
-  regime.resize(n);
+  for_each_state([&](auto& column, PairOrientation) {
+    const bool rolling_column = static_cast<const void*>(&column) == &rolling ||
+                                static_cast<const void*>(&column) == &rolling_torque;
+    column.resize(rolling_column && !with_rolling ? 0 : n);  // without rolling they stay empty
+  });
+}
+
+void ContactSet::clear(std::size_t k) {
+  for_each_state([k](auto& column, PairOrientation) {
+    if (column.empty()) return;
+    using C = std::decay_t<decltype(column)>;
+    if constexpr (std::is_same_v<C, Vec3Column>) column.set(k, Vec3::Zero());
+    else column[k] = typename C::value_type{};  // 0, or ContactCase::none
+  });
+}
+
+void ContactSet::carry_from(ContactSet& old) {
+  std::size_t i = 0;
+  for (std::size_t k = 0; k < size(); ++k) {
+    while (i < old.size() && (old.first[i] < first[k] || (old.first[i] == first[k] && old.second[i] < second[k]))) ++i;
+    if (i < old.size() && old.first[i] == first[k] && old.second[i] == second[k]) {
+      for_each_state(*this, old, [&](auto& to, const auto& from, PairOrientation) {
+        if (from.empty() || to.empty()) return;
+        if constexpr (std::is_same_v<std::decay_t<decltype(to)>, Vec3Column>) to.set(k, from[i]);
+        else to[k] = from[i];
+      });
+    }
+  }
+}
+
+void ContactSet::rekey(const std::vector<Index>& index_of, bool pairs) {
+  const std::size_t n = size();
+  for (std::size_t k = 0; k < n; ++k) {
+    Index a = index_of[first[k]];
+    Index b = pairs ? index_of[second[k]] : second[k];
+    if (pairs && a > b) {
+      std::swap(a, b);
+      for_each_state([k](auto& column, PairOrientation o) {
+        if constexpr (std::is_same_v<std::decay_t<decltype(column)>, Vec3Column>) {
+          if (o == PairOrientation::flips && !column.empty()) column.set(k, -column[k]);
+        }
+      });
+    }
+    first[k] = a;
+    second[k] = b;
+  }
+  std::vector<Index> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<Index>(k);
+  std::sort(order.begin(), order.end(),
+            [&](Index i, Index j) { return first[i] < first[j] || (first[i] == first[j] && second[i] < second[j]); });
+  permute(first, order);
+  permute(second, order);
+  for_each_state([&](auto& column, PairOrientation) { permute(column, order); });
 }
 
 }  // namespace sdem

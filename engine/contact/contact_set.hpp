@@ -1,12 +1,14 @@
 #pragma once
-/// Per-contact state, as structure of arrays: candidate pairs of the Verlet list with their
-/// history (kept across rebuilds, reset when the pair leaves the law's reach) and the results of
-/// the last force evaluation (one slot per contact: disjoint writes). Kept lean on purpose: the
-/// force loop is limited by memory traffic, so constants (R*, m*, sigma, mu) are recomputed from
-/// the particles instead of being stored per contact.
+/// Per-contact state, as structure of arrays: the candidate pairs of the Verlet list, their
+/// history (kept across rebuilds, reset when the pair leaves the law's reach), the results of the
+/// last force evaluation (one slot per contact: disjoint writes), and the law's per-pair terms
+/// (recomputed at each rebuild). The history and result columns are declared once, in
+/// state_columns(); carrying history, re-keying, clearing and permuting all go through it.
 #include "engine/contact/normal.hpp"
 #include "engine/core/types.hpp"
 
+#include <array>
+#include <tuple>
 #include <vector>
 
 namespace sdem {
@@ -31,45 +33,82 @@ struct Vec3Column {
   bool empty() const noexcept { return x.empty(); }
 };
 
+/// How a column changes when the two bodies of a pair swap roles (first <-> second).
+enum class PairOrientation {
+  keeps,  ///< a scalar, or a quantity symmetric in the pair
+  flips,  ///< a vector acting on the first body from the second
+};
+
+struct ContactSet;
+
+/// One declared state column of a ContactSet.
+template <class Column>
+struct StateColumn {
+  Column ContactSet::*member;
+  PairOrientation orientation;
+};
+
 struct ContactSet {
   // Keys: sphere-sphere pairs (first < second), or (sphere, wall index) for wall contacts.
   std::vector<Index> first;
   std::vector<Index> second;
 
   // History, keyed by the pair.
-  Vec3Column tangential;  ///< elastic tangential force F_s on first from second [N] (incremental spring)
+  Vec3Column tangential;                     ///< elastic tangential force F_s on first from second [N]
   std::vector<double> tangential_stiffness;  ///< k_t of the last step [N/m] (rescales F_s on unloading)
-  Vec3Column rolling;     ///< relative rolling rotation [rad] (empty without rolling)
-
-  // Pair constants cached at each rebuild for laws that use roughness (empty otherwise): sigma of
-  // the pair (eq. 8) and the law's own pair terms (NormalKinematicsT).
-  std::vector<double> roughness;        ///< [m]
-  std::vector<double> inv_roughness;    ///< [1/m]
-  std::vector<double> sigma_stiffness;  ///< [N/m]
-  bool all_rough = false;               ///< every cached pair has roughness > 0
+  Vec3Column rolling;                        ///< relative rolling rotation [rad] (empty without rolling)
 
   // Results of the last force evaluation.
-  Vec3Column force;           ///< total force on `first` [N]
-  Vec3Column moment;          ///< n x F_t [N]: torque on a body = -(lever arm) x moment
-  Vec3Column rolling_torque;  ///< rolling torque on `first` [N m] (empty without rolling)
-  std::vector<double> overlap;       ///< delta [m], negative across a gap
-  std::vector<ContactCase> regime;   ///< branch of the normal law, none if out of reach
+  Vec3Column force;                 ///< total force on `first` [N]
+  Vec3Column moment;                ///< n x F_t [N]: torque on a body = -(lever arm) x moment
+  Vec3Column rolling_torque;        ///< rolling torque on `first` [N m] (empty without rolling)
+  std::vector<double> overlap;      ///< delta [m], negative across a gap
+  std::vector<ContactCase> regime;  ///< branch of the normal law, none if out of reach
+
+  // Per-pair constants, filled at each rebuild for laws that use roughness (empty otherwise):
+  // sigma of the pair (eq. 8) and the law's own pair terms (Law::pair_terms).
+  std::vector<double> roughness;                         ///< [m]
+  std::array<std::vector<double>, kMaxPairTerms> terms;  ///< units per law
+  bool all_rough = false;                                ///< every pair has roughness > 0
+
+  /// The history and result columns with how each changes when the pair's order flips.
+  static constexpr auto state_columns() {
+    using O = PairOrientation;
+    return std::make_tuple(StateColumn<Vec3Column>{&ContactSet::tangential, O::flips},
+                           StateColumn<std::vector<double>>{&ContactSet::tangential_stiffness, O::keeps},
+                           StateColumn<Vec3Column>{&ContactSet::rolling, O::flips},
+                           StateColumn<Vec3Column>{&ContactSet::force, O::flips},
+                           // n and F_t both flip sign: the moment n x F_t is unchanged.
+                           StateColumn<Vec3Column>{&ContactSet::moment, O::keeps},
+                           StateColumn<Vec3Column>{&ContactSet::rolling_torque, O::flips},
+                           StateColumn<std::vector<double>>{&ContactSet::overlap, O::keeps},
+                           StateColumn<std::vector<ContactCase>>{&ContactSet::regime, O::keeps});
+  }
+  /// f(column, orientation) for every state column (rolling columns are empty without rolling).
+  template <class F>
+  void for_each_state(F&& f) {
+    std::apply([&](const auto&... c) { (f(this->*c.member, c.orientation), ...); }, state_columns());
+  }
+  /// f(column of a, column of b, orientation) for every state column.
+  template <class F>
+  static void for_each_state(ContactSet& a, ContactSet& b, F&& f) {
+    std::apply([&](const auto&... c) { (f(a.*c.member, b.*c.member, c.orientation), ...); }, state_columns());
+  }
 
   std::size_t size() const noexcept { return first.size(); }
   /// Number of contacts inside the law's reach at the last evaluation.
   std::size_t active() const noexcept;
-  /// Resizes every per-contact array to n (rolling arrays only if `with_rolling`).
+  /// Resizes the keys and every state column to n (rolling columns only if `with_rolling`),
+  /// leaving the per-pair constants alone.
   void resize(std::size_t n, bool with_rolling);
-};
-
-/// Constants of one contact, recomputed from the two bodies when needed.
-struct ContactConstants {
-  double effective_radius;  ///< R* [m]
-  double effective_mass;    ///< m* [kg]
-  double roughness;         ///< sigma, eq. 8 [m]
-  double mu;                ///< mu, eq. 18 [-]
-  double reach;             ///< gap at which the law starts to act [m]
-  Index properties;         ///< flat index into the PairTable
+  /// Zero history and results in slot k (regime none).
+  void clear(std::size_t k);
+  /// Moves the state of the pairs that are in both `old` and here (both sorted by key).
+  void carry_from(ContactSet& old);
+  /// Renumbers the bodies after the particles were reordered (old p -> index_of[p]); with
+  /// `pairs`, both keys are particles and each pair is put back in first < second order (its
+  /// flipping columns change sign). Sorts the set by key again.
+  void rekey(const std::vector<Index>& index_of, bool pairs);
 };
 
 }  // namespace sdem

@@ -49,13 +49,13 @@ Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> m
 }
 
 void Laboratory::reset_reference() {
-  const SampleBox box = sim_->sample_box();
+  const SampleBox box = sample_box(sim_->state());
   height0_ = box.length[2];
   volume0_ = box.volume();
 }
 
 Mat3 Laboratory::sample_stress() const {
-  const Mat3 s = contact_stress(*sim_);
+  const Mat3 s = contact_stress(sim_->state());
   return 0.5 * (s + s.transpose());
 }
 
@@ -83,16 +83,16 @@ LabRecord Laboratory::record(const std::string& stage, double nominal_strain, do
   r.stage = stage;
   r.stage_index = stage_index_;
   r.nominal_strain = nominal_strain;
-  const SampleBox box = sim_->sample_box();
+  const SampleBox box = sample_box(sim_->state());
   r.axial_strain = -(box.length[2] - height0_) / height0_;
   r.volumetric_strain = -(box.volume() - volume0_) / volume0_;
-  r.stress_walls = boundary_stress(*sim_);
-  r.stress_contacts = contact_stress(*sim_);
-  r.porosity = porosity(*sim_);
-  r.coordination = coordination(*sim_);
-  r.cases = contact_cases(*sim_);
-  r.unbalanced = unbalanced_force_ratio(*sim_);
-  r.kinetic_energy = kinetic_energy(*sim_);
+  r.stress_walls = boundary_stress(sim_->state());
+  r.stress_contacts = contact_stress(sim_->state());
+  r.porosity = porosity(sim_->state());
+  r.coordination = coordination(sim_->state());
+  r.cases = contact_cases(sim_->state());
+  r.unbalanced = unbalanced_force_ratio(sim_->state());
+  r.kinetic_energy = kinetic_energy(sim_->state());
   const double p = r.stress_contacts.trace() / 3.0;
   r.inertial_number = p > 0.0 ? std::abs(strain_rate) * mean_diameter_ * std::sqrt(density_ / p) : 0.0;
   r.step = sim_->steps_done();
@@ -114,7 +114,7 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
     sim.set_materials(prep);
   }
   sim.set_local_damping(spec.local_damping);
-  const SampleBox box0 = sim.sample_box();
+  const SampleBox box0 = sample_box(sim.state());
   const double size = box0.length.maxCoeff();
   const double vmax = spec.max_wall_speed > 0.0 ? spec.max_wall_speed : 1e-4 * size / sim.time_step();
   for (Wall& w : sim.walls()) {
@@ -145,8 +145,8 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
     for (int q = 0; q < 3; ++q)
       if (sim.domain().periodic[q]) worst = std::max(worst, std::abs(sigma(q, q) / spec.pressure - 1.0));
     for (std::size_t w = 0; w < sim.walls().size(); ++w)
-      worst = std::max(worst, std::abs(sim.wall_stress(w) / spec.pressure - 1.0));
-    ub = unbalanced_force_ratio(sim);
+      worst = std::max(worst, std::abs(wall_stress(sim.state(), w) / spec.pressure - 1.0));
+    ub = unbalanced_force_ratio(sim.state());
     if (worst < spec.tolerance && ub < spec.unbalanced) {
       done = true;
       break;

@@ -3,7 +3,7 @@
 /// rigid top and bottom walls), brought to an isotropic stress and then loaded by 1D
 /// consolidation (oedometer) or drained triaxial compression, with records at fixed increments
 /// of axial strain. Engine-level: no I/O; records go to a callback. docs/PHYSICS.md, "Laboratory".
-#include "engine/contact/contact_model.hpp"
+#include "engine/contact/laws.hpp"
 #include "engine/core/material.hpp"
 #include "engine/measure/measure.hpp"
 #include "engine/setup/specimen.hpp"

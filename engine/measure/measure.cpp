@@ -1,6 +1,6 @@
 #include "engine/measure/measure.hpp"
 
-#include "engine/simulation.hpp"
+#include "engine/state.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,32 +8,32 @@
 
 namespace sdem {
 
-Mat3 contact_stress(const Simulation& sim) {
-  const Particles& p = sim.particles();
-  const ContactSet& c = sim.pair_contacts();
+Mat3 contact_stress(const State& st) {
+  const Particles& p = st.particles;
+  const ContactSet& c = st.pairs;
   Mat3 s = Mat3::Zero();
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.regime[k] == ContactCase::none) continue;
-    const Vec3 l = sim.domain().minimum_image(p.position[c.first[k]] - p.position[c.second[k]]);
+    const Vec3 l = st.domain.minimum_image(p.position[c.first[k]] - p.position[c.second[k]]);
     s += c.force[k] * l.transpose();
   }
-  const ContactSet& w = sim.wall_contacts();
+  const ContactSet& w = st.wall_pairs;
   for (std::size_t k = 0; k < w.size(); ++k) {
     if (w.regime[k] == ContactCase::none) continue;
-    const Wall& wall = sim.walls()[w.second[k]];
+    const Wall& wall = st.walls[w.second[k]];
     Vec3 arm = Vec3::Zero();  // x_p - x_c: from the contact point to the centre
     arm[wall.axis] = wall.normal_sign * (p.radius[w.first[k]] - 0.5 * w.overlap[k]);
     s += w.force[k] * arm.transpose();
   }
-  return s / sim.sample_box().volume();
+  return s / sample_box(st).volume();
 }
 
-Mat3 boundary_stress(const Simulation& sim) {
+Mat3 boundary_stress(const State& st) {
   Mat3 s = Mat3::Zero();
   int count[3] = {0, 0, 0};
-  for (std::size_t w = 0; w < sim.walls().size(); ++w) {
-    const int q = sim.walls()[w].axis;
-    s(q, q) += sim.wall_stress(w);
+  for (std::size_t w = 0; w < st.walls.size(); ++w) {
+    const int q = st.walls[w].axis;
+    s(q, q) += wall_stress(st, w);
     ++count[q];
   }
   for (int q = 0; q < 3; ++q) {
@@ -42,25 +42,25 @@ Mat3 boundary_stress(const Simulation& sim) {
   return s;
 }
 
-CellResponse cell_axis_response(const Simulation& sim) {
-  const Particles& p = sim.particles();
-  const ContactSet& c = sim.pair_contacts();
+CellResponse cell_axis_response(const State& st) {
+  const Particles& p = st.particles;
+  const ContactSet& c = st.pairs;
   CellResponse out{Vec3::Zero(), Vec3::Zero()};
   for (std::size_t i = 0; i < c.size(); ++i) {
     if (c.regime[i] == ContactCase::none) continue;
-    const ContactConstants cc = sim.pair_constants(c.first[i], c.second[i]);
-    const double stiffness = sim.normal_response(cc, c.overlap[i]).stiffness;
-    const Vec3 l = sim.domain().minimum_image(p.position[c.first[i]] - p.position[c.second[i]]);
+    const ContactConstants cc = pair_constants(st, c.first[i], c.second[i]);
+    const double stiffness = normal_response(st, cc, c.overlap[i]).stiffness;
+    const Vec3 l = st.domain.minimum_image(p.position[c.first[i]] - p.position[c.second[i]]);
     const double len2 = l.squaredNorm();
     if (len2 == 0.0 || stiffness <= 0.0) continue;
-    const double gamma = sim.damping_coefficient(cc, stiffness);
+    const double gamma = damping_coefficient(st, cc, stiffness);
     for (int q = 0; q < 3; ++q) {
       const double w = (l[q] * l[q]) * (l[q] * l[q]) / len2;  // (n_q l_q)^2
       out.stiffness[q] += stiffness * w;
       out.damping[q] += gamma * w;
     }
   }
-  const double v = sim.sample_box().volume();
+  const double v = sample_box(st).volume();
   out.stiffness /= v;
   out.damping /= v;
   return out;
@@ -79,17 +79,17 @@ double lens_volume(double r1, double r2, double d) {
 
 }  // namespace
 
-double solid_volume(const Simulation& sim) {
-  const Particles& p = sim.particles();
+double solid_volume(const State& st) {
+  const Particles& p = st.particles;
   double v = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) v += 4.0 / 3.0 * kPi * std::pow(p.radius[i], 3);
-  const ContactSet& c = sim.pair_contacts();
+  const ContactSet& c = st.pairs;
   for (std::size_t k = 0; k < c.size(); ++k) {
     const Index a = c.first[k], b = c.second[k];
-    const double d = sim.domain().minimum_image(p.position[a] - p.position[b]).norm();
+    const double d = st.domain.minimum_image(p.position[a] - p.position[b]).norm();
     v -= lens_volume(p.radius[a], p.radius[b], d);
   }
-  const ContactSet& w = sim.wall_contacts();
+  const ContactSet& w = st.wall_pairs;
   for (std::size_t k = 0; k < w.size(); ++k) {
     const double r = p.radius[w.first[k]];
     const double h = std::min(w.overlap[k], 2.0 * r);
@@ -98,12 +98,12 @@ double solid_volume(const Simulation& sim) {
   return v;
 }
 
-double porosity(const Simulation& sim) { return 1.0 - solid_volume(sim) / sim.sample_box().volume(); }
+double porosity(const State& st) { return 1.0 - solid_volume(st) / sample_box(st).volume(); }
 
-Coordination coordination(const Simulation& sim) {
-  const Particles& p = sim.particles();
-  const ContactSet& c = sim.pair_contacts();
-  const ContactSet& w = sim.wall_contacts();
+Coordination coordination(const State& st) {
+  const Particles& p = st.particles;
+  const ContactSet& c = st.pairs;
+  const ContactSet& w = st.wall_pairs;
   std::vector<unsigned> per(p.size(), 0);
   std::size_t contacts = 0, carrying = 0;
   for (std::size_t k = 0; k < c.size(); ++k) {
@@ -112,7 +112,7 @@ Coordination coordination(const Simulation& sim) {
     ++per[c.first[k]];
     ++per[c.second[k]];
     // In reach near -3 sigma, or clamped by the no-attraction rule, a contact can carry nothing.
-    if (c.force[k].dot(sim.pair_normal(k)) > 0.0) ++carrying;
+    if (c.force[k].dot(pair_normal(st, k)) > 0.0) ++carrying;
   }
   for (std::size_t k = 0; k < w.size(); ++k) {
     if (w.regime[k] != ContactCase::none) ++per[w.first[k]];
@@ -134,23 +134,23 @@ Coordination coordination(const Simulation& sim) {
   return out;
 }
 
-CaseStatistics contact_cases(const Simulation& sim, double bin_min, double bin_max, int bins) {
+CaseStatistics contact_cases(const State& st, double bin_min, double bin_max, int bins) {
   CaseStatistics out;
   out.bin_min = bin_min;
   out.bin_width = (bin_max - bin_min) / bins;
   out.bin_count.assign(static_cast<std::size_t>(bins), 0);
   out.bin_mean_force.assign(static_cast<std::size_t>(bins), 0.0);
-  const ContactSet& c = sim.pair_contacts();
+  const ContactSet& c = st.pairs;
   std::array<double, 3> sum{};
   std::size_t active = 0;
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.regime[k] == ContactCase::none) continue;
     ++active;
-    const double fn = c.force[k].dot(sim.pair_normal(k));
+    const double fn = c.force[k].dot(pair_normal(st, k));
     const int i = static_cast<int>(c.regime[k]) - 1;
     ++out.count[i];
     sum[i] += fn;
-    const double sigma = sim.pair_constants(c.first[k], c.second[k]).roughness;
+    const double sigma = pair_constants(st, c.first[k], c.second[k]).roughness;
     if (sigma > 0.0) {
       int b = static_cast<int>(std::floor((c.overlap[k] / sigma - bin_min) / out.bin_width));
       b = std::clamp(b, 0, bins - 1);
@@ -168,13 +168,13 @@ CaseStatistics contact_cases(const Simulation& sim, double bin_min, double bin_m
   return out;
 }
 
-double unbalanced_force_ratio(const Simulation& sim) {
-  const Particles& p = sim.particles();
+double unbalanced_force_ratio(const State& st) {
+  const Particles& p = st.particles;
   double net = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) net += p.force[i].norm();
   double sum = 0.0;
   std::size_t n = 0;
-  for (const ContactSet* c : {&sim.pair_contacts(), &sim.wall_contacts()}) {
+  for (const ContactSet* c : {&st.pairs, &st.wall_pairs}) {
     for (std::size_t k = 0; k < c->size(); ++k) {
       if (c->regime[k] == ContactCase::none) continue;
       sum += c->force[k].norm();
@@ -185,8 +185,8 @@ double unbalanced_force_ratio(const Simulation& sim) {
   return (net / static_cast<double>(p.size())) / (sum / static_cast<double>(n));
 }
 
-double kinetic_energy(const Simulation& sim) {
-  const Particles& p = sim.particles();
+double kinetic_energy(const State& st) {
+  const Particles& p = st.particles;
   double e = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     e += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
@@ -195,8 +195,8 @@ double kinetic_energy(const Simulation& sim) {
   return e;
 }
 
-Vec3 momentum(const Simulation& sim) {
-  const Particles& p = sim.particles();
+Vec3 momentum(const State& st) {
+  const Particles& p = st.particles;
   Vec3 m = Vec3::Zero();
   for (std::size_t i = 0; i < p.size(); ++i) m += p.mass[i] * p.velocity[i];
   return m;

@@ -1,5 +1,5 @@
 #pragma once
-/// Measurements on the current state of a simulation. Stresses are compression-positive (the
+/// Measurements on the current state of a run (free functions over a const State). Stresses are compression-positive (the
 /// soil-mechanics convention), in Pa; see docs/PHYSICS.md, "Measurements".
 #include "engine/core/types.hpp"
 
@@ -9,15 +9,15 @@
 
 namespace sdem {
 
-class Simulation;
+struct State;
 
 /// Love-Weber stress of the sample box [Pa]: (1/V) [ sum over sphere pairs F_ab (x) l_ab
 /// (minimum-image branch vector) + sum over wall contacts F (x) (x_p - x_c) ], compression +.
-Mat3 contact_stress(const Simulation& sim);
+Mat3 contact_stress(const State& s);
 
 /// Normal stresses on walls, averaged per axis over the walls on that axis [Pa] (diagonal;
 /// zero on axes without walls).
-Mat3 boundary_stress(const Simulation& sim);
+Mat3 boundary_stress(const State& s);
 
 /// Response of sigma_kk to an affine strain of periodic axis k: stiffness (1/V) sum k_n (n_k l_k)^2
 /// [Pa] and viscous coefficient (1/V) sum gamma_n (n_k l_k)^2 [Pa s]. Used by the cell servo.
@@ -25,13 +25,13 @@ struct CellResponse {
   Vec3 stiffness;  ///< d sigma_kk / d eps_kk [Pa]
   Vec3 damping;    ///< d sigma_kk / d (d eps_kk / dt) [Pa s]
 };
-CellResponse cell_axis_response(const Simulation& sim);
+CellResponse cell_axis_response(const State& s);
 
 /// Solid volume [m^3]: spheres minus pairwise lens overlaps minus caps cut off by walls.
-double solid_volume(const Simulation& sim);
+double solid_volume(const State& s);
 
 /// Porosity of the sample box: 1 - solid volume / box volume [-].
-double porosity(const Simulation& sim);
+double porosity(const State& s);
 
 struct Coordination {
   std::size_t contacts;   ///< sphere-sphere contacts inside the law's reach
@@ -41,7 +41,7 @@ struct Coordination {
   std::size_t carrying;   ///< of the contacts, those with a normal force F_n > 0
   double active;          ///< 2 C_{F_n > 0} / N [-]: without contacts in reach that carry nothing
 };
-Coordination coordination(const Simulation& sim);
+Coordination coordination(const State& s);
 
 /// Contacts by case of the normal law (eq. 43): count, share of active sphere-sphere contacts,
 /// mean normal force; and a histogram of delta / sigma with the mean normal force per bin
@@ -55,16 +55,16 @@ struct CaseStatistics {
   std::vector<std::size_t> bin_count;        ///< contacts per bin (delta/sigma >= last edge: last bin)
   std::vector<double> bin_mean_force;        ///< [N]
 };
-CaseStatistics contact_cases(const Simulation& sim, double bin_min = -3.0, double bin_max = 3.0,
+CaseStatistics contact_cases(const State& s, double bin_min = -3.0, double bin_max = 3.0,
                              int bins = 24);
 
 /// Mean |net force| over spheres / mean |contact force| over active contacts [-] (0 if none).
-double unbalanced_force_ratio(const Simulation& sim);
+double unbalanced_force_ratio(const State& s);
 
 /// Translational + rotational kinetic energy of the fluctuating motion [J].
-double kinetic_energy(const Simulation& sim);
+double kinetic_energy(const State& s);
 
 /// Total linear momentum of the fluctuating motion [kg m/s].
-Vec3 momentum(const Simulation& sim);
+Vec3 momentum(const State& s);
 
 }  // namespace sdem

@@ -1,5 +1,7 @@
 #include "engine/particles/particles.hpp"
 
+#include <type_traits>
+
 namespace sdem {
 
 void Particles::add(Index user_id, const Vec3& x, double r, double density, Index material_index,
@@ -19,17 +21,16 @@ void Particles::add(Index user_id, const Vec3& x, double r, double density, Inde
 }
 
 void Particles::reserve(std::size_t n) {
-  position.reserve(n);
-  velocity.reserve(n);
-  angular_velocity.reserve(n);
-  force.reserve(n);
-  torque.reserve(n);
-  radius.reserve(n);
-  mass.reserve(n);
-  inertia.reserve(n);
-  roughness.reserve(n);
-  material.reserve(n);
-  id.reserve(n);
+  for_each_field([n](auto& column) { column.reserve(n); });
+}
+
+void Particles::permute(const std::vector<Index>& order) {
+  for_each_field([&](auto& column) {
+    if (column.empty()) return;
+    std::remove_reference_t<decltype(column)> out(order.size());
+    for (std::size_t i = 0; i < order.size(); ++i) out[i] = column[order[i]];
+    column = std::move(out);
+  });
 }
 
 }  // namespace sdem

@@ -24,7 +24,25 @@ struct Particles {
   std::vector<Index> material;         ///< index into the simulation's materials
   std::vector<Index> id;               ///< user-facing identifier (stable across reordering)
 
+  /// Every per-sphere column, declared once: f(column) for each.
+  template <class F>
+  void for_each_field(F&& f) {
+    f(position);
+    f(velocity);
+    f(angular_velocity);
+    f(force);
+    f(torque);
+    f(radius);
+    f(mass);
+    f(inertia);
+    f(roughness);
+    f(material);
+    f(id);
+  }
+
   std::size_t size() const noexcept { return radius.size(); }
+  /// Renumbers the spheres: new sphere i is old sphere order[i].
+  void permute(const std::vector<Index>& order);
 
   /// Appends a sphere at rest. Mass and inertia follow from `density` [kg/m^3].
   void add(Index user_id, const Vec3& x, double r, double density, Index material_index = 0,

@@ -14,7 +14,12 @@ namespace sdem {
 namespace {
 
 ContactModel bench_model(const BenchOptions& o) {
-  return make_contact_model(o.law, parse_rough_coefficients(o.coefficients, "--coefficients"), false, "--law");
+  NormalLawParams params = default_law_params(o.law, "--law");
+  if (auto* rough = std::get_if<RoughGwParams>(&params)) {  // the options of the rough law
+    rough->mu = o.mu;
+    rough->coefficients = parse_rough_coefficients(o.coefficients, "--coefficients");
+  }
+  return make_contact_model(params, false, "--law");
 }
 
 double peak_rss_mb() {
@@ -40,7 +45,6 @@ BenchResult run_bench(const BenchOptions& o) {
   m.poisson_ratio = 0.3;
   m.friction = 0.5;
   m.restitution = 0.5;
-  m.gw_mu = o.mu;
 
   Particles particles;
   particles.reserve(pk.radius.size());
@@ -66,7 +70,7 @@ BenchResult run_bench(const BenchOptions& o) {
   r.particles = sim.particles().size();
   r.pairs_start = sim.pair_contacts().size();
   r.contacts_start = sim.pair_contacts().active();
-  r.kinetic_energy_start = kinetic_energy(sim);
+  r.kinetic_energy_start = kinetic_energy(sim.state());
   r.skin = sim.skin();
   const std::uint64_t rebuilds_before = sim.rebuilds();
 
@@ -78,7 +82,7 @@ BenchResult run_bench(const BenchOptions& o) {
   r.particle_steps_per_s = static_cast<double>(r.particles) * static_cast<double>(o.steps) / r.wall_s;
   r.contacts_end = sim.pair_contacts().active();
   r.rebuilds = sim.rebuilds() - rebuilds_before;
-  r.kinetic_energy_end = kinetic_energy(sim);
+  r.kinetic_energy_end = kinetic_energy(sim.state());
   r.peak_rss_mb = peak_rss_mb();
   return r;
 }

@@ -4,7 +4,7 @@
 #include "ensemble/bench/bench.hpp"
 #include "ensemble/demo/demo.hpp"
 #include "ensemble/law/gw_commands.hpp"
-#include "ensemble/law/law_table.hpp"
+#include "ensemble/law/law_curve.hpp"
 #include "ensemble/run/ensemble.hpp"
 #include "ensemble/run/realisation.hpp"
 #include "ensemble/stats/bands.hpp"
@@ -115,7 +115,7 @@ int run(int argc, char** argv) {
   bool no_plot = false;
   d->add_flag("--no-plot", no_plot, "Do not call gnuplot");
 
-  LawTableOptions law;
+  LawCurveOptions law;
   auto* l = app.add_subcommand("law", "Print the rough-gw normal law (eq. 43) as CSV: overlap,force,stiffness,case");
   l->add_option("--mu", law.mu, "Roughness parameter mu of eq. 18, in [1, 50] ([0.5, 100] for gw-solver) [-]")->capture_default_str();
   l->add_option("--sigma", law.sigma, "Roughness sigma of the pair, eq. 8 [m]")->required();
@@ -367,7 +367,7 @@ int run(int argc, char** argv) {
     if (l->parsed()) {
       law.has_from = from->count() > 0;
       law.has_to = to->count() > 0;
-      write_law_table(law, std::cout);
+      write_law_curve(law, std::cout);
       return kExitOk;
     }
     if (d->parsed()) {

@@ -71,11 +71,11 @@ int run_demo(const DemoOptions& o) {
   bool converged = false;
   for (std::uint64_t s = 0; s <= max_steps; s += chunk) {
     if (s > 0) sim.run(chunk);
-    const Mat3 wall = boundary_stress(sim);
-    const Mat3 cont = contact_stress(sim);
-    const double n = porosity(sim);
-    const Coordination z = coordination(sim);
-    const double ub = unbalanced_force_ratio(sim);
+    const Mat3 wall = boundary_stress(sim.state());
+    const Mat3 cont = contact_stress(sim.state());
+    const double n = porosity(sim.state());
+    const Coordination z = coordination(sim.state());
+    const double ub = unbalanced_force_ratio(sim.state());
     csv << sim.steps_done() << ',' << sim.time() << ',' << wall(0, 0) << ',' << wall(1, 1) << ','
         << wall(2, 2) << ',' << cont.trace() / 3.0 << ',' << n << ',' << z.mean << ',' << ub << '\n';
     if (s % 1000 == 0)
@@ -94,8 +94,8 @@ int run_demo(const DemoOptions& o) {
   }
   csv.close();
   if (!csv) throw RunFailure(csv_path + ": writing failed: " + std::strerror(errno));
-  const Mat3 wall = boundary_stress(sim);
-  const Mat3 cont = contact_stress(sim);
+  const Mat3 wall = boundary_stress(sim.state());
+  const Mat3 cont = contact_stress(sim.state());
   std::printf("\nsummary: %s after %llu steps (%.3f s simulated, %llu neighbour rebuilds)\n",
               converged ? "equilibrium at the target stress" : "target NOT reached",
               static_cast<unsigned long long>(sim.steps_done()), sim.time(),
@@ -103,8 +103,8 @@ int run_demo(const DemoOptions& o) {
   std::printf("  mean stress from walls %.4g Pa, from contacts %.4g Pa (difference %.2f %%)\n",
               wall.trace() / 3.0, cont.trace() / 3.0,
               100.0 * (cont.trace() / wall.trace() - 1.0));
-  std::printf("  porosity %.4f, coordination %.3f, unbalanced force ratio %.2e\n", porosity(sim),
-              coordination(sim).mean, unbalanced_force_ratio(sim));
+  std::printf("  porosity %.4f, coordination %.3f, unbalanced force ratio %.2e\n", porosity(sim.state()),
+              coordination(sim.state()).mean, unbalanced_force_ratio(sim.state()));
   std::printf("  curves: %s\n", csv_path.c_str());
   if (o.plot) {
     const std::string png = o.out_dir + "/demo.png";

@@ -31,7 +31,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   sp.density = spec.material.density;
   Specimen specimen = generate_specimen(sp, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
 
-  const ContactModel model = make_contact_model(spec.normal_law, spec.coefficients, spec.rolling, "/contact/normal");
+  const ContactModel model = make_contact_model(spec.law, spec.rolling, "/contact");
   SimulationConfig config;
   config.time_step_safety = spec.time_step_safety;
   config.skin = spec.skin;

@@ -150,8 +150,14 @@ auto positive = [](double x) { return x > 0.0; };
 auto non_negative = [](double x) { return x >= 0.0; };
 
 Material read_material(Reader& r, const json& v, const std::string& path, Material m) {
+  // The rough law's parameters moved to "contact" (one set for spheres and walls, issue 14).
+  const std::vector<std::string> moved = {"mu", "asperity_density", "asperity_radius"};
   r.object(v, path, {"density", "youngs_modulus", "poisson_ratio", "friction", "restitution", "rolling_friction",
                      "mu", "asperity_density", "asperity_radius"});
+  for (const std::string& key : moved)
+    if (v.is_object() && v.contains(key))
+      r.error(path + "/" + key, "the contact law's parameters are no longer material properties: write it as /contact/" +
+                                    key + " (one value for spheres and walls; docs/STUDY.md, \"contact\")");
   m.density = r.number(v, path, "density", m.density, positive, "must be > 0 kg/m^3");
   m.youngs_modulus = r.number(v, path, "youngs_modulus", m.youngs_modulus, positive, "must be > 0 Pa");
   m.poisson_ratio = r.number(v, path, "poisson_ratio", m.poisson_ratio, [](double x) { return x > -1.0 && x < 0.5; },
@@ -160,12 +166,78 @@ Material read_material(Reader& r, const json& v, const std::string& path, Materi
   m.restitution = r.number(v, path, "restitution", m.restitution, [](double x) { return x > 0.0 && x <= 1.0; },
                            "must be in (0, 1]");
   m.rolling_friction = r.number(v, path, "rolling_friction", m.rolling_friction, non_negative, "must be >= 0");
-  m.gw_mu = r.number(v, path, "mu", m.gw_mu, positive, "must be > 0");  // range: checked with /contact/coefficients
-  m.asperity_density = r.number(v, path, "asperity_density", m.asperity_density, non_negative, "must be >= 0 1/m^2");
-  m.asperity_radius = r.number(v, path, "asperity_radius", m.asperity_radius, non_negative, "must be >= 0 m");
-  if ((m.asperity_density > 0.0) != (m.asperity_radius > 0.0))
-    r.error(path + "/asperity_radius", "asperity_density and asperity_radius must be given together (eq. 18)");
   return m;
+}
+
+// A law's parameters by name (Params::for_each_parameter): their keys, reading and writing.
+struct ParameterKeys {
+  std::vector<std::string>& keys;
+  void number(const char* name, const double&, const char*) { keys.push_back(name); }
+  template <class E, std::size_t N>
+  void choice(const char* name, const E&, const std::array<std::string_view, N>&) {
+    keys.push_back(name);
+  }
+};
+
+struct ParameterReader {
+  Reader& r;
+  const json& v;
+  const std::string& path;
+  void number(const char* name, double& x, const char* unit) {
+    x = r.number(v, path, name, x, [](double y) { return std::isfinite(y); }, std::string("must be a number [") + unit + "]");
+  }
+  template <class E, std::size_t N>
+  void choice(const char* name, E& e, const std::array<std::string_view, N>& names) {
+    const std::vector<std::string> list(names.begin(), names.end());
+    const std::string got = r.choice(v, path, name, std::string(names[static_cast<std::size_t>(e)]), list);
+    for (std::size_t i = 0; i < N; ++i)
+      if (names[i] == got) e = static_cast<E>(i);
+  }
+};
+
+struct ParameterWriter {
+  json& out;
+  void number(const char* name, const double& x, const char*) { out[name] = x; }
+  template <class E, std::size_t N>
+  void choice(const char* name, const E& e, const std::array<std::string_view, N>& names) {
+    out[name] = std::string(names[static_cast<std::size_t>(e)]);
+  }
+};
+
+// "contact": {"normal": law, "rolling": bool, and the law's own parameters}.
+void read_contact(Reader& r, const json& contact, StudySpec& s, std::vector<std::string>& errors) {
+  const std::string path = "/contact";
+  const std::size_t before = errors.size();
+  const std::string name = r.choice(contact, path, "normal", "rough-gw", normal_law_names());
+  s.law = default_law_params(name, path + "/normal");
+  std::vector<std::string> keys = {"normal", "rolling"};
+  std::visit([&](auto& p) { p.for_each_parameter(p, ParameterKeys{keys}); }, s.law);
+  std::vector<std::string> others;  // the other laws' keys: named in a clearer error than "unknown key"
+  for (const std::string& n : normal_law_names()) {
+    if (n == name) continue;
+    const NormalLawParams other = default_law_params(n, path);
+    std::visit([&](const auto& p) { p.for_each_parameter(p, ParameterKeys{others}); }, other);
+  }
+  std::vector<std::string> allowed = keys;
+  for (const std::string& k : others)
+    if (std::find(keys.begin(), keys.end(), k) == keys.end() && contact.is_object() && contact.contains(k)) {
+      r.error(path + "/" + k, "the " + name + " law has no parameter " + k + "; its parameters are " + [&] {
+        std::string list;
+        for (std::size_t i = 2; i < keys.size(); ++i) list += (list.empty() ? "" : ", ") + keys[i];
+        return list.empty() ? std::string("none") : list;
+      }());
+      allowed.push_back(k);
+    }
+  r.object(contact, path, allowed);
+  std::visit([&](auto& p) { p.for_each_parameter(p, ParameterReader{r, contact, path}); }, s.law);
+  s.rolling = r.boolean(contact, path, "rolling", false);
+  if (errors.size() == before) {  // the law's own checks (ranges, parameters that go together)
+    try {
+      validate_law_params(s.law, path);
+    } catch (const InputError& e) {
+      errors.push_back(e.what());
+    }
+  }
 }
 
 Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<std::string>& errors) {
@@ -217,10 +289,15 @@ std::string distribution_name(SizeDistribution d) {
   return "gaussian";
 }
 
+json contact_json(const StudySpec& s) {
+  json out = {{"normal", std::string(law_name(s.law))}, {"rolling", s.rolling}};
+  std::visit([&](const auto& p) { p.for_each_parameter(p, ParameterWriter{out}); }, s.law);
+  return out;
+}
+
 json material_json(const Material& m) {
   return {{"density", m.density}, {"youngs_modulus", m.youngs_modulus}, {"poisson_ratio", m.poisson_ratio},
-          {"friction", m.friction}, {"restitution", m.restitution}, {"rolling_friction", m.rolling_friction},
-          {"mu", m.gw_mu}, {"asperity_density", m.asperity_density}, {"asperity_radius", m.asperity_radius}};
+          {"friction", m.friction}, {"restitution", m.restitution}, {"rolling_friction", m.rolling_friction}};
 }
 
 }  // namespace
@@ -243,9 +320,6 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   Material wall = s.material;
   wall.friction = 0.0;
   s.wall_material = read_material(r, r.child(doc, "wall_material"), "/wall_material", wall);
-  if (s.wall_material.gw_mu != s.material.gw_mu || s.wall_material.asperity_density != s.material.asperity_density ||
-      s.wall_material.asperity_radius != s.material.asperity_radius)
-    r.error("/wall_material/mu", "must equal /material/mu (and the asperity parameters): the rough-gw law uses one mu");
 
   const json& particles = r.child(doc, "particles");
   r.object(particles, "/particles", {"count", "radius"});
@@ -288,22 +362,7 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   s.roughness.relative = r.number(rough, "/roughness", "relative", 0.0, non_negative, "must be >= 0 (sigma_i / R_i)");
   s.roughness.cv = r.number(rough, "/roughness", "cv", 0.0, non_negative, "must be >= 0");
 
-  const json& contact = r.child(doc, "contact");
-  r.object(contact, "/contact", {"normal", "coefficients", "rolling"});
-  s.normal_law = r.choice(contact, "/contact", "normal", "rough-gw", normal_law_names());
-  s.coefficients = parse_rough_coefficients(
-      r.choice(contact, "/contact", "coefficients", "table", {"table", "closed-form", "gw-solver"}), "/contact/coefficients");
-  s.rolling = r.boolean(contact, "/contact", "rolling", false);
-  if (s.normal_law == "rough-gw" && s.material.asperity_density == 0.0 && s.material.gw_mu > 0.0) {
-    RoughGwNormal law;
-    law.source = s.coefficients;
-    if (!(s.material.gw_mu >= law.mu_min() && s.material.gw_mu <= law.mu_max()))
-      r.error("/material/mu", "must be in [" + to_text(law.mu_min()) + ", " + to_text(law.mu_max()) + "] for the " +
-                                  std::string(to_string(s.coefficients)) + " coefficients (got " + to_text(s.material.gw_mu) +
-                                  ")" + (s.coefficients == RoughCoefficients::gw_solver
-                                             ? std::string("; sdem gw-table tabulates other ranges")
-                                             : std::string("; \"coefficients\": \"gw-solver\" covers [0.5, 100]")));
-  }
+  read_contact(r, r.child(doc, "contact"), s, errors);
 
   const json& specimen = r.child(doc, "specimen");
   r.object(specimen, "/specimen", {"cell", "aspect", "solid_fraction"});
@@ -496,7 +555,7 @@ json to_json(const StudySpec& s) {
           {"material", material_json(s.material)}, {"wall_material", material_json(s.wall_material)},
           {"particles", {{"count", s.count}, {"radius", radius}}},
           {"roughness", {{"relative", s.roughness.relative}, {"cv", s.roughness.cv}}},
-          {"contact", {{"normal", s.normal_law}, {"coefficients", std::string(to_string(s.coefficients))}, {"rolling", s.rolling}}},
+          {"contact", contact_json(s)},
           {"specimen", {{"cell", cell_name(s.cell)}, {"aspect", {s.aspect.x(), s.aspect.y(), s.aspect.z()}},
                         {"solid_fraction", s.solid_fraction}}},
           {"stages", stages},
@@ -541,14 +600,6 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
       }
       doc[ptr] = value;
       sc.parameters[p.path] = value;
-      // The rough-gw law uses one mu for spheres and walls: sweeping the spheres' mu (or their
-      // asperity parameters) sweeps the walls' too, unless the sweep names the walls' itself.
-      for (const char* key : {"mu", "asperity_density", "asperity_radius"}) {
-        const std::string own = std::string("/material/") + key, wall = std::string("/wall_material/") + key;
-        const bool wall_swept = std::any_of(spec.sweep.begin(), spec.sweep.end(),
-                                            [&](const SweepParameter& q) { return q.path == wall; });
-        if (p.path == own && !wall_swept && base.contains(json::json_pointer(wall))) doc[json::json_pointer(wall)] = value;
-      }
     }
     std::vector<std::string> case_errors;
     sc.spec = parse_study(doc, case_errors);

@@ -2,7 +2,7 @@
 /// A study: one JSON document describing material, particles, roughness, contact law, specimen,
 /// stages, recording, realisations, seed, output database and a sweep. docs/STUDY.md lists every
 /// key with unit, default and range. Plain structs; the reader (reader.hpp) fills them.
-#include "engine/contact/rough_gw.hpp"
+#include "engine/contact/laws.hpp"
 #include "engine/core/material.hpp"
 #include "engine/loading/laboratory.hpp"
 #include "engine/setup/specimen.hpp"
@@ -59,8 +59,8 @@ struct StudySpec {
   std::size_t count = 1000;
   SizeSpec radius;
   RoughnessSpec roughness;
-  std::string normal_law = "rough-gw";          ///< "hertz" or "rough-gw"
-  RoughCoefficients coefficients = RoughCoefficients::table;
+  /// The normal law and its parameters ("contact": {"normal": ..., its parameters}).
+  NormalLawParams law = RoughGwParams{};
   bool rolling = false;
 
   CellKind cell = CellKind::periodic_lateral;

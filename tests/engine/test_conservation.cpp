@@ -30,7 +30,7 @@ TEST_CASE("Elastic frictionless periodic gas conserves energy and momentum", "[i
   c.time_step = 2e-7;  // ~1/300 of a Hertz collision at 1 m/s for these spheres
   Simulation sim(std::move(p), d, {m}, ContactModel{}, c);
   sim.compute_forces();
-  auto energy = [&] { return kinetic_energy(sim) + test::hertz_elastic_energy(sim); };
+  auto energy = [&] { return kinetic_energy(sim.state()) + test::hertz_elastic_energy(sim); };
   const double e0 = energy();
   double p_scale = 0.0;
   for (std::size_t i = 0; i < sim.particles().size(); ++i)
@@ -45,5 +45,5 @@ TEST_CASE("Elastic frictionless periodic gas conserves energy and momentum", "[i
   CHECK(collisions_seen > 0);
   CHECK(std::abs(energy() - e0) / e0 < 1e-4);
   CHECK(worst < 1e-4);
-  CHECK(momentum(sim).norm() < 1e-12 * p_scale);
+  CHECK(momentum(sim.state()).norm() < 1e-12 * p_scale);
 }

@@ -26,7 +26,7 @@ Coordination two_spheres(double d, double v) {
   Domain dom;
   Simulation sim(std::move(p), dom, {m}, ContactModel{}, SimulationConfig{});
   sim.compute_forces();
-  return coordination(sim);
+  return coordination(sim.state());
 }
 
 }  // namespace

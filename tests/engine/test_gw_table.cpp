@@ -1,7 +1,8 @@
 // The gw-solver table and its interpolant: against direct solves between the nodes, continuous
 // and non-decreasing everywhere (by construction, checked here densely), its own derivative,
 // independent of the thread count, and its reader's messages.
-#include "engine/contact/rough_gw.hpp"
+#include "tests/support.hpp"
+#include "engine//contact/rough_gw.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/simd.hpp"
 #include "engine/gw/table.hpp"
@@ -91,9 +92,7 @@ TEST_CASE("A precomputed curve gives the bits of the on-the-fly interpolation", 
 TEST_CASE("The law's vector path gives the scalar path's bits with gw-solver", "[gw][table][contact]") {
   // The force loop evaluates four contacts at a time; a contact must get the same force whichever
   // lane or path it lands in (results must not depend on the thread count).
-  RoughGwNormal law;
-  law.source = RoughCoefficients::gw_solver;
-  law.bind_mu(13.0, "mu");
+  const RoughGwNormal law = test::rough_law(13.0, RoughCoefficients::gw_solver);
   const double reff = 4e-3, estar = 3e9;
   for (double sigma : {1e-6, 3.3e-5}) {
     for (double base = -3.3; base < 40.0; base += 0.37) {
@@ -104,15 +103,15 @@ TEST_CASE("The law's vector path gives the scalar path's bits with gw-solver", "
         k.effective_radius[i] = reff;
         k.effective_modulus[i] = estar;
         k.roughness[i] = sigma;
-        k.mu[i] = 13.0;
-        RoughGwNormal::pair_terms(sigma, reff, estar, k.inv_roughness[i], k.sigma_stiffness[i]);
+        const auto terms = RoughGwNormal::pair_terms(PairGeometry{sigma, reff, estar});
+        k.terms[0][i] = terms[0];
+        k.terms[1][i] = terms[1];
       }
-      k.cached_terms = true;
       k.all_rough = true;
       const NormalResultT<simd::Real> v = law.evaluate(k);
       for (int i = 0; i < simd::kLanes; ++i) {
         INFO("alpha' " << k.overlap[i] / sigma);
-        const NormalResult s = law.evaluate(NormalKinematics{k.overlap[i], reff, estar, sigma, 13.0});
+        const NormalResult s = law.evaluate(test::rough_contact(k.overlap[i], reff, estar, sigma));
         CHECK(v.force[i] == s.force);
         CHECK(v.stiffness[i] == s.stiffness);
         CHECK(v.regime[i] == s.regime);
@@ -185,13 +184,9 @@ TEST_CASE("The three coefficient sources of rough-gw agree where the paper is co
   const double sigma = 1e-5, reff = 5e-3, estar = 1e9;
   const double ph_sigma = 4.0 / 3.0 * estar * std::sqrt(reff) * std::pow(sigma, 1.5);
   for (const auto& row : sdem::test::kPaper) {
-    RoughGwNormal paper, solver;
-    paper.source = RoughCoefficients::table;
-    solver.source = RoughCoefficients::gw_solver;
-    paper.bind_mu(row.mu, "mu");
-    solver.bind_mu(row.mu, "mu");
+    const RoughGwNormal paper = test::rough_law(row.mu), solver = test::rough_law(row.mu, RoughCoefficients::gw_solver);
     for (double ap = -2.0; ap <= 6.0; ap += 0.05) {
-      const NormalKinematics k{ap * sigma, reff, estar, sigma, row.mu};
+      const NormalKinematics k = test::rough_contact(ap * sigma, reff, estar, sigma);
       const double a = paper.evaluate(k).force / ph_sigma, b = solver.evaluate(k).force / ph_sigma;
       INFO("mu " << row.mu << ", alpha' " << ap << ": table " << a << ", gw-solver " << b);
       CHECK(std::abs(a - b) <= std::max(0.045 * b, 0.006));
@@ -199,11 +194,9 @@ TEST_CASE("The three coefficient sources of rough-gw agree where the paper is co
     }
   }
   // A smooth pair is Hertz, bit for bit, with every source.
-  RoughGwNormal solver;
-  solver.source = RoughCoefficients::gw_solver;
-  solver.bind_mu(3.0, "mu");
-  const NormalKinematics k{2e-5, reff, estar, 0.0, 3.0};
+  const RoughGwNormal solver = test::rough_law(3.0, RoughCoefficients::gw_solver);
+  const NormalKinematics k = test::rough_contact(2e-5, reff, estar, 0.0);
   CHECK(solver.evaluate(k).force == 4.0 / 3.0 * estar * std::sqrt(reff * 2e-5) * 2e-5);
-  CHECK_THROWS_WITH(solver.bind_mu(150.0, "/material/mu"),
-                    Catch::StartsWith("/material/mu: mu = 150 is outside [0.5, 100], the range of the gw-solver table"));
+  CHECK_THROWS_WITH(test::rough_law(150.0, RoughCoefficients::gw_solver),
+                    Catch::StartsWith("contact/mu: must be in [0.5, 100] for the gw-solver coefficients (got 150)"));
 }

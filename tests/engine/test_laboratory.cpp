@@ -51,7 +51,7 @@ TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[la
   // In the quasi-static state the wall stresses equal the contact stress (within 2 %).
   for (std::size_t w = 0; w < lab.simulation().walls().size(); ++w) {
     const int q = lab.simulation().walls()[w].axis;
-    CHECK(lab.simulation().wall_stress(w) == Approx(c(q, q)).epsilon(0.02));
+    CHECK(wall_stress(lab.simulation().state(), w) == Approx(c(q, q)).epsilon(0.02));
   }
   CHECK(last.unbalanced < 1e-3);
   CHECK(last.porosity > 0.3);
@@ -144,20 +144,20 @@ TEST_CASE("FCC lattice: porosity and stress exactly", "[laboratory][measure]") {
   const double v = dom.length.prod();
   const double N = 4.0 * n * n * n;
   if (d == 0.0) {
-    CHECK(porosity(sim) == Approx(1.0 - kPi / (3.0 * std::sqrt(2.0))).epsilon(1e-12));
-    CHECK(contact_stress(sim).norm() < 1e-6);  // touching: no force beyond round-off
+    CHECK(porosity(sim.state()) == Approx(1.0 - kPi / (3.0 * std::sqrt(2.0))).epsilon(1e-12));
+    CHECK(contact_stress(sim.state()).norm() < 1e-6);  // touching: no force beyond round-off
   } else {
-    CHECK(coordination(sim).mean == Approx(12.0));
+    CHECK(coordination(sim.state()).mean == Approx(12.0));
     const double f = 4.0 / 3.0 * test::effective_modulus(m) * std::sqrt(0.5 * r) * std::pow(d, 1.5);
     const double expected = 6.0 * N * f * (2.0 * r - d) / (3.0 * v);
-    const Mat3 s = contact_stress(sim);
+    const Mat3 s = contact_stress(sim.state());
     for (int q = 0; q < 3; ++q) CHECK(s(q, q) == Approx(expected).epsilon(1e-9));
     CHECK(std::abs(s(0, 1)) < 1e-9 * expected);
     // Porosity: spheres minus the 6 N lens overlaps of height d, exactly.
     const double h = d / 2.0;  // each sphere loses a cap of height d/2 per contact
     const double cap = kPi * h * h * (3.0 * r - h) / 3.0;
     const double solid = N * (4.0 / 3.0 * kPi * r * r * r) - 6.0 * N * 2.0 * cap;
-    CHECK(porosity(sim) == Approx(1.0 - solid / v).epsilon(1e-9));
+    CHECK(porosity(sim.state()) == Approx(1.0 - solid / v).epsilon(1e-9));
   }
 }
 

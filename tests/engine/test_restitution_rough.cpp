@@ -20,7 +20,6 @@ namespace {
 double restitution(double v, double sigma_r, double requested) {
   const double r = 0.01;
   Material m = test::elastic_material(requested, 0.0);
-  m.gw_mu = 10.0;
   const double sigma_i = sigma_r * r, sigma = std::sqrt(2.0) * sigma_i, reach = 3.0 * sigma;
   Particles p;
   p.add(0, Vec3(0.0, 0.0, 0.0), r, m.density);
@@ -29,9 +28,7 @@ double restitution(double v, double sigma_r, double requested) {
   p.velocity[0] = Vec3(0.5 * v, 0.0, 0.0);
   p.velocity[1] = Vec3(-0.5 * v, 0.0, 0.0);
   ContactModel model;
-  RoughGwNormal law;
-  law.source = RoughCoefficients::table;
-  model.normal = law;
+  model.normal = test::rough_law(10.0);
   SimulationConfig c;
   c.time_step = 2e-7;
   Simulation sim(std::move(p), Domain{}, {m}, model, c);

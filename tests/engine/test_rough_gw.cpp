@@ -20,27 +20,20 @@ namespace {
 constexpr double kR = 0.0075, kE = 2.747e9, kSigma = 2e-5;
 
 NormalResult law_at(const RoughPolynomials& p, double delta, double sigma = kSigma) {
-  return RoughGwNormal::evaluate_with(p, NormalKinematics{delta, kR, kE, sigma, p.mu});
+  return RoughGwNormal::evaluate_with(p, rough_contact(delta, kR, kE, sigma));
 }
 double hertz(double x) { return 4.0 / 3.0 * kE * std::sqrt(kR) * std::pow(x, 1.5); }
 
 // Two spheres under the rough-gw law with the given coefficient source (dt 1e-7 s).
-std::unique_ptr<Simulation> rough_pair_simulation(Particles p, const Material& m, RoughCoefficients source) {
+std::unique_ptr<Simulation> rough_pair_simulation(Particles p, const Material& m, const RoughGwParams& params) {
   ContactModel model;
-  RoughGwNormal law;
-  law.source = source;
-  model.normal = law;
+  model.normal = RoughGwNormal(params);
   SimulationConfig c;
   c.time_step = 1e-7;
   return std::make_unique<Simulation>(std::move(p), Domain{}, std::vector<Material>{m}, model, c);
 }
 
-RoughGwNormal bound_law(RoughCoefficients source, double mu) {
-  RoughGwNormal law;
-  law.source = source;
-  law.bind_mu(mu, "mu");
-  return law;
-}
+RoughGwNormal bound_law(RoughCoefficients source, double mu) { return rough_law(mu, source); }
 
 }  // namespace
 
@@ -121,7 +114,7 @@ TEST_CASE("rough-gw with sigma = 0 is exactly Hertz, bit for bit", "[contact][ro
   const RoughPolynomials p = rough_polynomials(10.0, RoughCoefficients::table);
   const HertzNormal h;
   for (double d = -1e-4; d < 1e-3; d += 1.3e-5) {
-    const NormalKinematics k{d, kR, kE, 0.0, 10.0};
+    const NormalKinematics k = rough_contact(d, kR, kE, 0.0);
     const NormalResult a = RoughGwNormal::evaluate_with(p, k), b = h.evaluate(k);
     CHECK(a.force == b.force);
     CHECK(a.stiffness == b.stiffness);
@@ -160,8 +153,8 @@ TEST_CASE("rough-gw closed-form source stays within a stated bound of the tables
 }
 
 TEST_CASE("rough-gw refuses mu outside [1, 50] and unknown sources", "[contact][rough][input]") {
-  CHECK_THROWS_MATCHES(rough_polynomials(0.5, RoughCoefficients::table, "materials/0/gw_mu"), InputError,
-                       Catch::Message("materials/0/gw_mu: mu = 0.5 is outside [1, 50], the range of the "
+  CHECK_THROWS_MATCHES(rough_polynomials(0.5, RoughCoefficients::table, "contact/mu"), InputError,
+                       Catch::Message("contact/mu: mu = 0.5 is outside [1, 50], the range of the "
                                       "paper's table coefficients; sdem does not extrapolate them (choose mu in [1, 50], "
                                       "or the gw-solver source)"));
   CHECK_THROWS_WITH(rough_polynomials(60.0, RoughCoefficients::closed_form),
@@ -174,12 +167,18 @@ TEST_CASE("rough-gw refuses mu outside [1, 50] and unknown sources", "[contact][
   model.normal = RoughGwNormal{};
   CHECK_THROWS_MATCHES(Simulation(p, Domain{}, {test::elastic_material()}, model, SimulationConfig{}),
                        InputError, Catch::Message("particle 0: roughness must be >= 0 m (got -1e-05)"));
-  Material bad = test::elastic_material();
-  bad.gw_mu = 70.0;
-  Particles ok;
-  ok.add(0, Vec3::Zero(), 0.01, 2500.0, 0, 1e-5);
-  CHECK_THROWS_WITH(Simulation(ok, Domain{}, {bad}, model, SimulationConfig{}),
-                    Catch::StartsWith("materials/gw_mu: mu = 70 is outside [1, 50]"));
+  RoughGwParams bad;
+  bad.mu = 70.0;
+  CHECK_THROWS_WITH(RoughGwNormal(bad), Catch::StartsWith("contact/mu: must be in [1, 50] for the table coefficients (got 70)"));
+  bad.coefficients = RoughCoefficients::gw_solver;  // [0.5, 100]
+  CHECK_NOTHROW(RoughGwNormal(bad));
+  bad.mu = 150.0;
+  CHECK_THROWS_WITH(RoughGwNormal(bad, "/contact"),
+                    Catch::StartsWith("/contact/mu: must be in [0.5, 100] for the gw-solver coefficients (got 150)"));
+  RoughGwParams half;
+  half.asperity_density = 1e9;
+  CHECK_THROWS_WITH(RoughGwNormal(half), Catch::StartsWith("contact/asperity_radius: asperity_density and "
+                                                           "asperity_radius must be given together"));
 }
 
 TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[contact][rough][simulation]") {
@@ -188,14 +187,16 @@ TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[c
   // found across the gap (the neighbour search takes the law's reach).
   const auto source = GENERATE(RoughCoefficients::table, RoughCoefficients::gw_solver);
   INFO("source " << to_string(source));
-  Material m = test::elastic_material(1.0, 0.0);
-  m.gw_mu = 10.0;
+  const Material m = test::elastic_material(1.0, 0.0);
+  RoughGwParams params;
+  params.mu = 10.0;
+  params.coefficients = source;
   const double r = 0.01, sigma_i = 1e-5;
   const double sigma = std::sqrt(2.0) * sigma_i;  // eq. 8
   Particles p;
   p.add(0, Vec3(0.0, 0.0, 0.0), r, m.density, 0, sigma_i);
   p.add(1, Vec3(2.0 * r + 4.0 * sigma, 0.0, 0.0), r, m.density, 0, sigma_i);
-  auto simulation = rough_pair_simulation(std::move(p), m, source);
+  auto simulation = rough_pair_simulation(std::move(p), m, params);
   Simulation& sim = *simulation;
   const RoughGwNormal law = bound_law(source, 10.0);  // the law on its own, bound to the same mu
   const double estar = test::effective_modulus(m), reff = 0.5 * r;
@@ -213,7 +214,7 @@ TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[c
     const double delta = 2.0 * r - (sim.particles().position[b] - sim.particles().position[a]).norm();
     if (delta > 3.0 * sigma) break;
     if (s % 1000 != 0) continue;
-    const NormalResult want = law.evaluate(NormalKinematics{delta, reff, estar, sigma, 10.0});
+    const NormalResult want = law.evaluate(rough_contact(delta, reff, estar, sigma));
     const ContactSet& cs = sim.pair_contacts();
     double got = 0.0;
     ContactCase regime = ContactCase::none;
@@ -232,7 +233,7 @@ TEST_CASE("Two rough spheres pressed together follow the law in the engine", "[c
   CHECK(seen[2] > 10);
   CHECK(seen[1] > 10);
   // The engine's case statistics agree with the regime of its one contact.
-  const CaseStatistics cases = contact_cases(sim);
+  const CaseStatistics cases = contact_cases(sim.state());
   CHECK(cases.count[0] + cases.count[1] + cases.count[2] == 1);
 }
 
@@ -244,21 +245,21 @@ TEST_CASE("rough-gw with mu from eq. 18 per contact", "[contact][rough][simulati
   INFO("source " << to_string(source));
   const double mu_target = 7.0;
   const double n_asperities = mu_target / (8.0 / 3.0 * sigma * std::sqrt(2.0 * reff * beta));
-  Material m = test::elastic_material(1.0, 0.0);
-  m.asperity_density = n_asperities;
-  m.asperity_radius = beta;
+  const Material m = test::elastic_material(1.0, 0.0);
   auto make = [&](double density_scale) {
-    Material mm = m;
-    mm.asperity_density *= density_scale;
+    RoughGwParams params;
+    params.asperity_density = n_asperities * density_scale;
+    params.asperity_radius = beta;
+    params.coefficients = source;
     Particles p;
-    p.add(0, Vec3(0.0, 0.0, 0.0), r, mm.density, 0, sigma_i);
-    p.add(1, Vec3(2.0 * r - sigma, 0.0, 0.0), r, mm.density, 0, sigma_i);
-    return rough_pair_simulation(std::move(p), mm, source);
+    p.add(0, Vec3(0.0, 0.0, 0.0), r, m.density, 0, sigma_i);
+    p.add(1, Vec3(2.0 * r - sigma, 0.0, 0.0), r, m.density, 0, sigma_i);
+    return rough_pair_simulation(std::move(p), m, params);
   };
   auto sim = make(1.0);
   sim->compute_forces();
   const RoughGwNormal exact = bound_law(source, mu_target);
-  const NormalResult want = exact.evaluate(NormalKinematics{sigma, reff, test::effective_modulus(m), sigma, mu_target});
+  const NormalResult want = exact.evaluate(rough_contact(sigma, reff, test::effective_modulus(m), sigma));
   REQUIRE(sim->pair_contacts().size() == 1);
   // The table source uses the nearest of 1,025 log-spaced mu sets: |d ln mu| <= 0.19 %, so P*
   // moves by less than 0.1 % (dP*/d ln mu < 0.5 on the tables). gw-solver interpolates at the
@@ -267,6 +268,6 @@ TEST_CASE("rough-gw with mu from eq. 18 per contact", "[contact][rough][simulati
         Approx(want.force).epsilon(source == RoughCoefficients::gw_solver ? 1e-9 : 1e-3));
   auto too_rough = make(20.0);  // mu = 140
   CHECK_THROWS_WITH(too_rough->compute_forces(),
-                    Catch::StartsWith("materials: eq. 18 gives mu = 140") &&
+                    Catch::StartsWith("contact: eq. 18 gives mu = 140") &&
                         Catch::Contains("change asperity_density or asperity_radius"));
 }

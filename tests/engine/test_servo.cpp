@@ -36,9 +36,9 @@ TEST_CASE("Servo walls reach their target stress and respect their speed limit",
     sim.step();
     for (const Wall& w : sim.walls()) fastest = std::max(fastest, std::abs(w.velocity));
     if (s % 200 == 0) {
-      reached = unbalanced_force_ratio(sim) < 1e-3;
+      reached = unbalanced_force_ratio(sim.state()) < 1e-3;
       for (std::size_t w = 0; w < sim.walls().size(); ++w)
-        reached = reached && std::abs(sim.wall_stress(w) / target - 1.0) < 0.01;
+        reached = reached && std::abs(wall_stress(sim.state(), w) / target - 1.0) < 0.01;
     }
   }
   REQUIRE(reached);
@@ -46,13 +46,13 @@ TEST_CASE("Servo walls reach their target stress and respect their speed limit",
   CHECK(fastest == Approx(vmax));  // the limit was active while the cloud was loose
   for (std::size_t w = 0; w < sim.walls().size(); ++w) {
     INFO("wall " << w);
-    CHECK(sim.wall_stress(w) == Approx(target).epsilon(0.01));
+    CHECK(wall_stress(sim.state(), w) == Approx(target).epsilon(0.01));
   }
-  const Mat3 from_walls = boundary_stress(sim);
-  const Mat3 from_contacts = contact_stress(sim);
+  const Mat3 from_walls = boundary_stress(sim.state());
+  const Mat3 from_contacts = contact_stress(sim.state());
   for (int q = 0; q < 3; ++q) CHECK(from_contacts(q, q) == Approx(from_walls(q, q)).epsilon(0.02));
-  CHECK(porosity(sim) > 0.3);
-  CHECK(porosity(sim) < 0.5);
+  CHECK(porosity(sim.state()) > 0.3);
+  CHECK(porosity(sim.state()) < 0.5);
 }
 
 TEST_CASE("A periodic cell servo brings the lateral stress to its target", "[boundary][servo]") {
@@ -78,8 +78,8 @@ TEST_CASE("A periodic cell servo brings the lateral stress to its target", "[bou
     sim.step();
     for (int q = 0; q < 3; ++q) REQUIRE(std::abs(sim.domain().strain_rate[q]) <= 2.0);
     if (s % 200 == 0) {
-      const Mat3 st = contact_stress(sim);
-      reached = unbalanced_force_ratio(sim) < 1e-3;
+      const Mat3 st = contact_stress(sim.state());
+      reached = unbalanced_force_ratio(sim.state()) < 1e-3;
       for (int q = 0; q < 3; ++q) reached = reached && std::abs(st(q, q) / target - 1.0) < 0.01;
     }
   }

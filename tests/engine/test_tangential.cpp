@@ -5,7 +5,8 @@
 // the rough-gw law (crossing delta = 0, where the table source's stiffness jumps, and the -3 sigma
 // reach). The control: the same cycles with a total-form spring F = -k_t(delta) xi, which does
 // return more than it took — the path would catch the old spring.
-#include "engine/contact/hertz.hpp"
+#include "tests/support.hpp"
+#include "engine//contact/hertz.hpp"
 #include "engine/contact/resolve.hpp"
 #include "engine/contact/rolling.hpp"
 #include "engine/contact/rough_gw.hpp"
@@ -43,7 +44,9 @@ Energy cycle(const Law& law, double sigma, double mu, const std::vector<Point>& 
   double stiffness = 0.0, xi = 0.0;
   Energy e;
   // The force at the start: the normal force of the first overlap (no tangential history yet).
-  const NormalResultT<double> start = law.evaluate(NormalKinematicsT<double>{path.front().overlap, kR, kE, sigma, mu});
+  (void)mu;  // the law carries its mu
+  const PairGeometry g{sigma, kR, kE};
+  const NormalResultT<double> start = law.evaluate(kinematics(law, g, path.front().overlap));
   V3<double> f_prev = n * (start.regime > 0.5 ? std::max(start.force, 0.0) : 0.0);
   const int steps = 4000;
   for (std::size_t leg = 1; leg < path.size(); ++leg) {
@@ -55,11 +58,14 @@ Energy cycle(const Law& law, double sigma, double mu, const std::vector<Point>& 
       const V3<double> vc = t * (d_slip / kDt) - n * (d_delta / kDt);
       V3<double> f;
       if (!total_form) {
+        detail::ContactHistory<double> h{spring, stiffness, theta};
         const detail::Resolved<double> r = detail::resolve<Law, NoRolling, double>(
-            law, n, delta, vc, V3<double>::zero(), kR, kMass, sigma, mu, pp, kDt, spring, stiffness, theta);
+            law, kinematics(law, g, delta), detail::ContactMotion<double>{n, vc, V3<double>::zero(), kMass}, pp, kDt, h);
+        spring = h.spring;
+        stiffness = h.spring_stiffness;
         f = r.force;
       } else {  // control: F_t = -k_t(delta) xi, no slip, no damping
-        const NormalResultT<double> nr = law.evaluate(NormalKinematicsT<double>{delta, kR, kE, sigma, mu});
+        const NormalResultT<double> nr = law.evaluate(kinematics(law, g, delta));
         const bool on = nr.regime > 0.5;
         xi = on ? xi + d_slip : 0.0;
         stiffness = 8.0 * kG * nr.contact_radius;
@@ -77,12 +83,7 @@ Energy cycle(const Law& law, double sigma, double mu, const std::vector<Point>& 
   return e;
 }
 
-RoughGwNormal rough_law(RoughCoefficients source) {
-  RoughGwNormal law;
-  law.source = source;
-  law.bind_mu(10.0, "mu");
-  return law;
-}
+RoughGwNormal rough_law(RoughCoefficients source) { return test::rough_law(10.0, source); }
 
 // A closed random cycle: `legs` targets with overlaps in [lo, hi] and slips in [-u, u], back to
 // the start.
@@ -152,20 +153,21 @@ TEST_CASE("On a flat part of the rough envelope k_n = 0: no tangential stiffness
   // mu = 4, table source: the monotone envelope holds case III flat around alpha' = -2.4
   // (`sdem law --mu 4 --sigma 1 --radius 1 --modulus 1 --from -3 --to 0` gives stiffness 0 there
   // with a force of about 0.008 P_H(sigma)).
-  RoughGwNormal law;
-  law.source = RoughCoefficients::table;
-  law.bind_mu(4.0, "mu");
+  const RoughGwNormal law = test::rough_law(4.0);
   const double sigma = 2e-6, delta = -2.4 * sigma;
-  const NormalResultT<double> nr = law.evaluate(NormalKinematicsT<double>{delta, kR, kE, sigma, 4.0});
+  const NormalResultT<double> nr = law.evaluate(test::rough_contact(delta, kR, kE, sigma));
   REQUIRE(nr.stiffness == 0.0);
   REQUIRE(nr.force > 0.0);
   const detail::PairParams<double> pp{kE, kG, 0.5, 0.3, 0.0};
   const V3<double> n{0.0, 0.0, 1.0};
   V3<double> spring{1e-3, 0.0, 0.0}, theta = V3<double>::zero();  // a force carried from a stiffer state
   double stiffness = 50.0;
+  detail::ContactHistory<double> h{spring, stiffness, theta};
   const detail::Resolved<double> r = detail::resolve<RoughGwNormal, NoRolling, double>(
-      law, n, delta, V3<double>{0.1, 0.0, -0.01}, V3<double>::zero(), kR, kMass, sigma, 4.0, pp, kDt, spring,
-      stiffness, theta);
+      law, test::rough_contact(delta, kR, kE, sigma),
+      detail::ContactMotion<double>{n, V3<double>{0.1, 0.0, -0.01}, V3<double>::zero(), kMass}, pp, kDt, h);
+  spring = h.spring;
+  stiffness = h.spring_stiffness;
   CHECK(std::isfinite(r.force.x));
   CHECK(std::isfinite(r.force.z));
   CHECK(r.normal_force == Approx(nr.force));  // gamma_n = a_d sqrt(m* k_n) = 0: no damping

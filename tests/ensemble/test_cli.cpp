@@ -1,6 +1,7 @@
 // The command line: exit codes (0 ok, 1 runtime failure, 2 bad input), messages, and the
 // `sdem law` CSV against the law evaluated directly.
-#include "engine/contact/rough_gw.hpp"
+#include "tests/support.hpp"
+#include "engine//contact/rough_gw.hpp"
 #include "tests/cli_support.hpp"
 
 #include <catch2/catch.hpp>
@@ -31,12 +32,12 @@ TEST_CASE("sdem --help and subcommand help exit 0", "[cli]") {
 TEST_CASE("Bad input exits 2 with a message naming the option or line", "[cli][input]") {
   using sdem::test::expect_bad_input;
   CHECK(run_sdem("frobnicate").code == 2);
-  expect_bad_input("law --mu 0.5 --sigma 1e-5 --radius 0.005 --modulus 1e9", "--mu: mu = 0.5 is outside [1, 50]");
+  expect_bad_input("law --mu 0.5 --sigma 1e-5 --radius 0.005 --modulus 1e9", "--mu: must be in [1, 50] for the table coefficients (got 0.5)");
   expect_bad_input("law --mu 10 --sigma -1e-5 --radius 0.005 --modulus 1e9", "--sigma: roughness must be >= 0 m (got -1e-05)");
   expect_bad_input("law --mu 10 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients fit",
                    "--coefficients: unknown coefficient source 'fit'");
   expect_bad_input("law --mu 150 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients gw-solver",
-                   "--mu: mu = 150 is outside [0.5, 100], the range of the gw-solver table");
+                   "--mu: must be in [0.5, 100] for the gw-solver coefficients (got 150)");
   expect_bad_input("bench --packing /nonexistent.txt", "/nonexistent.txt: cannot open the packing file");
   expect_bad_input("bench --packing " SDEM_TEST_DATA "/bad_line.txt --steps 1", "bad_line.txt:4: 'x0.2' is not a number");
   expect_bad_input("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 1 --law soft",
@@ -57,7 +58,7 @@ TEST_CASE("sdem law prints the law evaluated directly", "[cli][rough]") {
     char kase[8];
     REQUIRE(std::sscanf(line.c_str(), "%lf,%lf,%lf,%7s", &d, &f, &k, kase) == 4);
     const sdem::NormalResult want =
-        sdem::RoughGwNormal::evaluate_with(p, sdem::NormalKinematics{d, 0.005, 2e9, 2e-5, 10.0});
+        sdem::RoughGwNormal::evaluate_with(p, sdem::test::rough_contact(d, 0.005, 2e9, 2e-5));
     CHECK(f == Approx(want.force).epsilon(1e-9).margin(1e-300));
     CHECK(k == Approx(want.stiffness).epsilon(1e-9).margin(1e-300));
     const std::string expected = d >= 2e-5 ? "I" : d > 0 ? "II" : d > -6e-5 ? "III" : "none";

@@ -23,6 +23,12 @@ std::string slurp(const std::filesystem::path& p) {
 }
 }  // namespace
 
+namespace {
+// The path as a filesystem path: GCC 12 warns falsely (-Warray-bounds) on some inlined
+// std::string + literal concatenations.
+std::string tiny_study() { return (std::filesystem::path(SDEM_TEST_DATA) / "studies" / "tiny.json").string(); }
+}  // namespace
+
 TEST_CASE("Every invalid study fixture gives its exact error", "[study][input]") {
   const std::filesystem::path dir = std::filesystem::path(SDEM_TEST_DATA) / "invalid";
   int fixtures = 0;
@@ -46,7 +52,7 @@ TEST_CASE("Every invalid study fixture gives its exact error", "[study][input]")
 }
 
 TEST_CASE("The normalised study round-trips and the sweep is a Cartesian product", "[study]") {
-  const StudySpec spec = read_study_file(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
+  const StudySpec spec = read_study_file(tiny_study());
   const nlohmann::json normal = to_json(spec);
   std::vector<std::string> errors;
   const StudySpec again = parse_study(normal, errors);
@@ -68,10 +74,11 @@ TEST_CASE("The normalised study round-trips and the sweep is a Cartesian product
 TEST_CASE("A realisation is the same for 1 and 2 threads, and paired across cases", "[study][determinism]") {
   const auto source = GENERATE(RoughCoefficients::table, RoughCoefficients::gw_solver);
   INFO("coefficients " << to_string(source));
-  StudySpec spec = read_study_file(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
+  StudySpec spec = read_study_file(tiny_study());
   const auto cases = expand_cases(spec);
   StudySpec one = cases[1].spec, two = cases[1].spec;
-  one.coefficients = two.coefficients = source;
+  std::get<RoughGwParams>(one.law).coefficients = source;
+  two.law = one.law;
   one.threads = 1;
   two.threads = 2;
   const RealisationResult a = run_realisation(one, spec.seed, 1, 0);
@@ -89,7 +96,7 @@ TEST_CASE("A realisation is the same for 1 and 2 threads, and paired across case
 }
 
 TEST_CASE("VTK snapshots at chosen strains", "[study][vtk]") {
-  StudySpec spec = read_study_file(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
+  StudySpec spec = read_study_file(tiny_study());
   const auto dir = std::filesystem::temp_directory_path() / "sdem_test_vtk";
   std::filesystem::remove_all(dir);
   spec.vtk_directory = dir.string();
@@ -106,12 +113,12 @@ TEST_CASE("VTK snapshots at chosen strains", "[study][vtk]") {
 }
 
 TEST_CASE("A sweep of mu with the gw-solver source reaches beyond the paper's range", "[study][gw]") {
-  // studies/mu-sweep.json: mu = 0.5 ... 100 with gw-solver; the walls follow the spheres' mu.
-  const StudySpec spec = read_study_file(std::string(SDEM_SOURCE_DIR) + "/studies/mu-sweep.json");
-  CHECK(spec.coefficients == RoughCoefficients::gw_solver);
+  // studies/mu-sweep.json: /contact/mu = 0.5 ... 100 with gw-solver (one mu for spheres and walls).
+  const StudySpec spec = read_study_file((std::filesystem::path(SDEM_SOURCE_DIR) / "studies" / "mu-sweep.json").string());
+  REQUIRE(std::holds_alternative<RoughGwParams>(spec.law));
+  CHECK(std::get<RoughGwParams>(spec.law).coefficients == RoughCoefficients::gw_solver);
   const auto cases = expand_cases(spec);
   REQUIRE(cases.size() == 4);
-  CHECK(cases.front().spec.material.gw_mu == 0.5);
-  CHECK(cases.back().spec.material.gw_mu == 100.0);
-  for (const StudyCase& c : cases) CHECK(c.spec.wall_material.gw_mu == c.spec.material.gw_mu);
+  CHECK(std::get<RoughGwParams>(cases.front().spec.law).mu == 0.5);
+  CHECK(std::get<RoughGwParams>(cases.back().spec.law).mu == 100.0);
 }

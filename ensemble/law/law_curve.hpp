@@ -6,7 +6,7 @@
 
 namespace sdem {
 
-struct LawTableOptions {
+struct LawCurveOptions {
   double mu = 10.0;          ///< [-]
   double sigma = 0.0;        ///< pair roughness [m]
   double radius = 0.0;       ///< effective radius R* [m]
@@ -19,6 +19,6 @@ struct LawTableOptions {
 };
 
 /// Writes the CSV; InputError for bad options (naming the option).
-void write_law_table(const LawTableOptions& options, std::ostream& out);
+void write_law_curve(const LawCurveOptions& options, std::ostream& out);
 
 }  // namespace sdem

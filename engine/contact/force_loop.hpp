@@ -1,0 +1,274 @@
+#pragma once
+/// The force loops: sphere-sphere contacts (kLanes at a time, SIMD) and sphere-wall contacts,
+/// over plain arrays. They name no law: the normal and rolling laws are template parameters
+/// (contact/laws.hpp dispatches once per loop) and every per-contact step is detail::resolve.
+#include "engine/contact/contact_set.hpp"
+#include "engine/contact/pair_mixing.hpp"
+#include "engine/contact/resolve.hpp"
+#include "engine/core/simd.hpp"
+#include "engine/core/types.hpp"
+#include "engine/walls/wall.hpp"
+
+#include <cstring>
+#include <type_traits>
+
+namespace sdem::detail {
+
+// Loads and stores of one lane (T = double) or simd::kLanes lanes (T = simd::Real).
+template <class T>
+inline constexpr int kLanesOf = std::is_same_v<T, double> ? 1 : simd::kLanes;
+
+template <class T>
+SDEM_ALWAYS_INLINE T gather(const double* base, const Index* idx, int stride, int offset) noexcept {
+  if constexpr (std::is_same_v<T, double>) {
+    return base[static_cast<std::size_t>(idx[0]) * stride + offset];
+  } else {
+    T r;
+    for (int i = 0; i < simd::kLanes; ++i) r[i] = base[static_cast<std::size_t>(idx[i]) * stride + offset];
+    return r;
+  }
+}
+
+template <class T>
+inline T load(const double* p) noexcept {
+  if constexpr (std::is_same_v<T, double>) {
+    return *p;
+  } else {
+    T r;
+    std::memcpy(&r, p, sizeof(T));
+    return r;
+  }
+}
+
+template <class T>
+inline void store(double* p, const T& v) noexcept {
+  if constexpr (std::is_same_v<T, double>) *p = v;
+  else std::memcpy(p, &v, sizeof(T));
+}
+
+// Four fields of the spheres idx[0..lanes) from 32-byte records: one load per lane and a 4x4
+// transpose (GCC vector shuffles).
+template <class T>
+SDEM_ALWAYS_INLINE void gather4(const double* base, const Index* idx, T& a, T& b, T& c, T& d) noexcept {
+  if constexpr (std::is_same_v<T, double>) {
+    const double* q = base + 4 * static_cast<std::size_t>(idx[0]);
+    a = q[0];
+    b = q[1];
+    c = q[2];
+    d = q[3];
+  } else {
+    static_assert(simd::kLanes == 4);
+    using M = simd::Mask;
+    simd::Real r0, r1, r2, r3;
+    std::memcpy(&r0, base + 4 * static_cast<std::size_t>(idx[0]), sizeof r0);
+    std::memcpy(&r1, base + 4 * static_cast<std::size_t>(idx[1]), sizeof r1);
+    std::memcpy(&r2, base + 4 * static_cast<std::size_t>(idx[2]), sizeof r2);
+    std::memcpy(&r3, base + 4 * static_cast<std::size_t>(idx[3]), sizeof r3);
+    const simd::Real t0 = __builtin_shuffle(r0, r1, M{0, 4, 2, 6}), t1 = __builtin_shuffle(r0, r1, M{1, 5, 3, 7});
+    const simd::Real t2 = __builtin_shuffle(r2, r3, M{0, 4, 2, 6}), t3 = __builtin_shuffle(r2, r3, M{1, 5, 3, 7});
+    a = __builtin_shuffle(t0, t2, M{0, 1, 4, 5});
+    c = __builtin_shuffle(t0, t2, M{2, 3, 6, 7});
+    b = __builtin_shuffle(t1, t3, M{0, 1, 4, 5});
+    d = __builtin_shuffle(t1, t3, M{2, 3, 6, 7});
+  }
+}
+
+template <class T>
+inline V3<T> load3(const Vec3Column& c, std::size_t k) noexcept {
+  return {load<T>(c.x.data() + k), load<T>(c.y.data() + k), load<T>(c.z.data() + k)};
+}
+template <class T>
+inline void store3(Vec3Column& c, std::size_t k, const V3<T>& v) noexcept {
+  store<T>(c.x.data() + k, v.x);
+  store<T>(c.y.data() + k, v.y);
+  store<T>(c.z.data() + k, v.z);
+}
+
+template <class T>
+inline PairParams<T> gather_params(const PairTable& table, const Index* prop) noexcept {
+  const double* base = &table[0].effective_modulus;
+  constexpr int stride = sizeof(PairProperties) / sizeof(double);
+  static_assert(sizeof(PairProperties) % sizeof(double) == 0);
+  auto field = [&](const double PairProperties::*member) {
+    const int offset = static_cast<int>(&(table[0].*member) - base);
+    return gather<T>(base, prop, stride, offset);
+  };
+  return {field(&PairProperties::effective_modulus), field(&PairProperties::effective_shear_modulus),
+          field(&PairProperties::friction), field(&PairProperties::damping_ratio),
+          field(&PairProperties::rolling_friction)};
+}
+
+// Minimum image of a separation d in (-L, L) along a periodic axis (positions are wrapped into
+// the cell); L = inv_L = 0 on other axes.
+template <class T>
+inline T minimum_image(const T& d, double length, double inv_length) noexcept {
+  const T t = d * inv_length;
+  const T shift = select(t > 0.5, constant<T>(1.0), select(t < -0.5, constant<T>(-1.0), constant<T>(0.0)));
+  return d - length * shift;
+}
+
+/// The particle data of the pair loop, one 32-byte record per sphere: (x, y, z, r),
+/// (vx, vy, vz, m), (wx, wy, wz, 0). One vector load per sphere and lane instead of eleven scalar
+/// loads (integrate/velocity_verlet.hpp keeps it current).
+struct alignas(32) Quad {
+  double v[4];
+};
+
+/// Sphere-sphere contacts [begin, end) of one ContactSet.
+struct PairKernel {
+  const double* qx;  // Quad records as doubles, stride 4: (x, y, z, r), (v, m), (w, 0)
+  const double* qv;
+  const double* qw;
+  const Index* material;
+  Vec3 length;      // periodic lengths, 0 on other axes
+  Vec3 inv_length;  // 1/L, 0 on other axes
+  Vec3 strain_rate;
+  const PairTable* table;
+  double dt;
+  ContactSet* c;
+  // Direct accumulation (one thread): forces and torques are added to the spheres here, in
+  // contact order, which is the order of the gather: the same additions, the same bits.
+  Vec3* force_out;
+  Vec3* torque_out;
+
+  // Contacts k .. k + lanes - 1.
+  template <class T, class Normal, class Rolling>
+  void lanes(const Normal& law, std::size_t k) const noexcept {
+    ContactSet& s = *c;
+    const Index* ia = s.first.data() + k;
+    const Index* ib = s.second.data() + k;
+    V3<T> xa, xb, va, vb, wa, wb;
+    T ra, rb, ma, mb, unused;
+    gather4<T>(qx, ia, xa.x, xa.y, xa.z, ra);
+    gather4<T>(qx, ib, xb.x, xb.y, xb.z, rb);
+    gather4<T>(qv, ia, va.x, va.y, va.z, ma);
+    gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
+    gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
+    gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
+    const V3<T> d{minimum_image(xa.x - xb.x, length[0], inv_length[0]),
+                  minimum_image(xa.y - xb.y, length[1], inv_length[1]),
+                  minimum_image(xa.z - xb.z, length[2], inv_length[2])};
+    PairParams<T> params;
+    if (table->count() == 1) {
+      const PairProperties& pp = (*table)[0];
+      params = {constant<T>(pp.effective_modulus), constant<T>(pp.effective_shear_modulus), constant<T>(pp.friction),
+                constant<T>(pp.damping_ratio), constant<T>(pp.rolling_friction)};
+    } else {
+      Index prop[simd::kLanes];
+      for (int i = 0; i < kLanesOf<T>; ++i) prop[i] = material[ia[i]] * table->count() + material[ib[i]];
+      params = gather_params<T>(*table, prop);
+    }
+    NormalKinematicsT<T> kin{constant<T>(0.0), effective_radius(ra, rb), params.effective_modulus, constant<T>(0.0),
+                             {}, s.all_rough};
+    if constexpr (Normal::kUsesRoughness) kin.roughness = load<T>(s.roughness.data() + k);
+    for (int t = 0; t < Normal::kPairTerms; ++t) kin.terms[t] = load<T>(s.terms[t].data() + k);
+    const T reach = law.reach(kin.roughness);
+    const T dist = vsqrt(d.squared_norm());
+    const T overlap = ra + rb - dist;
+    // Out of reach: hand the law a gap beyond its reach, so that it returns regime none.
+    kin.overlap = select(overlap > -reach, overlap, -reach - 1.0);
+    const V3<T> n = d * (1.0 / vmax(dist, constant<T>(1e-300)));
+    const T la = ra - 0.5 * overlap, lb = rb - 0.5 * overlap;
+    const V3<T> rate{strain_rate[0] * d.x, strain_rate[1] * d.y, strain_rate[2] * d.z};
+    const ContactMotion<T> motion{n, va - vb + rate - (la * wa + lb * wb).cross(n), wa - wb, effective_mass(ma, mb)};
+    ContactHistory<T> h{load3<T>(s.tangential, k), load<T>(s.tangential_stiffness.data() + k), V3<T>::zero()};
+    if constexpr (Rolling::kHasHistory) h.rolling = load3<T>(s.rolling, k);
+    const Resolved<T> res = resolve<Normal, Rolling, T>(law, kin, motion, params, dt, h);
+    store3<T>(s.tangential, k, h.spring);
+    store<T>(s.tangential_stiffness.data() + k, h.spring_stiffness);
+    store3<T>(s.force, k, res.force);
+    const V3<T> moment = n.cross(res.tangential);
+    if constexpr (Rolling::kHasHistory) {
+      store3<T>(s.rolling, k, h.rolling);
+      store3<T>(s.rolling_torque, k, res.rolling_torque);
+    }
+    store<T>(s.overlap.data() + k, overlap);
+    if (force_out == nullptr) {
+      store3<T>(s.moment, k, moment);
+    } else {
+      for (int i = 0; i < kLanesOf<T>; ++i) {
+        auto lane = [i](const T& v) {
+          if constexpr (std::is_same_v<T, double>) return v;
+          else return v[i];
+        };
+        const Vec3 f(lane(res.force.x), lane(res.force.y), lane(res.force.z));
+        const Vec3 m(lane(moment.x), lane(moment.y), lane(moment.z));
+        const Index a = ia[i], b = ib[i];
+        force_out[a] += f;
+        torque_out[a] -= lane(la) * m;
+        force_out[b] -= f;
+        torque_out[b] -= lane(lb) * m;
+        if constexpr (Rolling::kHasHistory) {
+          const Vec3 mr(lane(res.rolling_torque.x), lane(res.rolling_torque.y), lane(res.rolling_torque.z));
+          torque_out[a] += mr;
+          torque_out[b] -= mr;
+        }
+      }
+    }
+    for (int i = 0; i < kLanesOf<T>; ++i) {
+      if constexpr (std::is_same_v<T, double>) s.regime[k] = to_case(res.regime);
+      else s.regime[k + i] = to_case(res.regime[i]);
+    }
+  }
+
+  template <class Normal, class Rolling>
+  void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+    std::size_t k = begin;
+    for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling>(law, k);
+    for (; k < end; ++k) lanes<double, Normal, Rolling>(law, k);
+  }
+};
+
+/// Sphere-wall contacts [begin, end) of one ContactSet: a wall is a body of infinite radius and
+/// mass with its own material and roughness.
+struct WallKernel {
+  const Vec3* x;
+  const Vec3* v;
+  const Vec3* w;
+  const double* r;
+  const double* mass;
+  const double* roughness;
+  const Index* material;
+  const Wall* walls;
+  const PairTable* table;
+  double dt;
+  ContactSet* c;
+
+  template <class Normal, class Rolling>
+  void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+    ContactSet& s = *c;
+    for (std::size_t k = begin; k < end; ++k) {
+      const Index p = s.first[k];
+      const Wall& wall = walls[s.second[k]];
+      const PairProperties& pp = (*table)[material[p] * table->count() + wall.material];
+      const PairGeometry g{combined_roughness(roughness[p], wall.roughness), r[p], pp.effective_modulus};
+      const double reach = law.reach(g.roughness);
+      const double overlap = r[p] - wall.normal_sign * (x[p][wall.axis] - wall.position);
+      NormalKinematicsT<double> kin = kinematics(law, g, overlap > -reach ? overlap : -reach - 1.0);
+      V3<double> n = V3<double>::zero();
+      (&n.x)[wall.axis] = wall.normal_sign;
+      const double la = r[p] - 0.5 * overlap;
+      const V3<double> wp{w[p].x(), w[p].y(), w[p].z()};
+      V3<double> vc = V3<double>{v[p].x(), v[p].y(), v[p].z()} - (la * wp).cross(n);
+      (&vc.x)[wall.axis] -= wall.velocity;
+      ContactHistory<double> h{load3<double>(s.tangential, k), s.tangential_stiffness[k], V3<double>::zero()};
+      if constexpr (Rolling::kHasHistory) h.rolling = load3<double>(s.rolling, k);
+      const PairParams<double> params{pp.effective_modulus, pp.effective_shear_modulus, pp.friction,
+                                      pp.damping_ratio, pp.rolling_friction};
+      const Resolved<double> res =
+          resolve<Normal, Rolling, double>(law, kin, ContactMotion<double>{n, vc, wp, mass[p]}, params, dt, h);
+      store3<double>(s.tangential, k, h.spring);
+      s.tangential_stiffness[k] = h.spring_stiffness;
+      store3<double>(s.force, k, res.force);
+      store3<double>(s.moment, k, n.cross(res.tangential));
+      if constexpr (Rolling::kHasHistory) {
+        store3<double>(s.rolling, k, h.rolling);
+        store3<double>(s.rolling_torque, k, res.rolling_torque);
+      }
+      s.overlap[k] = overlap;
+      s.regime[k] = to_case(res.regime);
+    }
+  }
+};
+
+}  // namespace sdem::detail

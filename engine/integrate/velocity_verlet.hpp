@@ -1,0 +1,44 @@
+#pragma once
+/// Velocity-Verlet integration with Cundall's local damping, in the two halves the step is split
+/// into: kick_drift (first half kick, drift, affine deformation of the periodic cell, wall
+/// motion) before the forces, and gather_forces (sum of the contact forces per sphere, gravity,
+/// second half kick) after them. Also the packed copy of the particles the pair loop reads.
+#include "engine/contact/force_loop.hpp"
+#include "engine/core/parallel.hpp"
+#include "engine/state.hpp"
+
+#include <vector>
+
+namespace sdem {
+
+/// The pair loop's copy of the particle data (detail::Quad records), kept current by the drift.
+struct PackedParticles {
+  std::vector<detail::Quad> x, v, w;
+  bool stale = true;  ///< must be refreshed before the next force loop
+  const double* x_data() const noexcept { return x.empty() ? nullptr : x.data()->v; }
+  const double* v_data() const noexcept { return v.empty() ? nullptr : v.data()->v; }
+  const double* w_data() const noexcept { return w.empty() ? nullptr : w.data()->v; }
+};
+
+/// Cundall's local damping [-] and the body acceleration [m/s^2] of the integrator.
+struct VerletSettings {
+  double local_damping = 0.0;
+  Vec3 gravity = Vec3::Zero();
+};
+
+/// Copies the particles into `packed`.
+void pack(const Particles& p, PackedParticles& packed, Parallel& parallel);
+
+/// First half kick and drift of every sphere by s.dt, the cell's affine deformation at its
+/// strain rate, wrapping into the cell, and the walls' motion. Refreshes `packed`. Returns the
+/// largest squared displacement since the positions `at_build` (cell length `length_at_build`) [m^2].
+double kick_drift(State& s, const VerletSettings& settings, const std::vector<Vec3>& at_build,
+                  const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel);
+
+/// Net force and torque of every sphere from its contacts (in contact-index order, thread-count
+/// independent) and gravity; with `kick`, the second half kick. With `accumulated`, the pair
+/// loop has already added the pair contacts (one thread) and only walls and gravity are added.
+/// Also the net force on each wall.
+void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, Parallel& parallel);
+
+}  // namespace sdem

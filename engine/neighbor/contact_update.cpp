@@ -1,0 +1,171 @@
+#include "engine/neighbor/contact_update.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace sdem {
+
+void ContactUpdate::initialise(const State& s, double skin) {
+  const Particles& p = s.particles;
+  double r_min = std::numeric_limits<double>::max(), r_max = 0.0, s_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    r_min = std::min(r_min, p.radius[i]);
+    r_max = std::max(r_max, p.radius[i]);
+    s_max = std::max(s_max, p.roughness[i]);
+  }
+  if (p.size() == 0) r_min = r_max = 0.0;
+  skin_ = skin > 0.0 ? skin : 0.25 * r_min;
+  // sqrt(2) s_max bounds the combined roughness of any pair (eq. 8).
+  max_cutoff_ = 2.0 * r_max + s.model.reach(std::sqrt(2.0) * s_max) + skin_;
+}
+
+bool ContactUpdate::needs_rebuild(const State& s) const {
+  if (needs_rebuild_) return true;
+  const double u = std::sqrt(max_displacement2_);
+  double strain = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    if (s.domain.periodic[k]) strain = std::max(strain, std::abs(s.domain.length[k] / length_at_build_[k] - 1.0));
+  }
+  if (2.0 * u + strain * max_cutoff_ >= skin_) return true;
+  for (std::size_t w = 0; w < s.walls.size(); ++w) {
+    if (u + std::abs(s.walls[w].position - wall_at_build_[w]) >= skin_) return true;
+  }
+  return false;
+}
+
+void ContactUpdate::rebuild(State& s, Parallel& parallel, bool reorder_particles) {
+  // Reorder at the first build and then every kReorderInterval builds: spheres move little
+  // between builds, and the sort costs about as much as the build itself.
+  if (reorder_particles && rebuilds_ % kReorderInterval == 0)
+    reorder(s, spatial_order(s.particles.position, s.domain, max_cutoff_));
+  rebuild_pairs(s, parallel);
+  rebuild_wall_pairs(s);
+  build_incidence(s);
+  position_at_build_ = s.particles.position;
+  length_at_build_ = s.domain.length;
+  wall_at_build_.resize(s.walls.size());
+  for (std::size_t w = 0; w < s.walls.size(); ++w) wall_at_build_[w] = s.walls[w].position;
+  max_displacement2_ = 0.0;
+  needs_rebuild_ = false;
+  ++rebuilds_;
+}
+
+void reorder(State& s, const std::vector<Index>& order) {
+  bool identity = true;
+  for (std::size_t i = 0; i < order.size() && identity; ++i) identity = order[i] == i;
+  if (identity) return;
+  s.particles.permute(order);
+  std::vector<Index> index_of(order.size());
+  for (std::size_t i = 0; i < order.size(); ++i) index_of[order[i]] = static_cast<Index>(i);
+  s.pairs.rekey(index_of, true);
+  s.wall_pairs.rekey(index_of, false);
+}
+
+void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel) {
+  const auto& r = s.particles.radius;
+  const auto& sigma = s.particles.roughness;
+  neighbors_.build(s.particles.position, s.domain, max_cutoff_, [&](Index a, Index b) {
+    return r[a] + r[b] + s.model.reach(combined_roughness(sigma[a], sigma[b])) + skin_;
+  });
+  ContactSet fresh;
+  const std::size_t n = neighbors_.size();
+  fresh.resize(n, s.model.has_rolling());
+  parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      fresh.first[k] = neighbors_.first()[k];
+      fresh.second[k] = neighbors_.second()[k];
+      fresh.clear(k);
+    }
+  });
+  fresh.carry_from(s.pairs);
+  s.pairs = std::move(fresh);
+  fill_pair_terms(s, parallel);
+}
+
+void fill_pair_terms(State& s, Parallel& parallel) {
+  ContactSet& c = s.pairs;
+  for (auto& t : c.terms) t.clear();
+  std::visit(
+      [&](const auto& law) {
+        using Law = std::decay_t<decltype(law)>;
+        if constexpr (!Law::kUsesRoughness) {
+          c.all_rough = false;
+          c.roughness.clear();
+        } else {
+          const std::size_t n = c.size();
+          c.roughness.resize(n);
+          for (int t = 0; t < Law::kPairTerms; ++t) c.terms[t].resize(n);
+          bool all_rough = true;
+          for (std::size_t i = 0; i < s.particles.size() && all_rough; ++i) all_rough = s.particles.roughness[i] > 0.0;
+          c.all_rough = all_rough;
+          parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+            for (std::size_t k = begin; k < end; ++k) {
+              const ContactConstants cc = pair_constants(s, c.first[k], c.second[k]);
+              const PairGeometry g{cc.roughness, cc.effective_radius, s.pair_table[cc.properties].effective_modulus};
+              c.roughness[k] = g.roughness;
+              law.check_pair(g);
+              const auto terms = law.pair_terms(g);
+              for (int t = 0; t < Law::kPairTerms; ++t) c.terms[t][k] = terms[t];
+            }
+          });
+        }
+      },
+      s.model.normal);
+}
+
+void ContactUpdate::rebuild_wall_pairs(State& s) const {
+  ContactSet fresh;
+  const Particles& p = s.particles;
+  const std::size_t n = p.size();
+  std::vector<Index> p_list, w_list;
+  s.incidence.wall_start.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    for (std::size_t w = 0; w < s.walls.size(); ++w) {
+      const Wall& wall = s.walls[w];
+      const double gap = wall.normal_sign * (p.position[i][wall.axis] - wall.position) - p.radius[i];
+      if (gap < s.model.reach(combined_roughness(p.roughness[i], wall.roughness)) + skin_) {
+        p_list.push_back(static_cast<Index>(i));
+        w_list.push_back(static_cast<Index>(w));
+      }
+    }
+    s.incidence.wall_start[i + 1] = static_cast<Index>(p_list.size());
+  }
+  fresh.resize(p_list.size(), s.model.has_rolling());
+  for (std::size_t k = 0; k < p_list.size(); ++k) {
+    fresh.first[k] = p_list[k];
+    fresh.second[k] = w_list[k];
+    fresh.clear(k);
+  }
+  fresh.carry_from(s.wall_pairs);
+  s.wall_pairs = std::move(fresh);
+  // The law checks each rough sphere-wall pair as it does sphere pairs (eq. 18's mu range).
+  std::visit(
+      [&](const auto& law) {
+        for (std::size_t k = 0; k < s.wall_pairs.size(); ++k) {
+          const ContactConstants cc = wall_constants(s, s.wall_pairs.first[k], s.wall_pairs.second[k]);
+          law.check_pair({cc.roughness, cc.effective_radius, s.pair_table[cc.properties].effective_modulus});
+        }
+      },
+      s.model.normal);
+}
+
+void build_incidence(State& s) {
+  const std::size_t n = s.particles.size();
+  const ContactSet& c = s.pairs;
+  Incidence& inc = s.incidence;
+  inc.start.assign(n + 1, 0);
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    ++inc.start[c.first[k] + 1];
+    ++inc.start[c.second[k] + 1];
+  }
+  for (std::size_t p = 0; p < n; ++p) inc.start[p + 1] += inc.start[p];
+  inc.entries.resize(2 * c.size());
+  std::vector<Index> fill(inc.start.begin(), inc.start.end() - 1);
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    inc.entries[fill[c.first[k]]++] = static_cast<Index>(2 * k);
+    inc.entries[fill[c.second[k]]++] = static_cast<Index>(2 * k + 1);
+  }
+}
+
+}  // namespace sdem

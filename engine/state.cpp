@@ -1,0 +1,157 @@
+#include "engine/state.hpp"
+
+#include "engine/core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace sdem {
+
+void validate(const State& s) {
+  if (s.materials.empty()) throw InputError("materials: at least one material is required");
+  for (std::size_t m = 0; m < s.materials.size(); ++m) {
+    validate(s.materials[m], "materials/" + std::to_string(m));
+  }
+  const std::size_t n = s.particles.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string where = "particle " + std::to_string(s.particles.id[i]);
+    if (!(s.particles.radius[i] > 0.0) || !std::isfinite(s.particles.radius[i]))
+      throw InputError(where + ": radius must be > 0 m (got " + to_text(s.particles.radius[i]) + ")");
+    if (!(s.particles.mass[i] > 0.0) || !std::isfinite(s.particles.mass[i]))
+      throw InputError(where + ": mass must be > 0 kg (got " + to_text(s.particles.mass[i]) +
+                       "); check the material density");
+    if (!(s.particles.roughness[i] >= 0.0))
+      throw InputError(where + ": roughness must be >= 0 m (got " + to_text(s.particles.roughness[i]) + ")");
+    if (s.particles.material[i] >= s.materials.size())
+      throw InputError(where + ": material index " + std::to_string(s.particles.material[i]) +
+                       " is undefined (" + std::to_string(s.materials.size()) + " materials)");
+    if (!s.particles.position[i].allFinite())
+      throw InputError(where + ": position is not finite");
+  }
+  for (int k = 0; k < 3; ++k) {
+    if (s.domain.periodic[k] && !(s.domain.length[k] > 0.0))
+      throw InputError(std::string("domain/length/") + "xyz"[k] + ": must be > 0 m on a periodic axis");
+  }
+  for (std::size_t w = 0; w < s.walls.size(); ++w) {
+    const Wall& wall = s.walls[w];
+    const std::string where = "walls/" + std::to_string(w);
+    if (wall.axis < 0 || wall.axis > 2) throw InputError(where + "/axis: must be 0, 1 or 2");
+    if (wall.normal_sign != 1 && wall.normal_sign != -1)
+      throw InputError(where + "/normal_sign: must be +1 or -1");
+    if (s.domain.periodic[wall.axis])
+      throw InputError(where + "/axis: a wall cannot lie across a periodic axis");
+    if (wall.material >= s.materials.size()) throw InputError(where + "/material: undefined material");
+    if (!(wall.roughness >= 0.0)) throw InputError(where + "/roughness: must be >= 0 m");
+    if (!(wall.max_speed > 0.0)) throw InputError(where + "/max_speed: must be > 0 m/s");
+  }
+}
+
+ContactConstants pair_constants(const State& s, Index a, Index b) {
+  const Particles& p = s.particles;
+  ContactConstants c{};
+  c.effective_radius = effective_radius(p.radius[a], p.radius[b]);
+  c.effective_mass = effective_mass(p.mass[a], p.mass[b]);
+  c.roughness = combined_roughness(p.roughness[a], p.roughness[b]);
+  c.properties = p.material[a] * s.pair_table.count() + p.material[b];
+  c.reach = s.model.reach(c.roughness);
+  return c;
+}
+
+ContactConstants wall_constants(const State& s, Index p, Index w) {
+  const Particles& q = s.particles;
+  ContactConstants c{};
+  c.effective_radius = q.radius[p];  // the wall: infinite radius and mass
+  c.effective_mass = q.mass[p];
+  c.roughness = combined_roughness(q.roughness[p], s.walls[w].roughness);
+  c.properties = q.material[p] * s.pair_table.count() + s.walls[w].material;
+  c.reach = s.model.reach(c.roughness);
+  return c;
+}
+
+NormalResult normal_response(const State& s, const ContactConstants& c, double overlap) {
+  const PairGeometry g{c.roughness, c.effective_radius, s.pair_table[c.properties].effective_modulus};
+  return std::visit([&](const auto& law) { return law.evaluate(kinematics(law, g, overlap)); }, s.model.normal);
+}
+
+double damping_coefficient(const State& s, const ContactConstants& c, double stiffness) {
+  return s.pair_table[c.properties].damping_ratio * std::sqrt(c.effective_mass * stiffness);
+}
+
+Vec3 pair_normal(const State& s, std::size_t k) {
+  const Vec3 d = s.domain.minimum_image(s.particles.position[s.pairs.first[k]] - s.particles.position[s.pairs.second[k]]);
+  return d.normalized();
+}
+
+Vec3 wall_normal(const State& s, std::size_t k) {
+  const Wall& w = s.walls[s.wall_pairs.second[k]];
+  Vec3 n = Vec3::Zero();
+  n[w.axis] = w.normal_sign;
+  return n;
+}
+
+TimeStepEstimate time_step_estimate(const State& s) {
+  TimeStepEstimate e{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  for (std::size_t i = 0; i < s.particles.size(); ++i) {
+    const Material& m = s.materials[s.particles.material[i]];
+    const double g = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
+    const double t = kPi * s.particles.radius[i] * std::sqrt(m.density / g) /
+                     (0.1631 * m.poisson_ratio + 0.8766);
+    e.rayleigh = std::min(e.rayleigh, t);
+  }
+  auto contact = [&](const ContactConstants& c, double overlap) {
+    const double k = normal_response(s, c, overlap).stiffness;
+    if (k > 0.0) e.contact = std::min(e.contact, 2.0 * std::sqrt(c.effective_mass / k));
+  };
+  for (std::size_t k = 0; k < s.pairs.size(); ++k)
+    if (s.pairs.regime[k] != ContactCase::none)
+      contact(pair_constants(s, s.pairs.first[k], s.pairs.second[k]), s.pairs.overlap[k]);
+  for (std::size_t k = 0; k < s.wall_pairs.size(); ++k)
+    if (s.wall_pairs.regime[k] != ContactCase::none)
+      contact(wall_constants(s, s.wall_pairs.first[k], s.wall_pairs.second[k]), s.wall_pairs.overlap[k]);
+  return e;
+}
+
+SampleBox sample_box(const State& s) {
+  SampleBox box{Vec3::Zero(), Vec3::Zero()};
+  for (int q = 0; q < 3; ++q) {
+    if (s.domain.periodic[q]) {
+      box.lo[q] = s.domain.lo[q];
+      box.length[q] = s.domain.length[q];
+      continue;
+    }
+    double lo = std::numeric_limits<double>::quiet_NaN(), hi = lo;
+    for (const Wall& w : s.walls) {
+      if (w.axis != q) continue;
+      if (w.normal_sign > 0) lo = std::isnan(lo) ? w.position : std::max(lo, w.position);
+      else hi = std::isnan(hi) ? w.position : std::min(hi, w.position);
+    }
+    if (std::isnan(lo) || std::isnan(hi)) {
+      double mn = std::numeric_limits<double>::max(), mx = -mn;
+      for (std::size_t p = 0; p < s.particles.size(); ++p) {
+        mn = std::min(mn, s.particles.position[p][q] - s.particles.radius[p]);
+        mx = std::max(mx, s.particles.position[p][q] + s.particles.radius[p]);
+      }
+      if (std::isnan(lo)) lo = mn;
+      if (std::isnan(hi)) hi = mx;
+    }
+    box.lo[q] = lo;
+    box.length[q] = hi - lo;
+  }
+  return box;
+}
+
+double wall_area(const State& s, std::size_t w) {
+  const SampleBox box = sample_box(s);
+  const int q = s.walls[w].axis;
+  return box.length[(q + 1) % 3] * box.length[(q + 2) % 3];
+}
+
+double wall_stress(const State& s, std::size_t w) {
+  if (s.wall_force.size() != s.walls.size()) return 0.0;
+  const Wall& wall = s.walls[w];
+  return -wall.normal_sign * s.wall_force[w][wall.axis] / wall_area(s, w);
+}
+
+}  // namespace sdem
