@@ -24,7 +24,7 @@ Simulation::Simulation(Particles particles, Domain domain, std::vector<Material>
   state_.model = std::move(model);
   state_.walls = std::move(walls);
   validate(state_);
-  state_.pair_table = PairTable(state_.materials);
+  state_.material_pairs = PairTable(state_.materials);
   if (!(config_.local_damping >= 0.0 && config_.local_damping < 1.0))
     throw InputError("local_damping: must be in [0, 1) (got " + to_text(config_.local_damping) + ")");
   if (!(config_.time_step >= 0.0)) throw InputError("time_step: must be >= 0 s (0 = automatic)");
@@ -79,7 +79,7 @@ void Simulation::set_materials(std::vector<Material> materials) {
                      std::to_string(state_.materials.size()));
   for (std::size_t m = 0; m < materials.size(); ++m) validate(materials[m], "materials/" + std::to_string(m));
   state_.materials = std::move(materials);
-  state_.pair_table = PairTable(state_.materials);
+  state_.material_pairs = PairTable(state_.materials);
   // The law's per-pair terms depend on E*: refill them for the current pairs.
   if (initialised_) fill_pair_terms(state_, *parallel_);
 }
@@ -131,11 +131,11 @@ void Simulation::evaluate_forces(bool kick) {
   if (!kick || packed_.stale) pack(s.particles, packed_, *parallel_);
   const Particles& p = s.particles;
   const detail::PairKernel pk{packed_.x_data(), packed_.v_data(), packed_.w_data(), p.material.data(),
-                              length, inv_length, rate, &s.pair_table, s.dt, &s.pairs,
+                              length, inv_length, rate, &s.material_pairs, s.dt, &s.pairs,
                               direct ? s.particles.force.data() : nullptr, direct ? s.particles.torque.data() : nullptr};
   const detail::WallKernel wk{p.position.data(), p.velocity.data(), p.angular_velocity.data(), p.radius.data(),
                               p.mass.data(),     p.roughness.data(), p.material.data(), s.walls.data(),
-                              &s.pair_table,     s.dt,               &s.wall_pairs};
+                              &s.material_pairs,     s.dt,               &s.wall_pairs};
   std::visit(
       [&](const auto& normal, const auto& rolling) {
         if (direct) pk.run(normal, rolling, 0, s.pairs.size());

@@ -66,7 +66,7 @@ class Simulation {
   const Vec3& wall_force(std::size_t w) const { return state_.wall_force[w]; }
 
   const std::vector<Material>& materials() const noexcept { return state_.materials; }
-  const PairTable& pair_table() const noexcept { return state_.pair_table; }
+  const PairTable& material_pairs() const noexcept { return state_.material_pairs; }
   const ContactModel& model() const noexcept { return state_.model; }
   const SimulationConfig& config() const noexcept { return config_; }
   const ContactSet& pair_contacts() const noexcept { return state_.pairs; }

@@ -54,7 +54,7 @@ ContactConstants pair_constants(const State& s, Index a, Index b) {
   c.effective_radius = effective_radius(p.radius[a], p.radius[b]);
   c.effective_mass = effective_mass(p.mass[a], p.mass[b]);
   c.roughness = combined_roughness(p.roughness[a], p.roughness[b]);
-  c.properties = p.material[a] * s.pair_table.count() + p.material[b];
+  c.properties = p.material[a] * s.material_pairs.count() + p.material[b];
   c.reach = s.model.reach(c.roughness);
   return c;
 }
@@ -65,18 +65,18 @@ ContactConstants wall_constants(const State& s, Index p, Index w) {
   c.effective_radius = q.radius[p];  // the wall: infinite radius and mass
   c.effective_mass = q.mass[p];
   c.roughness = combined_roughness(q.roughness[p], s.walls[w].roughness);
-  c.properties = q.material[p] * s.pair_table.count() + s.walls[w].material;
+  c.properties = q.material[p] * s.material_pairs.count() + s.walls[w].material;
   c.reach = s.model.reach(c.roughness);
   return c;
 }
 
 NormalResult normal_response(const State& s, const ContactConstants& c, double overlap) {
-  const PairGeometry g{c.roughness, c.effective_radius, s.pair_table[c.properties].effective_modulus};
+  const PairGeometry g{c.roughness, c.effective_radius, s.material_pairs[c.properties].effective_modulus};
   return std::visit([&](const auto& law) { return law.evaluate(kinematics(law, g, overlap)); }, s.model.normal);
 }
 
 double damping_coefficient(const State& s, const ContactConstants& c, double stiffness) {
-  return s.pair_table[c.properties].damping_ratio * std::sqrt(c.effective_mass * stiffness);
+  return s.material_pairs[c.properties].damping_ratio * std::sqrt(c.effective_mass * stiffness);
 }
 
 Vec3 pair_normal(const State& s, std::size_t k) {

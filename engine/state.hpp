@@ -33,7 +33,7 @@ struct State {
   std::vector<Wall> walls;
   std::array<CellServo, 3> cell_servo{};  ///< stress control of the periodic axes
   std::vector<Material> materials;
-  PairTable pair_table;  ///< from `materials`
+  PairTable material_pairs;  ///< from `materials`
   ContactModel model;
   ContactSet pairs;       ///< sphere-sphere candidate pairs (Verlet list) with history
   ContactSet wall_pairs;  ///< sphere-wall candidates with history

@@ -65,7 +65,7 @@ inline double hertz_elastic_energy(const Simulation& sim) {
   double e = 0.0;
   auto add = [&](const ContactConstants& cc, double d) {
     if (d <= 0.0) return;
-    const PairProperties& pp = sim.pair_table()[cc.properties];
+    const PairProperties& pp = sim.material_pairs()[cc.properties];
     e += 2.0 / 5.0 * 4.0 / 3.0 * pp.effective_modulus * std::sqrt(cc.effective_radius) * std::pow(d, 2.5);
   };
   const ContactSet& c = sim.pair_contacts();

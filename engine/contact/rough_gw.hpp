@@ -20,7 +20,7 @@ struct RoughGwNormal {
   static constexpr std::string_view kName = "rough-gw";
   static constexpr bool kUsesRoughness = true;
   static constexpr int kPairTerms = 2;         ///< 1 / sigma [1/m] and 4/3 E* sqrt(R* sigma) [N/m]
-  static constexpr double kReachSigmas = 3.0;  ///< interaction starts at a gap of 3 sigma (eq. 43)
+  static constexpr double kReachSigmas = kGapSigmas;  ///< interaction starts at a gap of 3 sigma (eq. 43)
 
   /// Validates the parameters (InputError naming `where`/field) and builds the coefficients.
   explicit RoughGwNormal(const Params& p = {}, const std::string& where = "contact")
@@ -161,18 +161,19 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const T ph_sigma = dph * s;
   const T p12 = c.d0 + ap * (c.d1 + ap * c.d2);
   const T dp12 = c.d1 + 2.0 * ap * c.d2;
-  const T u = ap * (-1.0 / 3.0);  // (alpha' / -3), 1 at alpha' = -3
+  const T u = ap * (-1.0 / kGapSigmas);  // (alpha' / -3), 1 at alpha' = -3
+  static_assert(kFloorPower == 16, "u15 and u16 below are the powers kFloorPower - 1 and kFloorPower");
   const T u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u, u16 = u8 * u8;
   const T p13_raw = c.e0 + ap * (c.e1 + ap * (c.e2 + ap * (c.e3 + ap * c.e4)));
   const T dp13_raw = c.e1 + ap * (2.0 * c.e2 + ap * (3.0 * c.e3 + ap * 4.0 * c.e4));
   const T p13_corr = p13_raw - c.case3_floor * u16;
-  const T dp13_corr = dp13_raw + c.case3_floor * 16.0 / 3.0 * u15;
+  const T dp13_corr = dp13_raw + c.case3_floor * kFloorPower / kGapSigmas * u15;
   const auto flat0 = (ap >= c.flat_from[0]) & (ap <= c.flat_to[0]);
   const auto flat1 = (ap >= c.flat_from[1]) & (ap <= c.flat_to[1]);
   const T p13 = select(flat0, constant<T>(c.flat_value[0]),
                        select(flat1, constant<T>(c.flat_value[1]), p13_corr));
   const T dp13 = select(flat0 | flat1, zero, dp13_corr);
-  const auto in_reach = ap > -3.0;
+  const auto in_reach = ap > -kGapSigmas;
 
   T force = select(touching, ph_sigma * p12, ph_sigma * p13);
   T stiff = select(touching, dph * dp12, dph * dp13);

@@ -98,7 +98,8 @@ double RoughPolynomials::case3(double a) const noexcept {
   return corrected_case3(a);
 }
 double RoughPolynomials::corrected_case3(double a) const noexcept {
-  const double u = a * (-1.0 / 3.0);
+  const double u = a * (-1.0 / kGapSigmas);
+  static_assert(kFloorPower == 16, "u8 * u8 below is the power kFloorPower");
   const double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4;
   return raw_case3(a) - case3_floor * (u8 * u8);
 }
@@ -132,7 +133,7 @@ RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const st
   // Continuity at delta = -3 sigma: P13*(-3) must be 0; the tables give |P13*(-3)| <= 0.005. The
   // value is removed with the weight (alpha'/-3)^16, which is 1 at -3, 0.01 at -2.25 and 1.5e-5
   // at -1.5, so the tabulated values away from -3 are untouched.
-  p.case3_floor = p.raw_case3(-3.0);
+  p.case3_floor = p.raw_case3(-kGapSigmas);
   // Monotone envelope of case III: the running maximum of P13* from -3 upwards. Where the
   // quartic dips (mu = 1 between -3 and -2.4, mu = 4 around -2.4), P13* is held at its last
   // maximum until the curve climbs back to it. Found on a fine grid, refined by bisection.
@@ -142,8 +143,8 @@ RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const st
     p.flat_value[i] = 0.0;
   }
   const int n_grid = 1500;
-  auto grid = [&](int i) { return -3.0 + 3.0 * i / n_grid; };
-  double best = p.corrected_case3(-3.0), best_at = -3.0;
+  auto grid = [&](int i) { return -kGapSigmas + kGapSigmas * i / n_grid; };
+  double best = p.corrected_case3(-kGapSigmas), best_at = -kGapSigmas;
   int dips = 0;
   for (int i = 1; i <= n_grid && dips < 2; ++i) {
     const double v = p.corrected_case3(grid(i));
@@ -154,7 +155,7 @@ RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const st
     }
     // Refine the local maximum between the grid points around best_at (ternary search).
     {
-      double lo = std::max(-3.0, best_at - 3.0 / n_grid), hi = grid(i);
+      double lo = std::max(-kGapSigmas, best_at - kGapSigmas / n_grid), hi = grid(i);
       for (int it = 0; it < 100; ++it) {
         const double m1 = lo + (hi - lo) / 3.0, m2 = hi - (hi - lo) / 3.0;
         (p.corrected_case3(m1) < p.corrected_case3(m2) ? lo : hi) = (p.corrected_case3(m1) < p.corrected_case3(m2) ? m1 : m2);

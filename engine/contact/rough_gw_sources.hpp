@@ -21,6 +21,11 @@ enum class RoughCoefficients {
   gw_solver,    ///< sdem's own solution of the modified G-W model (engine/gw/default_table.csv), any mu in its range
 };
 
+/// Eq. 43 acts from a gap of kGapSigmas sigma: case III spans alpha' in (-kGapSigmas, 0].
+inline constexpr double kGapSigmas = 3.0;
+/// P13*(-3) is removed with the weight (alpha' / -3)^kFloorPower (docs/PHYSICS.md, "Continuity").
+inline constexpr int kFloorPower = 16;
+
 /// The names of the sources, in the order of the enum.
 inline constexpr std::array<std::string_view, 3> kRoughCoefficientNames = {"table", "closed-form", "gw-solver"};
 

@@ -8,16 +8,16 @@ namespace sdem {
 
 void ContactUpdate::initialise(const State& s, double skin) {
   const Particles& p = s.particles;
-  double r_min = std::numeric_limits<double>::max(), r_max = 0.0, s_max = 0.0;
+  double r_min = std::numeric_limits<double>::max(), r_max = 0.0, roughness_max = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
     r_min = std::min(r_min, p.radius[i]);
     r_max = std::max(r_max, p.radius[i]);
-    s_max = std::max(s_max, p.roughness[i]);
+    roughness_max = std::max(roughness_max, p.roughness[i]);
   }
   if (p.size() == 0) r_min = r_max = 0.0;
   skin_ = skin > 0.0 ? skin : 0.25 * r_min;
-  // sqrt(2) s_max bounds the combined roughness of any pair (eq. 8).
-  max_cutoff_ = 2.0 * r_max + s.model.reach(std::sqrt(2.0) * s_max) + skin_;
+  // sqrt(2) roughness_max bounds the combined roughness of any pair (eq. 8).
+  max_cutoff_ = 2.0 * r_max + s.model.reach(std::sqrt(2.0) * roughness_max) + skin_;
 }
 
 bool ContactUpdate::needs_rebuild(const State& s) const {
@@ -64,9 +64,9 @@ void reorder(State& s, const std::vector<Index>& order) {
 
 void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel) {
   const auto& r = s.particles.radius;
-  const auto& sigma = s.particles.roughness;
+  const auto& roughness = s.particles.roughness;
   neighbors_.build(s.particles.position, s.domain, max_cutoff_, [&](Index a, Index b) {
-    return r[a] + r[b] + s.model.reach(combined_roughness(sigma[a], sigma[b])) + skin_;
+    return r[a] + r[b] + s.model.reach(combined_roughness(roughness[a], roughness[b])) + skin_;
   });
   ContactSet fresh;
   const std::size_t n = neighbors_.size();
@@ -102,7 +102,7 @@ void fill_pair_terms(State& s, Parallel& parallel) {
           parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
             for (std::size_t k = begin; k < end; ++k) {
               const ContactConstants cc = pair_constants(s, c.first[k], c.second[k]);
-              const PairGeometry g{cc.roughness, cc.effective_radius, s.pair_table[cc.properties].effective_modulus};
+              const PairGeometry g{cc.roughness, cc.effective_radius, s.material_pairs[cc.properties].effective_modulus};
               c.roughness[k] = g.roughness;
               law.check_pair(g);
               const auto terms = law.pair_terms(g);
@@ -144,7 +144,7 @@ void ContactUpdate::rebuild_wall_pairs(State& s) const {
       [&](const auto& law) {
         for (std::size_t k = 0; k < s.wall_pairs.size(); ++k) {
           const ContactConstants cc = wall_constants(s, s.wall_pairs.first[k], s.wall_pairs.second[k]);
-          law.check_pair({cc.roughness, cc.effective_radius, s.pair_table[cc.properties].effective_modulus});
+          law.check_pair({cc.roughness, cc.effective_radius, s.material_pairs[cc.properties].effective_modulus});
         }
       },
       s.model.normal);

@@ -5,7 +5,7 @@
 namespace sdem {
 
 void Particles::add(Index user_id, const Vec3& x, double r, double density, Index material_index,
-                    double sigma) {
+                    double roughness) {
   const double m = density * 4.0 / 3.0 * kPi * r * r * r;
   position.push_back(x);
   velocity.push_back(Vec3::Zero());
@@ -15,7 +15,7 @@ void Particles::add(Index user_id, const Vec3& x, double r, double density, Inde
   radius.push_back(r);
   mass.push_back(m);
   inertia.push_back(0.4 * m * r * r);
-  roughness.push_back(sigma);
+  this->roughness.push_back(roughness);
   material.push_back(material_index);
   id.push_back(user_id);
 }

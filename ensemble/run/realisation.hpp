@@ -1,6 +1,7 @@
 #pragma once
-/// One realisation of one case: a pure function of the case's spec, the study seed, the case
-/// index and the replicate index. Random streams are keyed by (seed, case, replicate, stream);
+/// One realisation of one case: its records are a function of the case's spec, the study seed,
+/// the case index and the replicate index alone (its one side effect: the VTK snapshots the spec
+/// asks for, written to spec.vtk_directory). Random streams are keyed by (seed, case, replicate, stream);
 /// in a paired study (the default) the case index is left out of the key, so replicate r draws
 /// the same sizes, positions and roughness factors in every case.
 #include "engine/loading/laboratory.hpp"

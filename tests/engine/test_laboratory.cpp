@@ -57,8 +57,8 @@ TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[la
   CHECK(last.porosity > 0.3);
   CHECK(last.porosity < 0.5);
   // The test's friction is back after the preparation.
-  CHECK(lab.simulation().pair_table()(0, 0).friction == 0.3);
-  CHECK(lab.simulation().pair_table()(0, 1).friction == 0.0);
+  CHECK(lab.simulation().material_pairs()(0, 0).friction == 0.3);
+  CHECK(lab.simulation().material_pairs()(0, 1).friction == 0.0);
 }
 
 TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "[laboratory][oedometer]") {
