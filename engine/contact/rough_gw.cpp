@@ -13,13 +13,13 @@ NormalResult RoughGwNormal::evaluate_gw(const NormalKinematics& k) const noexcep
     const double ah = std::sqrt(k.effective_radius * dh);
     return {4.0 / 3.0 * k.effective_modulus * ah * dh, 2.0 * k.effective_modulus * ah, ah, delta > 0.0 ? 1.0 : 0.0};
   }
-  const double ap = delta * k.terms[0];
+  const double ap = delta * k.terms[kInvRoughness];
   if (!(ap > -kReachSigmas)) return {0.0, 0.0, 0.0, 0.0};  // eq. 43: no force beyond a gap of 3 sigma
   const gw::Table& t = *source_.gw_table;
   const gw::Table::Value v = source_.gw_curve ? t.evaluate(ap, *source_.gw_curve)
                                               : t.evaluate(ap, t.blend(pair_mu(sigma, k.effective_radius)));
   // P = P_H(sigma) f(alpha') (eq. 20), dP/d delta = 4/3 E* sqrt(R* sigma) df/d alpha'.
-  const double dph = k.terms[1];
+  const double dph = k.terms[kSigmaStiffness];
   const double stiffness = dph * v.slope;
   const double regime = ap >= 1.0 ? 1.0 : (ap > 0.0 ? 2.0 : 3.0);
   return {dph * sigma * v.force, stiffness, stiffness * (0.5 / k.effective_modulus), regime};

@@ -19,7 +19,9 @@ struct RoughGwNormal {
   using Params = RoughGwParams;
   static constexpr std::string_view kName = "rough-gw";
   static constexpr bool kUsesRoughness = true;
-  static constexpr int kPairTerms = 2;         ///< 1 / sigma [1/m] and 4/3 E* sqrt(R* sigma) [N/m]
+  static constexpr int kPairTerms = 2;  ///< its per-pair terms, by name:
+  static constexpr int kInvRoughness = 0;    ///< 1 / sigma [1/m]
+  static constexpr int kSigmaStiffness = 1;  ///< 4/3 E* sqrt(R* sigma) [N/m], dP_H(sigma)/d alpha' / sigma
   static constexpr double kReachSigmas = kGapSigmas;  ///< interaction starts at a gap of 3 sigma (eq. 43)
 
   /// Validates the parameters (InputError naming `where`/field) and builds the coefficients.
@@ -51,7 +53,10 @@ struct RoughGwNormal {
   /// pair (sigma = 1 m for a smooth pair, whose terms are unused).
   static std::array<double, kMaxPairTerms> pair_terms(const PairGeometry& g) noexcept {
     const double s = g.roughness > 0.0 ? g.roughness : 1.0;
-    return {1.0 / s, 4.0 / 3.0 * g.effective_modulus * std::sqrt(g.effective_radius * s)};
+    std::array<double, kMaxPairTerms> terms{};
+    terms[kInvRoughness] = 1.0 / s;
+    terms[kSigmaStiffness] = 4.0 / 3.0 * g.effective_modulus * std::sqrt(g.effective_radius * s);
+    return terms;
   }
 
   /// Eq. 43 with the continuity treatment. sigma = 0: exactly the Hertz law.
@@ -85,14 +90,14 @@ struct RoughGwNormal {
   /// scalar path runs the same template, so the same bits).
   NormalResultT<simd::Real> evaluate_gw_vector(const NormalKinematicsT<simd::Real>& k) const noexcept {
     using T = simd::Real;
-    const T ap = k.overlap * k.terms[0];
+    const T ap = k.overlap * k.terms[kInvRoughness];
     T f, slope;
     gw::detail::interpolate(source_.gw_view, ap, f, slope);
     const auto in_reach = ap > -kReachSigmas;
     const T zero = constant<T>(0.0);
-    const T stiffness = select(in_reach, k.terms[1] * slope, zero);
+    const T stiffness = select(in_reach, k.terms[kSigmaStiffness] * slope, zero);
     const T regime = select(ap >= 1.0, constant<T>(1.0), select(ap > 0.0, constant<T>(2.0), constant<T>(3.0)));
-    return {select(in_reach, k.terms[1] * k.roughness * f, zero), stiffness, stiffness * (0.5 / k.effective_modulus),
+    return {select(in_reach, k.terms[kSigmaStiffness] * k.roughness * f, zero), stiffness, stiffness * (0.5 / k.effective_modulus),
             select(in_reach, regime, zero)};
   }
 
@@ -143,7 +148,7 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
 
   const T s = select(rough, sigma, one);  // avoids 0/0 in smooth lanes
   // Pair terms (pair_terms): 1 / sigma and 4/3 E* sqrt(R* sigma).
-  const T inv_s = k.terms[0], dph = k.terms[1];
+  const T inv_s = k.terms[kInvRoughness], dph = k.terms[kSigmaStiffness];
   // Case I, delta >= sigma: P = P_H(delta) P11*(alpha), alpha = sigma / delta (eq. 38).
   const auto case1 = delta >= s;
   const T d1 = select(case1, delta, s);

@@ -1,5 +1,5 @@
 // One set of property tests for every normal law (contact/laws.hpp): a law added to the
-// registration table is added to kLaws below and must pass all of them. The references are
+// registration table is added to Laws below and must pass all of them. The references are
 // independent of the laws' code: Hertz's formula, finite differences of the law's own force,
 // Newton's third law and momentum conservation in the engine, and the scalar path for the
 // vector path.
@@ -12,6 +12,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <tuple>
 
 using namespace sdem;
 
@@ -58,12 +59,14 @@ std::vector<double> overlaps(const Law& law, double sigma = kSigma) {
 
 }  // namespace
 
-#define SDEM_LAWS Hertz, (Rough<RoughCoefficients::table, 10>), (Rough<RoughCoefficients::table, 1>), \
-                  (Rough<RoughCoefficients::table, 4>), (Rough<RoughCoefficients::closed_form, 10>),   \
-                  (Rough<RoughCoefficients::gw_solver, 10>), (Rough<RoughCoefficients::gw_solver, 60>), RoughEq18
+// Every law of the registration table, with the coefficient sources and mu values whose curves
+// differ in kind (mu = 1 and 4: the monotone envelope's flat parts; mu = 60: beyond the paper).
+using Laws = std::tuple<Hertz, Rough<RoughCoefficients::table, 10>, Rough<RoughCoefficients::table, 1>,
+                        Rough<RoughCoefficients::table, 4>, Rough<RoughCoefficients::closed_form, 10>,
+                        Rough<RoughCoefficients::gw_solver, 10>, Rough<RoughCoefficients::gw_solver, 60>, RoughEq18>;
 
-TEMPLATE_TEST_CASE("Every law: continuous force, the stiffness its derivative, non-decreasing, never attractive",
-                   "[contact][laws]", SDEM_LAWS) {
+TEMPLATE_LIST_TEST_CASE("Every law: continuous force, the stiffness its derivative, non-decreasing, never attractive",
+                   "[contact][laws]", Laws) {
   const auto law = TestType::make();
   const std::vector<double> x = overlaps(law);
   for (std::size_t i = 0; i + 1 < x.size(); ++i) {
@@ -79,8 +82,8 @@ TEMPLATE_TEST_CASE("Every law: continuous force, the stiffness its derivative, n
   }
 }
 
-TEMPLATE_TEST_CASE("Every law: no force beyond its reach, a contact inside it, Hertz's contact radius",
-                   "[contact][laws]", SDEM_LAWS) {
+TEMPLATE_LIST_TEST_CASE("Every law: no force beyond its reach, a contact inside it, Hertz's contact radius",
+                   "[contact][laws]", Laws) {
   const auto law = TestType::make();
   const double reach = law.reach(kSigma);
   for (double gap : {reach * 1.0001 + 1e-12, 2.0 * reach + 1e-9, 1e-3}) {
@@ -99,8 +102,7 @@ TEMPLATE_TEST_CASE("Every law: no force beyond its reach, a contact inside it, H
   }
 }
 
-TEMPLATE_TEST_CASE("Every law: Hertz for smooth pairs, and tends to Hertz deep in contact (eq. 39)", "[contact][laws]",
-                   SDEM_LAWS) {
+TEMPLATE_LIST_TEST_CASE("Every law: Hertz for smooth pairs, and tends to Hertz deep in contact (eq. 39)", "[contact][laws]", Laws) {
   const auto law = TestType::make();
   for (double d : {1e-7, 3e-6, 4e-5}) {
     INFO(TestType::kLabel << ": smooth pair at overlap " << d);
@@ -113,8 +115,7 @@ TEMPLATE_TEST_CASE("Every law: Hertz for smooth pairs, and tends to Hertz deep i
   CHECK(at(law, deep).force == Approx(hertz_force(deep)).epsilon(3.5 / 2000.0));
 }
 
-TEMPLATE_TEST_CASE("Every law: four contacts at once give each contact's scalar bits", "[contact][laws][simd]",
-                   SDEM_LAWS) {
+TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's scalar bits", "[contact][laws][simd]", Laws) {
   const auto law = TestType::make();
   for (bool mixed : {false, true}) {  // mixed: one smooth lane among rough ones
     for (double base = -3.4; base < 8.0; base += 0.173) {
@@ -150,8 +151,8 @@ TEMPLATE_TEST_CASE("Every law: four contacts at once give each contact's scalar 
   }
 }
 
-TEMPLATE_TEST_CASE("Every law in the engine: equal and opposite forces whichever sphere comes first",
-                   "[contact][laws][simulation]", SDEM_LAWS) {
+TEMPLATE_LIST_TEST_CASE("Every law in the engine: equal and opposite forces whichever sphere comes first",
+                   "[contact][laws][simulation]", Laws) {
   // Two unequal spheres pressed together obliquely, with spin: the pair's force on the first is
   // minus its force on the second (Newton's third law: momentum is conserved), and numbering the
   // spheres the other way round gives the same forces, bit for bit.
