@@ -25,10 +25,12 @@ int main(int argc, char** argv) {
   const int cases = argc > 2 ? std::atoi(argv[2]) : 4;
   const int replicates = argc > 3 ? std::atoi(argv[3]) : 2500;
   const int points = argc > 4 ? std::atoi(argv[4]) : 100;
-  nlohmann::json doc = {{"name", "bands-scale"}, {"realisations", replicates},
-                        {"stages", {{{"type", "isotropic"}}, {{"type", "oedometer"}, {"final_strain", 0.2},
-                                                              {"record_every", 0.2 / (points - 1)}}}},
-                        {"sweep", {{"/roughness/relative", nlohmann::json::array()}}}};
+  nlohmann::json doc = {
+      {"name", "bands-scale"},
+      {"realisations", replicates},
+      {"stages",
+       {{{"type", "isotropic"}}, {{"type", "oedometer"}, {"final_strain", 0.2}, {"record_every", 0.2 / (points - 1)}}}},
+      {"sweep", {{"/roughness/relative", nlohmann::json::array()}}}};
   for (int c = 0; c < cases; ++c) doc["sweep"]["/roughness/relative"].push_back(0.0025 * c);
   std::vector<std::string> errors;
   const StudySpec spec = parse_study(doc, errors);
@@ -58,7 +60,7 @@ int main(int argc, char** argv) {
       store.write(c, r, 1, &res, "", 1.0);
     }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("%s: %d cases x %d realisations x %d records x %zu quantities in %.1f s\n", out.c_str(), cases, replicates,
-              points, record_quantities().size(), s);
+  std::printf("%s: %d cases x %d realisations x %d records x %zu quantities in %.1f s\n", out.c_str(), cases,
+              replicates, points, record_quantities().size(), s);
   return 0;
 }

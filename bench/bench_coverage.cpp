@@ -12,7 +12,8 @@
 int main(int argc, char** argv) {
   const int replications = argc > 1 ? std::atoi(argv[1]) : 4000;
   const int points = argc > 2 ? std::atoi(argv[2]) : 41;
-  std::printf("| variant | n | simultaneous | +- se | pointwise mean | prediction | mean c | Bonferroni c | methods |\n");
+  std::printf(
+      "| variant | n | simultaneous | +- se | pointwise mean | prediction | mean c | Bonferroni c | methods |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (bool skewed : {false, true}) {
     for (int n : {2, 3, 5, 10, 30, 100}) {
@@ -30,7 +31,9 @@ int main(int argc, char** argv) {
   }
   // The stopping rule: targets that need about 5, 10 and 30 replicates on average (sd of a
   // point 0.01 * sqrt(2); simultaneous over the curve, or the t-interval of one scalar).
-  std::printf("\n| stopping on | minimum | target half-width | mean n at the stop | coverage at the stop | +- se | max reached |\n");
+  std::printf(
+      "\n| stopping on | minimum | target half-width | mean n at the stop | coverage at the stop | +- se | max reached "
+      "|\n");
   std::printf("|---|---|---|---|---|---|---|\n");
   for (int curve_points : {1, points}) {
     for (int minimum : {3, 10}) {

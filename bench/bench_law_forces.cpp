@@ -43,7 +43,8 @@ int main(int argc, char** argv) {
       t[law] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / repeats;
     }
     ratios.push_back(t[1] / t[0]);
-    std::printf("round %d: hertz %.1f us, rough-gw %.1f us, ratio %.3f\n", round + 1, t[0] * 1e6, t[1] * 1e6, t[1] / t[0]);
+    std::printf("round %d: hertz %.1f us, rough-gw %.1f us, ratio %.3f\n", round + 1, t[0] * 1e6, t[1] * 1e6,
+                t[1] / t[0]);
   }
   std::sort(ratios.begin(), ratios.end());
   std::printf("median ratio of the force evaluation, rough-gw / hertz: %.3f\n", ratios[ratios.size() / 2]);

@@ -32,7 +32,8 @@ int main(int argc, char** argv) {
     auto s = std::make_shared<RandomStream>(2018, 0, 0, id);
     return UniformSource([s] { return s->uniform(); });
   };
-  Specimen s = generate_specimen(spec, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
+  Specimen s =
+      generate_specimen(spec, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
   Material m;
   m.youngs_modulus = modulus;
   m.poisson_ratio = 0.3;
@@ -52,9 +53,11 @@ int main(int argc, char** argv) {
   LabRecord last;
   const StageSummary si = lab.isotropic(iso, [&](const LabRecord& r) { last = r; });
   auto t2 = clock();
-  std::printf("generation %.2f s; isotropic %.1f s, %llu steps (dt %.3g s): porosity %.4f, Z %.3f, cases I/II/III %.3f/%.3f/%.3f\n",
-              secs(t0, t1), secs(t1, t2), static_cast<unsigned long long>(si.steps), lab.simulation().time_step(),
-              last.porosity, last.coordination.mean, last.cases.share[0], last.cases.share[1], last.cases.share[2]);
+  std::printf(
+      "generation %.2f s; isotropic %.1f s, %llu steps (dt %.3g s): porosity %.4f, Z %.3f, cases I/II/III "
+      "%.3f/%.3f/%.3f\n",
+      secs(t0, t1), secs(t1, t2), static_cast<unsigned long long>(si.steps), lab.simulation().time_step(),
+      last.porosity, last.coordination.mean, last.cases.share[0], last.cases.share[1], last.cases.share[2]);
   LoadingSpec load;
   load.final_strain = 0.2;
   load.record_every = 0.005;
@@ -64,9 +67,10 @@ int main(int argc, char** argv) {
     ++records;
   });
   auto t3 = clock();
-  std::printf("oedometer %.1f s, %llu steps, %d records, max inertial number %.2e: sigma_zz %.4g Pa, porosity %.4f, "
-              "cases I/II/III %.3f/%.3f/%.3f\n",
-              secs(t2, t3), static_cast<unsigned long long>(so.steps), records, so.max_inertial_number,
-              last.stress_contacts(2, 2), last.porosity, last.cases.share[0], last.cases.share[1], last.cases.share[2]);
+  std::printf(
+      "oedometer %.1f s, %llu steps, %d records, max inertial number %.2e: sigma_zz %.4g Pa, porosity %.4f, "
+      "cases I/II/III %.3f/%.3f/%.3f\n",
+      secs(t2, t3), static_cast<unsigned long long>(so.steps), records, so.max_inertial_number,
+      last.stress_contacts(2, 2), last.porosity, last.cases.share[0], last.cases.share[1], last.cases.share[2]);
   std::printf("total %.1f s\n", secs(t0, t3));
 }

@@ -47,10 +47,11 @@ int main(int argc, char** argv) {
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     rusage u{};
     getrusage(RUSAGE_SELF, &u);
-    std::printf("{\"tiles\": %d, \"particles\": %zu, \"steps\": %d, \"threads\": %d, \"wall_s\": %.4f, "
-                "\"ns_per_particle_step\": %.2f, \"contacts\": %zu, \"peak_rss_mb_so_far\": %.1f}\n",
-                t, n, steps, threads, s, s / (static_cast<double>(n) * steps) * 1e9,
-                sim.pair_contacts().active(), u.ru_maxrss / 1024.0);
+    std::printf(
+        "{\"tiles\": %d, \"particles\": %zu, \"steps\": %d, \"threads\": %d, \"wall_s\": %.4f, "
+        "\"ns_per_particle_step\": %.2f, \"contacts\": %zu, \"peak_rss_mb_so_far\": %.1f}\n",
+        t, n, steps, threads, s, s / (static_cast<double>(n) * steps) * 1e9, sim.pair_contacts().active(),
+        u.ru_maxrss / 1024.0);
     std::fflush(stdout);
   }
 }

@@ -38,8 +38,10 @@ void Simulation::initialise() {
   contacts_.rebuild(state_, *parallel_, config_.reorder);
   packed_.stale = true;
   evaluate_forces(false);
-  if (config_.time_step > 0.0) set_time_step(config_.time_step);
-  else state_.dt = config_.time_step_safety * sdem::time_step_estimate(state_).stable();
+  if (config_.time_step > 0.0)
+    set_time_step(config_.time_step);
+  else
+    state_.dt = config_.time_step_safety * sdem::time_step_estimate(state_).stable();
   update_servos();
 }
 
@@ -130,15 +132,33 @@ void Simulation::evaluate_forces(bool kick) {
   }
   if (!kick || packed_.stale) pack(s.particles, packed_, *parallel_);
   const Particles& p = s.particles;
-  const detail::PairKernel pk{packed_.x_data(), packed_.v_data(), packed_.w_data(), p.material.data(),
-                              length, inv_length, rate, &s.material_pairs, s.dt, &s.pairs,
-                              direct ? s.particles.force.data() : nullptr, direct ? s.particles.torque.data() : nullptr};
-  const detail::WallKernel wk{p.position.data(), p.velocity.data(), p.angular_velocity.data(), p.radius.data(),
-                              p.mass.data(),     p.roughness.data(), p.material.data(), s.walls.data(),
-                              &s.material_pairs,     s.dt,               &s.wall_pairs};
+  const detail::PairKernel pk{packed_.x_data(),
+                              packed_.v_data(),
+                              packed_.w_data(),
+                              p.material.data(),
+                              length,
+                              inv_length,
+                              rate,
+                              &s.material_pairs,
+                              s.dt,
+                              &s.pairs,
+                              direct ? s.particles.force.data() : nullptr,
+                              direct ? s.particles.torque.data() : nullptr};
+  const detail::WallKernel wk{p.position.data(),
+                              p.velocity.data(),
+                              p.angular_velocity.data(),
+                              p.radius.data(),
+                              p.mass.data(),
+                              p.roughness.data(),
+                              p.material.data(),
+                              s.walls.data(),
+                              &s.material_pairs,
+                              s.dt,
+                              &s.wall_pairs};
   std::visit(
       [&](const auto& normal, const auto& rolling) {
-        if (direct) pk.run(normal, rolling, 0, s.pairs.size());
+        if (direct)
+          pk.run(normal, rolling, 0, s.pairs.size());
         else
           parallel_->for_range(s.pairs.size(), kGrain,
                                [&](std::size_t b, std::size_t e) { pk.run(normal, rolling, b, e); });
@@ -172,8 +192,8 @@ void Simulation::update_servos() {
   for (int q = 0; q < 3; ++q) {
     const CellServo& servo = s.cell_servo[q];
     if (!servo.active || !s.domain.periodic[q]) continue;
-    s.domain.strain_rate[q] = servo_cell_rate(servo, sigma(q, q), s.domain.strain_rate[q], response.stiffness[q],
-                                              response.damping[q], s.dt);
+    s.domain.strain_rate[q] =
+        servo_cell_rate(servo, sigma(q, q), s.domain.strain_rate[q], response.stiffness[q], response.damping[q], s.dt);
   }
 }
 

@@ -25,10 +25,9 @@ void validate(const State& s) {
     if (!(s.particles.roughness[i] >= 0.0))
       throw InputError(where + ": roughness must be >= 0 m (got " + to_text(s.particles.roughness[i]) + ")");
     if (s.particles.material[i] >= s.materials.size())
-      throw InputError(where + ": material index " + std::to_string(s.particles.material[i]) +
-                       " is undefined (" + std::to_string(s.materials.size()) + " materials)");
-    if (!s.particles.position[i].allFinite())
-      throw InputError(where + ": position is not finite");
+      throw InputError(where + ": material index " + std::to_string(s.particles.material[i]) + " is undefined (" +
+                       std::to_string(s.materials.size()) + " materials)");
+    if (!s.particles.position[i].allFinite()) throw InputError(where + ": position is not finite");
   }
   for (int k = 0; k < 3; ++k) {
     if (s.domain.periodic[k] && !(s.domain.length[k] > 0.0))
@@ -38,10 +37,8 @@ void validate(const State& s) {
     const Wall& wall = s.walls[w];
     const std::string where = "walls/" + std::to_string(w);
     if (wall.axis < 0 || wall.axis > 2) throw InputError(where + "/axis: must be 0, 1 or 2");
-    if (wall.normal_sign != 1 && wall.normal_sign != -1)
-      throw InputError(where + "/normal_sign: must be +1 or -1");
-    if (s.domain.periodic[wall.axis])
-      throw InputError(where + "/axis: a wall cannot lie across a periodic axis");
+    if (wall.normal_sign != 1 && wall.normal_sign != -1) throw InputError(where + "/normal_sign: must be +1 or -1");
+    if (s.domain.periodic[wall.axis]) throw InputError(where + "/axis: a wall cannot lie across a periodic axis");
     if (wall.material >= s.materials.size()) throw InputError(where + "/material: undefined material");
     if (!(wall.roughness >= 0.0)) throw InputError(where + "/roughness: must be >= 0 m");
     if (!(wall.max_speed > 0.0)) throw InputError(where + "/max_speed: must be > 0 m/s");
@@ -80,7 +77,8 @@ double damping_coefficient(const State& s, const ContactConstants& c, double sti
 }
 
 Vec3 pair_normal(const State& s, std::size_t k) {
-  const Vec3 d = s.domain.minimum_image(s.particles.position[s.pairs.first[k]] - s.particles.position[s.pairs.second[k]]);
+  const Vec3 d =
+      s.domain.minimum_image(s.particles.position[s.pairs.first[k]] - s.particles.position[s.pairs.second[k]]);
   return d.normalized();
 }
 
@@ -96,8 +94,7 @@ TimeStepEstimate time_step_estimate(const State& s) {
   for (std::size_t i = 0; i < s.particles.size(); ++i) {
     const Material& m = s.materials[s.particles.material[i]];
     const double g = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
-    const double t = kPi * s.particles.radius[i] * std::sqrt(m.density / g) /
-                     (0.1631 * m.poisson_ratio + 0.8766);
+    const double t = kPi * s.particles.radius[i] * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
     e.rayleigh = std::min(e.rayleigh, t);
   }
   auto contact = [&](const ContactConstants& c, double overlap) {
@@ -124,8 +121,10 @@ SampleBox sample_box(const State& s) {
     double lo = std::numeric_limits<double>::quiet_NaN(), hi = lo;
     for (const Wall& w : s.walls) {
       if (w.axis != q) continue;
-      if (w.normal_sign > 0) lo = std::isnan(lo) ? w.position : std::max(lo, w.position);
-      else hi = std::isnan(hi) ? w.position : std::min(hi, w.position);
+      if (w.normal_sign > 0)
+        lo = std::isnan(lo) ? w.position : std::max(lo, w.position);
+      else
+        hi = std::isnan(hi) ? w.position : std::min(hi, w.position);
     }
     if (std::isnan(lo) || std::isnan(hi)) {
       double mn = std::numeric_limits<double>::max(), mx = -mn;

@@ -2,10 +2,10 @@
 // Running the sdem binary from a test: exit code and output (stderr merged into stdout).
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <string>
-#include <sys/wait.h>
 
 namespace sdem::test {
 

@@ -62,7 +62,7 @@ struct Setup {
   double asperity_density = 0.0;  ///< N of eq. 18 [1/m^2]
   double asperity_radius = 0.0;   ///< beta of eq. 18 [m]
   bool rolling = false;
-  bool two_materials = false;     ///< every other sphere (by id) of a second, stiffer material
+  bool two_materials = false;  ///< every other sphere (by id) of a second, stiffer material
   int threads = 1;
   double local_damping = 0.0;
   Vec3 gravity = Vec3::Zero();

@@ -24,7 +24,6 @@ inline double paper_p13(const PaperRow& r, double a) {
   return r.b0_3 + r.b1_3 * a + r.b2_3 * a * a + r.b3_3 * a * a * a + r.b4_3 * a * a * a * a;
 }
 
-
 /// The printed coefficients carry four decimals: each polynomial value at x is known to within
 /// half a unit of the last digit times sum_k |x|^k (k = 0 for case I's exact b0 = 1 excluded).
 inline double paper_rounding(double x, int degree, bool exact_b0 = false) {

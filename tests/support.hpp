@@ -38,8 +38,8 @@ inline double effective_modulus(const Material& m) {
 }
 
 /// Random non-overlapping spheres in a periodic cube of side `box` by sequential placement.
-inline Particles random_gas(std::size_t n, double box, double r_min, double r_max, double density,
-                            std::uint64_t seed, const Domain& domain) {
+inline Particles random_gas(std::size_t n, double box, double r_min, double r_max, double density, std::uint64_t seed,
+                            const Domain& domain) {
   RandomStream rs(seed, 0, 0, StreamId::positions), sizes(seed, 0, 0, StreamId::sizes);
   Particles p;
   std::size_t attempts = 0;

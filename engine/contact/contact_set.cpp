@@ -32,8 +32,8 @@ void ContactSet::resize(std::size_t n, bool with_rolling) {
   first.resize(n);
   second.resize(n);
   for_each_state([&](auto& column, PairOrientation) {
-    const bool rolling_column = static_cast<const void*>(&column) == &rolling ||
-                                static_cast<const void*>(&column) == &rolling_torque;
+    const bool rolling_column =
+        static_cast<const void*>(&column) == &rolling || static_cast<const void*>(&column) == &rolling_torque;
     column.resize(rolling_column && !with_rolling ? 0 : n);  // without rolling they stay empty
   });
 }
@@ -42,8 +42,10 @@ void ContactSet::clear(std::size_t k) {
   for_each_state([k](auto& column, PairOrientation) {
     if (column.empty()) return;
     using C = std::decay_t<decltype(column)>;
-    if constexpr (std::is_same_v<C, Vec3Column>) column.set(k, Vec3::Zero());
-    else column[k] = typename C::value_type{};  // 0, or ContactCase::none
+    if constexpr (std::is_same_v<C, Vec3Column>)
+      column.set(k, Vec3::Zero());
+    else
+      column[k] = typename C::value_type{};  // 0, or ContactCase::none
   });
 }
 
@@ -54,8 +56,10 @@ void ContactSet::carry_from(ContactSet& old) {
     if (i < old.size() && old.first[i] == first[k] && old.second[i] == second[k]) {
       for_each_state(*this, old, [&](auto& to, const auto& from, PairOrientation) {
         if (from.empty() || to.empty()) return;
-        if constexpr (std::is_same_v<std::decay_t<decltype(to)>, Vec3Column>) to.set(k, from[i]);
-        else to[k] = from[i];
+        if constexpr (std::is_same_v<std::decay_t<decltype(to)>, Vec3Column>)
+          to.set(k, from[i]);
+        else
+          to[k] = from[i];
       });
     }
   }

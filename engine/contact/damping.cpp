@@ -53,9 +53,8 @@ double damping_ratio_from_restitution(double restitution) {
   double hi = 1.0;
   while (f(hi) > 0.0 && hi < 1e3) hi *= 2.0;
   std::uintmax_t iterations = 200;
-  const auto r = boost::math::tools::toms748_solve(
-      f, 0.0, hi, 1.0 - restitution, f(hi), boost::math::tools::eps_tolerance<double>(40),
-      iterations);
+  const auto r = boost::math::tools::toms748_solve(f, 0.0, hi, 1.0 - restitution, f(hi),
+                                                   boost::math::tools::eps_tolerance<double>(40), iterations);
   return 0.5 * (r.first + r.second);
 }
 

@@ -42,8 +42,10 @@ inline T load(const double* p) noexcept {
 
 template <class T>
 inline void store(double* p, const T& v) noexcept {
-  if constexpr (std::is_same_v<T, double>) *p = v;
-  else std::memcpy(p, &v, sizeof(T));
+  if constexpr (std::is_same_v<T, double>)
+    *p = v;
+  else
+    std::memcpy(p, &v, sizeof(T));
 }
 
 // Four fields of the spheres idx[0..lanes) from 32-byte records: one load per lane and a 4x4
@@ -158,8 +160,8 @@ struct PairKernel {
       for (int i = 0; i < kLanesOf<T>; ++i) prop[i] = material[ia[i]] * table->count() + material[ib[i]];
       params = gather_params<T>(*table, prop);
     }
-    NormalKinematicsT<T> kin{constant<T>(0.0), effective_radius(ra, rb), params.effective_modulus, constant<T>(0.0),
-                             {}, s.all_rough};
+    NormalKinematicsT<T> kin{constant<T>(0.0), effective_radius(ra, rb), params.effective_modulus, constant<T>(0.0), {},
+                             s.all_rough};
     if constexpr (Normal::kUsesRoughness) kin.roughness = load<T>(s.roughness.data() + k);
     for (int t = 0; t < Normal::kPairTerms; ++t) kin.terms[t] = load<T>(s.terms[t].data() + k);
     const T reach = law.reach(kin.roughness);
@@ -188,8 +190,10 @@ struct PairKernel {
     } else {
       for (int i = 0; i < kLanesOf<T>; ++i) {
         auto lane = [i](const T& v) {
-          if constexpr (std::is_same_v<T, double>) return v;
-          else return v[i];
+          if constexpr (std::is_same_v<T, double>)
+            return v;
+          else
+            return v[i];
         };
         const Vec3 f(lane(res.force.x), lane(res.force.y), lane(res.force.z));
         const Vec3 m(lane(moment.x), lane(moment.y), lane(moment.z));
@@ -206,8 +210,10 @@ struct PairKernel {
       }
     }
     for (int i = 0; i < kLanesOf<T>; ++i) {
-      if constexpr (std::is_same_v<T, double>) s.regime[k] = to_case(res.regime);
-      else s.regime[k + i] = to_case(res.regime[i]);
+      if constexpr (std::is_same_v<T, double>)
+        s.regime[k] = to_case(res.regime);
+      else
+        s.regime[k + i] = to_case(res.regime[i]);
     }
   }
 
@@ -253,8 +259,8 @@ struct WallKernel {
       (&vc.x)[wall.axis] -= wall.velocity;
       ContactHistory<double> h{load3<double>(s.tangential, k), s.tangential_stiffness[k], V3<double>::zero()};
       if constexpr (Rolling::kHasHistory) h.rolling = load3<double>(s.rolling, k);
-      const PairParams<double> params{pp.effective_modulus, pp.effective_shear_modulus, pp.friction,
-                                      pp.damping_ratio, pp.rolling_friction};
+      const PairParams<double> params{pp.effective_modulus, pp.effective_shear_modulus, pp.friction, pp.damping_ratio,
+                                      pp.rolling_friction};
       const Resolved<double> res =
           resolve<Normal, Rolling, double>(law, kin, ContactMotion<double>{n, vc, wp, mass[p]}, params, dt, h);
       store3<double>(s.tangential, k, h.spring);

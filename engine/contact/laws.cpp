@@ -26,7 +26,8 @@ NormalLaw law_from(const NormalLawParams& p, const std::string& where) {
   const auto& params = std::get<I>(p);
   if constexpr (std::is_constructible_v<Law, decltype(params), const std::string&>)
     return NormalLaw(std::in_place_index<I>, params, where);
-  else return NormalLaw(std::in_place_index<I>, params);
+  else
+    return NormalLaw(std::in_place_index<I>, params);
 }
 
 template <std::size_t I = 0>
@@ -56,9 +57,7 @@ NormalLawParams default_law_params(const std::string& name, const std::string& f
   throw InputError(field + ": unknown normal law '" + name + "'; use " + list);
 }
 
-NormalLaw make_normal_law(const NormalLawParams& params, const std::string& where) {
-  return law_from(params, where);
-}
+NormalLaw make_normal_law(const NormalLawParams& params, const std::string& where) { return law_from(params, where); }
 
 ContactModel make_contact_model(const NormalLawParams& params, bool rolling, const std::string& where) {
   ContactModel model;

@@ -70,22 +70,21 @@ inline ContactCase to_case(double regime) noexcept { return static_cast<ContactC
 ///   pair_terms(geometry)   its per-pair terms, computed at each neighbour rebuild
 ///   evaluate(kinematics)   force, stiffness, contact radius and regime, for double and simd::Real
 template <class L>
-concept NormalLawType =
-    std::copy_constructible<L> && std::constructible_from<L, typename L::Params> &&
+concept NormalLawType = std::copy_constructible<L> && std::constructible_from<L, typename L::Params> &&
     requires(const L& law, const PairGeometry& g, const NormalKinematicsT<double>& k1,
              const NormalKinematicsT<simd::Real>& k4, double sigma, simd::Real sigma4) {
-      { L::kName } -> std::convertible_to<std::string_view>;
-      { L::kUsesRoughness } -> std::convertible_to<bool>;
-      requires L::kPairTerms >= 0 && L::kPairTerms <= kMaxPairTerms;
-      { law.params() } -> std::convertible_to<typename L::Params>;
-      L::validate(law.params(), std::string());
-      { law.reach(sigma) } -> std::same_as<double>;
-      { law.reach(sigma4) } -> std::same_as<simd::Real>;
-      law.check_pair(g);
-      { law.pair_terms(g) } -> std::same_as<std::array<double, kMaxPairTerms>>;
-      { law.evaluate(k1) } -> std::same_as<NormalResultT<double>>;
-      { law.evaluate(k4) } -> std::same_as<NormalResultT<simd::Real>>;
-    };
+  { L::kName } -> std::convertible_to<std::string_view>;
+  { L::kUsesRoughness } -> std::convertible_to<bool>;
+  requires L::kPairTerms >= 0 && L::kPairTerms <= kMaxPairTerms;
+  { law.params() } -> std::convertible_to<typename L::Params>;
+  L::validate(law.params(), std::string());
+  { law.reach(sigma) } -> std::same_as<double>;
+  { law.reach(sigma4) } -> std::same_as<simd::Real>;
+  law.check_pair(g);
+  { law.pair_terms(g) } -> std::same_as<std::array<double, kMaxPairTerms>>;
+  { law.evaluate(k1) } -> std::same_as<NormalResultT<double>>;
+  { law.evaluate(k4) } -> std::same_as<NormalResultT<simd::Real>>;
+};
 
 /// The kinematics of a single contact, with the law's pair terms filled in (outside the force
 /// loop: the command line, tests, servos and measurements).

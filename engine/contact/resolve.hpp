@@ -32,9 +32,9 @@ struct ContactMotion {
 /// The history a contact carries from step to step (updated in place).
 template <class T>
 struct ContactHistory {
-  V3<T> spring;          ///< elastic tangential force F_s [N] (MindlinTangential)
-  T spring_stiffness;    ///< k_t of the last step [N/m]
-  V3<T> rolling;         ///< relative rolling rotation [rad] (SpringRolling)
+  V3<T> spring;        ///< elastic tangential force F_s [N] (MindlinTangential)
+  T spring_stiffness;  ///< k_t of the last step [N/m]
+  V3<T> rolling;       ///< relative rolling rotation [rad] (SpringRolling)
 };
 
 template <class T>

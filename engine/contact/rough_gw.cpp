@@ -30,9 +30,9 @@ void RoughGwNormal::check_pair(const PairGeometry& g) const {
   const double mu = pair_mu(g.roughness, g.effective_radius);
   const double lo = mu_min(params_.coefficients), hi = mu_max(params_.coefficients);
   if (!(mu >= lo && mu <= hi)) {
-    throw InputError("contact: eq. 18 gives mu = " + to_text(mu) + " for a contact with sigma = " + to_text(g.roughness) +
-                     " m and R* = " + to_text(g.effective_radius) + " m, outside [" + to_text(lo) + ", " + to_text(hi) +
-                     "] where the " + std::string(to_string(params_.coefficients)) +
+    throw InputError("contact: eq. 18 gives mu = " + to_text(mu) + " for a contact with sigma = " +
+                     to_text(g.roughness) + " m and R* = " + to_text(g.effective_radius) + " m, outside [" +
+                     to_text(lo) + ", " + to_text(hi) + "] where the " + std::string(to_string(params_.coefficients)) +
                      " coefficients hold; change asperity_density or asperity_radius (or give mu instead)");
   }
 }

@@ -19,9 +19,9 @@ struct RoughGwNormal {
   using Params = RoughGwParams;
   static constexpr std::string_view kName = "rough-gw";
   static constexpr bool kUsesRoughness = true;
-  static constexpr int kPairTerms = 2;  ///< its per-pair terms, by name:
-  static constexpr int kInvRoughness = 0;    ///< 1 / sigma [1/m]
-  static constexpr int kSigmaStiffness = 1;  ///< 4/3 E* sqrt(R* sigma) [N/m], dP_H(sigma)/d alpha' / sigma
+  static constexpr int kPairTerms = 2;                ///< its per-pair terms, by name:
+  static constexpr int kInvRoughness = 0;             ///< 1 / sigma [1/m]
+  static constexpr int kSigmaStiffness = 1;           ///< 4/3 E* sqrt(R* sigma) [N/m], dP_H(sigma)/d alpha' / sigma
   static constexpr double kReachSigmas = kGapSigmas;  ///< interaction starts at a gap of 3 sigma (eq. 43)
 
   /// Validates the parameters (InputError naming `where`/field) and builds the coefficients.
@@ -97,8 +97,8 @@ struct RoughGwNormal {
     const T zero = constant<T>(0.0);
     const T stiffness = select(in_reach, k.terms[kSigmaStiffness] * slope, zero);
     const T regime = select(ap >= 1.0, constant<T>(1.0), select(ap > 0.0, constant<T>(2.0), constant<T>(3.0)));
-    return {select(in_reach, k.terms[kSigmaStiffness] * k.roughness * f, zero), stiffness, stiffness * (0.5 / k.effective_modulus),
-            select(in_reach, regime, zero)};
+    return {select(in_reach, k.terms[kSigmaStiffness] * k.roughness * f, zero), stiffness,
+            stiffness * (0.5 / k.effective_modulus), select(in_reach, regime, zero)};
   }
 
  private:
@@ -106,8 +106,12 @@ struct RoughGwNormal {
   NormalResultT<simd::Real> by_lane(const NormalKinematicsT<simd::Real>& k) const noexcept {
     NormalResultT<simd::Real> out;
     for (int i = 0; i < simd::kLanes; ++i) {
-      const NormalResult r = evaluate(NormalKinematics{k.overlap[i], k.effective_radius[i], k.effective_modulus[i],
-                                                       k.roughness[i], {k.terms[0][i], k.terms[1][i]}, k.all_rough});
+      const NormalResult r = evaluate(NormalKinematics{k.overlap[i],
+                                                       k.effective_radius[i],
+                                                       k.effective_modulus[i],
+                                                       k.roughness[i],
+                                                       {k.terms[0][i], k.terms[1][i]},
+                                                       k.all_rough});
       out.force[i] = r.force;
       out.stiffness[i] = r.stiffness;
       out.contact_radius[i] = r.contact_radius;
@@ -124,7 +128,7 @@ static_assert(NormalLawType<RoughGwNormal>);
 
 template <class T>
 SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPolynomials& c,
-                                                                  const NormalKinematicsT<T>& k) noexcept {
+                                                                 const NormalKinematicsT<T>& k) noexcept {
   const T zero = constant<T>(0.0), one = constant<T>(1.0);
   const T sigma = k.roughness, delta = k.overlap, r = k.effective_radius;
   const T e43 = 4.0 / 3.0 * k.effective_modulus;  // P_H(x) = 4/3 E* sqrt(R*) x^(3/2), eq. 28
@@ -137,8 +141,10 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   // (No scan of the lanes: reading vector lanes one by one, even on a branch not taken, makes
   // the compiler keep the vectors in memory.)
   bool any_smooth;
-  if constexpr (std::is_same_v<T, double>) any_smooth = !rough;
-  else any_smooth = !k.all_rough;  // known from the pair list
+  if constexpr (std::is_same_v<T, double>)
+    any_smooth = !rough;
+  else
+    any_smooth = !k.all_rough;  // known from the pair list
   if (any_smooth) {
     const T dh = select(touching, delta, zero);
     ah = vsqrt(r * dh);
@@ -175,8 +181,7 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const T dp13_corr = dp13_raw + c.case3_floor * kFloorPower / kGapSigmas * u15;
   const auto flat0 = (ap >= c.flat_from[0]) & (ap <= c.flat_to[0]);
   const auto flat1 = (ap >= c.flat_from[1]) & (ap <= c.flat_to[1]);
-  const T p13 = select(flat0, constant<T>(c.flat_value[0]),
-                       select(flat1, constant<T>(c.flat_value[1]), p13_corr));
+  const T p13 = select(flat0, constant<T>(c.flat_value[0]), select(flat1, constant<T>(c.flat_value[1]), p13_corr));
   const T dp13 = select(flat0 | flat1, zero, dp13_corr);
   const auto in_reach = ap > -kGapSigmas;
 
@@ -194,8 +199,7 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   // Radius of the Hertz contact with the same normal stiffness (k = 2 E* a): Mindlin's k_t = 8 G* a
   // then keeps the Hertz ratio k_t / k_n = 4 G* / E*, which also holds asperity by asperity.
   const T a_rough = out_stiff * (0.5 / k.effective_modulus);
-  return {out_force, out_stiff, select(rough, a_rough, ah),
-          select(rough, regime_rough, select(touching, one, zero))};
+  return {out_force, out_stiff, select(rough, a_rough, ah), select(rough, regime_rough, select(touching, one, zero))};
 }
 
 }  // namespace sdem

@@ -11,9 +11,9 @@ namespace {
 // Tables 1-3 of the paper: coefficients of the fitted polynomials at the seven mu nodes.
 struct Node {
   double mu;
-  double c1, c2, c3;              // Table 1, case I (b1, b2, b3; b0 = 1)
-  double d0, d1, d2;              // Table 2, case II (b0, b1, b2)
-  double e0, e1, e2, e3, e4;      // Table 3, case III (b0 ... b4)
+  double c1, c2, c3;          // Table 1, case I (b1, b2, b3; b0 = 1)
+  double d0, d1, d2;          // Table 2, case II (b0, b1, b2)
+  double e0, e1, e2, e3, e4;  // Table 3, case III (b0 ... b4)
 };
 
 constexpr std::array<Node, 7> kTable{{
@@ -36,9 +36,17 @@ Node from_table(double mu) {
   const double t = (std::log(mu) - std::log(a.mu)) / (std::log(b.mu) - std::log(a.mu));
   auto lerp = [t](double x, double y) { return t == 0.0 ? x : (t == 1.0 ? y : x + t * (y - x)); };
   return {mu,
-          lerp(a.c1, b.c1), lerp(a.c2, b.c2), lerp(a.c3, b.c3),
-          lerp(a.d0, b.d0), lerp(a.d1, b.d1), lerp(a.d2, b.d2),
-          lerp(a.e0, b.e0), lerp(a.e1, b.e1), lerp(a.e2, b.e2), lerp(a.e3, b.e3), lerp(a.e4, b.e4)};
+          lerp(a.c1, b.c1),
+          lerp(a.c2, b.c2),
+          lerp(a.c3, b.c3),
+          lerp(a.d0, b.d0),
+          lerp(a.d1, b.d1),
+          lerp(a.d2, b.d2),
+          lerp(a.e0, b.e0),
+          lerp(a.e1, b.e1),
+          lerp(a.e2, b.e2),
+          lerp(a.e3, b.e3),
+          lerp(a.e4, b.e4)};
 }
 
 // The fits printed under Tables 1-3, except case III's b3: the printed
@@ -63,14 +71,16 @@ Node from_closed_form(double mu) {
   return n;
 }
 
-
 }  // namespace
 
 std::string_view to_string(RoughCoefficients c) {
   switch (c) {
-    case RoughCoefficients::table: return "table";
-    case RoughCoefficients::closed_form: return "closed-form";
-    case RoughCoefficients::gw_solver: return "gw-solver";
+    case RoughCoefficients::table:
+      return "table";
+    case RoughCoefficients::closed_form:
+      return "closed-form";
+    case RoughCoefficients::gw_solver:
+      return "gw-solver";
   }
   return "table";
 }
@@ -84,12 +94,8 @@ RoughCoefficients parse_rough_coefficients(const std::string& s, const std::stri
 
 double RoughPolynomials::raw_case1(double a) const noexcept { return 1.0 + a * (c1 + a * (c2 + a * c3)); }
 double RoughPolynomials::raw_case2(double a) const noexcept { return d0 + a * (d1 + a * d2); }
-double RoughPolynomials::raw_case3(double a) const noexcept {
-  return e0 + a * (e1 + a * (e2 + a * (e3 + a * e4)));
-}
-double RoughPolynomials::case1(double a) const noexcept {
-  return 1.0 + a * (c1 + a * (c2 + a * (c3 + case1_jump)));
-}
+double RoughPolynomials::raw_case3(double a) const noexcept { return e0 + a * (e1 + a * (e2 + a * (e3 + a * e4))); }
+double RoughPolynomials::case1(double a) const noexcept { return 1.0 + a * (c1 + a * (c2 + a * (c3 + case1_jump))); }
 double RoughPolynomials::case2(double a) const noexcept { return raw_case2(a); }
 double RoughPolynomials::case3(double a) const noexcept {
   for (int i = 0; i < 2; ++i) {
@@ -158,7 +164,8 @@ RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const st
       double lo = std::max(-kGapSigmas, best_at - kGapSigmas / n_grid), hi = grid(i);
       for (int it = 0; it < 100; ++it) {
         const double m1 = lo + (hi - lo) / 3.0, m2 = hi - (hi - lo) / 3.0;
-        (p.corrected_case3(m1) < p.corrected_case3(m2) ? lo : hi) = (p.corrected_case3(m1) < p.corrected_case3(m2) ? m1 : m2);
+        (p.corrected_case3(m1) < p.corrected_case3(m2) ? lo : hi) =
+            (p.corrected_case3(m1) < p.corrected_case3(m2) ? m1 : m2);
       }
       const double top = 0.5 * (lo + hi);
       if (p.corrected_case3(top) > best) {
@@ -235,7 +242,8 @@ RoughSource make_rough_source(const RoughGwParams& p, const std::string& where) 
   auto grid = std::make_shared<std::vector<RoughPolynomials>>();
   grid->reserve(RoughSource::kMuGrid);
   for (int i = 0; i < RoughSource::kMuGrid; ++i) {
-    const double mu = i == RoughSource::kMuGrid - 1 ? kMuMax : std::exp(std::log(kMuMax) * i / (RoughSource::kMuGrid - 1));
+    const double mu =
+        i == RoughSource::kMuGrid - 1 ? kMuMax : std::exp(std::log(kMuMax) * i / (RoughSource::kMuGrid - 1));
     grid->push_back(rough_polynomials(mu, p.coefficients));
   }
   s.grid = std::move(grid);

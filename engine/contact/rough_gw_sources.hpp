@@ -100,11 +100,11 @@ void validate(const RoughGwParams& p, const std::string& where);
 struct RoughSource {
   static constexpr int kMuGrid = 1025;  ///< log-spaced mu nodes of the eq. 18 polynomial grid
 
-  std::optional<RoughPolynomials> fixed;  ///< table / closed-form, one mu for every contact
+  std::optional<RoughPolynomials> fixed;                      ///< table / closed-form, one mu for every contact
   std::shared_ptr<const std::vector<RoughPolynomials>> grid;  ///< table / closed-form, eq. 18
-  const gw::Table* gw_table = nullptr;                 ///< gw-solver (static lifetime)
-  std::shared_ptr<const gw::Table::Curve> gw_curve;    ///< gw-solver with one mu: its curve
-  gw::detail::CurveView gw_view{};                     ///< gw_curve's arrays (they do not move)
+  const gw::Table* gw_table = nullptr;                        ///< gw-solver (static lifetime)
+  std::shared_ptr<const gw::Table::Curve> gw_curve;           ///< gw-solver with one mu: its curve
+  gw::detail::CurveView gw_view{};                            ///< gw_curve's arrays (they do not move)
 
   /// Polynomials for a contact whose mu comes from eq. 18: the nearest of kMuGrid log-spaced
   /// precomputed sets (|d ln mu| <= ln(50) / (2 (kMuGrid - 1)) = 0.19 %).

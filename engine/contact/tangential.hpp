@@ -39,8 +39,8 @@ struct MindlinTangential {
   /// capped and F_s stays zero).
   template <class T>
   static V3<T> evaluate(V3<T>& spring, T& stiffness_prev, const V3<T>& vt, double dt, const T& normal_force,
-                        const T& contact_radius, const T& shear_modulus, const T& friction,
-                        const T& damping_ratio, const T& effective_mass) noexcept {
+                        const T& contact_radius, const T& shear_modulus, const T& friction, const T& damping_ratio,
+                        const T& effective_mass) noexcept {
     const T kt = 8.0 * shear_modulus * contact_radius;
     const T one = constant<T>(1.0);
     const T ratio = select(kt < stiffness_prev, kt / select(stiffness_prev > 0.0, stiffness_prev, one), one);

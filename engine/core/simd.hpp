@@ -47,8 +47,10 @@ inline simd::Real vsqrt(simd::Real a) noexcept { return simd::sqrt(a); }
 /// A constant of type T.
 template <class T>
 inline T constant(double x) noexcept {
-  if constexpr (std::is_same_v<T, double>) return x;
-  else return simd::splat(x);
+  if constexpr (std::is_same_v<T, double>)
+    return x;
+  else
+    return simd::splat(x);
 }
 
 /// A 3-vector of T (double or simd::Real), for the templated contact code.
@@ -60,7 +62,12 @@ struct V3 {
   friend V3 operator-(const V3& a) noexcept { return {-a.x, -a.y, -a.z}; }
   friend V3 operator*(const T& s, const V3& a) noexcept { return {s * a.x, s * a.y, s * a.z}; }
   friend V3 operator*(const V3& a, const T& s) noexcept { return {s * a.x, s * a.y, s * a.z}; }
-  V3& operator+=(const V3& b) noexcept { x += b.x; y += b.y; z += b.z; return *this; }
+  V3& operator+=(const V3& b) noexcept {
+    x += b.x;
+    y += b.y;
+    z += b.z;
+    return *this;
+  }
   T dot(const V3& b) const noexcept { return x * b.x + y * b.y + z * b.z; }
   T squared_norm() const noexcept { return x * x + y * y + z * z; }
   V3 cross(const V3& b) const noexcept { return {y * b.z - z * b.y, z * b.x - x * b.z, x * b.y - y * b.x}; }

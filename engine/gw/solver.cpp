@@ -68,14 +68,14 @@ double disc_displacement(double r, double b) {
 
 double hertz_pressure(double alpha_prime, double rho) noexcept {
   if (alpha_prime <= 0.0) return 0.0;
-  const double u = 1.0 - rho * rho / alpha_prime;  // a^2 = R delta -> alpha' in sigma units
+  const double u = 1.0 - rho * rho / alpha_prime;                 // a^2 = R delta -> alpha' in sigma units
   return u > 0.0 ? 2.0 / kPi * std::sqrt(alpha_prime * u) : 0.0;  // eq. 22
 }
 
 double hertz_displacement(double alpha_prime, double rho) noexcept {
   if (alpha_prime <= 0.0) return 0.0;
-  const double q = rho * rho / alpha_prime;  // r^2 / a^2
-  if (q <= 1.0) return alpha_prime - 0.5 * rho * rho;  // eq. 25, r <= a
+  const double q = rho * rho / alpha_prime;                                                     // r^2 / a^2
+  if (q <= 1.0) return alpha_prime - 0.5 * rho * rho;                                           // eq. 25, r <= a
   return alpha_prime / kPi * (std::sqrt(q - 1.0) + (2.0 - q) * std::asin(1.0 / std::sqrt(q)));  // r > a
 }
 
@@ -118,11 +118,13 @@ Solution solve(Model model, double mu, double alpha_prime, const SolverOptions& 
     const int m = static_cast<int>(warm->displacement.size());
     for (int i = 0; i < n; ++i) {
       const double x = (i + 0.5) * h / warm->cell_width - 0.5;
-      if (x <= 0.0) w[i] = warm->displacement[0];
+      if (x <= 0.0)
+        w[i] = warm->displacement[0];
       else if (x < m - 1) {
         const int k = static_cast<int>(x);
         w[i] = warm->displacement[k] + (x - k) * (warm->displacement[k + 1] - warm->displacement[k]);
-      } else w[i] = x < m ? warm->displacement[m - 1] : 0.0;
+      } else
+        w[i] = x < m ? warm->displacement[m - 1] : 0.0;
     }
   }
 
@@ -143,12 +145,14 @@ Solution solve(Model model, double mu, double alpha_prime, const SolverOptions& 
   Eigen::PartialPivLU<Eigen::MatrixXd> lu(n);
   // Converged when max |w - A p| <= tolerance max(1, max |w|): relative once w exceeds sigma,
   // since rounding in A p grows with w.
-  auto converged = [&] { return r.lpNorm<Eigen::Infinity>() <= o.tolerance * std::max(1.0, w.lpNorm<Eigen::Infinity>()); };
+  auto converged = [&] {
+    return r.lpNorm<Eigen::Infinity>() <= o.tolerance * std::max(1.0, w.lpNorm<Eigen::Infinity>());
+  };
   for (; !converged(); ++iterations) {
     if (iterations == o.max_iterations)
       throw RunFailure("Greenwood-Williamson solver: no convergence after " + std::to_string(iterations) +
-                       " Newton iterations (mu " + to_text(mu) + ", alpha' " + to_text(alpha_prime) +
-                       ", residual " + to_text(r.lpNorm<Eigen::Infinity>()) + " sigma)");
+                       " Newton iterations (mu " + to_text(mu) + ", alpha' " + to_text(alpha_prime) + ", residual " +
+                       to_text(r.lpNorm<Eigen::Infinity>()) + " sigma)");
     // J = I - h A diag(dp/dw); dp/dw <= 0, so J = I + h A |diag|.
     jacobian.noalias() = -h * (a1 * dp.asDiagonal());
     jacobian.diagonal().array() += 1.0;

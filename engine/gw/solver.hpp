@@ -19,10 +19,10 @@
 /// (mu / 2 sqrt 2) F_{3/2}(d). Forces come out as P / P_H(sigma) (eq. 20).
 ///
 /// Discretisation: N equal annuli from r = 0 to where the gap without summit deformation reaches
-/// `extent` sigma (the Hertz radius on an annulus edge); the pressure is constant on each annulus and the displacement is collocated at
-/// the annulus mid-radii. Each annulus acts through the exact displacement of a uniform pressure
-/// on a disc (complete elliptic integrals K and E), so the logarithmic singularity of the kernel
-/// of eq. 15 is integrated exactly. Second order in the annulus width.
+/// `extent` sigma (the Hertz radius on an annulus edge); the pressure is constant on each annulus and the displacement
+/// is collocated at the annulus mid-radii. Each annulus acts through the exact displacement of a uniform pressure on a
+/// disc (complete elliptic integrals K and E), so the logarithmic singularity of the kernel of eq. 15 is integrated
+/// exactly. Second order in the annulus width.
 ///
 /// Iteration: Newton on the displacement equation w = A p(g + w), dense LU, backtracking on the
 /// residual norm (a damped Newton), from zero or from a neighbouring solution.
@@ -42,26 +42,26 @@ enum class Normalisation { sigma, delta };
 std::string_view to_string(Normalisation n);
 
 struct SolverOptions {
-  int cells = 128;             ///< annuli of the radial grid [-]
-  double extent = 8.0;         ///< the grid ends where the geometric gap reaches this [sigma]
-  double tolerance = 1e-12;    ///< converged when max |w - A p| <= tolerance max(1, max |w|) [-]
-  int max_iterations = 200;    ///< Newton iterations before giving up (RunFailure)
+  int cells = 128;                   ///< annuli of the radial grid [-]
+  double extent = 8.0;               ///< the grid ends where the geometric gap reaches this [sigma]
+  double tolerance = 1e-12;          ///< converged when max |w - A p| <= tolerance max(1, max |w|) [-]
+  int max_iterations = 200;          ///< Newton iterations before giving up (RunFailure)
   bool estimate_grid_error = false;  ///< also solve on N/2 annuli for Solution::grid_error
 };
 
 /// One converged state. Radii, heights and pressures in the sigma units above.
 struct Solution {
   Model model = Model::modified;
-  double mu = 0.0;             ///< eq. 18 [-]
-  double alpha_prime = 0.0;    ///< delta / sigma, eq. 19 [-]
-  double force_sigma = 0.0;    ///< P / P_H(sigma) [-]
+  double mu = 0.0;                 ///< eq. 18 [-]
+  double alpha_prime = 0.0;        ///< delta / sigma, eq. 19 [-]
+  double force_sigma = 0.0;        ///< P / P_H(sigma) [-]
   double rough_force_sigma = 0.0;  ///< the summits' share of force_sigma [-]
-  double p_star = 0.0;         ///< force normalised as eq. 43 [-]
+  double p_star = 0.0;             ///< force normalised as eq. 43 [-]
   Normalisation normalisation = Normalisation::sigma;
-  int iterations = 0;          ///< Newton iterations [-]
-  double residual = 0.0;       ///< max |w - A p| at the end [sigma]
-  double grid_error = -1.0;    ///< |P*_N - P*_{N/2}| / 3, the second-order error estimate (-1: not asked)
-  double cell_width = 0.0;     ///< annulus width [sqrt(R sigma)]
+  int iterations = 0;                ///< Newton iterations [-]
+  double residual = 0.0;             ///< max |w - A p| at the end [sigma]
+  double grid_error = -1.0;          ///< |P*_N - P*_{N/2}| / 3, the second-order error estimate (-1: not asked)
+  double cell_width = 0.0;           ///< annulus width [sqrt(R sigma)]
   std::vector<double> displacement;  ///< summit-pressure displacement at mid-radii [sigma]
   std::vector<double> pressure;      ///< summit pressure on each annulus [E* sqrt(sigma / R)]
 };

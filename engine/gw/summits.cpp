@@ -2,17 +2,17 @@
 
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <algorithm>
 #include <vector>
 
 namespace sdem::gw {
 namespace {
 
-constexpr double kLow = -20.0;   ///< below: asymptotic series [sigma]
-constexpr double kHigh = 12.0;   ///< above: F_n = 0 [sigma]
-constexpr int kPerSigma = 64;    ///< table nodes per sigma
+constexpr double kLow = -20.0;  ///< below: asymptotic series [sigma]
+constexpr double kHigh = 12.0;  ///< above: F_n = 0 [sigma]
+constexpr int kPerSigma = 64;   ///< table nodes per sigma
 constexpr int kNodes = static_cast<int>((kHigh - kLow) * kPerSigma) + 1;
 
 /// F_n for h < kLow: E[(X - h)^n] = |h|^n sum_k binom(n, 2k) E[X^2k] / |h|^2k, E[X^2k] = (2k-1)!!.
@@ -71,10 +71,10 @@ double summit_integral(double n, double h) {
   };
   if (h >= 40.0) return 0.0;
   const double peak = std::sqrt(std::max(0.0, -h));  // where u^2 + h = 0
-  const double end = std::sqrt(40.0 - h);             // phi(40) = 0 in double precision
+  const double end = std::sqrt(40.0 - h);            // phi(40) = 0 in double precision
   using Gk = boost::math::quadrature::gauss_kronrod<double, 31>;
-  constexpr unsigned kDepth = 12;        // at most 2^12 pieces per interval
-  constexpr double kTolerance = 1e-14;   // relative error estimate (1e-15 is below rounding)
+  constexpr unsigned kDepth = 12;       // at most 2^12 pieces per interval
+  constexpr double kTolerance = 1e-14;  // relative error estimate (1e-15 is below rounding)
   double sum = 0.0;
   // Split around the peak, whose width in u is about 1 / (2 peak) for a deep gap.
   const double w = 4.0 / (1.0 + 2.0 * peak);

@@ -30,8 +30,10 @@ double pchip_slope(const X& x, const Y& y, int n, int k) noexcept {
   if (n == 2) return (y(1) - y(0)) / (x(1) - x(0));
   auto end_slope = [](double h0, double h1, double d0, double d1) {
     double s = ((2.0 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
-    if (s * d0 <= 0.0) s = 0.0;
-    else if (d0 * d1 <= 0.0 && std::abs(s) > 3.0 * std::abs(d0)) s = 3.0 * d0;
+    if (s * d0 <= 0.0)
+      s = 0.0;
+    else if (d0 * d1 <= 0.0 && std::abs(s) > 3.0 * std::abs(d0))
+      s = 3.0 * d0;
     return s;
   };
   if (k == 0) {
@@ -126,8 +128,14 @@ Table::Value Table::evaluate(double ap, const Blend& b) const noexcept {
 }
 
 detail::CurveView Table::view(const Curve& c) const noexcept {
-  return {alpha_prime_.data(), c.y.data(), c.slope.data(), points_, case1_points_, uniform_width(),
-          c.y.empty() ? 0.0 : c.y.back(), c.y.empty() ? 0.0 : c.y.front()};
+  return {alpha_prime_.data(),
+          c.y.data(),
+          c.slope.data(),
+          points_,
+          case1_points_,
+          uniform_width(),
+          c.y.empty() ? 0.0 : c.y.back(),
+          c.y.empty() ? 0.0 : c.y.front()};
 }
 
 std::string Table::text() const {
@@ -136,8 +144,8 @@ std::string Table::text() const {
   out += "# command: " + command_ + "\n";
   char buf[256];
   std::snprintf(buf, sizeof buf,
-                "# nodes: %zu mu in [%.10g, %.10g]; alpha' %d uniform on [-3, 1]; case I alpha = j / %d\n",
-                mu_.size(), mu_.front(), mu_.back(), points_, case1_points_);
+                "# nodes: %zu mu in [%.10g, %.10g]; alpha' %d uniform on [-3, 1]; case I alpha = j / %d\n", mu_.size(),
+                mu_.front(), mu_.back(), points_, case1_points_);
   out += buf;
   out += "mu,alpha_prime,normalisation,p_star\n";
   for (std::size_t i = 0; i < mu_.size(); ++i) {
@@ -174,8 +182,9 @@ Table Table::parse(std::string_view text, const std::string& source) {
     }
     if (!header) {
       if (line != "mu,alpha_prime,normalisation,p_star")
-        throw InputError(line_error(source, number, "expected the header mu,alpha_prime,normalisation,p_star (got '" +
-                                                        line + "'); write tables with sdem gw-table"));
+        throw InputError(line_error(source, number,
+                                    "expected the header mu,alpha_prime,normalisation,p_star (got '" + line +
+                                        "'); write tables with sdem gw-table"));
       header = true;
       continue;
     }
@@ -186,8 +195,8 @@ Table Table::parse(std::string_view text, const std::string& source) {
     int n = 0;
     while (n < 5 && std::getline(ls, f[std::min(n, 3)], ',')) ++n;
     if (n != 4)
-      throw InputError(line_error(source, number, "expected 4 fields mu,alpha_prime,normalisation,p_star (got " +
-                                                      std::to_string(n) + ")"));
+      throw InputError(line_error(
+          source, number, "expected 4 fields mu,alpha_prime,normalisation,p_star (got " + std::to_string(n) + ")"));
     auto number_of = [&](const std::string& s, const char* name) {
       double v = 0.0;
       const auto res = std::from_chars(s.data(), s.data() + s.size(), v);
@@ -202,8 +211,9 @@ Table Table::parse(std::string_view text, const std::string& source) {
     r.delta = f[2] == "delta";
     r.p = number_of(f[3], "p_star");
     if (r.delta != (r.ap > 1.0))
-      throw InputError(line_error(source, number, "normalisation: eq. 43 uses " + std::string(r.ap > 1.0 ? "delta" : "sigma") +
-                                                      " at alpha' = " + to_text(r.ap)));
+      throw InputError(line_error(source, number,
+                                  "normalisation: eq. 43 uses " + std::string(r.ap > 1.0 ? "delta" : "sigma") +
+                                      " at alpha' = " + to_text(r.ap)));
     if (!(r.mu > 0.0)) throw InputError(line_error(source, number, "mu: must be > 0 (got " + to_text(r.mu) + ")"));
     if (!(r.p >= 0.0)) throw InputError(line_error(source, number, "p_star: must be >= 0 (got " + to_text(r.p) + ")"));
     rows.push_back(r);
@@ -217,7 +227,8 @@ Table Table::parse(std::string_view text, const std::string& source) {
     ++per_mu;
   }
   if (sigma_rows < 3)
-    throw InputError(source + ": needs at least 3 alpha' nodes on [-3, 1] per mu (got " + std::to_string(sigma_rows) + ")");
+    throw InputError(source + ": needs at least 3 alpha' nodes on [-3, 1] per mu (got " + std::to_string(sigma_rows) +
+                     ")");
   if (rows.size() % per_mu != 0)
     throw InputError(source + ": every mu needs the same " + std::to_string(per_mu) + " rows (" +
                      std::to_string(rows.size()) + " rows in all)");
@@ -227,33 +238,39 @@ Table Table::parse(std::string_view text, const std::string& source) {
   for (std::size_t start = 0; start < rows.size(); start += per_mu) {
     const double mu = rows[start].mu;
     if (!t.mu_.empty() && !(mu > t.mu_.back()))
-      throw InputError(line_error(source, rows[start].line, "mu: must increase from one block to the next (got " +
-                                                                to_text(mu) + " after " + to_text(t.mu_.back()) + ")"));
+      throw InputError(line_error(source, rows[start].line,
+                                  "mu: must increase from one block to the next (got " + to_text(mu) + " after " +
+                                      to_text(t.mu_.back()) + ")"));
     Node c;
     for (std::size_t k = 0; k < per_mu; ++k) {
       const Row& r = rows[start + k];
       const double expected = t.alpha_prime_[k];
       if (r.mu != mu)
-        throw InputError(line_error(source, r.line, "mu: the block of mu " + to_text(mu) + " has " +
-                                                        std::to_string(per_mu) + " rows; this row has mu " + to_text(r.mu)));
+        throw InputError(line_error(source, r.line,
+                                    "mu: the block of mu " + to_text(mu) + " has " + std::to_string(per_mu) +
+                                        " rows; this row has mu " + to_text(r.mu)));
       if (std::abs(r.ap - expected) > 1e-8 * std::max(1.0, std::abs(expected)))
-        throw InputError(line_error(source, r.line, "alpha_prime: the grid has " + to_text(expected) + " here (got " +
-                                                        to_text(r.ap) + ")"));
+        throw InputError(line_error(
+            source, r.line, "alpha_prime: the grid has " + to_text(expected) + " here (got " + to_text(r.ap) + ")"));
       const double f = r.delta ? r.p * std::pow(expected, 1.5) : r.p;
       if (!c.f.empty() && f < c.f.back())
-        throw InputError(line_error(source, r.line, "p_star: the force must not fall as alpha' grows (" +
-                                                        to_text(f) + " after " + to_text(c.f.back()) +
-                                                        " in units of P_H(sigma))"));
+        throw InputError(line_error(source, r.line,
+                                    "p_star: the force must not fall as alpha' grows (" + to_text(f) + " after " +
+                                        to_text(c.f.back()) + " in units of P_H(sigma))"));
       const double g = expected > 0.0 ? f - expected * std::sqrt(expected) : f;
       if (!(g > 0.0))
-        throw InputError(line_error(source, r.line, "p_star: the summits' share P / P_H(sigma) - alpha'^1.5 must be > 0 "
-                                                        "(got " + to_text(g) + "; the Gaussian summits always touch)"));
+        throw InputError(line_error(source, r.line,
+                                    "p_star: the summits' share P / P_H(sigma) - alpha'^1.5 must be > 0 "
+                                    "(got " +
+                                        to_text(g) + "; the Gaussian summits always touch)"));
       if (!c.f.empty()) {
         const double ap0 = t.alpha_prime_[k - 1];
         const double g0 = ap0 > 0.0 ? c.f.back() - ap0 * std::sqrt(ap0) : c.f.back();
         if (g < g0)
-          throw InputError(line_error(source, r.line, "p_star: the summits' share of the force must not fall as "
-                                                          "alpha' grows (" + to_text(g) + " after " + to_text(g0) + ")"));
+          throw InputError(line_error(source, r.line,
+                                      "p_star: the summits' share of the force must not fall as "
+                                      "alpha' grows (" +
+                                          to_text(g) + " after " + to_text(g0) + ")"));
       }
       c.f.push_back(f);
     }
@@ -290,8 +307,10 @@ Table Table::compute(const TableGrid& g, const SolverOptions& solver, const std:
   const int n = g.mu_list.empty() ? g.mu_points : static_cast<int>(g.mu_list.size());
   for (int i = 0; i < n; ++i) {
     const double l = std::log(g.mu_min) + (std::log(g.mu_max) - std::log(g.mu_min)) * i / (n - 1);
-    if (!g.mu_list.empty()) t.mu_.push_back(g.mu_list[i]);
-    else t.mu_.push_back(i == 0 ? g.mu_min : (i == n - 1 ? g.mu_max : std::exp(l)));
+    if (!g.mu_list.empty())
+      t.mu_.push_back(g.mu_list[i]);
+    else
+      t.mu_.push_back(i == 0 ? g.mu_min : (i == n - 1 ? g.mu_max : std::exp(l)));
   }
   t.curves_.resize(n);
   std::mutex mutex;

@@ -21,9 +21,9 @@
 #include "engine/gw/solver.hpp"
 
 #include <functional>
-#include <type_traits>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 namespace sdem::gw {
@@ -37,10 +37,10 @@ constexpr int kFloorPower = 16;       ///< f(-3) (alpha'/-3)^16 removed on [-3, 
 template <class T>
 SDEM_ALWAYS_INLINE T hermite(T y0, T y1, T m0, T m1, T w, T t, T& derivative) noexcept {
   const T t2 = t * t, t3 = t2 * t;
-  const T value = (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * w * m0 + (-2 * t3 + 3 * t2) * y1 +
-                  (t3 - t2) * w * m1;
-  derivative = ((6 * t2 - 6 * t) * y0 + (3 * t2 - 4 * t + 1) * w * m0 + (-6 * t2 + 6 * t) * y1 +
-                (3 * t2 - 2 * t) * w * m1) / w;
+  const T value =
+      (2 * t3 - 3 * t2 + 1) * y0 + (t3 - 2 * t2 + t) * w * m0 + (-2 * t3 + 3 * t2) * y1 + (t3 - t2) * w * m1;
+  derivative =
+      ((6 * t2 - 6 * t) * y0 + (3 * t2 - 4 * t + 1) * w * m0 + (-6 * t2 + 6 * t) * y1 + (3 * t2 - 2 * t) * w * m1) / w;
   return value;
 }
 
@@ -94,7 +94,7 @@ SDEM_ALWAYS_INLINE auto locate(const CurveView& v, T ap) noexcept {
 /// linearly in alpha, eq. 39); then the continuity correction at -3 sigma and the clamp.
 template <class T, class I>
 SDEM_ALWAYS_INLINE void interpolate_at(const CurveView& v, T ap, I k, T y0, T y1, T m0, T m1, double g_last,
-                                        double g_first, T& f, T& slope) noexcept {
+                                       double g_first, T& f, T& slope) noexcept {
   const T x0 = at(v.x, k), x1 = at(v.x, k + 1);
   const T w = x1 - x0;
   T dg;
@@ -119,12 +119,12 @@ SDEM_ALWAYS_INLINE void interpolate(const CurveView& v, T ap, T& f, T& slope) no
 }  // namespace detail
 
 struct TableGrid {
-  double mu_min = 0.5;     ///< [-]
-  double mu_max = 100.0;   ///< [-]
-  int mu_points = 33;      ///< log-spaced mu nodes [-]
+  double mu_min = 0.5;          ///< [-]
+  double mu_max = 100.0;        ///< [-]
+  int mu_points = 33;           ///< log-spaced mu nodes [-]
   std::vector<double> mu_list;  ///< explicit mu nodes instead (ascending), e.g. the paper's seven [-]
-  int points = 401;        ///< alpha' nodes on [-3, 1] [-]
-  int case1_points = 100;  ///< M: case I nodes alpha = j / M, j = 1 ... M - 1 [-]
+  int points = 401;             ///< alpha' nodes on [-3, 1] [-]
+  int case1_points = 100;       ///< M: case I nodes alpha = j / M, j = 1 ... M - 1 [-]
 };
 
 class Table {
@@ -135,8 +135,8 @@ class Table {
   /// Computes a table with the modified model, one mu node per task on `threads` threads (the
   /// result does not depend on the thread count). `command` is recorded in the header.
   /// `progress(done, total)` is called after each mu node (from any thread, serialised).
-  static Table compute(const TableGrid& grid, const SolverOptions& solver, const std::string& command,
-                       int threads, const std::function<void(int, int)>& progress = {});
+  static Table compute(const TableGrid& grid, const SolverOptions& solver, const std::string& command, int threads,
+                       const std::function<void(int, int)>& progress = {});
 
   /// The text format: comment lines (#), a header, then mu,alpha_prime,normalisation,p_star rows.
   std::string text() const;

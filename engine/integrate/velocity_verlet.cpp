@@ -13,12 +13,13 @@ constexpr std::size_t kGrain = 512;
 inline Vec3 local_damping(const Vec3& f, const Vec3& v, double lambda) {
   Vec3 out = f;
   for (int q = 0; q < 3; ++q) {
-    if (v[q] > 0.0) out[q] -= lambda * std::abs(f[q]);
-    else if (v[q] < 0.0) out[q] += lambda * std::abs(f[q]);
+    if (v[q] > 0.0)
+      out[q] -= lambda * std::abs(f[q]);
+    else if (v[q] < 0.0)
+      out[q] += lambda * std::abs(f[q]);
   }
   return out;
 }
-
 
 }  // namespace
 
@@ -56,31 +57,31 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
   }
   const Vec3 lo = domain.lo;
   const double max_u2 = parallel.max_over(particles.size(), 2048, [&](std::size_t begin, std::size_t end, double acc) {
-          for (std::size_t p = begin; p != end; ++p) {
-            Vec3& v = particles.velocity[p];
-            Vec3& w = particles.angular_velocity[p];
-            if (lambda > 0.0) {
-              v += (h / particles.mass[p]) * local_damping(particles.force[p], v, lambda);
-              w += (h / particles.inertia[p]) * local_damping(particles.torque[p], w, lambda);
-            } else {
-              v += (h / particles.mass[p]) * particles.force[p];
-              w += (h / particles.inertia[p]) * particles.torque[p];
-            }
-            Vec3& x = particles.position[p];
-            x += dt * v + affine.cwiseProduct(x - lo);
-            Vec3 u = x - lo - scale.cwiseProduct(at_build[p] - lo);
-            for (int q = 0; q < 3; ++q) {
-              // wrap into [lo, lo + L) and take the minimum image of the displacement
-              const double f = std::floor((x[q] - lo[q]) * inv[q]);
-              x[q] -= length[q] * f;
-              u[q] -= length[q] * std::nearbyint(u[q] * inv[q]);
-            }
-            acc = std::max(acc, u.squaredNorm());
-            packed.x[p] = {{x.x(), x.y(), x.z(), particles.radius[p]}};
-            packed.v[p] = {{v.x(), v.y(), v.z(), particles.mass[p]}};
-            packed.w[p] = {{w.x(), w.y(), w.z(), 0.0}};
-          }
-          return acc;
+    for (std::size_t p = begin; p != end; ++p) {
+      Vec3& v = particles.velocity[p];
+      Vec3& w = particles.angular_velocity[p];
+      if (lambda > 0.0) {
+        v += (h / particles.mass[p]) * local_damping(particles.force[p], v, lambda);
+        w += (h / particles.inertia[p]) * local_damping(particles.torque[p], w, lambda);
+      } else {
+        v += (h / particles.mass[p]) * particles.force[p];
+        w += (h / particles.inertia[p]) * particles.torque[p];
+      }
+      Vec3& x = particles.position[p];
+      x += dt * v + affine.cwiseProduct(x - lo);
+      Vec3 u = x - lo - scale.cwiseProduct(at_build[p] - lo);
+      for (int q = 0; q < 3; ++q) {
+        // wrap into [lo, lo + L) and take the minimum image of the displacement
+        const double f = std::floor((x[q] - lo[q]) * inv[q]);
+        x[q] -= length[q] * f;
+        u[q] -= length[q] * std::nearbyint(u[q] * inv[q]);
+      }
+      acc = std::max(acc, u.squaredNorm());
+      packed.x[p] = {{x.x(), x.y(), x.z(), particles.radius[p]}};
+      packed.v[p] = {{v.x(), v.y(), v.z(), particles.mass[p]}};
+      packed.w[p] = {{w.x(), w.y(), w.z(), 0.0}};
+    }
+    return acc;
   });
   packed.stale = false;
   for (Wall& w : s.walls) w.position += w.velocity * dt;
@@ -146,6 +147,5 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, bool acc
   s.wall_force.assign(s.walls.size(), Vec3::Zero());
   for (std::size_t k = 0; k < wall_pairs.size(); ++k) s.wall_force[wall_pairs.second[k]] -= wall_pairs.force[k];
 }
-
 
 }  // namespace sdem

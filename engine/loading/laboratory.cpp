@@ -7,8 +7,8 @@
 #include <sstream>
 
 namespace sdem {
-Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials,
-                       Index wall_material, ContactModel model, SimulationConfig config)
+Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material,
+                       ContactModel model, SimulationConfig config)
     : cell_(cell), base_materials_(materials) {
   const Particles& p = specimen.particles;
   double d = 0.0, rho = 0.0, vol = 0.0;
@@ -42,8 +42,8 @@ Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> m
     bottom_ = 0;
     top_ = 1;
   }
-  sim_ = std::make_unique<Simulation>(std::move(specimen.particles), domain, std::move(materials),
-                                      std::move(model), config, walls);
+  sim_ = std::make_unique<Simulation>(std::move(specimen.particles), domain, std::move(materials), std::move(model),
+                                      config, walls);
   sim_->compute_forces();
   reset_reference();
 }
@@ -72,9 +72,10 @@ void Laboratory::check_finite(const std::string& stage) const {
   for (std::size_t k = 0; k < c.size(); ++k) {
     const double r = std::min(p.radius[c.first[k]], p.radius[c.second[k]]);
     if (c.overlap[k] > kMaxOverlap * r)
-      throw RunFailure(stage + ": excessive overlap " + to_text(c.overlap[k] / r) + " x the smaller radius between particles " +
-                       std::to_string(p.id[c.first[k]]) + " and " + std::to_string(p.id[c.second[k]]) + " at step " +
-                       std::to_string(sim_->steps_done()) + " (stress too high for the modulus?)");
+      throw RunFailure(stage + ": excessive overlap " + to_text(c.overlap[k] / r) +
+                       " x the smaller radius between particles " + std::to_string(p.id[c.first[k]]) + " and " +
+                       std::to_string(p.id[c.second[k]]) + " at step " + std::to_string(sim_->steps_done()) +
+                       " (stress too high for the modulus?)");
   }
 }
 
@@ -101,7 +102,8 @@ LabRecord Laboratory::record(const std::string& stage, double nominal_strain, do
 }
 
 StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& sink) {
-  if (!(spec.pressure > 0.0)) throw InputError("stages/isotropic/pressure: must be > 0 Pa (got " + to_text(spec.pressure) + ")");
+  if (!(spec.pressure > 0.0))
+    throw InputError("stages/isotropic/pressure: must be > 0 Pa (got " + to_text(spec.pressure) + ")");
   if (!(spec.tolerance > 0.0)) throw InputError("stages/isotropic/tolerance: must be > 0");
   if (loading_started_) throw InputError("stages/isotropic: only the first stage may be isotropic");
   ++stage_index_;
@@ -155,8 +157,8 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
   out.steps = sim.steps_done() - start;
   if (!done) {
     throw RunFailure("isotropic: not in equilibrium after " + std::to_string(out.steps) +
-                     " steps (largest error of a principal stress " + to_text(100.0 * worst) + " %, unbalanced force ratio " +
-                     to_text(ub) + "); raise max_steps or the wall speed limit");
+                     " steps (largest error of a principal stress " + to_text(100.0 * worst) +
+                     " %, unbalanced force ratio " + to_text(ub) + "); raise max_steps or the wall speed limit");
   }
   // Hold the cell: walls and cell lengths fixed, friction of the test.
   for (Wall& w : sim.walls()) {
@@ -195,7 +197,8 @@ StageSummary Laboratory::oedometer(const LoadingSpec& spec, const RecordSink& si
 
 StageSummary Laboratory::triaxial(const LoadingSpec& spec, const RecordSink& sink) {
   if (cell_ != CellKind::walls) throw InputError("stages/triaxial: needs the cell of six walls");
-  if (!(spec.confining > 0.0)) throw InputError("stages/triaxial/confining: must be > 0 Pa (got " + to_text(spec.confining) + ")");
+  if (!(spec.confining > 0.0))
+    throw InputError("stages/triaxial/confining: must be > 0 Pa (got " + to_text(spec.confining) + ")");
   Simulation& sim = *sim_;
   std::vector<int> lateral = {0, 1, 2, 3};
   for (int w : lateral) {
@@ -207,8 +210,8 @@ StageSummary Laboratory::triaxial(const LoadingSpec& spec, const RecordSink& sin
   return axial_loading("triaxial", spec, sink, lateral);
 }
 
-StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSpec& spec,
-                                       const RecordSink& sink, const std::vector<int>& servo_walls) {
+StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink,
+                                       const std::vector<int>& servo_walls) {
   if (!(spec.final_strain > 0.0 && spec.final_strain < 1.0))
     throw InputError("stages/" + stage + "/final_strain: must be in (0, 1) (got " + to_text(spec.final_strain) + ")");
   if (!(spec.record_every > 0.0)) throw InputError("stages/" + stage + "/record_every: must be > 0");

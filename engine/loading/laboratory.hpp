@@ -22,22 +22,22 @@ enum class CellKind {
 
 /// One record of a stage (the same strain grid in every realisation).
 struct LabRecord {
-  std::string stage;             ///< "isotropic", "oedometer", "triaxial"
-  int stage_index = 0;           ///< index of the stage in the laboratory's sequence (0 = the first)
-  double nominal_strain = 0.0;   ///< grid point of axial strain since the start of the first loading stage,
-                                 ///< cumulative over the test [-] (end of isotropic: 0)
-  double axial_strain = 0.0;     ///< -(H - H0) / H0, H0 at the start of the first loading stage, compression + [-]
-  double volumetric_strain = 0.0;  ///< -(V - V0) / V0, V0 likewise, compression + [-]
-  Mat3 stress_walls = Mat3::Zero();     ///< wall stresses per axis (diagonal) [Pa]
+  std::string stage;                 ///< "isotropic", "oedometer", "triaxial"
+  int stage_index = 0;               ///< index of the stage in the laboratory's sequence (0 = the first)
+  double nominal_strain = 0.0;       ///< grid point of axial strain since the start of the first loading stage,
+                                     ///< cumulative over the test [-] (end of isotropic: 0)
+  double axial_strain = 0.0;         ///< -(H - H0) / H0, H0 at the start of the first loading stage, compression + [-]
+  double volumetric_strain = 0.0;    ///< -(V - V0) / V0, V0 likewise, compression + [-]
+  Mat3 stress_walls = Mat3::Zero();  ///< wall stresses per axis (diagonal) [Pa]
   Mat3 stress_contacts = Mat3::Zero();  ///< Love-Weber [Pa]
   double porosity = 0.0;
   Coordination coordination{};
   CaseStatistics cases;
   double unbalanced = 0.0;
-  double kinetic_energy = 0.0;    ///< [J]
-  double inertial_number = 0.0;   ///< edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H [-]
+  double kinetic_energy = 0.0;   ///< [J]
+  double inertial_number = 0.0;  ///< edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H [-]
   std::uint64_t step = 0;
-  double time = 0.0;              ///< [s]
+  double time = 0.0;  ///< [s]
 };
 using RecordSink = std::function<void(const LabRecord&)>;
 
@@ -48,33 +48,33 @@ struct StageSummary {
 };
 
 struct IsotropicSpec {
-  double pressure = 5e5;           ///< p0, compression + [Pa]
-  double tolerance = 0.01;         ///< every principal stress within this fraction of p0 [-]
-  double unbalanced = 1e-3;        ///< unbalanced-force ratio below this [-]
+  double pressure = 5e5;     ///< p0, compression + [Pa]
+  double tolerance = 0.01;   ///< every principal stress within this fraction of p0 [-]
+  double unbalanced = 1e-3;  ///< unbalanced-force ratio below this [-]
   std::uint64_t max_steps = 2'000'000;
-  double max_wall_speed = 0.0;     ///< [m/s]; 0 = 1e-3 x the box size per 1e3 steps
-  double relaxation = 0.2;         ///< servo relaxation [-]
-  double local_damping = 0.3;      ///< Cundall damping during the stage [-]
-  double friction = -1.0;          ///< friction during preparation; < 0 keeps the material's
-  std::uint64_t check_every = 100; ///< steps between equilibrium checks
+  double max_wall_speed = 0.0;      ///< [m/s]; 0 = 1e-3 x the box size per 1e3 steps
+  double relaxation = 0.2;          ///< servo relaxation [-]
+  double local_damping = 0.3;       ///< Cundall damping during the stage [-]
+  double friction = -1.0;           ///< friction during preparation; < 0 keeps the material's
+  std::uint64_t check_every = 100;  ///< steps between equilibrium checks
 };
 
 struct LoadingSpec {
-  double axial_strain_rate = 0.0;  ///< nominal rate, constant wall speed [1/s]; 0 = a constant true rate
-                                   ///< v_rel / H at which the inertial number is max_inertial_number
-  double final_strain = 0.2;       ///< axial strain at the end, cumulative since the first loading stage [-]
-  double record_every = 0.005;     ///< axial strain between records [-]
-  double confining = 5e6;          ///< sigma_3 of the triaxial test [Pa] (lateral servo)
+  double axial_strain_rate = 0.0;     ///< nominal rate, constant wall speed [1/s]; 0 = a constant true rate
+                                      ///< v_rel / H at which the inertial number is max_inertial_number
+  double final_strain = 0.2;          ///< axial strain at the end, cumulative since the first loading stage [-]
+  double record_every = 0.005;        ///< axial strain between records [-]
+  double confining = 5e6;             ///< sigma_3 of the triaxial test [Pa] (lateral servo)
   double max_inertial_number = 1e-3;  ///< the default rate keeps I at this value; above it the stage is flagged
-  double local_damping = 0.0;      ///< Cundall damping during loading [-]
-  double relaxation = 0.2;         ///< lateral servo relaxation (triaxial) [-]
+  double local_damping = 0.0;         ///< Cundall damping during loading [-]
+  double relaxation = 0.2;            ///< lateral servo relaxation (triaxial) [-]
 };
 
 class Laboratory {
  public:
   /// Walls use material `wall_material` (frictionless by default in the studies).
-  Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material,
-             ContactModel model, SimulationConfig config);
+  Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material, ContactModel model,
+             SimulationConfig config);
 
   StageSummary isotropic(const IsotropicSpec& spec, const RecordSink& sink);
   StageSummary oedometer(const LoadingSpec& spec, const RecordSink& sink);

@@ -119,8 +119,10 @@ Coordination coordination(const State& st) {
   }
   std::size_t n0 = 0, n1 = 0;
   for (unsigned z : per) {
-    if (z == 0) ++n0;
-    else if (z == 1) ++n1;
+    if (z == 0)
+      ++n0;
+    else if (z == 1)
+      ++n1;
   }
   Coordination out{};
   out.contacts = contacts;
@@ -189,8 +191,7 @@ double kinetic_energy(const State& st) {
   const Particles& p = st.particles;
   double e = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    e += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() +
-         0.5 * p.inertia[i] * p.angular_velocity[i].squaredNorm();
+    e += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() + 0.5 * p.inertia[i] * p.angular_velocity[i].squaredNorm();
   }
   return e;
 }

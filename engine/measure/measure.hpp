@@ -1,6 +1,6 @@
 #pragma once
-/// Measurements on the current state of a run (free functions over a const State). Stresses are compression-positive (the
-/// soil-mechanics convention), in Pa; see docs/PHYSICS.md, "Measurements".
+/// Measurements on the current state of a run (free functions over a const State). Stresses are compression-positive
+/// (the soil-mechanics convention), in Pa; see docs/PHYSICS.md, "Measurements".
 #include "engine/core/types.hpp"
 
 #include <array>
@@ -34,12 +34,12 @@ double solid_volume(const State& s);
 double porosity(const State& s);
 
 struct Coordination {
-  std::size_t contacts;   ///< sphere-sphere contacts inside the law's reach
-  std::size_t rattlers;   ///< spheres with fewer than 2 contacts (walls included)
-  double mean;            ///< Z = 2 C / N [-]
-  double mechanical;      ///< (2 C - N_1) / (N - N_0 - N_1), rattlers removed [-]
-  std::size_t carrying;   ///< of the contacts, those with a normal force F_n > 0
-  double active;          ///< 2 C_{F_n > 0} / N [-]: without contacts in reach that carry nothing
+  std::size_t contacts;  ///< sphere-sphere contacts inside the law's reach
+  std::size_t rattlers;  ///< spheres with fewer than 2 contacts (walls included)
+  double mean;           ///< Z = 2 C / N [-]
+  double mechanical;     ///< (2 C - N_1) / (N - N_0 - N_1), rattlers removed [-]
+  std::size_t carrying;  ///< of the contacts, those with a normal force F_n > 0
+  double active;         ///< 2 C_{F_n > 0} / N [-]: without contacts in reach that carry nothing
 };
 Coordination coordination(const State& s);
 
@@ -47,16 +47,15 @@ Coordination coordination(const State& s);
 /// mean normal force; and a histogram of delta / sigma with the mean normal force per bin
 /// (rough contacts only: smooth ones have no sigma).
 struct CaseStatistics {
-  std::array<std::size_t, 3> count{};        ///< cases I, II, III
-  std::array<double, 3> share{};             ///< of all active contacts [-]
+  std::array<std::size_t, 3> count{};         ///< cases I, II, III
+  std::array<double, 3> share{};              ///< of all active contacts [-]
   std::array<double, 3> mean_normal_force{};  ///< [N]
-  double bin_min = -3.0;                     ///< lower edge of the first bin, delta/sigma [-]
-  double bin_width = 0.25;                   ///< [-]
-  std::vector<std::size_t> bin_count;        ///< contacts per bin (delta/sigma >= last edge: last bin)
-  std::vector<double> bin_mean_force;        ///< [N]
+  double bin_min = -3.0;                      ///< lower edge of the first bin, delta/sigma [-]
+  double bin_width = 0.25;                    ///< [-]
+  std::vector<std::size_t> bin_count;         ///< contacts per bin (delta/sigma >= last edge: last bin)
+  std::vector<double> bin_mean_force;         ///< [N]
 };
-CaseStatistics contact_cases(const State& s, double bin_min = -3.0, double bin_max = 3.0,
-                             int bins = 24);
+CaseStatistics contact_cases(const State& s, double bin_min = -3.0, double bin_max = 3.0, int bins = 24);
 
 /// Mean |net force| over spheres / mean |contact force| over active contacts [-] (0 if none).
 double unbalanced_force_ratio(const State& s);

@@ -102,7 +102,8 @@ void fill_pair_terms(State& s, Parallel& parallel) {
           parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
             for (std::size_t k = begin; k < end; ++k) {
               const ContactConstants cc = pair_constants(s, c.first[k], c.second[k]);
-              const PairGeometry g{cc.roughness, cc.effective_radius, s.material_pairs[cc.properties].effective_modulus};
+              const PairGeometry g{cc.roughness, cc.effective_radius,
+                                   s.material_pairs[cc.properties].effective_modulus};
               c.roughness[k] = g.roughness;
               law.check_pair(g);
               const auto terms = law.pair_terms(g);

@@ -25,7 +25,9 @@ class ContactUpdate {
   void invalidate() noexcept { needs_rebuild_ = true; }
 
   /// The drift reports the largest squared displacement since the last rebuild [m^2].
-  void note_displacement(double max_u2) noexcept { max_displacement2_ = max_u2 > max_displacement2_ ? max_u2 : max_displacement2_; }
+  void note_displacement(double max_u2) noexcept {
+    max_displacement2_ = max_u2 > max_displacement2_ ? max_u2 : max_displacement2_;
+  }
   const std::vector<Vec3>& position_at_build() const noexcept { return position_at_build_; }
   const Vec3& length_at_build() const noexcept { return length_at_build_; }
 

@@ -44,9 +44,8 @@ Grid make_grid(const std::vector<Vec3>& x, const Domain& domain, double max_cuto
       lo = domain.lo[k];
       extent = domain.length[k];
       if (extent < 2.0 * max_cutoff) {
-        throw InputError("periodic length along " + std::string(1, "xyz"[k]) + " (" +
-                         std::to_string(extent) + " m) is below twice the interaction cutoff (" +
-                         std::to_string(2.0 * max_cutoff) +
+        throw InputError("periodic length along " + std::string(1, "xyz"[k]) + " (" + std::to_string(extent) +
+                         " m) is below twice the interaction cutoff (" + std::to_string(2.0 * max_cutoff) +
                          " m): enlarge the cell or use fewer, smaller particles per cell");
       }
     } else {
@@ -89,8 +88,7 @@ Grid make_grid(const std::vector<Vec3>& x, const Domain& domain, double max_cuto
 
 }  // namespace
 
-void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff,
-                         const CutoffFn& cutoff) {
+void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff) {
   const Index n = static_cast<Index>(x.size());
   const Grid g = make_grid(x, domain, max_cutoff);
   const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
@@ -116,16 +114,22 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
     const int ca[3] = {g.axis_cell(xa, 0), g.axis_cell(xa, 1), g.axis_cell(xa, 2)};
     for (int oz = 0; oz < g.offset_count[2]; ++oz) {
       int cz = ca[2] + g.offsets[2][oz];
-      if (g.periodic[2]) cz = (cz + g.n[2]) % g.n[2];
-      else if (cz < 0 || cz >= g.n[2]) continue;
+      if (g.periodic[2])
+        cz = (cz + g.n[2]) % g.n[2];
+      else if (cz < 0 || cz >= g.n[2])
+        continue;
       for (int oy = 0; oy < g.offset_count[1]; ++oy) {
         int cy = ca[1] + g.offsets[1][oy];
-        if (g.periodic[1]) cy = (cy + g.n[1]) % g.n[1];
-        else if (cy < 0 || cy >= g.n[1]) continue;
+        if (g.periodic[1])
+          cy = (cy + g.n[1]) % g.n[1];
+        else if (cy < 0 || cy >= g.n[1])
+          continue;
         for (int ox = 0; ox < g.offset_count[0]; ++ox) {
           int cx = ca[0] + g.offsets[0][ox];
-          if (g.periodic[0]) cx = (cx + g.n[0]) % g.n[0];
-          else if (cx < 0 || cx >= g.n[0]) continue;
+          if (g.periodic[0])
+            cx = (cx + g.n[0]) % g.n[0];
+          else if (cx < 0 || cx >= g.n[0])
+            continue;
           const std::size_t c = (static_cast<std::size_t>(cz) * g.n[1] + cy) * g.n[0] + cx;
           for (Index s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
             const Index b = cell_items_[s];
@@ -168,8 +172,7 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   });
 }
 
-std::vector<Index> spatial_order(const std::vector<Vec3>& x, const Domain& domain,
-                                 double max_cutoff) {
+std::vector<Index> spatial_order(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff) {
   const Grid g = make_grid(x, domain, max_cutoff);
   const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
   std::vector<Index> start(n_cells + 1, 0), cell(x.size()), order(x.size());
@@ -182,9 +185,8 @@ std::vector<Index> spatial_order(const std::vector<Vec3>& x, const Domain& domai
   return order;
 }
 
-void brute_force_pairs(const std::vector<Vec3>& x, const Domain& domain,
-                       const NeighborList::CutoffFn& cutoff, std::vector<Index>& a,
-                       std::vector<Index>& b) {
+void brute_force_pairs(const std::vector<Vec3>& x, const Domain& domain, const NeighborList::CutoffFn& cutoff,
+                       std::vector<Index>& a, std::vector<Index>& b) {
   a.clear();
   b.clear();
   const Index n = static_cast<Index>(x.size());

@@ -14,8 +14,7 @@ class NeighborList {
   /// cutoff(a, b) [m] for a < b; max_cutoff [m] bounds it for every pair (sets the cell size).
   using CutoffFn = std::function<double(Index, Index)>;
 
-  void build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff,
-             const CutoffFn& cutoff);
+  void build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff);
 
   const std::vector<Index>& first() const noexcept { return a_; }
   const std::vector<Index>& second() const noexcept { return b_; }
@@ -33,8 +32,7 @@ class NeighborList {
 std::vector<Index> spatial_order(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff);
 
 /// The same candidate pairs by brute force, O(N^2): the reference for tests.
-void brute_force_pairs(const std::vector<Vec3>& x, const Domain& domain,
-                       const NeighborList::CutoffFn& cutoff, std::vector<Index>& a,
-                       std::vector<Index>& b);
+void brute_force_pairs(const std::vector<Vec3>& x, const Domain& domain, const NeighborList::CutoffFn& cutoff,
+                       std::vector<Index>& a, std::vector<Index>& b);
 
 }  // namespace sdem

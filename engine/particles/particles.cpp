@@ -4,8 +4,7 @@
 
 namespace sdem {
 
-void Particles::add(Index user_id, const Vec3& x, double r, double density, Index material_index,
-                    double roughness) {
+void Particles::add(Index user_id, const Vec3& x, double r, double density, Index material_index, double roughness) {
   const double m = density * 4.0 / 3.0 * kPi * r * r * r;
   position.push_back(x);
   velocity.push_back(Vec3::Zero());

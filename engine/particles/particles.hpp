@@ -45,8 +45,7 @@ struct Particles {
   void permute(const std::vector<Index>& order);
 
   /// Appends a sphere at rest. Mass and inertia follow from `density` [kg/m^3].
-  void add(Index user_id, const Vec3& x, double r, double density, Index material_index = 0,
-           double roughness = 0.0);
+  void add(Index user_id, const Vec3& x, double r, double density, Index material_index = 0, double roughness = 0.0);
   void reserve(std::size_t n);
 };
 

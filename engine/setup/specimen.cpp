@@ -14,7 +14,6 @@
 namespace sdem {
 namespace {
 
-
 // Lognormal with the given mean and relative sd: sigma_ln^2 = ln(1 + c^2), mu_ln = ln m - s^2/2.
 boost::math::lognormal_distribution<double> lognormal_of(double mean, double relative_sd) {
   const double s2 = std::log1p(relative_sd * relative_sd);
@@ -49,8 +48,10 @@ void validate(const SizeSpec& s, const std::string& where) {
         throw InputError(where + "/table: needs radii and fractions of the same, non-zero length");
       double total = 0.0;
       for (std::size_t i = 0; i < s.table_radius.size(); ++i) {
-        if (!(s.table_radius[i] > 0.0)) fail("table/" + std::to_string(i) + "/radius", "must be > 0 m", s.table_radius[i]);
-        if (!(s.table_fraction[i] >= 0.0)) fail("table/" + std::to_string(i) + "/fraction", "must be >= 0", s.table_fraction[i]);
+        if (!(s.table_radius[i] > 0.0))
+          fail("table/" + std::to_string(i) + "/radius", "must be > 0 m", s.table_radius[i]);
+        if (!(s.table_fraction[i] >= 0.0))
+          fail("table/" + std::to_string(i) + "/fraction", "must be >= 0", s.table_fraction[i]);
         total += s.table_fraction[i];
       }
       if (!(total > 0.0)) throw InputError(where + "/table: the fractions must not all be zero");
@@ -109,8 +110,8 @@ double radius_cdf(const SizeSpec& s, double r) {
   return 0.0;
 }
 
-Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes,
-                           const UniformSource& positions, const UniformSource& roughness) {
+Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes, const UniformSource& positions,
+                           const UniformSource& roughness) {
   validate(spec.sizes, "specimen/radius");
   if (spec.count == 0) throw InputError("specimen/count: must be > 0");
   if (!(spec.solid_fraction > 0.0 && spec.solid_fraction < 0.74))
@@ -196,9 +197,8 @@ Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes,
       double reached = 0.0;
       for (std::size_t k = 0; k < placed; ++k) reached += 4.0 / 3.0 * kPi * std::pow(radius[order[k]], 3);
       throw InputError("specimen/solid_fraction: " + to_text(spec.solid_fraction) +
-                       " cannot be reached by random placement (stuck at " +
-                       to_text(reached / out.box_hi.prod()) + " after placing " + std::to_string(placed) + " of " +
-                       std::to_string(spec.count) +
+                       " cannot be reached by random placement (stuck at " + to_text(reached / out.box_hi.prod()) +
+                       " after placing " + std::to_string(placed) + " of " + std::to_string(spec.count) +
                        " spheres); use a looser initial fraction (0.35 or less) and let the isotropic "
                        "compression densify the specimen");
     }

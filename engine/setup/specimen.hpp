@@ -21,10 +21,10 @@ enum class SizeDistribution { gaussian, lognormal, uniform, table };
 
 struct SizeSpec {
   SizeDistribution kind = SizeDistribution::gaussian;
-  double mean = 0.015;             ///< mean radius [m] (gaussian, lognormal)
-  double relative_sd = 0.25;       ///< sd / mean [-] (gaussian, lognormal)
-  double truncation_sds = 2.0;     ///< gaussian truncated at mean +- this many sd [-]
-  double min = 0.0, max = 0.0;     ///< uniform radii in [min, max] [m]
+  double mean = 0.015;                 ///< mean radius [m] (gaussian, lognormal)
+  double relative_sd = 0.25;           ///< sd / mean [-] (gaussian, lognormal)
+  double truncation_sds = 2.0;         ///< gaussian truncated at mean +- this many sd [-]
+  double min = 0.0, max = 0.0;         ///< uniform radii in [min, max] [m]
   std::vector<double> table_radius;    ///< table: radii [m]
   std::vector<double> table_fraction;  ///< table: number fractions (normalised) [-]
 };
@@ -41,13 +41,13 @@ struct RoughnessSpec {
 };
 
 struct SpecimenSpec {
-  std::size_t count = 1000;             ///< number of spheres
+  std::size_t count = 1000;  ///< number of spheres
   SizeSpec sizes;
   RoughnessSpec roughness;
-  Vec3 aspect = Vec3(1.0, 1.0, 2.0);    ///< box proportions (scaled to the solid fraction)
-  double solid_fraction = 0.35;         ///< initial solid fraction of the generation box [-]
-  std::array<bool, 3> periodic{};       ///< periodic axes (spheres may cross those faces)
-  double density = 2650.0;              ///< [kg/m^3]
+  Vec3 aspect = Vec3(1.0, 1.0, 2.0);  ///< box proportions (scaled to the solid fraction)
+  double solid_fraction = 0.35;       ///< initial solid fraction of the generation box [-]
+  std::array<bool, 3> periodic{};     ///< periodic axes (spheres may cross those faces)
+  double density = 2650.0;            ///< [kg/m^3]
   Index material = 0;
   std::size_t max_attempts_per_sphere = 20000;
 };
@@ -62,7 +62,7 @@ struct Specimen {
 /// (positions stream, largest spheres first) and returns the specimen. Sphere i keeps the i-th
 /// radius and roughness whatever the positions. Throws InputError when the solid fraction
 /// cannot be reached by random placement.
-Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes,
-                           const UniformSource& positions, const UniformSource& roughness);
+Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes, const UniformSource& positions,
+                           const UniformSource& roughness);
 
 }  // namespace sdem

@@ -10,16 +10,20 @@ double servo_wall_velocity(const Wall& wall, double stress, double area, double 
   double inward;
   if (stiffness > 0.0)
     inward = (wall.relaxation * error * area + damping * inward_prev) / (stiffness * dt + damping);
-  else inward = error > 0.0 ? wall.max_speed : -wall.max_speed;
+  else
+    inward = error > 0.0 ? wall.max_speed : -wall.max_speed;
   inward = std::clamp(inward, -wall.max_speed, wall.max_speed);
   return wall.normal_sign * inward;
 }
 
-double servo_cell_rate(const CellServo& servo, double stress, double rate, double stiffness, double damping, double dt) {
+double servo_cell_rate(const CellServo& servo, double stress, double rate, double stiffness, double damping,
+                       double dt) {
   const double error = servo.target_stress - stress;  // > 0: compress (negative rate)
   double next;
-  if (stiffness > 0.0) next = (damping * rate - servo.relaxation * error) / (stiffness * dt + damping);
-  else next = error > 0.0 ? -servo.max_strain_rate : servo.max_strain_rate;
+  if (stiffness > 0.0)
+    next = (damping * rate - servo.relaxation * error) / (stiffness * dt + damping);
+  else
+    next = error > 0.0 ? -servo.max_strain_rate : servo.max_strain_rate;
   return std::clamp(next, -servo.max_strain_rate, servo.max_strain_rate);
 }
 

@@ -12,16 +12,16 @@ enum class WallControl { velocity, stress };
 /// Spheres touch it from the side the normal points to. It acts as a sphere of infinite radius
 /// and mass with its own material and roughness.
 struct Wall {
-  int axis = 2;                 ///< 0, 1, 2 for x, y, z
-  int normal_sign = +1;         ///< +1: particles lie at x_axis > position; -1: below
-  double position = 0.0;        ///< [m]
-  double velocity = 0.0;        ///< along +e_axis [m/s]; set by the servo in stress control
+  int axis = 2;           ///< 0, 1, 2 for x, y, z
+  int normal_sign = +1;   ///< +1: particles lie at x_axis > position; -1: below
+  double position = 0.0;  ///< [m]
+  double velocity = 0.0;  ///< along +e_axis [m/s]; set by the servo in stress control
   WallControl control = WallControl::velocity;
-  double target_stress = 0.0;   ///< normal stress target, compression positive [Pa]
-  double max_speed = 1.0;       ///< servo speed limit [m/s]
-  double relaxation = 0.5;      ///< servo: fraction of the force error corrected per step [-]
-  Index material = 0;           ///< index into the simulation's materials
-  double roughness = 0.0;       ///< sigma of the wall surface [m]
+  double target_stress = 0.0;  ///< normal stress target, compression positive [Pa]
+  double max_speed = 1.0;      ///< servo speed limit [m/s]
+  double relaxation = 0.5;     ///< servo: fraction of the force error corrected per step [-]
+  Index material = 0;          ///< index into the simulation's materials
+  double roughness = 0.0;      ///< sigma of the wall surface [m]
 };
 
 /// Six walls enclosing the box [lo, hi] with inward normals, in the order -x, +x, -y, +y, -z, +z

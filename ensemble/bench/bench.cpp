@@ -36,8 +36,9 @@ BenchResult run_bench(const BenchOptions& o) {
   if (!(o.sigma_r >= 0.0)) throw InputError("--sigma-r: must be >= 0");
   const Packing pk = read_packing_file(o.packing);
   if (!pk.has_box)
-    throw InputError(o.packing + ": no `box x0 x1 y0 y1 z0 z1` on a comment line; the benchmark "
-                                 "needs the periodic cell");
+    throw InputError(o.packing +
+                     ": no `box x0 x1 y0 y1 z0 z1` on a comment line; the benchmark "
+                     "needs the periodic cell");
   // The scenario of docs/PERFORMANCE.md ("The benchmark scenario").
   Material m;
   m.density = 2650.0;

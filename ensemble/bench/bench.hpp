@@ -8,7 +8,7 @@
 namespace sdem {
 
 struct BenchOptions {
-  std::string packing;        ///< packing file (id x y z radius [vx vy vz])
+  std::string packing;  ///< packing file (id x y z radius [vx vy vz])
   std::uint64_t steps = 5000;
   int threads = 1;
   double time_step = 6e-6;    ///< [s]
@@ -25,8 +25,8 @@ struct BenchResult {
   std::size_t pairs_start = 0;     ///< candidate pairs in the Verlet list at start
   std::size_t contacts_start = 0;  ///< pairs inside the law's reach at step 0
   std::size_t contacts_end = 0;
-  std::uint64_t rebuilds = 0;      ///< neighbour-list rebuilds inside the timed loop
-  double wall_s = 0.0;             ///< time of the timed loop [s]
+  std::uint64_t rebuilds = 0;  ///< neighbour-list rebuilds inside the timed loop
+  double wall_s = 0.0;         ///< time of the timed loop [s]
   double particle_steps_per_s = 0.0;
   double kinetic_energy_start = 0.0;  ///< [J]
   double kinetic_energy_end = 0.0;    ///< [J]

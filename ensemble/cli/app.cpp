@@ -38,19 +38,17 @@ namespace {
 
 void print_bench(const BenchResult& r) {
   std::printf("sdem bench: %s\n", r.options.packing.c_str());
-  std::printf("  law %s, sigma_r %g, mu %g; Hertz-Mindlin, friction 0.5, e 0.5, E 5e9 Pa, nu 0.3, "
-              "rho 2650 kg/m3\n",
-              r.options.law.c_str(), r.options.sigma_r, r.options.mu);
+  std::printf(
+      "  law %s, sigma_r %g, mu %g; Hertz-Mindlin, friction 0.5, e 0.5, E 5e9 Pa, nu 0.3, "
+      "rho 2650 kg/m3\n",
+      r.options.law.c_str(), r.options.sigma_r, r.options.mu);
   std::printf("  particles %zu, steps %llu, threads %d, dt %g s, skin %g m\n", r.particles,
-              static_cast<unsigned long long>(r.options.steps), r.options.threads,
-              r.options.time_step, r.skin);
-  std::printf("  contacts start %zu, end %zu; candidate pairs at start %zu; rebuilds %llu\n",
-              r.contacts_start, r.contacts_end, r.pairs_start,
-              static_cast<unsigned long long>(r.rebuilds));
-  std::printf("  kinetic energy start %.6g J, end %.6g J\n", r.kinetic_energy_start,
-              r.kinetic_energy_end);
-  std::printf("  loop %.3f s, %.4g particle-steps/s, peak memory %.1f MB\n", r.wall_s,
-              r.particle_steps_per_s, r.peak_rss_mb);
+              static_cast<unsigned long long>(r.options.steps), r.options.threads, r.options.time_step, r.skin);
+  std::printf("  contacts start %zu, end %zu; candidate pairs at start %zu; rebuilds %llu\n", r.contacts_start,
+              r.contacts_end, r.pairs_start, static_cast<unsigned long long>(r.rebuilds));
+  std::printf("  kinetic energy start %.6g J, end %.6g J\n", r.kinetic_energy_start, r.kinetic_energy_end);
+  std::printf("  loop %.3f s, %.4g particle-steps/s, peak memory %.1f MB\n", r.wall_s, r.particle_steps_per_s,
+              r.peak_rss_mb);
 }
 
 }  // namespace
@@ -61,16 +59,20 @@ void check_output_path(const std::string& path, const std::string& option) {
   const fs::path p(path);
   if (fs::is_directory(p)) throw InputError(option + ": " + path + " is a directory; give a file path");
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir)) throw InputError(option + ": the directory " + dir.string() + " does not exist; create it first");
+  if (!fs::is_directory(dir))
+    throw InputError(option + ": the directory " + dir.string() + " does not exist; create it first");
   if (::access(dir.c_str(), W_OK) != 0)
     throw InputError(option + ": cannot write into " + dir.string() + ": " + std::strerror(errno));
 }
 
 std::pair<int, int> parse_shard(const std::string& text) {
   // Whole tokens only: K and N decimal, 0 <= K < N <= 1e6.
-  const auto bad = [&] { return InputError("--shard: must be K/N with whole numbers 0 <= K < N <= 1000000, e.g. 0/4 (got \"" + text + "\")"); };
+  const auto bad = [&] {
+    return InputError("--shard: must be K/N with whole numbers 0 <= K < N <= 1000000, e.g. 0/4 (got \"" + text + "\")");
+  };
   const auto slash = text.find('/');
-  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size() || text.find('/', slash + 1) != std::string::npos)
+  if (slash == std::string::npos || slash == 0 || slash + 1 == text.size() ||
+      text.find('/', slash + 1) != std::string::npos)
     throw bad();
   const auto number = [&](const std::string& t) {
     if (t.empty() || t.size() > 7 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }))
@@ -83,8 +85,9 @@ std::pair<int, int> parse_shard(const std::string& text) {
 }
 
 int run(int argc, char** argv) {
-  CLI::App app{"sdem: Monte Carlo stochastic-DEM ensembles of rough spheres.\n"
-               "Exit codes: 0 ok, 1 runtime failure, 2 bad input."};
+  CLI::App app{
+      "sdem: Monte Carlo stochastic-DEM ensembles of rough spheres.\n"
+      "Exit codes: 0 ok, 1 runtime failure, 2 bad input."};
   app.require_subcommand(1);
   app.set_version_flag("--version", SDEM_VERSION);
 
@@ -95,13 +98,11 @@ int run(int argc, char** argv) {
   b->add_option("--steps", bench.steps, "Number of timed steps")->capture_default_str();
   b->add_option("--threads", bench.threads, "Worker threads")->capture_default_str();
   b->add_option("--dt", bench.time_step, "Time step [s]")->capture_default_str();
-  b->add_option("--skin", bench.skin, "Verlet skin [m] (0 = engine default, r_min/4)")
-      ->capture_default_str();
+  b->add_option("--skin", bench.skin, "Verlet skin [m] (0 = engine default, r_min/4)")->capture_default_str();
   b->add_option("--law", bench.law, "Normal law: hertz or rough-gw")->capture_default_str();
   b->add_option("--coefficients", bench.coefficients, "rough-gw coefficient source: table, closed-form or gw-solver")
       ->capture_default_str();
-  b->add_option("--sigma-r", bench.sigma_r, "Relative roughness sigma_i / r_i [-]")
-      ->capture_default_str();
+  b->add_option("--sigma-r", bench.sigma_r, "Relative roughness sigma_i / r_i [-]")->capture_default_str();
   b->add_option("--mu", bench.mu, "Roughness parameter mu of eq. 18 [-]")->capture_default_str();
   b->add_flag("--json", bench_json, "Print one JSON object instead of text");
 
@@ -117,19 +118,22 @@ int run(int argc, char** argv) {
 
   LawCurveOptions law;
   auto* l = app.add_subcommand("law", "Print the rough-gw normal law (eq. 43) as CSV: overlap,force,stiffness,case");
-  l->add_option("--mu", law.mu, "Roughness parameter mu of eq. 18, in [1, 50] ([0.5, 100] for gw-solver) [-]")->capture_default_str();
+  l->add_option("--mu", law.mu, "Roughness parameter mu of eq. 18, in [1, 50] ([0.5, 100] for gw-solver) [-]")
+      ->capture_default_str();
   l->add_option("--sigma", law.sigma, "Roughness sigma of the pair, eq. 8 [m]")->required();
   l->add_option("--radius", law.radius, "Effective radius R* [m]")->required();
   l->add_option("--modulus", law.modulus, "Effective modulus E* [Pa]")->required();
-  l->add_option("--coefficients", law.coefficients, "Coefficient source: table, closed-form or gw-solver")->capture_default_str();
+  l->add_option("--coefficients", law.coefficients, "Coefficient source: table, closed-form or gw-solver")
+      ->capture_default_str();
   auto* from = l->add_option("--from", law.from, "First overlap [m], negative for a gap (default -3.5 sigma)");
   auto* to = l->add_option("--to", law.to, "Last overlap [m] (default 3 sigma)");
   l->add_option("--points", law.points, "Number of points")->capture_default_str();
 
   std::string study_path;
   GwOptions gwo;
-  auto* g = app.add_subcommand("gw", "Solve the Greenwood-Williamson rough-sphere model once: P* (eq. 43 "
-                                     "normalisation), or the pressure and deformation profile");
+  auto* g = app.add_subcommand("gw",
+                               "Solve the Greenwood-Williamson rough-sphere model once: P* (eq. 43 "
+                               "normalisation), or the pressure and deformation profile");
   g->add_option("--model", gwo.model, "modified (eqs. 21-35) or classic (eqs. 13-17)")->capture_default_str();
   g->add_option("--mu", gwo.mu, "Roughness parameter mu of eq. 18, > 0 [-]")->required();
   g->add_option("--alpha-prime", gwo.alpha_prime, "delta / sigma (eq. 19), >= -3 [-]")->required();
@@ -139,12 +143,14 @@ int run(int argc, char** argv) {
   g->add_option("--extent", gwo.extent, "The grid ends where the gap reaches this [sigma]")->capture_default_str();
 
   GwTableOptions gwt;
-  auto* gt = app.add_subcommand("gw-table", "Tabulate the modified model's P*(alpha', mu) for the rough-gw law's "
-                                            "gw-solver coefficient source");
+  auto* gt = app.add_subcommand("gw-table",
+                                "Tabulate the modified model's P*(alpha', mu) for the rough-gw law's "
+                                "gw-solver coefficient source");
   gt->add_option("--mu-min", gwt.grid.mu_min, "Smallest mu [-]")->capture_default_str();
   gt->add_option("--mu-max", gwt.grid.mu_max, "Largest mu [-]")->capture_default_str();
   gt->add_option("--mu-points", gwt.grid.mu_points, "Log-spaced mu nodes")->capture_default_str();
-  gt->add_option("--mu", gwt.grid.mu_list, "Explicit mu nodes instead, comma-separated (e.g. the paper's 1,2,4,10,20,35,50)")
+  gt->add_option("--mu", gwt.grid.mu_list,
+                 "Explicit mu nodes instead, comma-separated (e.g. the paper's 1,2,4,10,20,35,50)")
       ->delimiter(',');
   gt->add_option("--points", gwt.grid.points, "alpha' nodes on [-3, 1]")->capture_default_str();
   gt->add_option("--case1-points", gwt.grid.case1_points, "M: case I nodes alpha = j / M")->capture_default_str();
@@ -159,8 +165,9 @@ int run(int argc, char** argv) {
   std::string run_path, csv_path, shard_text;
   int run_case = 0, run_replicate = 0;
   EnsembleOptions ens;
-  auto* r = app.add_subcommand("run", "Run every realisation of every case of a study into its SQLite database "
-                                      "(resumable); with --case/--replicate, one realisation without a database");
+  auto* r = app.add_subcommand("run",
+                               "Run every realisation of every case of a study into its SQLite database "
+                               "(resumable); with --case/--replicate, one realisation without a database");
   r->add_option("STUDY", run_path, "Study JSON file")->required();
   r->add_option("--db", ens.database, "Database (default: the study's `database`)");
   r->add_option("--threads", ens.threads, "Realisations run at once (0 = all cores)")->capture_default_str();
@@ -172,27 +179,32 @@ int run(int argc, char** argv) {
   r->add_option("--csv", csv_path, "Single mode: write the records to this CSV file");
 
   std::string summary_db, summary_format = "table";
-  auto* su = app.add_subcommand("summary", "Per case: realisations done / failed, and mean, sd, 95 % CI of each scalar");
+  auto* su =
+      app.add_subcommand("summary", "Per case: realisations done / failed, and mean, sd, 95 % CI of each scalar");
   su->add_option("--db", summary_db, "Result database")->required();
   su->add_option("--format", summary_format, "table, csv or json")->capture_default_str();
 
   std::string bands_db, bands_quantity, bands_kind = "mean", bands_format = "csv";
   double bands_level = 0.95;
   int bands_stage = -1;
-  auto* bd = app.add_subcommand("bands", "Confidence bands of a quantity along axial strain, per case and stage "
-                                         "(CSV: case,stage,x,n,mean,sd,lower,upper; docs/STATISTICS.md)");
+  auto* bd = app.add_subcommand("bands",
+                                "Confidence bands of a quantity along axial strain, per case and stage "
+                                "(CSV: case,stage,x,n,mean,sd,lower,upper; docs/STATISTICS.md)");
   bd->add_option("--db", bands_db, "Result database")->required();
   bd->add_option("--quantity", bands_quantity, "Quantity, e.g. porosity, mean_stress, case_III_share")->required();
   bd->add_option("--level", bands_level, "Confidence level")->capture_default_str();
-  bd->add_option("--kind", bands_kind, "mean (t-interval of the mean), prediction (a new specimen), simultaneous "
-                                       "(covers the whole curve of a stage: Euler-characteristic or Bonferroni t)")
+  bd->add_option("--kind", bands_kind,
+                 "mean (t-interval of the mean), prediction (a new specimen), simultaneous "
+                 "(covers the whole curve of a stage: Euler-characteristic or Bonferroni t)")
       ->capture_default_str();
   bd->add_option("--format", bands_format, "csv or json")->capture_default_str();
-  auto* bd_stage = bd->add_option("--stage", bands_stage, "Only this stage (index in the study's stages, 0 = isotropic)");
+  auto* bd_stage =
+      bd->add_option("--stage", bands_stage, "Only this stage (index in the study's stages, 0 = isotropic)");
 
   std::string plot_db, plot_quantity, plot_out, plot_kind = "mean";
   double plot_level = 0.95;
-  auto* pl = app.add_subcommand("plot", "Band plot of a quantity along axial strain (gnuplot PNG): mean line and shaded band per case");
+  auto* pl = app.add_subcommand(
+      "plot", "Band plot of a quantity along axial strain (gnuplot PNG): mean line and shaded band per case");
   pl->add_option("--db", plot_db, "Result database")->required();
   pl->add_option("--quantity", plot_quantity, "Quantity")->required();
   pl->add_option("--out", plot_out, "Output PNG")->required();
@@ -206,10 +218,12 @@ int run(int argc, char** argv) {
   mg->add_option("IN", merge_in, "Shard databases")->required();
 
   PlanOptions plan;
-  auto* pn = app.add_subcommand("plan", "From a pilot database: per case the realisations a target half-width needs "
-                                        "and the CPU time they cost");
+  auto* pn = app.add_subcommand("plan",
+                                "From a pilot database: per case the realisations a target half-width needs "
+                                "and the CPU time they cost");
   pn->add_option("--db", plan.database, "Pilot result database")->required();
-  pn->add_option("--quantity", plan.quantity, "A scalar or a recorded quantity (every loading-stage grid point)")->required();
+  pn->add_option("--quantity", plan.quantity, "A scalar or a recorded quantity (every loading-stage grid point)")
+      ->required();
   auto* pn_abs = pn->add_option("--half-width", plan.half_width, "Target half-width, in the quantity's unit");
   auto* pn_rel = pn->add_option("--relative-half-width", plan.relative_half_width,
                                 "Target half-width as a fraction of the largest |mean|");
@@ -221,7 +235,8 @@ int run(int argc, char** argv) {
   std::string cmp_db, cmp_quantity;
   std::vector<int> cmp_cases;
   double cmp_level = 0.95;
-  auto* cm = app.add_subcommand("compare", "Paired differences B - A between two cases over the same replicates, with their interval");
+  auto* cm = app.add_subcommand(
+      "compare", "Paired differences B - A between two cases over the same replicates, with their interval");
   cm->add_option("--db", cmp_db, "Result database")->required();
   cm->add_option("--quantity", cmp_quantity, "A recorded quantity (per grid point) or a scalar")->required();
   cm->add_option("--case", cmp_cases, "Case A, then case B")->required()->expected(2);
@@ -237,8 +252,10 @@ int run(int argc, char** argv) {
   try {
     if (b->parsed()) {
       const BenchResult r = run_bench(bench);
-      if (bench_json) std::cout << to_json(r).dump() << '\n';
-      else print_bench(r);
+      if (bench_json)
+        std::cout << to_json(r).dump() << '\n';
+      else
+        print_bench(r);
       return kExitOk;
     }
     if (v->parsed()) {
@@ -295,8 +312,11 @@ int run(int argc, char** argv) {
       if (!ens.quiet)
         std::fprintf(stderr, "sdem run: %d done, %d failed, %d already there%s; %.1f s (writing %.2f s)\n", res.done,
                      res.failed, res.skipped,
-                     res.discarded > 0 ? (", " + std::to_string(res.discarded) + " discarded (finished after their case "
-                                          "had stopped)").c_str() : "",
+                     res.discarded > 0 ? (", " + std::to_string(res.discarded) +
+                                          " discarded (finished after their case "
+                                          "had stopped)")
+                                             .c_str()
+                                       : "",
                      res.seconds, res.write_seconds);
       return res.failed > 0 ? kExitFailure : kExitOk;
     }
@@ -313,20 +333,22 @@ int run(int argc, char** argv) {
                   cases[run_case].parameters.dump().c_str(), run_replicate);
       std::printf("%-10s %8s %9s %9s %11s %11s %11s %8s %6s %6s %6s %6s %9s\n", "stage", "eps_a", "eps_a_act", "eps_v",
                   "s_xx[Pa]", "s_yy[Pa]", "s_zz[Pa]", "porosity", "Z", "I", "II", "III", "inertial");
-      const RealisationResult res = run_realisation(cases[run_case].spec, spec.seed, run_case, run_replicate,
-                                                    [](const LabRecord& x) {
-        std::printf("%-10s %8.4f %9.5f %9.5f %11.4g %11.4g %11.4g %8.4f %6.3f %6.3f %6.3f %6.3f %9.2e\n",
-                    x.stage.c_str(), x.nominal_strain, x.axial_strain, x.volumetric_strain, x.stress_contacts(0, 0),
-                    x.stress_contacts(1, 1), x.stress_contacts(2, 2), x.porosity, x.coordination.mean,
-                    x.cases.share[0], x.cases.share[1], x.cases.share[2], x.inertial_number);
-        std::fflush(stdout);
-      });
+      const RealisationResult res =
+          run_realisation(cases[run_case].spec, spec.seed, run_case, run_replicate, [](const LabRecord& x) {
+            std::printf("%-10s %8.4f %9.5f %9.5f %11.4g %11.4g %11.4g %8.4f %6.3f %6.3f %6.3f %6.3f %9.2e\n",
+                        x.stage.c_str(), x.nominal_strain, x.axial_strain, x.volumetric_strain, x.stress_contacts(0, 0),
+                        x.stress_contacts(1, 1), x.stress_contacts(2, 2), x.porosity, x.coordination.mean,
+                        x.cases.share[0], x.cases.share[1], x.cases.share[2], x.inertial_number);
+            std::fflush(stdout);
+          });
       std::printf("done in %.1f s\n", res.seconds);
       if (!csv_path.empty()) {
         const std::string tmp = csv_path + ".part";
         std::ofstream out(tmp);
-        out << "stage,nominal_strain,axial_strain,volumetric_strain,sxx_walls,syy_walls,szz_walls,sxx,syy,szz,sxy,sxz,syz,"
-               "porosity,coordination,mechanical_coordination,active_coordination,case_I_share,case_II_share,case_III_share,"
+        out << "stage,nominal_strain,axial_strain,volumetric_strain,sxx_walls,syy_walls,szz_walls,sxx,syy,szz,sxy,sxz,"
+               "syz,"
+               "porosity,coordination,mechanical_coordination,active_coordination,case_I_share,case_II_share,case_III_"
+               "share,"
                "case_I_force,case_II_force,case_III_force,unbalanced,kinetic_energy,inertial_number,step,time\n";
         out.precision(10);
         for (const LabRecord& x : res.records) {
@@ -336,10 +358,10 @@ int run(int argc, char** argv) {
               << ',' << c(1, 1) << ',' << c(2, 2) << ',' << 0.5 * (c(0, 1) + c(1, 0)) << ','
               << 0.5 * (c(0, 2) + c(2, 0)) << ',' << 0.5 * (c(1, 2) + c(2, 1)) << ',' << x.porosity << ','
               << x.coordination.mean << ',' << x.coordination.mechanical << ',' << x.coordination.active << ','
-              << x.cases.share[0] << ','
-              << x.cases.share[1] << ',' << x.cases.share[2] << ',' << x.cases.mean_normal_force[0] << ','
-              << x.cases.mean_normal_force[1] << ',' << x.cases.mean_normal_force[2] << ',' << x.unbalanced << ','
-              << x.kinetic_energy << ',' << x.inertial_number << ',' << x.step << ',' << x.time << '\n';
+              << x.cases.share[0] << ',' << x.cases.share[1] << ',' << x.cases.share[2] << ','
+              << x.cases.mean_normal_force[0] << ',' << x.cases.mean_normal_force[1] << ','
+              << x.cases.mean_normal_force[2] << ',' << x.unbalanced << ',' << x.kinetic_energy << ','
+              << x.inertial_number << ',' << x.step << ',' << x.time << '\n';
         }
         out.close();
         if (!out) {

@@ -9,8 +9,8 @@
 
 #include <cerrno>
 #include <cmath>
-#include <cstring>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -63,10 +63,10 @@ int run_demo(const DemoOptions& o) {
   if (!csv) throw InputError("--out: cannot write " + csv_path + ": " + std::strerror(errno));
   csv << "step,time_s,wall_stress_x_pa,wall_stress_y_pa,wall_stress_z_pa,contact_mean_stress_pa,"
          "porosity,coordination,unbalanced\n";
-  std::printf("sdem demo: %zu spheres, six servo walls, isotropic target %.3g Pa, dt %.3g s\n",
-              sim.particles().size(), o.target_stress, sim.time_step());
-  std::printf("%8s %10s %11s %11s %11s %11s %9s %6s %10s\n", "step", "time[s]", "sxx[Pa]",
-              "syy[Pa]", "szz[Pa]", "p_cont[Pa]", "porosity", "Z", "unbalanced");
+  std::printf("sdem demo: %zu spheres, six servo walls, isotropic target %.3g Pa, dt %.3g s\n", sim.particles().size(),
+              o.target_stress, sim.time_step());
+  std::printf("%8s %10s %11s %11s %11s %11s %9s %6s %10s\n", "step", "time[s]", "sxx[Pa]", "syy[Pa]", "szz[Pa]",
+              "p_cont[Pa]", "porosity", "Z", "unbalanced");
   const std::uint64_t chunk = 100, max_steps = 200000;
   bool converged = false;
   for (std::uint64_t s = 0; s <= max_steps; s += chunk) {
@@ -76,19 +76,19 @@ int run_demo(const DemoOptions& o) {
     const double n = porosity(sim.state());
     const Coordination z = coordination(sim.state());
     const double ub = unbalanced_force_ratio(sim.state());
-    csv << sim.steps_done() << ',' << sim.time() << ',' << wall(0, 0) << ',' << wall(1, 1) << ','
-        << wall(2, 2) << ',' << cont.trace() / 3.0 << ',' << n << ',' << z.mean << ',' << ub << '\n';
+    csv << sim.steps_done() << ',' << sim.time() << ',' << wall(0, 0) << ',' << wall(1, 1) << ',' << wall(2, 2) << ','
+        << cont.trace() / 3.0 << ',' << n << ',' << z.mean << ',' << ub << '\n';
     if (s % 1000 == 0)
       std::printf("%8llu %10.4f %11.4g %11.4g %11.4g %11.4g %9.4f %6.3f %10.3g\n",
-                  static_cast<unsigned long long>(sim.steps_done()), sim.time(), wall(0, 0),
-                  wall(1, 1), wall(2, 2), cont.trace() / 3.0, n, z.mean, ub);
+                  static_cast<unsigned long long>(sim.steps_done()), sim.time(), wall(0, 0), wall(1, 1), wall(2, 2),
+                  cont.trace() / 3.0, n, z.mean, ub);
     bool at_target = true;
     for (int q = 0; q < 3; ++q) at_target = at_target && std::abs(wall(q, q) / o.target_stress - 1.0) < 0.01;
     if (at_target && ub < 1e-3 && s > 0) {
       converged = true;
       std::printf("%8llu %10.4f %11.4g %11.4g %11.4g %11.4g %9.4f %6.3f %10.3g\n",
-                  static_cast<unsigned long long>(sim.steps_done()), sim.time(), wall(0, 0),
-                  wall(1, 1), wall(2, 2), cont.trace() / 3.0, n, z.mean, ub);
+                  static_cast<unsigned long long>(sim.steps_done()), sim.time(), wall(0, 0), wall(1, 1), wall(2, 2),
+                  cont.trace() / 3.0, n, z.mean, ub);
       break;
     }
   }
@@ -100,9 +100,8 @@ int run_demo(const DemoOptions& o) {
               converged ? "equilibrium at the target stress" : "target NOT reached",
               static_cast<unsigned long long>(sim.steps_done()), sim.time(),
               static_cast<unsigned long long>(sim.rebuilds()));
-  std::printf("  mean stress from walls %.4g Pa, from contacts %.4g Pa (difference %.2f %%)\n",
-              wall.trace() / 3.0, cont.trace() / 3.0,
-              100.0 * (cont.trace() / wall.trace() - 1.0));
+  std::printf("  mean stress from walls %.4g Pa, from contacts %.4g Pa (difference %.2f %%)\n", wall.trace() / 3.0,
+              cont.trace() / 3.0, 100.0 * (cont.trace() / wall.trace() - 1.0));
   std::printf("  porosity %.4f, coordination %.3f, unbalanced force ratio %.2e\n", porosity(sim.state()),
               coordination(sim.state()).mean, unbalanced_force_ratio(sim.state()));
   std::printf("  curves: %s\n", csv_path.c_str());
@@ -120,8 +119,10 @@ int run_demo(const DemoOptions& o) {
        << "'' using 2:($6/1000) with lines lw 2 dt 2 title 'p (contacts)', "
        << "'' using 2:7 axes x1y2 with lines lw 2 title 'porosity'\n";
     gp.close();
-    if (run_program({"gnuplot", script}) == 0) std::printf("  plot: %s\n", png.c_str());
-    else std::printf("  plot: gnuplot failed or is missing (scripts/install-deps installs it)\n");
+    if (run_program({"gnuplot", script}) == 0)
+      std::printf("  plot: %s\n", png.c_str());
+    else
+      std::printf("  plot: gnuplot failed or is missing (scripts/install-deps installs it)\n");
   }
   return converged ? 0 : 1;
 }

@@ -15,9 +15,7 @@ Packing read_packing(std::istream& in, const std::string& name) {
   std::size_t line_no = 0;
   int columns = 0;
   std::unordered_set<Index> seen;
-  auto fail = [&](const std::string& what) {
-    throw InputError(name + ":" + std::to_string(line_no) + ": " + what);
-  };
+  auto fail = [&](const std::string& what) { throw InputError(name + ":" + std::to_string(line_no) + ": " + what); };
   while (std::getline(in, line)) {
     ++line_no;
     const auto first = line.find_first_not_of(" \t\r");
@@ -51,12 +49,10 @@ Packing read_packing(std::istream& in, const std::string& name) {
       }
     }
     if (v.size() != 5 && v.size() != 8)
-      fail("expected 5 columns (id x y z radius) or 8 (id x y z radius vx vy vz), got " +
-           std::to_string(v.size()));
+      fail("expected 5 columns (id x y z radius) or 8 (id x y z radius vx vy vz), got " + std::to_string(v.size()));
     if (columns == 0) columns = static_cast<int>(v.size());
     if (static_cast<int>(v.size()) != columns)
-      fail("has " + std::to_string(v.size()) + " columns but earlier lines have " +
-           std::to_string(columns));
+      fail("has " + std::to_string(v.size()) + " columns but earlier lines have " + std::to_string(columns));
     for (double x : v) {
       if (!std::isfinite(x)) fail("non-finite value");
     }

@@ -31,8 +31,10 @@ const char* case_name(double alpha_prime) {
 void write_gw(const GwOptions& o, std::ostream& out) {
   if (!(o.mu > 0.0)) throw InputError("--mu: must be > 0 (got " + to_text(o.mu) + ")");
   if (!(o.alpha_prime >= -3.0))
-    throw InputError("--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got " + to_text(o.alpha_prime) + ")");
-  if (o.cells < 8 || o.cells > 4096) throw InputError("--cells: must be in [8, 4096] (got " + std::to_string(o.cells) + ")");
+    throw InputError("--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got " + to_text(o.alpha_prime) +
+                     ")");
+  if (o.cells < 8 || o.cells > 4096)
+    throw InputError("--cells: must be in [8, 4096] (got " + std::to_string(o.cells) + ")");
   if (!(o.extent >= 4.0)) throw InputError("--extent: must be >= 4 sigma (got " + to_text(o.extent) + ")");
   gw::SolverOptions so;
   so.cells = o.cells;
@@ -46,11 +48,11 @@ void write_gw(const GwOptions& o, std::ostream& out) {
     const gw::Profile p = gw::profile(s);
     out << (modified ? "r_star,p_star,p_hertz,p_rough,w_star,w_hertz,w_rough,gap\n" : "r_star,p_star,w_star,gap\n");
     for (std::size_t i = 0; i < p.radius.size(); ++i) {
-      const double pt = p.pressure_hertz[i] + p.pressure_rough[i], wt = p.displacement_hertz[i] + p.displacement_rough[i];
+      const double pt = p.pressure_hertz[i] + p.pressure_rough[i],
+                   wt = p.displacement_hertz[i] + p.displacement_rough[i];
       if (modified)
-        out << format_text("%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt,
-                      p.pressure_hertz[i], p.pressure_rough[i], wt, p.displacement_hertz[i], p.displacement_rough[i],
-                      p.gap[i]);
+        out << format_text("%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt, p.pressure_hertz[i],
+                           p.pressure_rough[i], wt, p.displacement_hertz[i], p.displacement_rough[i], p.gap[i]);
       else
         out << format_text("%.10g,%.10g,%.10g,%.10g\n", p.radius[i], pt, wt, p.gap[i]);
     }
@@ -84,11 +86,11 @@ void write_gw(const GwOptions& o, std::ostream& out) {
     return;
   }
   out << format_text(
-                "%s Greenwood-Williamson model, mu %g, alpha' %g (%s): P* = %.8g, normalised by P_H(%s)\n"
-                "  P / P_H(sigma) = %.8g, of which the summits carry %.8g\n"
-                "  Newton iterations %d, residual %.2g sigma; %d annuli, grid error estimate %.2g\n",
-                std::string(gw::to_string(model)).c_str(), s.mu, s.alpha_prime, case_name(s.alpha_prime), s.p_star,
-                norm, s.force_sigma, s.rough_force_sigma, s.iterations, s.residual, o.cells, s.grid_error);
+      "%s Greenwood-Williamson model, mu %g, alpha' %g (%s): P* = %.8g, normalised by P_H(%s)\n"
+      "  P / P_H(sigma) = %.8g, of which the summits carry %.8g\n"
+      "  Newton iterations %d, residual %.2g sigma; %d annuli, grid error estimate %.2g\n",
+      std::string(gw::to_string(model)).c_str(), s.mu, s.alpha_prime, case_name(s.alpha_prime), s.p_star, norm,
+      s.force_sigma, s.rough_force_sigma, s.iterations, s.residual, o.cells, s.grid_error);
 }
 
 std::string gw_table_command(const GwTableOptions& o) {
@@ -101,8 +103,8 @@ std::string gw_table_command(const GwTableOptions& o) {
     c << " --mu ";
     for (std::size_t i = 0; i < o.grid.mu_list.size(); ++i) c << (i ? "," : "") << o.grid.mu_list[i];
   }
-  c << " --points " << o.grid.points << " --case1-points " << o.grid.case1_points << " --cells "
-    << o.cells << " --out " << o.out;
+  c << " --points " << o.grid.points << " --case1-points " << o.grid.case1_points << " --cells " << o.cells << " --out "
+    << o.out;
   return c.str();
 }
 

@@ -2,8 +2,8 @@
 
 #include "ensemble/io/text.hpp"
 
-#include "engine/contact/rough_gw.hpp"
 #include "engine/contact/pair_mixing.hpp"
+#include "engine/contact/rough_gw.hpp"
 #include "engine/core/error.hpp"
 
 #include <cstdio>
@@ -14,18 +14,24 @@ namespace sdem {
 namespace {
 const char* case_name(double regime) {
   switch (to_case(regime)) {
-    case ContactCase::I: return "I";
-    case ContactCase::II: return "II";
-    case ContactCase::III: return "III";
-    default: return "none";
+    case ContactCase::I:
+      return "I";
+    case ContactCase::II:
+      return "II";
+    case ContactCase::III:
+      return "III";
+    default:
+      return "none";
   }
 }
 }  // namespace
 
 void write_law_curve(const LawCurveOptions& o, std::ostream& out) {
   if (!(o.sigma >= 0.0)) throw InputError("--sigma: roughness must be >= 0 m (got " + to_text(o.sigma) + ")");
-  if (!(o.radius > 0.0)) throw InputError("--radius: the effective radius R* must be > 0 m (got " + to_text(o.radius) + ")");
-  if (!(o.modulus > 0.0)) throw InputError("--modulus: the effective modulus E* must be > 0 Pa (got " + to_text(o.modulus) + ")");
+  if (!(o.radius > 0.0))
+    throw InputError("--radius: the effective radius R* must be > 0 m (got " + to_text(o.radius) + ")");
+  if (!(o.modulus > 0.0))
+    throw InputError("--modulus: the effective modulus E* must be > 0 Pa (got " + to_text(o.modulus) + ")");
   if (o.points < 2) throw InputError("--points: must be >= 2 (got " + std::to_string(o.points) + ")");
   const RoughCoefficients source = parse_rough_coefficients(o.coefficients, "--coefficients");
   RoughGwParams params;
@@ -41,7 +47,8 @@ void write_law_curve(const LawCurveOptions& o, std::ostream& out) {
   const double scale = o.sigma > 0.0 ? o.sigma : 0.01 * o.radius;
   const double from = o.has_from ? o.from : (o.sigma > 0.0 ? -3.5 * scale : 0.0);
   const double to = o.has_to ? o.to : 3.0 * scale;
-  if (!(to > from)) throw InputError("--to: must be greater than --from (got from " + to_text(from) + ", to " + to_text(to) + ")");
+  if (!(to > from))
+    throw InputError("--to: must be greater than --from (got from " + to_text(from) + ", to " + to_text(to) + ")");
   out << "overlap,force,stiffness,case\n";
   for (int i = 0; i < o.points; ++i) {
     const double delta = from + (to - from) * i / (o.points - 1);

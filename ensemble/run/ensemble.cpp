@@ -38,15 +38,18 @@ struct Outcome {
 
 EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   if (o.shards < 1 || o.shard < 0 || o.shard >= o.shards)
-    throw InputError("--shard: must be K/N with 0 <= K < N (got " + std::to_string(o.shard) + "/" + std::to_string(o.shards) + ")");
+    throw InputError("--shard: must be K/N with 0 <= K < N (got " + std::to_string(o.shard) + "/" +
+                     std::to_string(o.shards) + ")");
   if (o.threads < 0) throw InputError("--threads: must be >= 0 (0 = all cores)");
   std::vector<StudyCase> cases;
   const StudySpec spec = read_study_file(o.study, &cases);
   std::string db_path = o.database.empty() ? spec.database : o.database;
-  if (o.shards > 1 && o.database.empty()) db_path += ".shard" + std::to_string(o.shard) + "of" + std::to_string(o.shards);
+  if (o.shards > 1 && o.database.empty())
+    db_path += ".shard" + std::to_string(o.shard) + "of" + std::to_string(o.shards);
   if (spec.stopping && o.shards > 1)
-    throw InputError("--shard: this study has a stopping rule (/stopping): each case stops at the first n whose band over "
-                     "replicates 0..n-1 meets the target, which no shard sees; run it on one machine (more --threads)");
+    throw InputError(
+        "--shard: this study has a stopping rule (/stopping): each case stops at the first n whose band over "
+        "replicates 0..n-1 meets the target, which no shard sees; run it on one machine (more --threads)");
   ResultStore store(db_path, spec, cases, o.start_new);
   const auto finished = store.finished();
 
@@ -134,19 +137,19 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
     const auto w0 = std::chrono::steady_clock::now();
     store.write(oc->job.case_index, oc->job.replicate, spec.seed, oc->result.get(), oc->error, oc->seconds);
     out.write_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    if (oc->result) ++out.done;
+    if (oc->result)
+      ++out.done;
     else {
       ++out.failed;
       if (!o.quiet)
-        std::fprintf(stderr, "%scase %d replicate %d failed: %s\n", live ? "\n" : "",
-                     oc->job.case_index, oc->job.replicate, oc->error.c_str());
+        std::fprintf(stderr, "%scase %d replicate %d failed: %s\n", live ? "\n" : "", oc->job.case_index,
+                     oc->job.replicate, oc->error.c_str());
     }
     if (spec.stopping) {
       const StoppingState st =
           evaluate_stopping(store.database(), *spec.stopping, spec.realisations, oc->job.case_index);
       stopped[oc->job.case_index] = st.stopped();
-      if (!o.quiet)
-        std::fprintf(stderr, "%scase %d: %s\n", live ? "\r" : "", oc->job.case_index, describe(st).c_str());
+      if (!o.quiet) std::fprintf(stderr, "%scase %d: %s\n", live ? "\r" : "", oc->job.case_index, describe(st).c_str());
     }
     progress(false);
   };
@@ -155,41 +158,41 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
   const int tokens = std::max(1, arena.max_concurrency());
   arena.execute([&] {
-    tbb::parallel_pipeline(
-        static_cast<std::size_t>(tokens),
-        tbb::make_filter<void, Job>(tbb::filter_mode::serial_in_order,
-                                    [&](tbb::flow_control& fc) {
-                                      Job job{0, 0};
-                                      if (write_failed || !next_job(job)) fc.stop();
-                                      return job;
-                                    }) &
-            tbb::make_filter<Job, std::shared_ptr<Outcome>>(
-                tbb::filter_mode::parallel,
-                [&](Job job) {
-                  auto oc = std::make_shared<Outcome>();
-                  oc->job = job;
-                  const auto s0 = std::chrono::steady_clock::now();
-                  try {
-                    oc->result = std::make_unique<RealisationResult>(
-                        run_realisation(cases[job.case_index].spec, spec.seed, job.case_index, job.replicate));
-                  } catch (const std::exception& e) {
-                    oc->error = e.what();
-                  }
-                  oc->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-                  return oc;
-                }) &
-            tbb::make_filter<std::shared_ptr<Outcome>, void>(
-                tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Outcome> oc) {
-                  // The writer never throws into the pipeline (a cancelled pipeline drops the
-                  // tokens in flight): the first error stops the input, and is rethrown below.
-                  if (write_failed) return;
-                  try {
-                    write_outcome(*oc);
-                  } catch (...) {
-                    write_error = std::current_exception();
-                    write_failed = true;
-                  }
-                }));
+    tbb::parallel_pipeline(static_cast<std::size_t>(tokens),
+                           tbb::make_filter<void, Job>(tbb::filter_mode::serial_in_order,
+                                                       [&](tbb::flow_control& fc) {
+                                                         Job job{0, 0};
+                                                         if (write_failed || !next_job(job)) fc.stop();
+                                                         return job;
+                                                       }) &
+                               tbb::make_filter<Job, std::shared_ptr<Outcome>>(
+                                   tbb::filter_mode::parallel,
+                                   [&](Job job) {
+                                     auto oc = std::make_shared<Outcome>();
+                                     oc->job = job;
+                                     const auto s0 = std::chrono::steady_clock::now();
+                                     try {
+                                       oc->result = std::make_unique<RealisationResult>(run_realisation(
+                                           cases[job.case_index].spec, spec.seed, job.case_index, job.replicate));
+                                     } catch (const std::exception& e) {
+                                       oc->error = e.what();
+                                     }
+                                     oc->seconds =
+                                         std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+                                     return oc;
+                                   }) &
+                               tbb::make_filter<std::shared_ptr<Outcome>, void>(
+                                   tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Outcome> oc) {
+                                     // The writer never throws into the pipeline (a cancelled pipeline drops the
+                                     // tokens in flight): the first error stops the input, and is rethrown below.
+                                     if (write_failed) return;
+                                     try {
+                                       write_outcome(*oc);
+                                     } catch (...) {
+                                       write_error = std::current_exception();
+                                       write_failed = true;
+                                     }
+                                   }));
   });
   if (write_error) std::rethrow_exception(write_error);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

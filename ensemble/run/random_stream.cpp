@@ -6,11 +6,11 @@
 
 namespace sdem {
 
-RandomStream::RandomStream(std::uint64_t study_seed, std::uint32_t case_index,
-                           std::uint32_t replicate, StreamId stream) noexcept {
+RandomStream::RandomStream(std::uint64_t study_seed, std::uint32_t case_index, std::uint32_t replicate,
+                           StreamId stream) noexcept {
   key_[0] = study_seed;
-  key_[1] = (static_cast<std::uint64_t>(case_index) << 40) ^
-            (static_cast<std::uint64_t>(replicate) << 8) ^ static_cast<std::uint64_t>(stream);
+  key_[1] = (static_cast<std::uint64_t>(case_index) << 40) ^ (static_cast<std::uint64_t>(replicate) << 8) ^
+            static_cast<std::uint64_t>(stream);
 }
 
 std::uint64_t RandomStream::bits() noexcept {

@@ -12,8 +12,7 @@ enum class StreamId : std::uint32_t { sizes = 1, positions = 2, roughness = 3, v
 
 class RandomStream {
  public:
-  RandomStream(std::uint64_t study_seed, std::uint32_t case_index, std::uint32_t replicate,
-               StreamId stream) noexcept;
+  RandomStream(std::uint64_t study_seed, std::uint32_t case_index, std::uint32_t replicate, StreamId stream) noexcept;
 
   /// 64 random bits.
   std::uint64_t bits() noexcept;

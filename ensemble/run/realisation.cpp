@@ -29,7 +29,8 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   sp.solid_fraction = spec.solid_fraction;
   sp.periodic = {spec.cell == CellKind::periodic_lateral, spec.cell == CellKind::periodic_lateral, false};
   sp.density = spec.material.density;
-  Specimen specimen = generate_specimen(sp, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
+  Specimen specimen =
+      generate_specimen(sp, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
 
   const ContactModel model = make_contact_model(spec.law, spec.rolling, "/contact");
   SimulationConfig config;
@@ -51,9 +52,12 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
     }
   };
   for (const Stage& stage : spec.stages) {
-    if (const auto* iso = std::get_if<IsotropicStage>(&stage)) out.stages.push_back(lab.isotropic(iso->spec, sink));
-    else if (const auto* oed = std::get_if<OedometerStage>(&stage)) out.stages.push_back(lab.oedometer(oed->spec, sink));
-    else out.stages.push_back(lab.triaxial(std::get<TriaxialStage>(stage).spec, sink));
+    if (const auto* iso = std::get_if<IsotropicStage>(&stage))
+      out.stages.push_back(lab.isotropic(iso->spec, sink));
+    else if (const auto* oed = std::get_if<OedometerStage>(&stage))
+      out.stages.push_back(lab.oedometer(oed->spec, sink));
+    else
+      out.stages.push_back(lab.triaxial(std::get<TriaxialStage>(stage).spec, sink));
   }
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;

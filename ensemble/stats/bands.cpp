@@ -23,9 +23,12 @@ BandKind parse_band_kind(const std::string& k, const std::string& option) {
 
 const char* to_string(BandKind k) {
   switch (k) {
-    case BandKind::mean: return "mean";
-    case BandKind::prediction: return "prediction";
-    case BandKind::simultaneous: return "simultaneous";
+    case BandKind::mean:
+      return "mean";
+    case BandKind::prediction:
+      return "prediction";
+    case BandKind::simultaneous:
+      return "simultaneous";
   }
   return "mean";
 }
@@ -54,7 +57,8 @@ void check_record_quantity(const std::string& quantity) {
 }
 
 void check_level(double level, const std::string& option) {
-  if (!(level > 0.0 && level < 1.0)) throw InputError(option + ": must be in (0, 1), e.g. 0.95 (got " + to_text(level) + ")");
+  if (!(level > 0.0 && level < 1.0))
+    throw InputError(option + ": must be in (0, 1), e.g. 0.95 (got " + to_text(level) + ")");
 }
 
 std::map<int, CaseInfo> case_info(sql::Database& db) {
@@ -74,7 +78,8 @@ std::map<int, CaseInfo> case_info(sql::Database& db) {
 std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quantity, int case_index) {
   // Records exist only for realisations that are done (a failed one stores none).
   sql::Statement q(db, std::string("SELECT case_index, stage, x, replicate, value FROM records WHERE quantity = ?") +
-                           (case_index >= 0 ? " AND case_index = ?" : "") + " ORDER BY case_index, stage, x, replicate");
+                           (case_index >= 0 ? " AND case_index = ?" : "") +
+                           " ORDER BY case_index, stage, x, replicate");
   q.bind(1, quantity);
   if (case_index >= 0) q.bind(2, case_index);
   std::vector<CurveBlock> out;
@@ -186,8 +191,8 @@ BandSet compute_bands(const std::string& db_path, const std::string& quantity, d
     sql::Statement q(*db, "SELECT spec FROM study WHERE id = 1");
     const int stages = q.step() ? static_cast<int>(nlohmann::json::parse(q.column_text(0)).at("stages").size()) : 0;
     if (*stage < 0 || *stage >= stages)
-      throw InputError("--stage: must be in [0, " + std::to_string(stages - 1) + "], an index of the study's stages (got " +
-                       std::to_string(*stage) + ")");
+      throw InputError("--stage: must be in [0, " + std::to_string(stages - 1) +
+                       "], an index of the study's stages (got " + std::to_string(*stage) + ")");
   }
   for (const CurveBlock& curve : load_curves(*db, quantity))
     if (!stage || curve.stage == *stage) out.blocks.push_back(band_of(curve, kind, level));
@@ -218,8 +223,8 @@ void write_bands(const BandSet& bands, const std::string& format, std::ostream& 
     out << "case,stage,x,n,mean,sd,lower,upper\n";
     for (const BandBlock& b : bands.blocks)
       for (const BandPoint& p : b.points)
-        out << b.case_index << ',' << b.stage << ',' << csv_number(p.x) << ',' << p.n << ',' << csv_number(p.mean) << ','
-            << csv_number(p.sd) << ',' << csv_number(p.lower) << ',' << csv_number(p.upper) << '\n';
+        out << b.case_index << ',' << b.stage << ',' << csv_number(p.x) << ',' << p.n << ',' << csv_number(p.mean)
+            << ',' << csv_number(p.sd) << ',' << csv_number(p.lower) << ',' << csv_number(p.upper) << '\n';
     return;
   }
   nlohmann::json cases = nlohmann::json::array();
@@ -227,18 +232,25 @@ void write_bands(const BandSet& bands, const std::string& format, std::ostream& 
     const auto info = bands.cases.find(b.case_index);
     nlohmann::json points = nlohmann::json::array();
     for (const BandPoint& p : b.points)
-      points.push_back({{"x", p.x}, {"n", p.n}, {"mean", json_number(p.mean)}, {"sd", json_number(p.sd)},
-                        {"lower", json_number(p.lower)}, {"upper", json_number(p.upper)}});
+      points.push_back({{"x", p.x},
+                        {"n", p.n},
+                        {"mean", json_number(p.mean)},
+                        {"sd", json_number(p.sd)},
+                        {"lower", json_number(p.lower)},
+                        {"upper", json_number(p.upper)}});
     nlohmann::json params = nlohmann::json::object();
     if (info != bands.cases.end()) params = nlohmann::json::parse(info->second.parameters);
-    cases.push_back({{"case", b.case_index}, {"stage", b.stage}, {"parameters", params},
+    cases.push_back({{"case", b.case_index},
+                     {"stage", b.stage},
+                     {"parameters", params},
                      {"done", info != bands.cases.end() ? info->second.done : 0},
                      {"failed", info != bands.cases.end() ? info->second.failed : 0},
                      {"method", b.method.empty() ? nlohmann::json() : nlohmann::json(b.method)},
-                     {"critical_value", json_number(b.critical_value)}, {"points", points}});
+                     {"critical_value", json_number(b.critical_value)},
+                     {"points", points}});
   }
-  out << nlohmann::json({{"quantity", bands.quantity}, {"kind", to_string(bands.kind)}, {"level", bands.level},
-                         {"cases", cases}})
+  out << nlohmann::json(
+             {{"quantity", bands.quantity}, {"kind", to_string(bands.kind)}, {"level", bands.level}, {"cases", cases}})
              .dump(2)
       << '\n';
 }

@@ -36,11 +36,13 @@ void write_comparison(const std::string& db_path, const std::string& quantity, i
     known.bind(1, quantity);
     known.step();
     if (known.column_int(0) == 0)
-      throw InputError("--quantity: '" + quantity + "' is neither a recorded quantity nor a scalar of this database "
+      throw InputError("--quantity: '" + quantity +
+                       "' is neither a recorded quantity nor a scalar of this database "
                        "(docs/DATABASE.md lists them)");
     sql::Statement q(*db, "SELECT case_index, replicate, value FROM scalars WHERE name = ? AND case_index IN (?, ?)");
     q.bind(1, quantity).bind(2, case_a).bind(3, case_b);
-    while (q.step()) v[{0, 0.0}][static_cast<int>(q.column_int(0))][static_cast<int>(q.column_int(1))] = q.column_double(2);
+    while (q.step())
+      v[{0, 0.0}][static_cast<int>(q.column_int(0))][static_cast<int>(q.column_int(1))] = q.column_double(2);
   }
   out << (curve ? "stage,x," : "") << "n,mean_difference,sd,lower,upper\n";
   for (const auto& [key, by_case] : v) {

@@ -25,12 +25,12 @@ struct CoverageModel {
 struct CoverageResult {
   int n = 0;
   int replications = 0;
-  double simultaneous = 0.0;  ///< share of replications whose simultaneous band covers all of mu
-  double pointwise = 0.0;     ///< share of (replication, point) whose mean interval covers mu_j
-  double prediction = 0.0;    ///< share of (replication, point) whose prediction interval covers a new draw
-  double mean_critical = 0.0; ///< mean critical value of the simultaneous band
+  double simultaneous = 0.0;   ///< share of replications whose simultaneous band covers all of mu
+  double pointwise = 0.0;      ///< share of (replication, point) whose mean interval covers mu_j
+  double prediction = 0.0;     ///< share of (replication, point) whose prediction interval covers a new draw
+  double mean_critical = 0.0;  ///< mean critical value of the simultaneous band
   double mean_bonferroni = 0.0;
-  std::map<std::string, int> methods;  ///< replications per simultaneous method
+  std::map<std::string, int> methods;     ///< replications per simultaneous method
   double standard_error(double p) const;  ///< binomial standard error of a share p over the replications
 };
 
@@ -41,9 +41,9 @@ CoverageResult coverage(const CoverageModel& model, int n, int replications, dou
 /// nowhere wider than +-half_width, or `maximum` are drawn. Coverage of the band at the stop.
 struct StoppingCoverage {
   int replications = 0;
-  double coverage = 0.0;     ///< share of replications whose band at the stop covers mu
-  double mean_n = 0.0;       ///< mean number of replicates at the stop
-  double exhausted = 0.0;    ///< share that reached `maximum` without meeting the target
+  double coverage = 0.0;   ///< share of replications whose band at the stop covers mu
+  double mean_n = 0.0;     ///< mean number of replicates at the stop
+  double exhausted = 0.0;  ///< share that reached `maximum` without meeting the target
   double standard_error() const;
 };
 StoppingCoverage stopping_coverage(const CoverageModel& model, int minimum, int maximum, double half_width,

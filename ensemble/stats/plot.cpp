@@ -38,8 +38,10 @@ std::string band_plot_data(const BandSet& bands) {
     for (const BandBlock* b : blocks)
       for (const BandPoint& p : b->points) {
         d << p.x << ' ' << p.mean << ' ';
-        if (std::isnan(p.lower)) d << "NaN NaN\n";
-        else d << p.lower << ' ' << p.upper << '\n';
+        if (std::isnan(p.lower))
+          d << "NaN NaN\n";
+        else
+          d << p.lower << ' ' << p.upper << '\n';
       }
   }
   return d.str();
@@ -53,8 +55,8 @@ std::string band_plot_script(const BandSet& bands, const std::string& data, cons
     << "set key top left box opaque\nset datafile missing 'NaN'\n"
     << "set xlabel 'axial strain since the first loading stage [-]'\nset ylabel "
     << gnuplot_quote(bands.quantity + " [" + unit_of(bands.quantity) + "]") << "\nset title "
-    << gnuplot_quote(bands.quantity + ": mean and " + std::to_string(static_cast<int>(bands.level * 100 + 0.5)) + " % " +
-                     to_string(bands.kind) + " band per case")
+    << gnuplot_quote(bands.quantity + ": mean and " + std::to_string(static_cast<int>(bands.level * 100 + 0.5)) +
+                     " % " + to_string(bands.kind) + " band per case")
     << "\nset style fill transparent solid 0.25 noborder\n";
   if (by_case.empty()) {
     g << "set label 1 'no results' at graph 0.5, 0.5 center\nplot [0:1] [0:1] NaN notitle\n";

@@ -85,8 +85,8 @@ CriticalValue simultaneous_critical_value(int n, int m, double length, double le
     return out;
   }
   boost::uintmax_t iterations = 200;
-  const auto r = boost::math::tools::toms748_solve(excess, lo, hi, boost::math::tools::eps_tolerance<double>(40),
-                                                   iterations);
+  const auto r =
+      boost::math::tools::toms748_solve(excess, lo, hi, boost::math::tools::eps_tolerance<double>(40), iterations);
   out.method = "euler-t";
   out.value = std::clamp(0.5 * (r.first + r.second), out.pointwise, out.bonferroni);
   return out;

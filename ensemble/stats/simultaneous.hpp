@@ -17,13 +17,13 @@
 namespace sdem {
 
 struct CriticalValue {
-  std::string method;        ///< "pointwise-t", "euler-t" or "bonferroni-t"
-  double value = 0.0;        ///< c [-]
-  double pointwise = 0.0;    ///< t_{n-1}(1 - alpha/2)
-  double bonferroni = 0.0;   ///< t_{n-1}(1 - alpha/(2m))
-  double length = 0.0;       ///< estimated L1 of the normalised process along the grid [-]
-  int points = 0;            ///< m: grid points with a non-zero spread
-  int replicates = 0;        ///< n
+  std::string method;       ///< "pointwise-t", "euler-t" or "bonferroni-t"
+  double value = 0.0;       ///< c [-]
+  double pointwise = 0.0;   ///< t_{n-1}(1 - alpha/2)
+  double bonferroni = 0.0;  ///< t_{n-1}(1 - alpha/(2m))
+  double length = 0.0;      ///< estimated L1 of the normalised process along the grid [-]
+  int points = 0;           ///< m: grid points with a non-zero spread
+  int replicates = 0;       ///< n
 };
 
 /// The Euler-characteristic (Rice) bound of P(max_j |T_j| >= c) for a t-field with `dof` degrees

@@ -23,7 +23,8 @@ SampleStats sample_stats(const std::vector<double>& x, double level) {
   double ss = 0.0;
   for (double v : x) ss += (v - s.mean) * (v - s.mean);
   s.sd = std::sqrt(ss / static_cast<double>(s.n - 1));
-  const double half = student_t_quantile(level, static_cast<double>(s.n - 1)) * s.sd / std::sqrt(static_cast<double>(s.n));
+  const double half =
+      student_t_quantile(level, static_cast<double>(s.n - 1)) * s.sd / std::sqrt(static_cast<double>(s.n));
   s.lower = s.mean - half;
   s.upper = s.mean + half;
   return s;

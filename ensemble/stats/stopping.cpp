@@ -96,8 +96,12 @@ std::string describe(const StoppingState& s) {
 }
 
 nlohmann::json to_json(const StoppingState& s) {
-  return {{"done", s.done}, {"failed", s.failed}, {"half_width", json_number(s.half_width)}, {"target", s.target},
-          {"met", s.met}, {"exhausted", s.exhausted},
+  return {{"done", s.done},
+          {"failed", s.failed},
+          {"half_width", json_number(s.half_width)},
+          {"target", s.target},
+          {"met", s.met},
+          {"exhausted", s.exhausted},
           {"stage", s.stage >= 0 ? nlohmann::json(s.stage) : nlohmann::json()},
           {"x", s.stage >= 0 ? nlohmann::json(s.x) : nlohmann::json()}};
 }
@@ -129,7 +133,8 @@ int needed(double sd, double target, const Critical& critical) {
 }  // namespace
 
 void write_plan(const PlanOptions& o, std::ostream& out) {
-  if (o.format != "table" && o.format != "json") throw InputError("--format: must be table or json (got " + o.format + ")");
+  if (o.format != "table" && o.format != "json")
+    throw InputError("--format: must be table or json (got " + o.format + ")");
   if ((o.half_width > 0.0) == (o.relative_half_width > 0.0))
     throw InputError("--half-width / --relative-half-width: give exactly one, > 0");
   if (o.relative_half_width >= 1.0) throw InputError("--relative-half-width: must be in (0, 1)");
@@ -141,7 +146,8 @@ void write_plan(const PlanOptions& o, std::ostream& out) {
   if (!curve) {
     const auto& names = scalar_names();
     if (std::find(names.begin(), names.end(), o.quantity) == names.end())
-      throw InputError("--quantity: '" + o.quantity + "' is neither a recorded quantity nor a scalar (docs/DATABASE.md)");
+      throw InputError("--quantity: '" + o.quantity +
+                       "' is neither a recorded quantity nor a scalar (docs/DATABASE.md)");
   }
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& [c, info] : case_info(*db)) {
@@ -226,7 +232,8 @@ void write_plan(const PlanOptions& o, std::ostream& out) {
                      "cpu_seconds");
   const auto cell = [](const nlohmann::json& v, const char* fmt) {
     if (v.is_null()) return std::string("-");
-    return v.is_number_integer() ? format_text(fmt, static_cast<double>(v.get<long long>())) : format_text(fmt, v.get<double>());
+    return v.is_number_integer() ? format_text(fmt, static_cast<double>(v.get<long long>()))
+                                 : format_text(fmt, v.get<double>());
   };
   for (const auto& r : rows)
     out << format_text("%5d %6s %10s %6d %13s %9s %10s %12s\n", r["case"].get<int>(), cell(r["stage"], "%.0f").c_str(),

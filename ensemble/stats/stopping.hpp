@@ -40,7 +40,7 @@ struct PlanOptions {
   double relative_half_width = 0.0;  ///< fraction of the largest |mean|
   std::string kind = "mean";         ///< mean or simultaneous
   double level = 0.95;
-  std::string format = "table";      ///< table or json
+  std::string format = "table";  ///< table or json
 };
 void write_plan(const PlanOptions& options, std::ostream& out);
 

@@ -34,9 +34,11 @@ void write_summary(const std::string& db_path, const std::string& format, std::o
   }
   std::map<int, std::vector<std::pair<int, std::string>>> failures;  // case -> (replicate, reason)
   {
-    sql::Statement q(*db, "SELECT case_index, replicate, error FROM realisations WHERE status = 'failed' "
-                          "ORDER BY case_index, replicate");
-    while (q.step()) failures[static_cast<int>(q.column_int(0))].emplace_back(static_cast<int>(q.column_int(1)), q.column_text(2));
+    sql::Statement q(*db,
+                     "SELECT case_index, replicate, error FROM realisations WHERE status = 'failed' "
+                     "ORDER BY case_index, replicate");
+    while (q.step())
+      failures[static_cast<int>(q.column_int(0))].emplace_back(static_cast<int>(q.column_int(1)), q.column_text(2));
   }
   const std::map<int, StoppingState> stopping = stopping_states(*db);
   nlohmann::json doc = nlohmann::json::array();
@@ -44,11 +46,15 @@ void write_summary(const std::string& db_path, const std::string& format, std::o
   const std::string level_text = format_text("%g %%", 100.0 * level);
   for (const auto& [c, info] : cases) {
     if (info.failed > 0)
-      warnings << "sdem: warning: case " << c << ": " << info.failed << " realisation(s) failed; intervals are over the "
-               << info.done << " done ones, and failures can bias them\n";
+      warnings << "sdem: warning: case " << c << ": " << info.failed
+               << " realisation(s) failed; intervals are over the " << info.done
+               << " done ones, and failures can bias them\n";
     if (info.done == 1) warnings << "sdem: warning: case " << c << ": one realisation: intervals are undefined\n";
-    nlohmann::json jc = {{"case", c}, {"parameters", nlohmann::json::parse(info.parameters)}, {"done", info.done},
-                         {"failed", info.failed}, {"scalars", nlohmann::json::object()}};
+    nlohmann::json jc = {{"case", c},
+                         {"parameters", nlohmann::json::parse(info.parameters)},
+                         {"done", info.done},
+                         {"failed", info.failed},
+                         {"scalars", nlohmann::json::object()}};
     nlohmann::json jf = nlohmann::json::array();
     for (const auto& [r, why] : failures[c]) jf.push_back({{"replicate", r}, {"error", why}});
     jc["failures"] = jf;
@@ -65,8 +71,11 @@ void write_summary(const std::string& db_path, const std::string& format, std::o
       const auto it = values[c].find(name);
       if (it == values[c].end()) continue;
       const SampleStats s = sample_stats(it->second, level);
-      jc["scalars"][name] = {{"n", s.n}, {"mean", json_number(s.mean)}, {"sd", json_number(s.sd)},
-                             {"lower", json_number(s.lower)}, {"upper", json_number(s.upper)}};
+      jc["scalars"][name] = {{"n", s.n},
+                             {"mean", json_number(s.mean)},
+                             {"sd", json_number(s.sd)},
+                             {"lower", json_number(s.lower)},
+                             {"upper", json_number(s.upper)}};
       if (format == "table") {
         const std::string interval =
             s.n < 2 ? std::string("undefined (n = 1)") : format_text("[%12.6g, %12.6g]", s.lower, s.upper);

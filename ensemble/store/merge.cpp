@@ -15,12 +15,15 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
     const DatabaseFacts facts = inspect_database(in);
     if (facts.physics != kPhysicsVersion)
       throw InputError(in + ": written with physics identity " + std::to_string(facts.physics) + ", this build has " +
-                       std::to_string(kPhysicsVersion) + ": results of two physics would mix; merge with the sdem that wrote it");
+                       std::to_string(kPhysicsVersion) +
+                       ": results of two physics would mix; merge with the sdem that wrote it");
     sql::Statement q(*db, "SELECT spec FROM study WHERE id = 1");
     if (!q.step()) throw InputError(in + ": holds no study");
-    if (spec_text.empty()) spec_text = q.column_text(0);
+    if (spec_text.empty())
+      spec_text = q.column_text(0);
     else if (q.column_text(0) != spec_text)
-      throw InputError(in + ": holds the results of a different study than " + inputs.front() + "; merge only shards of one study");
+      throw InputError(in + ": holds the results of a different study than " + inputs.front() +
+                       "; merge only shards of one study");
   }
   std::vector<std::string> errors;
   const StudySpec spec = parse_study(nlohmann::json::parse(spec_text), errors);
@@ -33,8 +36,9 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
     attach.bind(1, in).run();
     {
       sql::Transaction t(db);
-      db.exec("CREATE TEMP TABLE fresh AS SELECT case_index, replicate FROM src.realisations "
-              "EXCEPT SELECT case_index, replicate FROM main.realisations");
+      db.exec(
+          "CREATE TEMP TABLE fresh AS SELECT case_index, replicate FROM src.realisations "
+          "EXCEPT SELECT case_index, replicate FROM main.realisations");
       {
         sql::Statement counts(db, "SELECT (SELECT COUNT(*) FROM fresh), (SELECT COUNT(*) FROM src.realisations)");
         counts.step();

@@ -37,7 +37,8 @@ Database::Database(const std::string& path, OpenMode mode) : path_(path) {
     const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
     const bool dir_writable = ::access(dir.c_str(), W_OK) == 0;
     const bool wal = std::filesystem::exists(path + "-wal");
-    name = "file:" + uri_path(std::filesystem::absolute(path).string()) + "?mode=ro" + (!dir_writable && !wal ? "&immutable=1" : "");
+    name = "file:" + uri_path(std::filesystem::absolute(path).string()) + "?mode=ro" +
+           (!dir_writable && !wal ? "&immutable=1" : "");
   }
   if (sqlite3_open_v2(name.c_str(), &db_, flags, nullptr) != SQLITE_OK) {
     const std::string msg = db_ ? sqlite3_errmsg(db_) : "out of memory";

@@ -116,35 +116,70 @@ int crash_in_write() {
 }  // namespace
 
 const std::vector<std::string>& record_quantities() {
-  static const std::vector<std::string> names = {
-      "axial_strain", "volumetric_strain", "porosity", "mean_stress", "deviatoric_stress", "axial_stress",
-      "lateral_stress", "stress_xx", "stress_yy", "stress_zz", "stress_xy", "stress_xz", "stress_yz",
-      "wall_stress_xx", "wall_stress_yy", "wall_stress_zz", "coordination", "mechanical_coordination",
-      "active_coordination",
-      "case_I_share", "case_II_share", "case_III_share", "case_I_force", "case_II_force", "case_III_force",
-      "unbalanced", "kinetic_energy", "inertial_number"};
+  static const std::vector<std::string> names = {"axial_strain",        "volumetric_strain", "porosity",
+                                                 "mean_stress",         "deviatoric_stress", "axial_stress",
+                                                 "lateral_stress",      "stress_xx",         "stress_yy",
+                                                 "stress_zz",           "stress_xy",         "stress_xz",
+                                                 "stress_yz",           "wall_stress_xx",    "wall_stress_yy",
+                                                 "wall_stress_zz",      "coordination",      "mechanical_coordination",
+                                                 "active_coordination", "case_I_share",      "case_II_share",
+                                                 "case_III_share",      "case_I_force",      "case_II_force",
+                                                 "case_III_force",      "unbalanced",        "kinetic_energy",
+                                                 "inertial_number"};
   return names;
 }
 
 std::vector<double> record_values(const LabRecord& r) {
   const Mat3& s = r.stress_contacts;
   const double lateral = 0.5 * (s(0, 0) + s(1, 1));
-  return {r.axial_strain, r.volumetric_strain, r.porosity, s.trace() / 3.0, s(2, 2) - lateral, s(2, 2), lateral,
-          s(0, 0), s(1, 1), s(2, 2), 0.5 * (s(0, 1) + s(1, 0)), 0.5 * (s(0, 2) + s(2, 0)), 0.5 * (s(1, 2) + s(2, 1)),
-          r.stress_walls(0, 0), r.stress_walls(1, 1), r.stress_walls(2, 2), r.coordination.mean,
-          r.coordination.mechanical, r.coordination.active, r.cases.share[0], r.cases.share[1], r.cases.share[2],
-          r.cases.mean_normal_force[0], r.cases.mean_normal_force[1], r.cases.mean_normal_force[2], r.unbalanced,
-          r.kinetic_energy, r.inertial_number};
+  return {r.axial_strain,
+          r.volumetric_strain,
+          r.porosity,
+          s.trace() / 3.0,
+          s(2, 2) - lateral,
+          s(2, 2),
+          lateral,
+          s(0, 0),
+          s(1, 1),
+          s(2, 2),
+          0.5 * (s(0, 1) + s(1, 0)),
+          0.5 * (s(0, 2) + s(2, 0)),
+          0.5 * (s(1, 2) + s(2, 1)),
+          r.stress_walls(0, 0),
+          r.stress_walls(1, 1),
+          r.stress_walls(2, 2),
+          r.coordination.mean,
+          r.coordination.mechanical,
+          r.coordination.active,
+          r.cases.share[0],
+          r.cases.share[1],
+          r.cases.share[2],
+          r.cases.mean_normal_force[0],
+          r.cases.mean_normal_force[1],
+          r.cases.mean_normal_force[2],
+          r.unbalanced,
+          r.kinetic_energy,
+          r.inertial_number};
 }
 
 const std::vector<std::string>& scalar_names() {
-  static const std::vector<std::string> names = {
-      "porosity_initial", "coordination_initial", "mechanical_coordination_initial", "active_coordination_initial",
-      "case_I_share_initial",
-      "case_II_share_initial", "case_III_share_initial", "peak_deviatoric_stress", "final_axial_stress",
-      "final_mean_stress", "final_porosity", "final_volumetric_strain", "final_active_coordination",
-      "final_case_I_share", "final_case_II_share",
-      "final_case_III_share", "max_inertial_number"};
+  static const std::vector<std::string> names = {"porosity_initial",
+                                                 "coordination_initial",
+                                                 "mechanical_coordination_initial",
+                                                 "active_coordination_initial",
+                                                 "case_I_share_initial",
+                                                 "case_II_share_initial",
+                                                 "case_III_share_initial",
+                                                 "peak_deviatoric_stress",
+                                                 "final_axial_stress",
+                                                 "final_mean_stress",
+                                                 "final_porosity",
+                                                 "final_volumetric_strain",
+                                                 "final_active_coordination",
+                                                 "final_case_I_share",
+                                                 "final_case_II_share",
+                                                 "final_case_III_share",
+                                                 "max_inertial_number"};
   return names;
 }
 
@@ -209,8 +244,10 @@ DatabaseFacts inspect_database(const std::string& path) {
   const auto status = std::filesystem::status(path, ec);
   if (!std::filesystem::exists(status)) return f;
   f.exists = true;
-  if (std::filesystem::is_directory(status)) throw InputError(path + ": is a directory, not a database; give a file path");
-  if (!std::filesystem::is_regular_file(status)) throw InputError(path + ": is not a regular file; give a database file path");
+  if (std::filesystem::is_directory(status))
+    throw InputError(path + ": is a directory, not a database; give a file path");
+  if (!std::filesystem::is_regular_file(status))
+    throw InputError(path + ": is not a regular file; give a database file path");
   if (std::filesystem::file_size(path, ec) == 0) {
     f.empty = true;
     return f;
@@ -275,15 +312,19 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const s
     for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + std::string(suffix));
   } else if (facts.sdem) {
     if (facts.version != kSchemaVersion)
-      throw InputError(path + ": schema version " + std::to_string(facts.version) + " (an older sdem), this sdem writes " +
-                       std::to_string(kSchemaVersion) + "; give another --db, or --new to replace it");
+      throw InputError(path + ": schema version " + std::to_string(facts.version) +
+                       " (an older sdem), this sdem writes " + std::to_string(kSchemaVersion) +
+                       "; give another --db, or --new to replace it");
     if (!facts.spec.empty() && facts.physics != kPhysicsVersion)
       throw InputError(path + ": written with physics identity " + std::to_string(facts.physics) + ", this build has " +
-                       std::to_string(kPhysicsVersion) + " (the laws or the integrator changed on purpose): its results "
+                       std::to_string(kPhysicsVersion) +
+                       " (the laws or the integrator changed on purpose): its results "
                        "would mix; give another --db, or --new to start again");
     if (!facts.spec.empty() && facts.spec != text)
-      throw InputError(path + ": this database holds the results of a different study (the stored normalised "
-                              "study differs from " + spec.name + "); give another --db, or --new to replace it");
+      throw InputError(path +
+                       ": this database holds the results of a different study (the stored normalised "
+                       "study differs from " +
+                       spec.name + "); give another --db, or --new to replace it");
   }
   db_ = std::make_unique<sql::Database>(path);
   db_->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
@@ -293,8 +334,13 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const s
   if (q.step()) return;
   sql::Transaction t(*db_);
   sql::Statement ins(*db_, "INSERT INTO study VALUES (1, ?, ?, ?, ?, ?, ?)");
-  ins.bind(1, spec.name).bind(2, text).bind(3, hash_text(text)).bind(4, std::string(SDEM_VERSION))
-      .bind(5, kPhysicsVersion).bind(6, now_utc()).run();
+  ins.bind(1, spec.name)
+      .bind(2, text)
+      .bind(3, hash_text(text))
+      .bind(4, std::string(SDEM_VERSION))
+      .bind(5, kPhysicsVersion)
+      .bind(6, now_utc())
+      .run();
   sql::Statement c(*db_, "INSERT INTO cases VALUES (?, ?)");
   for (const StudyCase& sc : cases) c.bind(1, sc.index).bind(2, sc.parameters.dump()).run();
   t.commit();
@@ -327,12 +373,24 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
       const LabRecord& r = result->records[i];
       const std::vector<double> values = record_values(r);
       for (std::size_t q = 0; q < names.size(); ++q)
-        rec.bind(1, case_index).bind(2, replicate).bind(3, static_cast<int>(i)).bind(4, r.stage_index)
-            .bind(5, r.nominal_strain).bind(6, names[q]).bind(7, values[q]).run();
+        rec.bind(1, case_index)
+            .bind(2, replicate)
+            .bind(3, static_cast<int>(i))
+            .bind(4, r.stage_index)
+            .bind(5, r.nominal_strain)
+            .bind(6, names[q])
+            .bind(7, values[q])
+            .run();
       for (std::size_t b = 0; b < r.cases.bin_count.size(); ++b)
-        hist.bind(1, case_index).bind(2, replicate).bind(3, static_cast<int>(i)).bind(4, static_cast<int>(b))
-            .bind(5, r.cases.bin_min + b * r.cases.bin_width).bind(6, r.cases.bin_min + (b + 1) * r.cases.bin_width)
-            .bind(7, static_cast<std::int64_t>(r.cases.bin_count[b])).bind(8, r.cases.bin_mean_force[b]).run();
+        hist.bind(1, case_index)
+            .bind(2, replicate)
+            .bind(3, static_cast<int>(i))
+            .bind(4, static_cast<int>(b))
+            .bind(5, r.cases.bin_min + b * r.cases.bin_width)
+            .bind(6, r.cases.bin_min + (b + 1) * r.cases.bin_width)
+            .bind(7, static_cast<std::int64_t>(r.cases.bin_count[b]))
+            .bind(8, r.cases.bin_mean_force[b])
+            .run();
       if (crash == writes_ && i == result->records.size() / 2) std::_Exit(9);  // test: killed mid-transaction
     }
     sql::Statement sc(*db_, "INSERT INTO scalars VALUES (?, ?, ?, ?)");
@@ -344,9 +402,15 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
     for (const StageSummary& s : result->stages) steps += s.steps;
   sql::Statement st(*db_, "INSERT INTO realisations VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
   st.bind(1, case_index).bind(2, replicate).bind(3, std::string(result ? "done" : "failed"));
-  if (result) st.bind_null(4);
-  else st.bind(4, error);
-  st.bind(5, static_cast<std::int64_t>(seed)).bind(6, seconds).bind(7, static_cast<std::int64_t>(steps)).bind(8, now_utc()).run();
+  if (result)
+    st.bind_null(4);
+  else
+    st.bind(4, error);
+  st.bind(5, static_cast<std::int64_t>(seed))
+      .bind(6, seconds)
+      .bind(7, static_cast<std::int64_t>(steps))
+      .bind(8, now_utc())
+      .run();
   t.commit();
 }
 
@@ -356,8 +420,10 @@ std::unique_ptr<sql::Database> open_results(const std::string& path) {
   if (f.empty || !f.sdem)
     throw InputError(path + ": not an sdem result database (no study table); give the --db of an sdem run");
   if (f.version == 1)
-    throw InputError(path + ": schema version 1 (an older sdem: records keyed by stage name, strain per stage); this "
-                            "sdem reads version " + std::to_string(kSchemaVersion) +
+    throw InputError(path +
+                     ": schema version 1 (an older sdem: records keyed by stage name, strain per stage); this "
+                     "sdem reads version " +
+                     std::to_string(kSchemaVersion) +
                      " and would misread it: run the study again into a new database (sdem run STUDY --new)");
   if (f.version != kSchemaVersion)
     throw InputError(path + ": not an sdem database of schema version " + std::to_string(kSchemaVersion) +

@@ -46,13 +46,13 @@ class DatabaseLock {
 /// is not SQLite, or a damaged one.
 struct DatabaseFacts {
   bool exists = false;
-  bool empty = false;      ///< a 0-byte file
-  bool sdem = false;       ///< has sdem's study table and a schema version
+  bool empty = false;  ///< a 0-byte file
+  bool sdem = false;   ///< has sdem's study table and a schema version
   bool has_study = false;
-  int version = 0;         ///< PRAGMA user_version
+  int version = 0;  ///< PRAGMA user_version
   int tables = 0;
-  int physics = 0;         ///< the physics identity that wrote it (current schema only)
-  std::string spec;        ///< the stored normalised study (current schema only)
+  int physics = 0;   ///< the physics identity that wrote it (current schema only)
+  std::string spec;  ///< the stored normalised study (current schema only)
 };
 DatabaseFacts inspect_database(const std::string& path);
 

@@ -131,7 +131,8 @@ class StrictSax {
     std::string p = container_pointer();
     if (next && !stack_.empty()) {
       const json& top = *stack_.back();
-      p += "/" + (top.is_array() ? std::to_string(top.size()) : escape_token(key_));
+      p += '/';  // appended piece by piece: GCC 12 warns falsely on "/" + temporary (-Wstringop-overflow)
+      p += top.is_array() ? std::to_string(top.size()) : escape_token(key_);
     }
     return p.empty() ? "/" : p;
   }
@@ -163,7 +164,8 @@ class StrictSax {
 
   bool open(json&& container) {
     if (static_cast<int>(stack_.size()) >= kMaxJsonDepth)
-      return fail(pointer(true), "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels; a study needs a few");
+      return fail(pointer(true),
+                  "nested deeper than " + std::to_string(kMaxJsonDepth) + " levels; a study needs a few");
     std::string token;
     if (!stack_.empty()) token = stack_.back()->is_array() ? std::to_string(stack_.back()->size()) : escape_token(key_);
     json* slot = place(std::move(container));

@@ -23,7 +23,6 @@ std::string show(const json& v) {
   return s.size() > 40 ? s.substr(0, 37) + "..." : s;
 }
 
-
 // Walks a JSON document, records problems with their JSON pointer.
 class Reader {
  public:
@@ -73,8 +72,8 @@ class Reader {
     }
     const auto x = v.get<std::int64_t>();
     if (x < min || x > max) {
-      error(path + "/" + key, "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "] (got " +
-                                  std::to_string(x) + ")");
+      error(path + "/" + key,
+            "must be in [" + std::to_string(min) + ", " + std::to_string(max) + "] (got " + std::to_string(x) + ")");
       return fallback;
     }
     return x;
@@ -152,19 +151,21 @@ auto non_negative = [](double x) { return x >= 0.0; };
 Material read_material(Reader& r, const json& v, const std::string& path, Material m) {
   // The rough law's parameters moved to "contact" (one set for spheres and walls, issue 14).
   const std::vector<std::string> moved = {"mu", "asperity_density", "asperity_radius"};
-  r.object(v, path, {"density", "youngs_modulus", "poisson_ratio", "friction", "restitution", "rolling_friction",
-                     "mu", "asperity_density", "asperity_radius"});
+  r.object(v, path,
+           {"density", "youngs_modulus", "poisson_ratio", "friction", "restitution", "rolling_friction", "mu",
+            "asperity_density", "asperity_radius"});
   for (const std::string& key : moved)
     if (v.is_object() && v.contains(key))
-      r.error(path + "/" + key, "the contact law's parameters are no longer material properties: write it as /contact/" +
-                                    key + " (one value for spheres and walls; docs/STUDY.md, \"contact\")");
+      r.error(path + "/" + key,
+              "the contact law's parameters are no longer material properties: write it as /contact/" + key +
+                  " (one value for spheres and walls; docs/STUDY.md, \"contact\")");
   m.density = r.number(v, path, "density", m.density, positive, "must be > 0 kg/m^3");
   m.youngs_modulus = r.number(v, path, "youngs_modulus", m.youngs_modulus, positive, "must be > 0 Pa");
-  m.poisson_ratio = r.number(v, path, "poisson_ratio", m.poisson_ratio, [](double x) { return x > -1.0 && x < 0.5; },
-                             "must be in (-1, 0.5)");
+  m.poisson_ratio = r.number(
+      v, path, "poisson_ratio", m.poisson_ratio, [](double x) { return x > -1.0 && x < 0.5; }, "must be in (-1, 0.5)");
   m.friction = r.number(v, path, "friction", m.friction, non_negative, "must be >= 0");
-  m.restitution = r.number(v, path, "restitution", m.restitution, [](double x) { return x > 0.0 && x <= 1.0; },
-                           "must be in (0, 1]");
+  m.restitution = r.number(
+      v, path, "restitution", m.restitution, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
   m.rolling_friction = r.number(v, path, "rolling_friction", m.rolling_friction, non_negative, "must be >= 0");
   return m;
 }
@@ -184,7 +185,8 @@ struct ParameterReader {
   const json& v;
   const std::string& path;
   void number(const char* name, double& x, const char* unit) {
-    x = r.number(v, path, name, x, [](double y) { return std::isfinite(y); }, std::string("must be a number [") + unit + "]");
+    x = r.number(
+        v, path, name, x, [](double y) { return std::isfinite(y); }, std::string("must be a number [") + unit + "]");
   }
   template <class E, std::size_t N>
   void choice(const char* name, E& e, const std::array<std::string_view, N>& names) {
@@ -221,11 +223,12 @@ void read_contact(Reader& r, const json& contact, StudySpec& s, std::vector<std:
   std::vector<std::string> allowed = keys;
   for (const std::string& k : others)
     if (std::find(keys.begin(), keys.end(), k) == keys.end() && contact.is_object() && contact.contains(k)) {
-      r.error(path + "/" + k, "the " + name + " law has no parameter " + k + "; its parameters are " + [&] {
-        std::string list;
-        for (std::size_t i = 2; i < keys.size(); ++i) list += (list.empty() ? "" : ", ") + keys[i];
-        return list.empty() ? std::string("none") : list;
-      }());
+      r.error(
+          path + "/" + k, "the " + name + " law has no parameter " + k + "; its parameters are " + [&] {
+            std::string list;
+            for (std::size_t i = 2; i < keys.size(); ++i) list += (list.empty() ? "" : ", ") + keys[i];
+            return list.empty() ? std::string("none") : list;
+          }());
       allowed.push_back(k);
     }
   r.object(contact, path, allowed);
@@ -245,34 +248,43 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
   const std::string type = r.choice(v, path, "type", "isotropic", {"isotropic", "oedometer", "triaxial"});
   if (errors.size() > before) return IsotropicStage{};
   if (type == "isotropic") {
-    r.object(v, path, {"type", "pressure", "tolerance", "unbalanced", "max_steps", "max_wall_speed", "relaxation",
-                       "local_damping", "friction"});
+    r.object(v, path,
+             {"type", "pressure", "tolerance", "unbalanced", "max_steps", "max_wall_speed", "relaxation",
+              "local_damping", "friction"});
     IsotropicStage s;
     IsotropicSpec& o = s.spec;
     o.pressure = r.number(v, path, "pressure", o.pressure, positive, "must be > 0 Pa");
-    o.tolerance = r.number(v, path, "tolerance", o.tolerance, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
+    o.tolerance = r.number(
+        v, path, "tolerance", o.tolerance, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
     o.unbalanced = r.number(v, path, "unbalanced", o.unbalanced, positive, "must be > 0");
-    o.max_steps = static_cast<std::uint64_t>(r.integer(v, path, "max_steps", static_cast<std::int64_t>(o.max_steps), 1, 1'000'000'000'000LL));
-    o.max_wall_speed = r.number(v, path, "max_wall_speed", o.max_wall_speed, non_negative, "must be >= 0 m/s (0 = automatic)");
-    o.relaxation = r.number(v, path, "relaxation", o.relaxation, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
-    o.local_damping = r.number(v, path, "local_damping", o.local_damping, [](double x) { return x >= 0.0 && x < 1.0; },
-                               "must be in [0, 1)");
-    o.friction = r.number(v, path, "friction", o.friction, [](double x) { return x >= 0.0 || x == -1.0; },
-                          "must be >= 0 (or -1: the material's)");
+    o.max_steps = static_cast<std::uint64_t>(
+        r.integer(v, path, "max_steps", static_cast<std::int64_t>(o.max_steps), 1, 1'000'000'000'000LL));
+    o.max_wall_speed =
+        r.number(v, path, "max_wall_speed", o.max_wall_speed, non_negative, "must be >= 0 m/s (0 = automatic)");
+    o.relaxation = r.number(
+        v, path, "relaxation", o.relaxation, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
+    o.local_damping = r.number(
+        v, path, "local_damping", o.local_damping, [](double x) { return x >= 0.0 && x < 1.0; }, "must be in [0, 1)");
+    o.friction = r.number(
+        v, path, "friction", o.friction, [](double x) { return x >= 0.0 || x == -1.0; },
+        "must be >= 0 (or -1: the material's)");
     return s;
   }
-  r.object(v, path, {"type", "final_strain", "record_every", "axial_strain_rate", "confining", "max_inertial_number",
-                     "local_damping", "relaxation"});
+  r.object(v, path,
+           {"type", "final_strain", "record_every", "axial_strain_rate", "confining", "max_inertial_number",
+            "local_damping", "relaxation"});
   LoadingSpec o;
-  o.final_strain = r.number(v, path, "final_strain", o.final_strain, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
+  o.final_strain = r.number(
+      v, path, "final_strain", o.final_strain, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
   o.record_every = r.number(v, path, "record_every", o.record_every, positive, "must be > 0");
   o.axial_strain_rate = r.number(v, path, "axial_strain_rate", o.axial_strain_rate, non_negative,
                                  "must be >= 0 1/s (0 = from max_inertial_number)");
   o.confining = r.number(v, path, "confining", o.confining, positive, "must be > 0 Pa");
   o.max_inertial_number = r.number(v, path, "max_inertial_number", o.max_inertial_number, positive, "must be > 0");
-  o.local_damping = r.number(v, path, "local_damping", o.local_damping, [](double x) { return x >= 0.0 && x < 1.0; },
-                             "must be in [0, 1)");
-  o.relaxation = r.number(v, path, "relaxation", o.relaxation, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
+  o.local_damping = r.number(
+      v, path, "local_damping", o.local_damping, [](double x) { return x >= 0.0 && x < 1.0; }, "must be in [0, 1)");
+  o.relaxation = r.number(
+      v, path, "relaxation", o.relaxation, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
 
   if (type == "oedometer") return OedometerStage{o};
   return TriaxialStage{o};
@@ -281,10 +293,14 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
 std::string cell_name(CellKind c) { return c == CellKind::walls ? "walls" : "periodic-lateral"; }
 std::string distribution_name(SizeDistribution d) {
   switch (d) {
-    case SizeDistribution::gaussian: return "gaussian";
-    case SizeDistribution::lognormal: return "lognormal";
-    case SizeDistribution::uniform: return "uniform";
-    case SizeDistribution::table: return "table";
+    case SizeDistribution::gaussian:
+      return "gaussian";
+    case SizeDistribution::lognormal:
+      return "lognormal";
+    case SizeDistribution::uniform:
+      return "uniform";
+    case SizeDistribution::table:
+      return "table";
   }
   return "gaussian";
 }
@@ -296,8 +312,8 @@ json contact_json(const StudySpec& s) {
 }
 
 json material_json(const Material& m) {
-  return {{"density", m.density}, {"youngs_modulus", m.youngs_modulus}, {"poisson_ratio", m.poisson_ratio},
-          {"friction", m.friction}, {"restitution", m.restitution}, {"rolling_friction", m.rolling_friction}};
+  return {{"density", m.density},   {"youngs_modulus", m.youngs_modulus}, {"poisson_ratio", m.poisson_ratio},
+          {"friction", m.friction}, {"restitution", m.restitution},       {"rolling_friction", m.rolling_friction}};
 }
 
 }  // namespace
@@ -305,9 +321,9 @@ json material_json(const Material& m) {
 StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   Reader r(errors);
   StudySpec s;
-  if (!r.object(doc, "", {"name", "notes", "seed", "realisations", "database", "paired", "material", "wall_material",
-                          "particles", "roughness", "contact", "specimen", "stages", "simulation", "sweep", "vtk",
-                          "stopping"}))
+  if (!r.object(doc, "",
+                {"name", "notes", "seed", "realisations", "database", "paired", "material", "wall_material",
+                 "particles", "roughness", "contact", "specimen", "stages", "simulation", "sweep", "vtk", "stopping"}))
     return s;
   s.name = r.text(doc, "", "name", s.name);
   s.notes = r.text(doc, "", "notes", s.notes);
@@ -327,22 +343,25 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   const json& radius = r.child(particles, "radius");
   const std::string rp = "/particles/radius";
   r.object(radius, rp, {"distribution", "mean", "relative_sd", "truncation_sds", "min", "max", "table"});
-  const std::string dist = r.choice(radius, rp, "distribution", "gaussian", {"gaussian", "lognormal", "uniform", "table"});
+  const std::string dist =
+      r.choice(radius, rp, "distribution", "gaussian", {"gaussian", "lognormal", "uniform", "table"});
   SizeSpec& z = s.radius;
   z.kind = dist == "lognormal" ? SizeDistribution::lognormal
            : dist == "uniform" ? SizeDistribution::uniform
            : dist == "table"   ? SizeDistribution::table
                                : SizeDistribution::gaussian;
   z.mean = r.number(radius, rp, "mean", z.mean, positive, "must be > 0 m");
-  z.relative_sd = r.number(radius, rp, "relative_sd", z.relative_sd,
-                           [&](double x) { return x >= 0.0 && (z.kind != SizeDistribution::gaussian || x < 1.0); },
-                           z.kind == SizeDistribution::gaussian ? "must be in [0, 1)" : "must be >= 0");
+  z.relative_sd = r.number(
+      radius, rp, "relative_sd", z.relative_sd,
+      [&](double x) { return x >= 0.0 && (z.kind != SizeDistribution::gaussian || x < 1.0); },
+      z.kind == SizeDistribution::gaussian ? "must be in [0, 1)" : "must be >= 0");
   z.truncation_sds = r.number(radius, rp, "truncation_sds", z.truncation_sds, positive, "must be > 0");
   z.min = r.number(radius, rp, "min", z.min, non_negative, "must be >= 0 m");
   z.max = r.number(radius, rp, "max", z.max, non_negative, "must be >= 0 m");
   if (radius.is_object() && radius.contains("table")) {
     const json& t = radius.at("table");
-    if (!t.is_array() || t.empty()) r.error(rp + "/table", "must be a non-empty array of {\"radius\": m, \"fraction\": -}");
+    if (!t.is_array() || t.empty())
+      r.error(rp + "/table", "must be a non-empty array of {\"radius\": m, \"fraction\": -}");
     else
       for (std::size_t i = 0; i < t.size(); ++i) {
         const std::string tp = rp + "/table/" + std::to_string(i);
@@ -369,12 +388,13 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   s.cell = r.choice(specimen, "/specimen", "cell", "periodic-lateral", {"walls", "periodic-lateral"}) == "walls"
                ? CellKind::walls
                : CellKind::periodic_lateral;
-  s.solid_fraction = r.number(specimen, "/specimen", "solid_fraction", s.solid_fraction,
-                              [](double x) { return x > 0.0 && x <= 0.45; },
-                              "must be in (0, 0.45]: random placement jams near 0.38; the isotropic stage densifies");
+  s.solid_fraction = r.number(
+      specimen, "/specimen", "solid_fraction", s.solid_fraction, [](double x) { return x > 0.0 && x <= 0.45; },
+      "must be in (0, 0.45]: random placement jams near 0.38; the isotropic stage densifies");
   if (specimen.is_object() && specimen.contains("aspect")) {
     const json& a = specimen.at("aspect");
-    if (!a.is_array() || a.size() != 3 || !std::all_of(a.begin(), a.end(), [](const json& x) { return x.is_number() && x.get<double>() > 0.0; }))
+    if (!a.is_array() || a.size() != 3 ||
+        !std::all_of(a.begin(), a.end(), [](const json& x) { return x.is_number() && x.get<double>() > 0.0; }))
       r.error("/specimen/aspect", "must be three positive numbers [x, y, z] (got " + show(a) + ")");
     else
       s.aspect = Vec3(a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
@@ -382,11 +402,14 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
 
   if (doc.contains("stages")) {
     const json& st = doc.at("stages");
-    if (!st.is_array() || st.empty()) r.error("/stages", "must be a non-empty array of stages");
+    if (!st.is_array() || st.empty())
+      r.error("/stages", "must be a non-empty array of stages");
     else
-      for (std::size_t i = 0; i < st.size(); ++i) s.stages.push_back(read_stage(r, st[i], "/stages/" + std::to_string(i), errors));
+      for (std::size_t i = 0; i < st.size(); ++i)
+        s.stages.push_back(read_stage(r, st[i], "/stages/" + std::to_string(i), errors));
   } else {
-    r.error("/stages", "missing: give at least an isotropic stage, e.g. [{\"type\": \"isotropic\", \"pressure\": 5e5}]");
+    r.error("/stages",
+            "missing: give at least an isotropic stage, e.g. [{\"type\": \"isotropic\", \"pressure\": 5e5}]");
   }
   if (!s.stages.empty() && !std::holds_alternative<IsotropicStage>(s.stages.front()))
     r.error("/stages/0/type", "the first stage must be \"isotropic\" (it brings the specimen to equilibrium)");
@@ -394,27 +417,30 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   for (std::size_t i = 0; i < s.stages.size(); ++i) {
     const std::string p = "/stages/" + std::to_string(i);
     const json& raw = doc.at("stages")[i];
-    const bool typed = raw.is_object() && (!raw.contains("type") || (raw.at("type").is_string() &&
-                                                                     (raw.at("type") == "isotropic" || raw.at("type") == "oedometer" ||
-                                                                      raw.at("type") == "triaxial")));
+    const bool typed =
+        raw.is_object() && (!raw.contains("type") || (raw.at("type").is_string() &&
+                                                      (raw.at("type") == "isotropic" || raw.at("type") == "oedometer" ||
+                                                       raw.at("type") == "triaxial")));
     if (!typed) continue;  // reported by read_stage
     if (i > 0 && std::holds_alternative<IsotropicStage>(s.stages[i]))
       r.error(p + "/type", "only the first stage may be \"isotropic\"");
     if (!std::holds_alternative<IsotropicStage>(s.stages[i])) {
-      const LoadingSpec& o = std::holds_alternative<OedometerStage>(s.stages[i]) ? std::get<OedometerStage>(s.stages[i]).spec
-                                                                                : std::get<TriaxialStage>(s.stages[i]).spec;
+      const LoadingSpec& o = std::holds_alternative<OedometerStage>(s.stages[i])
+                                 ? std::get<OedometerStage>(s.stages[i]).spec
+                                 : std::get<TriaxialStage>(s.stages[i]).spec;
       if (!(o.final_strain > reached))
         r.error(p + "/final_strain", "must exceed " + to_text(reached) +
                                          ", the final_strain of the loading stage before it: final_strain is the axial "
                                          "strain since the start of the first loading stage, cumulative (unloading is "
                                          "not supported yet)");
       else if (o.record_every > o.final_strain - reached)
-        r.error(p + "/record_every", "must not exceed the stage's strain range, final_strain - " + to_text(reached) + " = " +
-                                         to_text(o.final_strain - reached));
+        r.error(p + "/record_every", "must not exceed the stage's strain range, final_strain - " + to_text(reached) +
+                                         " = " + to_text(o.final_strain - reached));
       else if ((o.final_strain - reached) / o.record_every > kMaxRecordsPerStage)
         r.error(p + "/record_every", "gives " + to_text((o.final_strain - reached) / o.record_every) +
                                          " records in the stage; at most " + to_text(kMaxRecordsPerStage) +
-                                         ": record less often (e.g. " + to_text((o.final_strain - reached) / 1000.0) + ")");
+                                         ": record less often (e.g. " + to_text((o.final_strain - reached) / 1000.0) +
+                                         ")");
       reached = std::max(reached, o.final_strain);
     }
     if (std::holds_alternative<OedometerStage>(s.stages[i]) && s.cell != CellKind::periodic_lateral)
@@ -425,8 +451,9 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
 
   const json& sim = r.child(doc, "simulation");
   r.object(sim, "/simulation", {"time_step_safety", "skin", "threads"});
-  s.time_step_safety = r.number(sim, "/simulation", "time_step_safety", s.time_step_safety,
-                                [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
+  s.time_step_safety = r.number(
+      sim, "/simulation", "time_step_safety", s.time_step_safety, [](double x) { return x > 0.0 && x <= 1.0; },
+      "must be in (0, 1]");
   s.skin = r.number(sim, "/simulation", "skin", s.skin, non_negative, "must be >= 0 m (0 = r_min / 4)");
   s.threads = static_cast<int>(r.integer(sim, "/simulation", "threads", 1, 1, 1024));
 
@@ -435,7 +462,8 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   s.vtk_directory = r.text(vtk, "/vtk", "directory", s.vtk_directory);
   if (vtk.is_object() && vtk.contains("strains")) {
     const json& st = vtk.at("strains");
-    if (!st.is_array() || !std::all_of(st.begin(), st.end(), [](const json& x) { return x.is_number() && x.get<double>() >= 0.0; }))
+    if (!st.is_array() ||
+        !std::all_of(st.begin(), st.end(), [](const json& x) { return x.is_number() && x.get<double>() >= 0.0; }))
       r.error("/vtk/strains", "must be an array of axial strains >= 0 (got " + show(st) + ")");
     else
       for (const json& x : st) s.vtk_strains.push_back(x.get<double>());
@@ -449,7 +477,8 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
       const auto& records = record_quantities();
       const auto& scalars = scalar_names();
       rule.quantity = r.text(st, p, "quantity", "");
-      if (rule.quantity.empty()) r.error(p + "/quantity", "missing: a scalar (e.g. porosity_initial) or a recorded quantity (e.g. porosity)");
+      if (rule.quantity.empty())
+        r.error(p + "/quantity", "missing: a scalar (e.g. porosity_initial) or a recorded quantity (e.g. porosity)");
       else if (std::find(records.begin(), records.end(), rule.quantity) == records.end() &&
                std::find(scalars.begin(), scalars.end(), rule.quantity) == scalars.end()) {
         std::string list;
@@ -460,25 +489,31 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
       rule.kind = r.choice(st, p, "kind", rule.kind, {"mean", "simultaneous"});
       const bool absolute = st.contains("half_width"), relative = st.contains("relative_half_width");
       if (absolute == relative)
-        r.error(p, "give exactly one of half_width (in the quantity's unit) and relative_half_width (a fraction of the "
-                   "largest |mean|)");
+        r.error(p,
+                "give exactly one of half_width (in the quantity's unit) and relative_half_width (a fraction of the "
+                "largest |mean|)");
       rule.half_width = r.number(st, p, "half_width", 0.0, positive, "must be > 0 (the quantity's unit)");
-      rule.relative_half_width = r.number(st, p, "relative_half_width", 0.0, [](double x) { return x > 0.0 && x < 1.0; },
-                                          "must be in (0, 1)");
-      rule.level = r.number(st, p, "level", rule.level, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
+      rule.relative_half_width = r.number(
+          st, p, "relative_half_width", 0.0, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
+      rule.level = r.number(
+          st, p, "level", rule.level, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
       rule.max_realisations = static_cast<int>(r.integer(st, p, "max_realisations", rule.max_realisations, 2, 100000));
       if (s.realisations < 2)
-        r.error("/realisations", "with a stopping rule this is the minimum number of realisations per case: must be >= 2 "
-                                 "(got " + std::to_string(s.realisations) + ")");
+        r.error("/realisations",
+                "with a stopping rule this is the minimum number of realisations per case: must be >= 2 "
+                "(got " +
+                    std::to_string(s.realisations) + ")");
       else if (rule.max_realisations < s.realisations)
-        r.error(p + "/max_realisations", "must be >= /realisations, the minimum (" + std::to_string(s.realisations) + ")");
+        r.error(p + "/max_realisations",
+                "must be >= /realisations, the minimum (" + std::to_string(s.realisations) + ")");
       s.stopping = rule;
     }
   }
 
   if (doc.contains("sweep")) {
     const json& sw = doc.at("sweep");
-    if (!sw.is_object()) r.error("/sweep", "must be an object {\"/json/pointer\": [values, ...]}");
+    if (!sw.is_object())
+      r.error("/sweep", "must be an object {\"/json/pointer\": [values, ...]}");
     else
       for (const auto& [key, values] : sw.items()) {
         if (key.empty() || key[0] != '/') {
@@ -488,7 +523,8 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
         try {
           (void)json::json_pointer(key);
         } catch (const json::exception&) {
-          r.error("/sweep", "\"" + key + "\" is not a valid JSON pointer (RFC 6901: \"/a/b\", with ~0 for ~ and ~1 for /)");
+          r.error("/sweep",
+                  "\"" + key + "\" is not a valid JSON pointer (RFC 6901: \"/a/b\", with ~0 for ~ and ~1 for /)");
           continue;
         }
         if (const std::string why = unsweepable(key); !why.empty()) {
@@ -506,7 +542,9 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
     std::string factors;
     for (const SweepParameter& p : s.sweep) {
       factors += (factors.empty() ? "" : " x ") + std::to_string(p.values.size());
-      count = count > kMaxCases ? count : count * static_cast<std::int64_t>(std::min<std::size_t>(p.values.size(), kMaxCases + 1));
+      count = count > kMaxCases
+                  ? count
+                  : count * static_cast<std::int64_t>(std::min<std::size_t>(p.values.size(), kMaxCases + 1));
     }
     if (count > kMaxCases)
       r.error("/sweep", factors + " values make more than " + std::to_string(kMaxCases) +
@@ -515,9 +553,9 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
       const std::int64_t per_case = s.stopping ? s.stopping->max_realisations : s.realisations;
       if (count * per_case > kMaxRealisationsTotal)
         r.error(s.stopping ? "/stopping/max_realisations" : "/realisations",
-                std::to_string(count) + " case(s) x " + std::to_string(per_case) + " realisations = " +
-                    std::to_string(count * per_case) + "; at most " + std::to_string(kMaxRealisationsTotal) +
-                    " realisations in one study");
+                std::to_string(count) + " case(s) x " + std::to_string(per_case) +
+                    " realisations = " + std::to_string(count * per_case) + "; at most " +
+                    std::to_string(kMaxRealisationsTotal) + " realisations in one study");
     }
   }
   return s;
@@ -528,21 +566,34 @@ json to_json(const StudySpec& s) {
   for (const Stage& st : s.stages) {
     if (const auto* iso = std::get_if<IsotropicStage>(&st)) {
       const IsotropicSpec& o = iso->spec;
-      stages.push_back({{"type", "isotropic"}, {"pressure", o.pressure}, {"tolerance", o.tolerance},
-                        {"unbalanced", o.unbalanced}, {"max_steps", o.max_steps}, {"max_wall_speed", o.max_wall_speed},
-                        {"relaxation", o.relaxation}, {"local_damping", o.local_damping}, {"friction", o.friction}});
+      stages.push_back({{"type", "isotropic"},
+                        {"pressure", o.pressure},
+                        {"tolerance", o.tolerance},
+                        {"unbalanced", o.unbalanced},
+                        {"max_steps", o.max_steps},
+                        {"max_wall_speed", o.max_wall_speed},
+                        {"relaxation", o.relaxation},
+                        {"local_damping", o.local_damping},
+                        {"friction", o.friction}});
     } else {
       const bool oed = std::holds_alternative<OedometerStage>(st);
       const LoadingSpec& o = oed ? std::get<OedometerStage>(st).spec : std::get<TriaxialStage>(st).spec;
-      stages.push_back({{"type", oed ? "oedometer" : "triaxial"}, {"final_strain", o.final_strain},
-                        {"record_every", o.record_every}, {"axial_strain_rate", o.axial_strain_rate},
-                        {"confining", o.confining}, {"max_inertial_number", o.max_inertial_number},
-                        {"local_damping", o.local_damping}, {"relaxation", o.relaxation}});
+      stages.push_back({{"type", oed ? "oedometer" : "triaxial"},
+                        {"final_strain", o.final_strain},
+                        {"record_every", o.record_every},
+                        {"axial_strain_rate", o.axial_strain_rate},
+                        {"confining", o.confining},
+                        {"max_inertial_number", o.max_inertial_number},
+                        {"local_damping", o.local_damping},
+                        {"relaxation", o.relaxation}});
     }
   }
-  json radius = {{"distribution", distribution_name(s.radius.kind)}, {"mean", s.radius.mean},
-                 {"relative_sd", s.radius.relative_sd}, {"truncation_sds", s.radius.truncation_sds},
-                 {"min", s.radius.min}, {"max", s.radius.max}};
+  json radius = {{"distribution", distribution_name(s.radius.kind)},
+                 {"mean", s.radius.mean},
+                 {"relative_sd", s.radius.relative_sd},
+                 {"truncation_sds", s.radius.truncation_sds},
+                 {"min", s.radius.min},
+                 {"max", s.radius.max}};
   if (s.radius.kind == SizeDistribution::table) {
     radius["table"] = json::array();
     for (std::size_t i = 0; i < s.radius.table_radius.size(); ++i)
@@ -550,24 +601,34 @@ json to_json(const StudySpec& s) {
   }
   json sweep = json::object();
   for (const SweepParameter& p : s.sweep) sweep[p.path] = p.values;
-  json out = {{"name", s.name}, {"notes", s.notes}, {"seed", s.seed}, {"realisations", s.realisations},
-          {"database", s.database}, {"paired", s.paired},
-          {"material", material_json(s.material)}, {"wall_material", material_json(s.wall_material)},
-          {"particles", {{"count", s.count}, {"radius", radius}}},
-          {"roughness", {{"relative", s.roughness.relative}, {"cv", s.roughness.cv}}},
-          {"contact", contact_json(s)},
-          {"specimen", {{"cell", cell_name(s.cell)}, {"aspect", {s.aspect.x(), s.aspect.y(), s.aspect.z()}},
-                        {"solid_fraction", s.solid_fraction}}},
-          {"stages", stages},
-          {"simulation", {{"time_step_safety", s.time_step_safety}, {"skin", s.skin}, {"threads", s.threads}}},
-          {"sweep", sweep},
-          {"vtk", {{"directory", s.vtk_directory}, {"strains", s.vtk_strains}}}};
+  json out = {{"name", s.name},
+              {"notes", s.notes},
+              {"seed", s.seed},
+              {"realisations", s.realisations},
+              {"database", s.database},
+              {"paired", s.paired},
+              {"material", material_json(s.material)},
+              {"wall_material", material_json(s.wall_material)},
+              {"particles", {{"count", s.count}, {"radius", radius}}},
+              {"roughness", {{"relative", s.roughness.relative}, {"cv", s.roughness.cv}}},
+              {"contact", contact_json(s)},
+              {"specimen",
+               {{"cell", cell_name(s.cell)},
+                {"aspect", {s.aspect.x(), s.aspect.y(), s.aspect.z()}},
+                {"solid_fraction", s.solid_fraction}}},
+              {"stages", stages},
+              {"simulation", {{"time_step_safety", s.time_step_safety}, {"skin", s.skin}, {"threads", s.threads}}},
+              {"sweep", sweep},
+              {"vtk", {{"directory", s.vtk_directory}, {"strains", s.vtk_strains}}}};
   // Written only when present: the normalised form of a study without one is unchanged.
   if (s.stopping) {
     const StoppingRule& r = *s.stopping;
-    json st = {{"quantity", r.quantity}, {"kind", r.kind}, {"level", r.level}, {"max_realisations", r.max_realisations}};
-    if (r.half_width > 0.0) st["half_width"] = r.half_width;
-    else st["relative_half_width"] = r.relative_half_width;
+    json st = {
+        {"quantity", r.quantity}, {"kind", r.kind}, {"level", r.level}, {"max_realisations", r.max_realisations}};
+    if (r.half_width > 0.0)
+      st["half_width"] = r.half_width;
+    else
+      st["relative_half_width"] = r.relative_half_width;
     out["stopping"] = st;
   }
   return out;
@@ -603,7 +664,8 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
     }
     std::vector<std::string> case_errors;
     sc.spec = parse_study(doc, case_errors);
-    for (const std::string& e : case_errors) errors.push_back("case " + std::to_string(c) + " " + sc.parameters.dump() + ": " + e);
+    for (const std::string& e : case_errors)
+      errors.push_back("case " + std::to_string(c) + " " + sc.parameters.dump() + ": " + e);
     cases.push_back(std::move(sc));
   }
   if (!errors.empty()) {

@@ -13,10 +13,10 @@
 namespace sdem {
 
 /// Limits of a study (docs/RELIABILITY.md): every one refused with its pointer.
-inline constexpr std::size_t kMaxStudyBytes = 16u << 20;        ///< a study file [bytes]
-inline constexpr std::int64_t kMaxCases = 100'000;              ///< cases of the sweep
+inline constexpr std::size_t kMaxStudyBytes = 16u << 20;            ///< a study file [bytes]
+inline constexpr std::int64_t kMaxCases = 100'000;                  ///< cases of the sweep
 inline constexpr std::int64_t kMaxRealisationsTotal = 100'000'000;  ///< cases x realisations
-inline constexpr double kMaxRecordsPerStage = 1e6;              ///< grid points of one loading stage
+inline constexpr double kMaxRecordsPerStage = 1e6;                  ///< grid points of one loading stage
 
 /// The cases of the sweep (Cartesian product, first parameter slowest), each a full spec, and
 /// their parameter values as a JSON object {path: value}.

@@ -30,7 +30,7 @@ using Stage = std::variant<IsotropicStage, OedometerStage, TriaxialStage>;
 
 /// One parameter of the sweep: a JSON pointer into the normalised study and its values.
 struct SweepParameter {
-  std::string path;                   ///< e.g. "/roughness/relative"
+  std::string path;  ///< e.g. "/roughness/relative"
   std::vector<nlohmann::json> values;
 };
 
@@ -38,24 +38,24 @@ struct SweepParameter {
 /// and stops at the first n >= `realisations` whose band of `quantity` is narrow enough, or when
 /// `max_realisations` have been run (failed ones included).
 struct StoppingRule {
-  std::string quantity;               ///< a scalar, or a recorded quantity (every loading-stage grid point)
-  std::string kind = "mean";          ///< "mean" (pointwise) or "simultaneous"
-  double half_width = 0.0;            ///< target half-width in the quantity's unit (0: relative instead)
-  double relative_half_width = 0.0;   ///< target relative to the largest |mean| over the curve [-]
-  double level = 0.95;                ///< confidence level [-]
-  int max_realisations = 200;         ///< replicates run at most, failed ones included
+  std::string quantity;              ///< a scalar, or a recorded quantity (every loading-stage grid point)
+  std::string kind = "mean";         ///< "mean" (pointwise) or "simultaneous"
+  double half_width = 0.0;           ///< target half-width in the quantity's unit (0: relative instead)
+  double relative_half_width = 0.0;  ///< target relative to the largest |mean| over the curve [-]
+  double level = 0.95;               ///< confidence level [-]
+  int max_realisations = 200;        ///< replicates run at most, failed ones included
 };
 
 struct StudySpec {
   std::string name = "study";
-  std::string notes;                  ///< the study's choices and their reasons
+  std::string notes;  ///< the study's choices and their reasons
   std::uint64_t seed = 1;
   int realisations = 1;
   std::string database = "study.db";
-  bool paired = true;                 ///< replicate r draws the same sizes and positions in every case
+  bool paired = true;  ///< replicate r draws the same sizes and positions in every case
 
-  Material material;                  ///< the spheres
-  Material wall_material;             ///< the walls (frictionless by default)
+  Material material;       ///< the spheres
+  Material wall_material;  ///< the walls (frictionless by default)
   std::size_t count = 1000;
   SizeSpec radius;
   RoughnessSpec roughness;
@@ -68,9 +68,9 @@ struct StudySpec {
   double solid_fraction = 0.35;
 
   std::vector<Stage> stages;
-  double time_step_safety = 0.2;      ///< [-]
-  double skin = 0.0;                  ///< [m]; 0 = r_min / 4
-  int threads = 1;                    ///< threads inside one realisation
+  double time_step_safety = 0.2;  ///< [-]
+  double skin = 0.0;              ///< [m]; 0 = r_min / 4
+  int threads = 1;                ///< threads inside one realisation
 
   std::vector<SweepParameter> sweep;
   std::optional<StoppingRule> stopping;

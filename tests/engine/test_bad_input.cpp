@@ -23,8 +23,9 @@ TEST_CASE("Packing reader: a bad line names the file and line", "[input][packing
                        Catch::Message("pack.txt:4: 'zz' is not a number; expected `id x y z radius [vx vy vz]`"));
   CHECK_THROWS_MATCHES(parse(head + "1 0.1 0.2 0.3 -0.01\n"), InputError,
                        Catch::Message("pack.txt:3: radius must be > 0 m (got -0.01)"));
-  CHECK_THROWS_MATCHES(parse(head + "1 0.1 0.2 0.3\n"), InputError,
-                       Catch::Message("pack.txt:3: expected 5 columns (id x y z radius) or 8 (id x y z radius vx vy vz), got 4"));
+  CHECK_THROWS_MATCHES(
+      parse(head + "1 0.1 0.2 0.3\n"), InputError,
+      Catch::Message("pack.txt:3: expected 5 columns (id x y z radius) or 8 (id x y z radius vx vy vz), got 4"));
   CHECK_THROWS_MATCHES(parse(head + "1 0.1 0.2 0.3 0.01\n1 0.5 0.2 0.3 0.01\n"), InputError,
                        Catch::Message("pack.txt:4: duplicate id 1"));
   CHECK_THROWS_MATCHES(parse(head + "1 0.1 0.2 0.3 0.01\n2 0.5 0.2 0.3 0.01 1 2 3\n"), InputError,
@@ -45,13 +46,13 @@ TEST_CASE("Engine input: materials, particles and the time step are checked", "[
 
   Material zero_density = test::elastic_material();
   zero_density.density = 0.0;
-  CHECK_THROWS_MATCHES(Simulation(p, Domain{}, {zero_density}, ContactModel{}, SimulationConfig{}),
-                       InputError, Catch::Message("materials/0/density: must be > 0 kg/m^3 (got 0)"));
+  CHECK_THROWS_MATCHES(Simulation(p, Domain{}, {zero_density}, ContactModel{}, SimulationConfig{}), InputError,
+                       Catch::Message("materials/0/density: must be > 0 kg/m^3 (got 0)"));
 
   Material bad_e = test::elastic_material();
   bad_e.restitution = 1.5;
-  CHECK_THROWS_MATCHES(Simulation(p, Domain{}, {bad_e}, ContactModel{}, SimulationConfig{}),
-                       InputError, Catch::Message("materials/0/restitution: must be in (0, 1] (got 1.5)"));
+  CHECK_THROWS_MATCHES(Simulation(p, Domain{}, {bad_e}, ContactModel{}, SimulationConfig{}), InputError,
+                       Catch::Message("materials/0/restitution: must be in (0, 1] (got 1.5)"));
 
   Particles negative = p;
   negative.radius[1] = -0.01;
@@ -68,8 +69,9 @@ TEST_CASE("Engine input: materials, particles and the time step are checked", "[
   periodic.periodic = {false, false, true};
   Wall across;
   across.axis = 2;
-  CHECK_THROWS_MATCHES(Simulation(p, periodic, {test::elastic_material()}, ContactModel{}, SimulationConfig{}, {across}),
-                       InputError, Catch::Message("walls/0/axis: a wall cannot lie across a periodic axis"));
+  CHECK_THROWS_MATCHES(
+      Simulation(p, periodic, {test::elastic_material()}, ContactModel{}, SimulationConfig{}, {across}), InputError,
+      Catch::Message("walls/0/axis: a wall cannot lie across a periodic axis"));
 }
 
 TEST_CASE("Damping ratio from restitution inverts the collision integral", "[contact][damping]") {

@@ -26,8 +26,7 @@ TEST_CASE("rotate_into_plane keeps the length and removes the normal part", "[co
   CHECK((in_plane - before).norm() < 1e-15);
 }
 
-TEST_CASE("A sphere sliding on a floor obeys Coulomb and ends rolling at 5/7 v0",
-          "[contact][friction][wall]") {
+TEST_CASE("A sphere sliding on a floor obeys Coulomb and ends rolling at 5/7 v0", "[contact][friction][wall]") {
   const double friction = 0.3, r = 0.01, v0 = 1.0, g = 9.81;
   Material m = test::elastic_material(0.5, friction);
   Particles p;

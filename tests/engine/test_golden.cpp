@@ -9,9 +9,9 @@
 #include "tests/cli_support.hpp"
 #include "tests/golden_support.hpp"
 
+#include <sqlite3.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
-#include <sqlite3.h>
 
 #include <cmath>
 #include <cstdio>
@@ -115,8 +115,8 @@ std::map<std::string, Values> read_records(const std::string& db) {
     if (q == "porosity") out["x"].push_back(sqlite3_column_double(st, 1));
   }
   sqlite3_finalize(st);
-  REQUIRE(sqlite3_prepare_v2(h, "SELECT steps FROM realisations ORDER BY case_index, replicate", -1, &st,
-                             nullptr) == SQLITE_OK);
+  REQUIRE(sqlite3_prepare_v2(h, "SELECT steps FROM realisations ORDER BY case_index, replicate", -1, &st, nullptr) ==
+          SQLITE_OK);
   while (sqlite3_step(st) == SQLITE_ROW) out["steps"].push_back(static_cast<double>(sqlite3_column_int64(st, 0)));
   sqlite3_finalize(st);
   sqlite3_close(h);

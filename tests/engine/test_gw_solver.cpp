@@ -97,8 +97,8 @@ TEST_CASE("Hertz limit: as mu -> 0 or sigma -> 0 the modified model becomes Hert
   for (std::size_t i = 0; i < pr.radius.size(); ++i) {
     const double r = pr.radius[i];
     const double hertz_p = r < 1.0 ? std::sqrt(1.0 - r * r) : 0.0;
-    const double hertz_w = r <= 1.0 ? 1.0 - 0.5 * r * r
-                                    : (std::sqrt(r * r - 1.0) + (2.0 - r * r) * std::asin(1.0 / r)) / std::numbers::pi;
+    const double hertz_w =
+        r <= 1.0 ? 1.0 - 0.5 * r * r : (std::sqrt(r * r - 1.0) + (2.0 - r * r) * std::asin(1.0 / r)) / std::numbers::pi;
     dp = std::max(dp, std::abs(pr.pressure_hertz[i] + pr.pressure_rough[i] - hertz_p));
     dw = std::max(dw, std::abs(pr.displacement_hertz[i] + pr.displacement_rough[i] - hertz_w));
   }
@@ -151,7 +151,8 @@ TEST_CASE("The modified model reproduces Tables 1-3 at their interpolation point
     }
     {
       const double want = row.b0_2, got = p_star(Model::modified, row.mu, 0.0);
-      INFO("alpha' = 0, mu " << row.mu << ": model " << got << ", paper " << want << " (" << 100 * (got / want - 1) << " %)");
+      INFO("alpha' = 0, mu " << row.mu << ": model " << got << ", paper " << want << " (" << 100 * (got / want - 1)
+                             << " %)");
       CHECK(got > want);
     }
     for (double ap : {0.5, 1.0}) {

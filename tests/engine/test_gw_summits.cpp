@@ -15,7 +15,9 @@ using namespace sdem::gw;
 
 namespace {
 // F_n(0) = int_0^inf t^n phi(t) dt = 2^(n/2) Gamma((n + 1) / 2) / (2 sqrt(pi)).
-double at_zero(double n) { return std::pow(2.0, n / 2.0) * std::tgamma((n + 1.0) / 2.0) / (2.0 * std::sqrt(std::numbers::pi)); }
+double at_zero(double n) {
+  return std::pow(2.0, n / 2.0) * std::tgamma((n + 1.0) / 2.0) / (2.0 * std::sqrt(std::numbers::pi));
+}
 // F_{-1/2}(h) = e^(-h^2/4) D_{-1/2}(h) / sqrt(2), D_{-1/2}(z) = sqrt(z / 2 pi) K_{1/4}(z^2 / 4), h > 0.
 double fm12_bessel(double h) {
   return std::exp(-h * h / 4.0) / std::sqrt(2.0) * std::sqrt(h / (2.0 * std::numbers::pi)) *

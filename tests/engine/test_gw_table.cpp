@@ -1,12 +1,12 @@
 // The gw-solver table and its interpolant: against direct solves between the nodes, continuous
 // and non-decreasing everywhere (by construction, checked here densely), its own derivative,
 // independent of the thread count, and its reader's messages.
-#include "tests/support.hpp"
 #include "engine//contact/rough_gw.hpp"
 #include "engine/core/error.hpp"
 #include "engine/core/simd.hpp"
 #include "engine/gw/table.hpp"
 #include "tests/paper_tables.hpp"
+#include "tests/support.hpp"
 
 #include <catch2/catch.hpp>
 
@@ -37,7 +37,8 @@ TEST_CASE("The interpolant matches direct solves between the nodes", "[gw][table
   double worst = 0.0;
   for (int i = 0; i < 60; ++i) {
     const double mu = std::exp(std::log(0.5) + u(rng) * std::log(200.0));
-    const double ap = i % 3 == 0 ? -2.5 + 3.5 * u(rng) : (i % 3 == 1 ? 1.0 / (0.01 + 0.99 * u(rng)) : 100.0 + 900.0 * u(rng));
+    const double ap =
+        i % 3 == 0 ? -2.5 + 3.5 * u(rng) : (i % 3 == 1 ? 1.0 / (0.01 + 0.99 * u(rng)) : 100.0 + 900.0 * u(rng));
     double direct = solve(Model::modified, mu, ap).force_sigma;
     // The continuity correction at -3 sigma, f(-3) (alpha'/-3)^16, is part of the law.
     if (ap < 0.0) direct -= solve(Model::modified, mu, -3.0).force_sigma * std::pow(ap / -3.0, 16);
@@ -65,7 +66,8 @@ TEST_CASE("The interpolant is continuous, non-decreasing and zero at a gap of 3 
       // Continuity: the rise over a step is bounded by the slope (no jump at any node, at
       // alpha' = 1, at the last case I node or at the continuity correction).
       const double next = t.evaluate(ap + step, b).force;
-      worst_jump = std::max(worst_jump, (next - v.force) - 2.0 * step * std::max(v.slope, t.evaluate(ap + step, b).slope));
+      worst_jump =
+          std::max(worst_jump, (next - v.force) - 2.0 * step * std::max(v.slope, t.evaluate(ap + step, b).slope));
       previous = v.force;
       ap += step;
       if (v.force < previous) break;

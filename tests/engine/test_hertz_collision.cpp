@@ -101,8 +101,7 @@ TEST_CASE("Head-on collision of unequal Hertz spheres matches Hertz theory", "[c
   expect_hertz(c, m1 * m2 / (m1 + m2), test::effective_modulus(m), r1 * r2 / (r1 + r2), v);
 }
 
-TEST_CASE("A sphere hitting a wall matches Hertz theory with the wall as infinite radius",
-          "[contact][hertz][wall]") {
+TEST_CASE("A sphere hitting a wall matches Hertz theory with the wall as infinite radius", "[contact][hertz][wall]") {
   const Material m = test::elastic_material(1.0, 0.0);
   const double r = 0.01, v = 0.5;
   const double mass = m.density * 4.0 / 3.0 * kPi * r * r * r;

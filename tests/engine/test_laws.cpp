@@ -20,7 +20,9 @@ namespace {
 
 constexpr double kReff = 5e-3, kE = 2e9, kSigma = 2e-5;
 
-double hertz_force(double delta) { return delta > 0.0 ? 4.0 / 3.0 * kE * std::sqrt(kReff) * std::pow(delta, 1.5) : 0.0; }
+double hertz_force(double delta) {
+  return delta > 0.0 ? 4.0 / 3.0 * kE * std::sqrt(kReff) * std::pow(delta, 1.5) : 0.0;
+}
 
 // The laws under test, each with a name, the law, and the roughness its pairs get.
 struct Hertz {
@@ -66,7 +68,7 @@ using Laws = std::tuple<Hertz, Rough<RoughCoefficients::table, 10>, Rough<RoughC
                         Rough<RoughCoefficients::gw_solver, 10>, Rough<RoughCoefficients::gw_solver, 60>, RoughEq18>;
 
 TEMPLATE_LIST_TEST_CASE("Every law: continuous force, the stiffness its derivative, non-decreasing, never attractive",
-                   "[contact][laws]", Laws) {
+                        "[contact][laws]", Laws) {
   const auto law = TestType::make();
   const std::vector<double> x = overlaps(law);
   for (std::size_t i = 0; i + 1 < x.size(); ++i) {
@@ -83,7 +85,7 @@ TEMPLATE_LIST_TEST_CASE("Every law: continuous force, the stiffness its derivati
 }
 
 TEMPLATE_LIST_TEST_CASE("Every law: no force beyond its reach, a contact inside it, Hertz's contact radius",
-                   "[contact][laws]", Laws) {
+                        "[contact][laws]", Laws) {
   const auto law = TestType::make();
   const double reach = law.reach(kSigma);
   for (double gap : {reach * 1.0001 + 1e-12, 2.0 * reach + 1e-9, 1e-3}) {
@@ -102,7 +104,8 @@ TEMPLATE_LIST_TEST_CASE("Every law: no force beyond its reach, a contact inside 
   }
 }
 
-TEMPLATE_LIST_TEST_CASE("Every law: Hertz for smooth pairs, and tends to Hertz deep in contact (eq. 39)", "[contact][laws]", Laws) {
+TEMPLATE_LIST_TEST_CASE("Every law: Hertz for smooth pairs, and tends to Hertz deep in contact (eq. 39)",
+                        "[contact][laws]", Laws) {
   const auto law = TestType::make();
   for (double d : {1e-7, 3e-6, 4e-5}) {
     INFO(TestType::kLabel << ": smooth pair at overlap " << d);
@@ -115,7 +118,8 @@ TEMPLATE_LIST_TEST_CASE("Every law: Hertz for smooth pairs, and tends to Hertz d
   CHECK(at(law, deep).force == Approx(hertz_force(deep)).epsilon(3.5 / 2000.0));
 }
 
-TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's scalar bits", "[contact][laws][simd]", Laws) {
+TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's scalar bits", "[contact][laws][simd]",
+                        Laws) {
   const auto law = TestType::make();
   for (bool mixed : {false, true}) {  // mixed: one smooth lane among rough ones
     for (double base = -3.4; base < 8.0; base += 0.173) {
@@ -152,7 +156,7 @@ TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's sc
 }
 
 TEMPLATE_LIST_TEST_CASE("Every law in the engine: equal and opposite forces whichever sphere comes first",
-                   "[contact][laws][simulation]", Laws) {
+                        "[contact][laws][simulation]", Laws) {
   // Two unequal spheres pressed together obliquely, with spin: the pair's force on the first is
   // minus its force on the second (Newton's third law: momentum is conserved), and numbering the
   // spheres the other way round gives the same forces, bit for bit.

@@ -96,7 +96,8 @@ TEST_CASE("The simulation's contact list matches brute force after many rebuilds
     if (cs.regime[k] != ContactCase::none) active.insert({cs.first[k], cs.second[k]});
   }
   std::vector<Index> a, b;
-  brute_force_pairs(q.position, sim.domain(), [&](Index i, Index j) { return q.radius[i] + q.radius[j]; }, a, b);
+  brute_force_pairs(
+      q.position, sim.domain(), [&](Index i, Index j) { return q.radius[i] + q.radius[j]; }, a, b);
   std::set<std::pair<Index, Index>> expected;
   for (std::size_t k = 0; k < a.size(); ++k) expected.insert({a[k], b[k]});
   CHECK(active == expected);

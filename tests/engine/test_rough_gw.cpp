@@ -60,8 +60,10 @@ TEST_CASE("rough-gw reproduces Tables 1-3 at every mu and interpolation point", 
     for (double a : {-2.25, -1.5, -0.75, 0.0}) {
       const double want = paper_p13(row, a);
       const double got = law_at(p, a * kSigma).force / hertz(kSigma);
-      if (std::abs(want) < 0.01) CHECK(std::abs(got - want) < 2e-4);
-      else CHECK(got == Approx(want).epsilon(0.005));
+      if (std::abs(want) < 0.01)
+        CHECK(std::abs(got - want) < 2e-4);
+      else
+        CHECK(got == Approx(want).epsilon(0.005));
     }
     CHECK(law_at(p, -3.0 * kSigma).force == 0.0);
     CHECK(std::abs(paper_p13(row, -3.0)) < 0.006);  // what the paper gives instead of 0
@@ -153,23 +155,26 @@ TEST_CASE("rough-gw closed-form source stays within a stated bound of the tables
 }
 
 TEST_CASE("rough-gw refuses mu outside [1, 50] and unknown sources", "[contact][rough][input]") {
-  CHECK_THROWS_MATCHES(rough_polynomials(0.5, RoughCoefficients::table, "contact/mu"), InputError,
-                       Catch::Message("contact/mu: mu = 0.5 is outside [1, 50], the range of the "
-                                      "paper's table coefficients; sdem does not extrapolate them (choose mu in [1, 50], "
-                                      "or the gw-solver source)"));
+  CHECK_THROWS_MATCHES(
+      rough_polynomials(0.5, RoughCoefficients::table, "contact/mu"), InputError,
+      Catch::Message("contact/mu: mu = 0.5 is outside [1, 50], the range of the "
+                     "paper's table coefficients; sdem does not extrapolate them (choose mu in [1, 50], "
+                     "or the gw-solver source)"));
   CHECK_THROWS_WITH(rough_polynomials(60.0, RoughCoefficients::closed_form),
                     Catch::Contains("mu = 60 is outside [1, 50]"));
-  CHECK_THROWS_MATCHES(parse_rough_coefficients("tables", "--coefficients"), InputError,
-                       Catch::Message("--coefficients: unknown coefficient source 'tables'; use table, closed-form or gw-solver"));
+  CHECK_THROWS_MATCHES(
+      parse_rough_coefficients("tables", "--coefficients"), InputError,
+      Catch::Message("--coefficients: unknown coefficient source 'tables'; use table, closed-form or gw-solver"));
   Particles p;
   p.add(0, Vec3::Zero(), 0.01, 2500.0, 0, -1e-5);
   ContactModel model;
   model.normal = RoughGwNormal{};
-  CHECK_THROWS_MATCHES(Simulation(p, Domain{}, {test::elastic_material()}, model, SimulationConfig{}),
-                       InputError, Catch::Message("particle 0: roughness must be >= 0 m (got -1e-05)"));
+  CHECK_THROWS_MATCHES(Simulation(p, Domain{}, {test::elastic_material()}, model, SimulationConfig{}), InputError,
+                       Catch::Message("particle 0: roughness must be >= 0 m (got -1e-05)"));
   RoughGwParams bad;
   bad.mu = 70.0;
-  CHECK_THROWS_WITH(RoughGwNormal(bad), Catch::StartsWith("contact/mu: must be in [1, 50] for the table coefficients (got 70)"));
+  CHECK_THROWS_WITH(RoughGwNormal(bad),
+                    Catch::StartsWith("contact/mu: must be in [1, 50] for the table coefficients (got 70)"));
   bad.coefficients = RoughCoefficients::gw_solver;  // [0.5, 100]
   CHECK_NOTHROW(RoughGwNormal(bad));
   bad.mu = 150.0;
@@ -267,7 +272,6 @@ TEST_CASE("rough-gw with mu from eq. 18 per contact", "[contact][rough][simulati
   CHECK(std::abs(sim->pair_contacts().force[0].x()) ==
         Approx(want.force).epsilon(source == RoughCoefficients::gw_solver ? 1e-9 : 1e-3));
   auto too_rough = make(20.0);  // mu = 140
-  CHECK_THROWS_WITH(too_rough->compute_forces(),
-                    Catch::StartsWith("contact: eq. 18 gives mu = 140") &&
-                        Catch::Contains("change asperity_density or asperity_radius"));
+  CHECK_THROWS_WITH(too_rough->compute_forces(), Catch::StartsWith("contact: eq. 18 gives mu = 140") &&
+                                                     Catch::Contains("change asperity_density or asperity_radius"));
 }

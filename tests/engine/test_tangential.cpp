@@ -5,11 +5,11 @@
 // the rough-gw law (crossing delta = 0, where the table source's stiffness jumps, and the -3 sigma
 // reach). The control: the same cycles with a total-form spring F = -k_t(delta) xi, which does
 // return more than it took — the path would catch the old spring.
-#include "tests/support.hpp"
 #include "engine//contact/hertz.hpp"
 #include "engine/contact/resolve.hpp"
 #include "engine/contact/rolling.hpp"
 #include "engine/contact/rough_gw.hpp"
+#include "tests/support.hpp"
 
 #include "ensemble/run/random_stream.hpp"
 
@@ -29,15 +29,15 @@ struct Point {
 };
 
 struct Energy {
-  double out = 0.0;       // work done by the contact on the first body [J]
-  double stored = 0.0;    // elastic energy left in the tangential spring [J]
-  double exchanged = 0.0; // sum of |work| per step: the scale of the cycle [J]
+  double out = 0.0;        // work done by the contact on the first body [J]
+  double stored = 0.0;     // elastic energy left in the tangential spring [J]
+  double exchanged = 0.0;  // sum of |work| per step: the scale of the cycle [J]
   double net() const { return out + stored; }
 };
 
 template <class Law>
-Energy cycle(const Law& law, double sigma, double mu, const std::vector<Point>& path, double friction,
-             double damping, bool total_form = false) {
+Energy cycle(const Law& law, double sigma, double mu, const std::vector<Point>& path, double friction, double damping,
+             bool total_form = false) {
   const detail::PairParams<double> pp{kE, kG, friction, damping, 0.0};
   const V3<double> n{0.0, 0.0, 1.0}, t{1.0, 0.0, 0.0};
   V3<double> spring = V3<double>::zero(), theta = V3<double>::zero();
@@ -60,7 +60,8 @@ Energy cycle(const Law& law, double sigma, double mu, const std::vector<Point>& 
       if (!total_form) {
         detail::ContactHistory<double> h{spring, stiffness, theta};
         const detail::Resolved<double> r = detail::resolve<Law, NoRolling, double>(
-            law, kinematics(law, g, delta), detail::ContactMotion<double>{n, vc, V3<double>::zero(), kMass}, pp, kDt, h);
+            law, kinematics(law, g, delta), detail::ContactMotion<double>{n, vc, V3<double>::zero(), kMass}, pp, kDt,
+            h);
         spring = h.spring;
         stiffness = h.spring_stiffness;
         f = r.force;
@@ -91,8 +92,10 @@ std::vector<Point> random_cycle(double lo, double hi, double u, int legs, std::u
   RandomStream rs(5, 0, seed, StreamId::other);
   std::vector<Point> p{{0.5 * (lo + hi), 0.0}};
   for (int i = 0; i < legs; ++i) {
-    if (i % 2 == 0) p.push_back({lo + (hi - lo) * rs.uniform(), p.back().slip});  // normal move
-    else p.push_back({p.back().overlap, u * (2.0 * rs.uniform() - 1.0)});           // tangential move
+    if (i % 2 == 0)
+      p.push_back({lo + (hi - lo) * rs.uniform(), p.back().slip});  // normal move
+    else
+      p.push_back({p.back().overlap, u * (2.0 * rs.uniform() - 1.0)});  // tangential move
   }
   p.push_back({p.back().overlap, 0.0});
   p.push_back(p.front());
@@ -101,7 +104,8 @@ std::vector<Point> random_cycle(double lo, double hi, double u, int legs, std::u
 
 }  // namespace
 
-TEST_CASE("A tangential cycle at two normal loads returns no more energy than it took", "[contact][tangential][energy]") {
+TEST_CASE("A tangential cycle at two normal loads returns no more energy than it took",
+          "[contact][tangential][energy]") {
   const HertzNormal hertz;
   const double d1 = 2e-7, d2 = 1e-5, u = 2e-7;  // k_t rises sqrt(50) = 7x between the two overlaps
   // Slip at low k_t, load, release at high k_t, unload: the classic energy-making cycle of a
@@ -132,7 +136,8 @@ TEST_CASE("Random closed normal-tangential cycles are passive: Hertz and rough, 
         // of reach) and 3 sigma.
         for (RoughCoefficients source : {RoughCoefficients::table, RoughCoefficients::gw_solver}) {
           const RoughGwNormal law = rough_law(source);
-          const Energy r = cycle(law, sigma, 10.0, random_cycle(-3.5 * sigma, 3.0 * sigma, 1e-6, 16, seed), friction, damping);
+          const Energy r =
+              cycle(law, sigma, 10.0, random_cycle(-3.5 * sigma, 3.0 * sigma, 1e-6, 16, seed), friction, damping);
           CHECK(r.net() <= 1e-6 * r.exchanged + 1e-30);
         }
       }
@@ -171,7 +176,7 @@ TEST_CASE("On a flat part of the rough envelope k_n = 0: no tangential stiffness
   CHECK(std::isfinite(r.force.x));
   CHECK(std::isfinite(r.force.z));
   CHECK(r.normal_force == Approx(nr.force));  // gamma_n = a_d sqrt(m* k_n) = 0: no damping
-  CHECK(r.tangential.squared_norm() == 0.0);   // k_t = 0 and gamma_t = 0
-  CHECK(spring.squared_norm() == 0.0);         // the stored force rescaled by k_t / k_t,prev = 0
+  CHECK(r.tangential.squared_norm() == 0.0);  // k_t = 0 and gamma_t = 0
+  CHECK(spring.squared_norm() == 0.0);        // the stored force rescaled by k_t / k_t,prev = 0
   CHECK(stiffness == 0.0);
 }

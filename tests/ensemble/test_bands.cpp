@@ -15,13 +15,13 @@
 #include <boost/math/distributions/students_t.hpp>
 #include <nlohmann/json.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
-#include <sys/wait.h>
-#include <unistd.h>
 
 using namespace sdem;
 using nlohmann::json;
@@ -74,9 +74,12 @@ std::vector<std::vector<std::string>> parse_csv(const std::string& text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') field += '"', ++i;
-      else if (c == '"') quoted = false;
-      else field += c;
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"')
+        field += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        field += c;
     } else if (c == '"') {
       quoted = true;
     } else if (c == ',') {
@@ -108,7 +111,9 @@ TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig
   auto h = open_results(db);
   // The actual axial strain (from the wall positions, an independent measure) follows the
   // cumulative grid across the stage change.
-  sql::Statement q(*h, "SELECT stage, x, value FROM records WHERE quantity = 'axial_strain' AND replicate = 0 ORDER BY record_index");
+  sql::Statement q(
+      *h,
+      "SELECT stage, x, value FROM records WHERE quantity = 'axial_strain' AND replicate = 0 ORDER BY record_index");
   std::vector<std::tuple<int, double, double>> rec;
   while (q.step()) rec.emplace_back(static_cast<int>(q.column_int(0)), q.column_double(1), q.column_double(2));
   REQUIRE(rec.size() == 5);
@@ -140,7 +145,8 @@ TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig
 
 TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band", "[ensemble][stats][slow]") {
   const std::string db = temp("sim.db");
-  REQUIRE(test::run_sdem("run " + std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json --db " + db + " --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json --db " + db + " --quiet").code ==
+          0);
   for (const std::string quantity : {"porosity", "axial_stress", "case_III_share"}) {
     const Split s = run_split("bands --db " + db + " --quantity " + quantity + " --kind simultaneous --format json");
     REQUIRE(s.code == 0);
@@ -193,7 +199,8 @@ TEST_CASE("One realisation: intervals undefined, never zero-width", "[ensemble][
   CHECK(json::parse(sum.out)[0]["scalars"]["porosity_initial"]["lower"].is_null());
 }
 
-TEST_CASE("Failed realisations are counted in bands, summary and plot, and labels follow the case", "[ensemble][stats][failure]") {
+TEST_CASE("Failed realisations are counted in bands, summary and plot, and labels follow the case",
+          "[ensemble][stats][failure]") {
   json doc = tiny();
   // Case 0 cannot reach equilibrium in 100 steps: all its realisations fail; case 1 runs.
   doc["sweep"] = json::parse(R"({"/stages/0/max_steps": [100, 2000000]})");
@@ -214,7 +221,8 @@ TEST_CASE("Failed realisations are counted in bands, summary and plot, and label
   // The plot's only curve is case 1's, and says so.
   const BandSet bands = compute_bands(db, "porosity", 0.95, BandKind::mean);
   const std::string script = band_plot_script(bands, "d.dat", "p.png");
-  CHECK_THAT(script, Catch::Contains("index 0 using 1:2 with lines lw 2 lc 2 title 'case 1 {\"/stages/0/max_steps\":2000000}'"));
+  CHECK_THAT(script, Catch::Contains(
+                         "index 0 using 1:2 with lines lw 2 lc 2 title 'case 1 {\"/stages/0/max_steps\":2000000}'"));
   CHECK_THAT(script, !Catch::Contains("case 0"));
   const std::string png = temp("plot.png");
   REQUIRE(test::run_sdem("plot --db " + db + " --quantity porosity --out " + png).code == 0);
@@ -286,8 +294,9 @@ TEST_CASE("Refusals: compare cases and levels, study-wide sweeps, version-1 data
   const std::string old = temp("v1.db");
   {
     sql::Database d(old);
-    d.exec("CREATE TABLE study (id INTEGER PRIMARY KEY, name TEXT, spec TEXT); "
-           "CREATE TABLE records (case_index INTEGER, stage TEXT); PRAGMA user_version = 1;");
+    d.exec(
+        "CREATE TABLE study (id INTEGER PRIMARY KEY, name TEXT, spec TEXT); "
+        "CREATE TABLE records (case_index INTEGER, stage TEXT); PRAGMA user_version = 1;");
   }
   for (const std::string cmd : {"bands --quantity porosity", "summary", "compare --quantity porosity --case 0 --case 1",
                                 "plan --quantity porosity --half-width 0.01"})
@@ -298,8 +307,8 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
           "[ensemble][stats][stopping]") {
   json doc = tiny();
   doc["realisations"] = 2;
-  doc["stopping"] = {{"quantity", "porosity_initial"}, {"kind", "mean"}, {"relative_half_width", 0.004},
-                     {"max_realisations", 8}};
+  doc["stopping"] = {
+      {"quantity", "porosity_initial"}, {"kind", "mean"}, {"relative_half_width", 0.004}, {"max_realisations", 8}};
   const std::string study = write_study(doc, "stopping");
   const std::string a = temp("stop1.db"), b = temp("stop2.db"), c = temp("stop_killed.db");
   REQUIRE(test::run_sdem("validate " + study).code == 0);
@@ -307,14 +316,17 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
   REQUIRE(r1.code == 0);
   CHECK_THAT(r1.out, Catch::Contains("case 1: n = "));
   REQUIRE(test::run_sdem("run " + study + " --db " + b + " --threads 2 --quiet").code == 0);
-  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + study + " --db " + c +
-                                  " --threads 2 --quiet > /dev/null 2>&1").c_str());
+  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + study +
+                                  " --db " + c + " --threads 2 --quiet > /dev/null 2>&1")
+                                     .c_str());
   CHECK(WEXITSTATUS(killed) == 9);
   REQUIRE(test::run_sdem("run " + study + " --db " + c + " --threads 2 --quiet").code == 0);
   auto values = [](const std::string& db) {
     auto h = open_results(db);
-    sql::Statement q(*h, "SELECT case_index, replicate, printf('%.17g', value) FROM scalars WHERE name = 'porosity_initial' "
-                         "ORDER BY 1, 2");
+    sql::Statement q(
+        *h,
+        "SELECT case_index, replicate, printf('%.17g', value) FROM scalars WHERE name = 'porosity_initial' "
+        "ORDER BY 1, 2");
     std::vector<std::string> out;
     while (q.step()) out.push_back(q.column_text(0) + "|" + q.column_text(1) + "|" + q.column_text(2));
     return out;
@@ -324,7 +336,8 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
   // Independently: each case stopped at the first n >= 2 whose t-interval meets the target.
   auto h = open_results(a);
   for (int cs : {0, 1}) {
-    sql::Statement q(*h, "SELECT value FROM scalars WHERE name = 'porosity_initial' AND case_index = ? ORDER BY replicate");
+    sql::Statement q(*h,
+                     "SELECT value FROM scalars WHERE name = 'porosity_initial' AND case_index = ? ORDER BY replicate");
     q.bind(1, cs);
     std::vector<double> v;
     while (q.step()) v.push_back(q.column_double(0));
@@ -339,12 +352,14 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
   }
   const Split sum = run_split("summary --db " + a + " --format json");
   CHECK(json::parse(sum.out)[0]["stopping"].contains("met"));
-  test::expect_bad_input("run " + study + " --db " + temp("shard.db") + " --shard 0/2", "--shard: this study has a stopping rule");
+  test::expect_bad_input("run " + study + " --db " + temp("shard.db") + " --shard 0/2",
+                         "--shard: this study has a stopping rule");
   doc["realisations"] = 1;
   test::expect_bad_input("validate " + write_study(doc, "stop_min"), "/realisations: with a stopping rule");
 }
 
-TEST_CASE("Stopping rule: failed replicates count towards max_realisations, not towards n", "[ensemble][stats][stopping]") {
+TEST_CASE("Stopping rule: failed replicates count towards max_realisations, not towards n",
+          "[ensemble][stats][stopping]") {
   json doc = tiny();
   doc["realisations"] = 2;
   doc["stopping"] = {{"quantity", "porosity"}, {"kind", "simultaneous"}, {"half_width", 1e-9}, {"max_realisations", 3}};
@@ -386,11 +401,14 @@ TEST_CASE("sdem plan: the realisations a target needs, against a direct search",
     CHECK(row["sd"].get<double>() == Approx(s.sd));
     CHECK(row["x"].is_null());
     int n = 2;
-    while (boost::math::quantile(boost::math::students_t_distribution<double>(n - 1.0), 0.975) * s.sd / std::sqrt(n) > 1e-4) ++n;
+    while (boost::math::quantile(boost::math::students_t_distribution<double>(n - 1.0), 0.975) * s.sd / std::sqrt(n) >
+           1e-4)
+      ++n;
     CHECK(row["n_needed"] == n);
     CHECK(row["cpu_seconds"].get<double>() >= 0.0);
   }
-  const Split curve = run_split("plan --db " + db + " --quantity porosity --relative-half-width 0.001 --kind simultaneous --format json");
+  const Split curve = run_split("plan --db " + db +
+                                " --quantity porosity --relative-half-width 0.001 --kind simultaneous --format json");
   REQUIRE(curve.code == 0);
   for (const auto& row : json::parse(curve.out)) {
     CHECK(row["stage"] == 1);

@@ -1,16 +1,16 @@
 // The command line: exit codes (0 ok, 1 runtime failure, 2 bad input), messages, and the
 // `sdem law` CSV against the law evaluated directly.
-#include "tests/support.hpp"
 #include "engine//contact/rough_gw.hpp"
 #include "tests/cli_support.hpp"
+#include "tests/support.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
 #include <array>
 #include <cstdio>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 using Result = sdem::test::CliResult;
 using sdem::test::run_sdem;
@@ -32,20 +32,24 @@ TEST_CASE("sdem --help and subcommand help exit 0", "[cli]") {
 TEST_CASE("Bad input exits 2 with a message naming the option or line", "[cli][input]") {
   using sdem::test::expect_bad_input;
   CHECK(run_sdem("frobnicate").code == 2);
-  expect_bad_input("law --mu 0.5 --sigma 1e-5 --radius 0.005 --modulus 1e9", "--mu: must be in [1, 50] for the table coefficients (got 0.5)");
-  expect_bad_input("law --mu 10 --sigma -1e-5 --radius 0.005 --modulus 1e9", "--sigma: roughness must be >= 0 m (got -1e-05)");
+  expect_bad_input("law --mu 0.5 --sigma 1e-5 --radius 0.005 --modulus 1e9",
+                   "--mu: must be in [1, 50] for the table coefficients (got 0.5)");
+  expect_bad_input("law --mu 10 --sigma -1e-5 --radius 0.005 --modulus 1e9",
+                   "--sigma: roughness must be >= 0 m (got -1e-05)");
   expect_bad_input("law --mu 10 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients fit",
                    "--coefficients: unknown coefficient source 'fit'");
   expect_bad_input("law --mu 150 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients gw-solver",
                    "--mu: must be in [0.5, 100] for the gw-solver coefficients (got 150)");
   expect_bad_input("bench --packing /nonexistent.txt", "/nonexistent.txt: cannot open the packing file");
-  expect_bad_input("bench --packing " SDEM_TEST_DATA "/bad_line.txt --steps 1", "bad_line.txt:4: 'x0.2' is not a number");
+  expect_bad_input("bench --packing " SDEM_TEST_DATA "/bad_line.txt --steps 1",
+                   "bad_line.txt:4: 'x0.2' is not a number");
   expect_bad_input("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 1 --law soft",
                    "--law: unknown normal law 'soft'; use hertz or rough-gw");
 }
 
 TEST_CASE("sdem law prints the law evaluated directly", "[cli][rough]") {
-  const Result r = run_sdem("law --mu 10 --sigma 2e-5 --radius 0.005 --modulus 2e9 --from -6.5e-5 --to 5.5e-5 --points 13");
+  const Result r =
+      run_sdem("law --mu 10 --sigma 2e-5 --radius 0.005 --modulus 2e9 --from -6.5e-5 --to 5.5e-5 --points 13");
   REQUIRE(r.code == 0);
   std::istringstream in(r.out);
   std::string line;
@@ -71,8 +75,8 @@ TEST_CASE("sdem law prints the law evaluated directly", "[cli][rough]") {
 TEST_CASE("sdem bench --json reports the documented keys", "[cli][bench]") {
   const Result r = run_sdem("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 10 --json");
   REQUIRE(r.code == 0);
-  for (const char* key : {"\"particles\":2", "\"steps\":10", "\"threads\":1", "\"wall_s\"",
-                          "\"particle_steps_per_s\"", "\"contacts_start\":1", "\"contacts_end\""}) {
+  for (const char* key : {"\"particles\":2", "\"steps\":10", "\"threads\":1", "\"wall_s\"", "\"particle_steps_per_s\"",
+                          "\"contacts_start\":1", "\"contacts_end\""}) {
     INFO(key);
     CHECK_THAT(r.out, Catch::Contains(key));
   }

@@ -8,13 +8,13 @@
 
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
 
 using namespace sdem;
@@ -57,15 +57,18 @@ TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][det
   const std::string a = temp("t1.db"), b = temp("t2.db");
   REQUIRE(run("run " + kSmoke + " --db " + a + " --threads 1 --quiet") == 0);
   REQUIRE(run("run " + kSmoke + " --db " + b + " --threads 2 --quiet") == 0);
-  const std::string records = "SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 "
-                              "FROM records ORDER BY 1, 2, 3, 6";
+  const std::string records =
+      "SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 "
+      "FROM records ORDER BY 1, 2, 3, 6";
   const auto ra = rows(a, records), rb = rows(b, records);
   CHECK(ra.size() == 2 * 3 * 9 * record_quantities().size());  // cases x replicates x records x quantities
   CHECK(ra == rb);
-  const std::string scalars = "SELECT case_index, replicate, name, printf('%.17g', value), 0, 0, 0, 0 FROM scalars ORDER BY 1, 2, 3";
+  const std::string scalars =
+      "SELECT case_index, replicate, name, printf('%.17g', value), 0, 0, 0, 0 FROM scalars ORDER BY 1, 2, 3";
   CHECK(rows(a, scalars) == rows(b, scalars));
-  const std::string hist = "SELECT case_index, replicate, record_index, bin, count, printf('%.17g', mean_force), 0, 0 "
-                           "FROM histograms ORDER BY 1, 2, 3, 4";
+  const std::string hist =
+      "SELECT case_index, replicate, record_index, bin, count, printf('%.17g', mean_force), 0, 0 "
+      "FROM histograms ORDER BY 1, 2, 3, 4";
   CHECK(rows(a, hist) == rows(b, hist));
 }
 
@@ -76,7 +79,8 @@ TEST_CASE("A run killed mid-transaction resumes without loss or duplicates", "[e
   const auto full = rows(db, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records");
   const std::string db3 = temp("resume3.db");
   const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + kSmoke +
-                                  " --db " + db3 + " --threads 1 --quiet > /dev/null 2>&1").c_str());
+                                  " --db " + db3 + " --threads 1 --quiet > /dev/null 2>&1")
+                                     .c_str());
   CHECK(WEXITSTATUS(killed) == 9);
   CHECK(rows(db3, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM realisations")[0] == "2|0|0|0|0|0|0|0|");
   std::string out;
@@ -128,7 +132,8 @@ TEST_CASE("The SQL views agree with sdem summary", "[ensemble][stats]") {
     const auto& sc = doc[static_cast<std::size_t>(q.column_int(0))]["scalars"][q.column_text(1)];
     CHECK(sc["n"].get<int>() == q.column_int(2));
     CHECK(sc["mean"].get<double>() == Approx(q.column_double(3)).epsilon(1e-12).margin(1e-300));
-    CHECK(sc["sd"].get<double>() == Approx(q.column_double(4)).epsilon(1e-6).margin(1e-9 * std::abs(q.column_double(3)) + 1e-300));
+    CHECK(sc["sd"].get<double>() ==
+          Approx(q.column_double(4)).epsilon(1e-6).margin(1e-9 * std::abs(q.column_double(3)) + 1e-300));
     ++compared;
   }
   CHECK(compared > 20);
@@ -187,8 +192,10 @@ TEST_CASE("Merged shards equal a single run, and shards of another study are ref
   REQUIRE(run("merge " + merged + " " + s0 + " " + s1 + " " + s2 + " " + s1, &out) == 0);  // s1 twice
   CHECK_THAT(out, Catch::Contains("4 realisation(s) added, 1 already there"));
   for (const std::string& q :
-       {std::string("SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 FROM records ORDER BY 1, 2, 3, 6"),
-        std::string("SELECT case_index, replicate, name, printf('%.17g', value), 0, 0, 0, 0 FROM scalars ORDER BY 1, 2, 3"),
+       {std::string("SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 FROM "
+                    "records ORDER BY 1, 2, 3, 6"),
+        std::string(
+            "SELECT case_index, replicate, name, printf('%.17g', value), 0, 0, 0, 0 FROM scalars ORDER BY 1, 2, 3"),
         std::string("SELECT case_index, replicate, status, seed, steps, 0, 0, 0 FROM realisations ORDER BY 1, 2")}) {
     CHECK(rows(merged, q) == rows(whole, q));
   }
@@ -221,8 +228,9 @@ TEST_CASE("sdem compare: paired differences over the same replicates", "[ensembl
   std::string csv;
   REQUIRE(run("compare --db " + db + " --quantity final_porosity --case 0 --case 1", &csv) == 0);
   auto h = open_results(db);
-  sql::Statement q(*h, "SELECT b.value - a.value FROM scalars a JOIN scalars b ON a.replicate = b.replicate "
-                       "AND a.name = b.name WHERE a.name = 'final_porosity' AND a.case_index = 0 AND b.case_index = 1");
+  sql::Statement q(*h,
+                   "SELECT b.value - a.value FROM scalars a JOIN scalars b ON a.replicate = b.replicate "
+                   "AND a.name = b.name WHERE a.name = 'final_porosity' AND a.case_index = 0 AND b.case_index = 1");
   std::vector<double> d;
   while (q.step()) d.push_back(q.column_double(0));
   REQUIRE(d.size() == 2);

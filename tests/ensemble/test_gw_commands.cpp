@@ -19,7 +19,8 @@ TEST_CASE("sdem gw --json reports P*, its normalisation and the iteration", "[cl
   auto r = run_sdem("gw --mu 10 --alpha-prime 0.5 --json");
   REQUIRE(r.code == 0);
   auto j = nlohmann::json::parse(r.out);
-  for (const char* key : {"p_star", "normalisation", "iterations", "residual", "grid_error", "model", "mu", "alpha_prime"})
+  for (const char* key :
+       {"p_star", "normalisation", "iterations", "residual", "grid_error", "model", "mu", "alpha_prime"})
     CHECK(j.contains(key));
   CHECK(j["normalisation"] == "sigma");
   CHECK(j["model"] == "modified");
@@ -32,7 +33,8 @@ TEST_CASE("sdem gw --json reports P*, its normalisation and the iteration", "[cl
   j = nlohmann::json::parse(r.out);
   CHECK(j["normalisation"] == "delta");
   CHECK(j["model"] == "classic");
-  CHECK(j["p_star"].get<double>() * std::pow(3.0, 1.5) == Approx(j["force_over_hertz_sigma"].get<double>()).epsilon(1e-12));
+  CHECK(j["p_star"].get<double>() * std::pow(3.0, 1.5) ==
+        Approx(j["force_over_hertz_sigma"].get<double>()).epsilon(1e-12));
   r = run_sdem("gw --mu 10 --alpha-prime 0.5");
   CHECK(r.code == 0);
   CHECK_THAT(r.out, Catch::Contains("P* = ") && Catch::Contains("normalised by P_H(sigma)"));
@@ -101,7 +103,8 @@ TEST_CASE("sdem gw-table writes a whole table that the law can read", "[cli][gw]
 TEST_CASE("sdem gw refuses bad options with exit 2", "[cli][gw][input]") {
   using sdem::test::expect_bad_input;
   expect_bad_input("gw --mu -1 --alpha-prime 0", "--mu: must be > 0 (got -1)");
-  expect_bad_input("gw --mu 1 --alpha-prime -4", "--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got -4)");
+  expect_bad_input("gw --mu 1 --alpha-prime -4",
+                   "--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got -4)");
   expect_bad_input("gw --mu 1 --alpha-prime 0 --model smooth", "--model: must be modified or classic (got smooth)");
   expect_bad_input("gw --mu 1 --alpha-prime 0 --cells 3", "--cells: must be in [8, 4096] (got 3)");
 }

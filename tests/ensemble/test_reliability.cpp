@@ -14,17 +14,17 @@
 
 #include <fcntl.h>
 
+#include <spawn.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <spawn.h>
-#include <sys/resource.h>
-#include <sys/wait.h>
 #include <thread>
-#include <unistd.h>
 
 extern char** environ;
 
@@ -86,13 +86,15 @@ int wait_exit(pid_t pid) {
 std::vector<std::string> table_rows(const std::string& db) {
   auto h = open_results(db);
   std::vector<std::string> out;
-  for (const char* q : {"SELECT case_index || '|' || replicate || '|' || status || '|' || seed || '|' || steps FROM realisations ORDER BY 1",
-                        "SELECT case_index || '|' || replicate || '|' || record_index || '|' || stage || '|' || x || '|' || quantity "
-                        "|| '|' || printf('%.17g', value) FROM records ORDER BY case_index, replicate, record_index, quantity",
-                        "SELECT case_index || '|' || replicate || '|' || name || '|' || printf('%.17g', value) FROM scalars "
-                        "ORDER BY case_index, replicate, name",
-                        "SELECT case_index || '|' || replicate || '|' || record_index || '|' || bin || '|' || count FROM histograms "
-                        "ORDER BY case_index, replicate, record_index, bin"}) {
+  for (const char* q :
+       {"SELECT case_index || '|' || replicate || '|' || status || '|' || seed || '|' || steps FROM realisations ORDER "
+        "BY 1",
+        "SELECT case_index || '|' || replicate || '|' || record_index || '|' || stage || '|' || x || '|' || quantity "
+        "|| '|' || printf('%.17g', value) FROM records ORDER BY case_index, replicate, record_index, quantity",
+        "SELECT case_index || '|' || replicate || '|' || name || '|' || printf('%.17g', value) FROM scalars "
+        "ORDER BY case_index, replicate, name",
+        "SELECT case_index || '|' || replicate || '|' || record_index || '|' || bin || '|' || count FROM histograms "
+        "ORDER BY case_index, replicate, record_index, bin"}) {
     sql::Statement s(*h, q);
     while (s.step()) out.push_back(s.column_text(0));
   }
@@ -142,13 +144,15 @@ TEST_CASE("Databases that are not sdem's are refused with exit 2 and left untouc
   CHECK(fs::is_empty(dir));
 }
 
-TEST_CASE("One writer per database: a second run, merge or --new exits 2 and changes nothing", "[reliability][lock][slow]") {
+TEST_CASE("One writer per database: a second run, merge or --new exits 2 and changes nothing",
+          "[reliability][lock][slow]") {
   const std::string db = scratch("locked.db"), reference = scratch("reference.db");
   REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
   const pid_t first = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"});
   // Wait until the first run holds the lock (its pid is in the lock file).
   const std::string pid = std::to_string(first);
-  for (int i = 0; i < 2000 && slurp(db + ".lock") != pid + "\n"; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  for (int i = 0; i < 2000 && slurp(db + ".lock") != pid + "\n"; ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
   REQUIRE(slurp(db + ".lock") == pid + "\n");
   test::expect_bad_input("run " + kSmoke + " --db " + db + " --quiet", "database in use by pid " + pid);
   test::expect_bad_input("run " + kSmoke + " --db " + db + " --new --quiet", "database in use by pid " + pid);
@@ -165,18 +169,18 @@ TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]
   const std::string db = dir + "/ro.db";
   REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
   for (const char* suffix : {"-wal", "-shm"}) CHECK_FALSE(fs::exists(db + suffix));  // one self-contained file
-  const std::string probe = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && touch " + dir +
-                            "/x' > /dev/null 2>&1";
+  const std::string probe =
+      "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && touch " + dir + "/x' > /dev/null 2>&1";
   const int status = std::system(probe.c_str());
   if (WEXITSTATUS(status) != 1 || fs::exists(dir + "/x")) {
     WARN("no private mount namespace with a read-only bind mount here (unshare -m needs root): skipped");
     return;
   }
   for (const std::string& cmd : {"summary --db " + db, "bands --db " + db + " --quantity porosity --kind simultaneous",
-                                "compare --db " + db + " --quantity porosity --case 0 --case 1",
-                                "plan --db " + db + " --quantity porosity --half-width 0.001"}) {
-    const std::string line = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY + " " + cmd +
-                             " > /dev/null'";
+                                 "compare --db " + db + " --quantity porosity --case 0 --case 1",
+                                 "plan --db " + db + " --quantity porosity --half-width 0.001"}) {
+    const std::string line =
+        "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY + " " + cmd + " > /dev/null'";
     INFO(cmd);
     CHECK(WEXITSTATUS(std::system(line.c_str())) == 0);
   }
@@ -190,8 +194,7 @@ TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]
       sql::Statement q(*h, "SELECT COUNT(*) FROM realisations");
       q.step();
       if (q.column_int(0) >= 2) break;
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   ::kill(pid, SIGKILL);
@@ -212,8 +215,8 @@ TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]
   for (const auto& c : nlohmann::json::parse(slurp(out))) done += c["done"].get<int>() + c["failed"].get<int>();
   CHECK(std::to_string(done) == counted);
   // A writing command fails cleanly there.
-  const std::string run = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY + " run " + kTiny +
-                          " --db " + db + " --quiet > /dev/null 2>&1'";
+  const std::string run = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY + " run " +
+                          kTiny + " --db " + db + " --quiet > /dev/null 2>&1'";
   CHECK(WEXITSTATUS(std::system(run.c_str())) == 2);
 }
 
@@ -240,7 +243,8 @@ TEST_CASE("Options are checked before any work: --csv, --shard", "[reliability][
   CHECK(r.code == 2);
   CHECK_THAT(r.out, Catch::Contains("--csv: the directory " + dir + "/missing does not exist"));
   CHECK_THAT(r.out, !Catch::Contains("records:"));
-  for (const std::string shard : {"1/2/3", "1x/2", "2/3junk", "3/3", "-1/2", "0/0", "/2", "1/", "a/b", " 1/2", "1/99999999"})
+  for (const std::string shard :
+       {"1/2/3", "1x/2", "2/3junk", "3/3", "-1/2", "0/0", "/2", "1/", "a/b", " 1/2", "1/99999999"})
     test::expect_bad_input("run " + kTiny + " --db " + scratch("shard.db") + " --shard '" + shard + "' --quiet",
                            "--shard: must be K/N with whole numbers 0 <= K < N");
 }
@@ -257,7 +261,8 @@ TEST_CASE("Another physics identity is refused on resume and merge, with both id
   test::expect_bad_input("merge " + out + " " + db, both);
 }
 
-TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables of an uninterrupted run", "[reliability][kill][slow]") {
+TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables of an uninterrupted run",
+          "[reliability][kill][slow]") {
   const std::string reference = scratch("kill_reference.db"), db = scratch("killed.db");
   REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
   std::srand(20261216);
@@ -273,7 +278,8 @@ TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables 
   CHECK(table_rows(db) == table_rows(reference));
 }
 
-TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume completes it", "[reliability][disk][slow]") {
+TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume completes it",
+          "[reliability][disk][slow]") {
   const std::string reference = scratch("disk_reference.db"), db = scratch("disk.db");
   REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
   const auto full = fs::file_size(reference);

@@ -87,7 +87,8 @@ TEST_CASE("A realisation is the same for 1 and 2 threads, and paired across case
   REQUIRE(b.records.size() == a.records.size());
   for (std::size_t i = 0; i < a.records.size(); ++i) {
     CHECK(a.records[i].step == b.records[i].step);
-    CHECK(std::memcmp(a.records[i].stress_contacts.data(), b.records[i].stress_contacts.data(), 9 * sizeof(double)) == 0);
+    CHECK(std::memcmp(a.records[i].stress_contacts.data(), b.records[i].stress_contacts.data(), 9 * sizeof(double)) ==
+          0);
     CHECK(a.records[i].porosity == b.records[i].porosity);
   }
   // Another replicate draws another specimen.
@@ -114,7 +115,8 @@ TEST_CASE("VTK snapshots at chosen strains", "[study][vtk]") {
 
 TEST_CASE("A sweep of mu with the gw-solver source reaches beyond the paper's range", "[study][gw]") {
   // studies/mu-sweep.json: /contact/mu = 0.5 ... 100 with gw-solver (one mu for spheres and walls).
-  const StudySpec spec = read_study_file((std::filesystem::path(SDEM_SOURCE_DIR) / "studies" / "mu-sweep.json").string());
+  const StudySpec spec =
+      read_study_file((std::filesystem::path(SDEM_SOURCE_DIR) / "studies" / "mu-sweep.json").string());
   REQUIRE(std::holds_alternative<RoughGwParams>(spec.law));
   CHECK(std::get<RoughGwParams>(spec.law).coefficients == RoughCoefficients::gw_solver);
   const auto cases = expand_cases(spec);

@@ -55,18 +55,30 @@ void collect(const json& v, const std::string& at, std::vector<std::string>& out
 
 json odd_value(Rng& r) {
   switch (r.below(12)) {
-    case 0: return nullptr;
-    case 1: return true;
-    case 2: return "text";
-    case 3: return json::array({1, 2, 3});
-    case 4: return json::object({{"x", 1}});
-    case 5: return -1;
-    case 6: return 0;
-    case 7: return 1e308;
-    case 8: return -1e308;
-    case 9: return 4.9e-324;
-    case 10: return std::numeric_limits<std::int64_t>::max();
-    default: return 1e-300;
+    case 0:
+      return nullptr;
+    case 1:
+      return true;
+    case 2:
+      return "text";
+    case 3:
+      return json::array({1, 2, 3});
+    case 4:
+      return json::object({{"x", 1}});
+    case 5:
+      return -1;
+    case 6:
+      return 0;
+    case 7:
+      return 1e308;
+    case 8:
+      return -1e308;
+    case 9:
+      return 4.9e-324;
+    case 10:
+      return std::numeric_limits<std::int64_t>::max();
+    default:
+      return 1e-300;
   }
 }
 
@@ -80,8 +92,10 @@ std::string structural(const json& base, Rng& r) {
     case 0:  // remove a key or element
       if (!target.empty()) {
         json& parent = doc[ptr.parent_pointer()];
-        if (parent.is_object()) parent.erase(ptr.back());
-        else if (parent.is_array() && !parent.empty()) parent.erase(parent.size() - 1);
+        if (parent.is_object())
+          parent.erase(ptr.back());
+        else if (parent.is_array() && !parent.empty())
+          parent.erase(parent.size() - 1);
       }
       break;
     case 1:  // type swap or odd number
@@ -90,7 +104,8 @@ std::string structural(const json& base, Rng& r) {
     case 2: {  // a sweep of a random key, sometimes a forbidden one or a bad pointer
       json values = json::array();
       const std::size_t n = 1 + r.below(4);
-      for (std::size_t i = 0; i < n; ++i) values.push_back(r.chance(0.5) ? doc.contains(ptr) ? doc[ptr] : json(1) : odd_value(r));
+      for (std::size_t i = 0; i < n; ++i)
+        values.push_back(r.chance(0.5) ? doc.contains(ptr) ? doc[ptr] : json(1) : odd_value(r));
       const char* odd[] = {"/seed", "/stopping/level", "/a~2b", "", "/stages/-", "/stages/99/type", "/sweep"};
       const std::string key = r.chance(0.7) ? (target.empty() ? "/name" : target) : odd[r.below(7)];
       doc["sweep"][key] = values;
@@ -113,7 +128,8 @@ std::string structural(const json& base, Rng& r) {
     }
     default: {  // a number's text replaced by a huge, tiny or non-finite literal
       std::string text = doc.dump(1);
-      const char* literals[] = {"1e999", "-1e999", "1e-999", "NaN", "Infinity", "-0", "00012", "1.5e+", "99999999999999999999999"};
+      const char* literals[] = {
+          "1e999", "-1e999", "1e-999", "NaN", "Infinity", "-0", "00012", "1.5e+", "99999999999999999999999"};
       const std::size_t at = text.find_first_of("0123456789", r.below(text.size()));
       if (at != std::string::npos) {
         std::size_t end = at;
@@ -146,11 +162,21 @@ std::string bytes(const std::string& base, Rng& r) {
   for (std::size_t e = 0; e < edits && !text.empty(); ++e) {
     const std::size_t at = r.below(text.size());
     switch (r.below(5)) {
-      case 0: text[at] = static_cast<char>(r.below(256)); break;
-      case 1: text.insert(at, 1, "{}[]\",:\\0-e9 \n\x01"[r.below(15)]); break;
-      case 2: text.erase(at, 1 + r.below(8)); break;
-      case 3: text.resize(at); break;  // truncation
-      default: text.insert(at, std::string(1 + r.below(200), r.chance(0.5) ? '[' : '{')); break;  // nesting
+      case 0:
+        text[at] = static_cast<char>(r.below(256));
+        break;
+      case 1:
+        text.insert(at, 1, "{}[]\",:\\0-e9 \n\x01"[r.below(15)]);
+        break;
+      case 2:
+        text.erase(at, 1 + r.below(8));
+        break;
+      case 3:
+        text.resize(at);
+        break;  // truncation
+      default:
+        text.insert(at, std::string(1 + r.below(200), r.chance(0.5) ? '[' : '{'));
+        break;  // nesting
     }
   }
   return text;
@@ -201,17 +227,18 @@ int main(int argc, char** argv) {
       ++refused;
       if (!names_a_place(e.what())) {
         ++findings;
-        std::fprintf(stderr, "fuzz_study: case %ld (%s): a refusal that names no place: %s\n", c, name.c_str(), e.what());
+        std::fprintf(stderr, "fuzz_study: case %ld (%s): a refusal that names no place: %s\n", c, name.c_str(),
+                     e.what());
       }
     } catch (const std::exception& e) {
       ++findings;
-      std::fprintf(stderr, "fuzz_study: case %ld (%s): not an InputError: %s\n--- study ---\n%s\n---\n", c, name.c_str(),
-                   e.what(), mutated.substr(0, 2000).c_str());
+      std::fprintf(stderr, "fuzz_study: case %ld (%s): not an InputError: %s\n--- study ---\n%s\n---\n", c,
+                   name.c_str(), e.what(), mutated.substr(0, 2000).c_str());
     }
     ::alarm(0);
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::printf("fuzz_study: %ld mutated studies (seed %llu) in %.1f s: %ld valid, %ld refused cleanly, %ld findings\n", cases,
-              static_cast<unsigned long long>(seed), s, valid, refused, findings);
+  std::printf("fuzz_study: %ld mutated studies (seed %llu) in %.1f s: %ld valid, %ld refused cleanly, %ld findings\n",
+              cases, static_cast<unsigned long long>(seed), s, valid, refused, findings);
   return findings == 0 ? 0 : 1;
 }
