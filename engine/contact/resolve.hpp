@@ -49,8 +49,8 @@ struct Resolved {
 
 /// Branch-free: a contact outside the law's reach (regime none) yields zeros and resets its history.
 template <class Normal, class Rolling, class T>
-inline Resolved<T> resolve(const Normal& law, const NormalKinematicsT<T>& kin, const ContactMotion<T>& m,
-                           const PairParams<T>& pp, double dt, ContactHistory<T>& h) noexcept {
+SDEM_ALWAYS_INLINE Resolved<T> resolve(const Normal& law, const NormalKinematicsT<T>& kin, const ContactMotion<T>& m,
+                                       const PairParams<T>& pp, double dt, ContactHistory<T>& h) noexcept {
   const NormalResultT<T> nr = law.evaluate(kin);
   const T zero = constant<T>(0.0);
   const auto on = nr.regime > 0.5;

@@ -20,8 +20,9 @@ struct SpringRolling {
 
   /// Returns the rolling torque on the first body [N m] (the second gets its negative).
   template <class T>
-  static V3<T> evaluate(V3<T>& theta, const V3<T>& omega_rel_t, double dt, const T& normal_force,
-                        const T& normal_stiffness, const T& effective_radius, const T& rolling_friction) noexcept {
+  SDEM_ALWAYS_INLINE static V3<T> evaluate(V3<T>& theta, const V3<T>& omega_rel_t, double dt, const T& normal_force,
+                                           const T& normal_stiffness, const T& effective_radius,
+                                           const T& rolling_friction) noexcept {
     const T kr = 2.25 * normal_stiffness * rolling_friction * rolling_friction * effective_radius * effective_radius;
     theta += omega_rel_t * constant<T>(dt);
     const V3<T> m = -(kr * theta);

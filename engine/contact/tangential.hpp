@@ -9,7 +9,7 @@ namespace sdem {
 /// length: the spring neither grows nor shrinks when the contact rolls (docs/PHYSICS.md). A vector
 /// along n (no tangential part) becomes zero.
 template <class T>
-inline V3<T> rotate_into_plane(const V3<T>& h, const V3<T>& n) noexcept {
+SDEM_ALWAYS_INLINE V3<T> rotate_into_plane(const V3<T>& h, const V3<T>& n) noexcept {
   const T len2 = h.squared_norm();
   const V3<T> p = h - n * n.dot(h);
   const T proj2 = p.squared_norm();
@@ -38,9 +38,10 @@ struct MindlinTangential {
   /// the limit and the damping part dropped (with no spring force yet, the damping force is
   /// capped and F_s stays zero).
   template <class T>
-  static V3<T> evaluate(V3<T>& spring, T& stiffness_prev, const V3<T>& vt, double dt, const T& normal_force,
-                        const T& contact_radius, const T& shear_modulus, const T& friction, const T& damping_ratio,
-                        const T& effective_mass) noexcept {
+  SDEM_ALWAYS_INLINE static V3<T> evaluate(V3<T>& spring, T& stiffness_prev, const V3<T>& vt, double dt,
+                                           const T& normal_force, const T& contact_radius, const T& shear_modulus,
+                                           const T& friction, const T& damping_ratio,
+                                           const T& effective_mass) noexcept {
     const T kt = 8.0 * shear_modulus * contact_radius;
     const T one = constant<T>(1.0);
     const T ratio = select(kt < stiffness_prev, kt / select(stiffness_prev > 0.0, stiffness_prev, one), one);
