@@ -81,7 +81,7 @@ std::map<int, StoppingState> stopping_states(sql::Database& db) {
   sql::Statement q(db, "SELECT spec FROM study WHERE id = 1");
   if (!q.step()) return out;
   std::vector<std::string> errors;
-  const StudySpec spec = parse_study(nlohmann::json::parse(q.column_text(0)), errors);
+  const StudySpec spec = parse_study(nlohmann::json::parse(upgrade_stored_study(q.column_text(0))), errors);
   if (!errors.empty() || !spec.stopping) return out;
   for (const auto& [c, info] : case_info(db)) out[c] = evaluate_stopping(db, *spec.stopping, spec.realisations, c);
   return out;

@@ -19,9 +19,10 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
                        ": results of two physics would mix; merge with the sdem that wrote it");
     sql::Statement q(*db, "SELECT spec FROM study WHERE id = 1");
     if (!q.step()) throw InputError(in + ": holds no study");
+    const std::string stored = upgrade_stored_study(q.column_text(0));
     if (spec_text.empty())
-      spec_text = q.column_text(0);
-    else if (q.column_text(0) != spec_text)
+      spec_text = stored;
+    else if (stored != spec_text)
       throw InputError(in + ": holds the results of a different study than " + inputs.front() +
                        "; merge only shards of one study");
   }

@@ -320,7 +320,7 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const s
                        std::to_string(kPhysicsVersion) +
                        " (the laws or the integrator changed on purpose): its results "
                        "would mix; give another --db, or --new to start again");
-    if (!facts.spec.empty() && facts.spec != text)
+    if (!facts.spec.empty() && upgrade_stored_study(facts.spec) != text)
       throw InputError(path +
                        ": this database holds the results of a different study (the stored normalised "
                        "study differs from " +

@@ -223,12 +223,10 @@ void read_contact(Reader& r, const json& contact, StudySpec& s, std::vector<std:
   std::vector<std::string> allowed = keys;
   for (const std::string& k : others)
     if (std::find(keys.begin(), keys.end(), k) == keys.end() && contact.is_object() && contact.contains(k)) {
-      r.error(
-          path + "/" + k, "the " + name + " law has no parameter " + k + "; its parameters are " + [&] {
-            std::string list;
-            for (std::size_t i = 2; i < keys.size(); ++i) list += (list.empty() ? "" : ", ") + keys[i];
-            return list.empty() ? std::string("none") : list;
-          }());
+      std::string list;  // the law's own keys (after "normal" and "rolling")
+      for (std::size_t i = 2; i < keys.size(); ++i) list += (list.empty() ? "" : ", ") + keys[i];
+      r.error(path + "/" + k, "the " + name + " law has no parameter " + k +
+                                  (list.empty() ? "; it has no parameters" : "; its parameters are " + list));
       allowed.push_back(k);
     }
   r.object(contact, path, allowed);
@@ -632,6 +630,22 @@ json to_json(const StudySpec& s) {
     out["stopping"] = st;
   }
   return out;
+}
+
+std::string upgrade_stored_study(const std::string& text) {
+  json doc = json::parse(text);
+  const std::vector<std::string> moved = {"mu", "asperity_density", "asperity_radius"};
+  if (!doc.is_object() || !doc.contains("material") || !doc["material"].is_object() || !doc["material"].contains("mu"))
+    return text;  // today's form
+  json& contact = doc["contact"];
+  const bool rough = contact.value("normal", std::string()) == "rough-gw";
+  for (const std::string& key : moved) {
+    if (rough && doc["material"].contains(key)) contact[key] = doc["material"][key];
+    for (const char* m : {"material", "wall_material"})
+      if (doc.contains(m) && doc[m].is_object()) doc[m].erase(key);
+  }
+  if (!rough) contact.erase("coefficients");
+  return doc.dump();
 }
 
 std::vector<StudyCase> expand_cases(const StudySpec& spec) {

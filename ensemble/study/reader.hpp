@@ -40,6 +40,13 @@ StudySpec read_study_text(const std::string& text, const std::string& source, st
 /// The normalised study: every key, defaults filled in. parse(to_json(spec)) == spec.
 nlohmann::json to_json(const StudySpec& spec);
 
+/// A normalised study as a database stores it (to_json(spec).dump()), in today's form. Up to
+/// issue 14 the rough law's mu, asperity_density and asperity_radius were keys of /material and
+/// /wall_material: they move to /contact (dropped for the hertz law, with its unused
+/// coefficients). A database written then resumes and merges with today's sdem (the physics is
+/// the same, bit for bit).
+std::string upgrade_stored_study(const std::string& text);
+
 std::vector<StudyCase> expand_cases(const StudySpec& spec);
 
 }  // namespace sdem

@@ -256,7 +256,8 @@ TEST_CASE("Another physics identity is refused on resume and merge, with both id
     sql::Database d(db);
     d.exec("UPDATE study SET physics = 0");
   }
-  const std::string both = "written with physics identity 0, this build has " + std::to_string(kPhysicsVersion);
+  std::string both = "written with physics identity 0, this build has ";  // (+= : GCC 12's -Warray-bounds)
+  both += std::to_string(kPhysicsVersion);
   test::expect_bad_input("run " + kTiny + " --db " + db + " --quiet", both);
   test::expect_bad_input("merge " + out + " " + db, both);
 }
@@ -297,4 +298,43 @@ TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume
   INFO(resumed.out);
   REQUIRE(resumed.code == 0);
   CHECK(table_rows(db) == table_rows(reference));
+}
+
+TEST_CASE("A database written before the law's parameters moved to /contact resumes and merges",
+          "[reliability][upgrade]") {
+  // Up to issue 14 the stored normalised study kept mu and the asperity parameters in /material
+  // and /wall_material and wrote "coefficients" for every law. Rewrite today's stored text into
+  // that form (by hand, not with sdem's upgrade), then resume and merge with today's sdem.
+  const std::string db = scratch("old_form.db"), out = scratch("old_form_merged.db");
+  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  std::string today;
+  {
+    sql::Database d(db);
+    sql::Statement q(d, "SELECT spec FROM study WHERE id = 1");
+    REQUIRE(q.step());
+    today = q.column_text(0);
+    nlohmann::json old = nlohmann::json::parse(today);
+    for (const char* m : {"material", "wall_material"})
+      for (const char* key : {"mu", "asperity_density", "asperity_radius"}) old[m][key] = old["contact"][key];
+    for (const char* key : {"mu", "asperity_density", "asperity_radius"}) old["contact"].erase(key);
+    REQUIRE(old["contact"]["normal"] == "rough-gw");
+    sql::Statement u(d, "UPDATE study SET spec = ? WHERE id = 1");
+    u.bind(1, old.dump()).run();
+  }
+  const auto resumed = test::run_sdem("run " + kTiny + " --db " + db);
+  INFO(resumed.out);
+  CHECK(resumed.code == 0);
+  const auto merged = test::run_sdem("merge " + out + " " + db);
+  INFO(merged.out);
+  CHECK(merged.code == 0);
+  // An old-form study with another mu is another study.
+  {
+    sql::Database d(db);
+    nlohmann::json other = nlohmann::json::parse(today);
+    for (const char* m : {"material", "wall_material"}) other[m]["mu"] = 12.0;
+    other["contact"].erase("mu");
+    sql::Statement u(d, "UPDATE study SET spec = ? WHERE id = 1");
+    u.bind(1, other.dump()).run();
+  }
+  test::expect_bad_input("run " + kTiny + " --db " + db + " --quiet", "holds the results of a different study");
 }
