@@ -62,21 +62,34 @@ struct RoughGwNormal {
   /// Eq. 43 with the continuity treatment. sigma = 0: exactly the Hertz law.
   template <class T>
   NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
-    if (source_.gw_table) {  // gw-solver: the table's interpolant
-      if constexpr (std::is_same_v<T, double>) {
-        return evaluate_gw(k);
-      } else {
-        // One mu, rough pairs: vectorised. Otherwise one lane at a time (the same arithmetic).
-        if (source_.gw_curve && k.all_rough) return evaluate_gw_vector(k);
-        return by_lane(k);
-      }
+    // One evaluator per kind of source (RoughSource); four contacts at once where the arithmetic
+    // allows it, else one lane at a time through the scalar evaluator (the same bits).
+    using Kind = RoughSource::Kind;
+    switch (source_.kind) {
+      case Kind::polynomials:  // table or closed-form, one mu
+        return evaluate_with(*source_.fixed, k);
+      case Kind::polynomial_grid:  // table or closed-form, mu per contact (eq. 18)
+        if constexpr (std::is_same_v<T, double>)
+          return evaluate_grid(k);
+        else
+          return by_lane(k);
+      case Kind::gw_curve:  // gw-solver, one mu
+        if constexpr (std::is_same_v<T, double>)
+          return evaluate_gw(k);
+        else
+          return k.all_rough ? evaluate_gw_vector(k) : by_lane(k);
+      case Kind::gw_blend:  // gw-solver, mu per contact
+        if constexpr (std::is_same_v<T, double>)
+          return evaluate_gw(k);
+        else
+          return by_lane(k);
     }
-    if (source_.fixed) return evaluate_with(*source_.fixed, k);
-    if constexpr (std::is_same_v<T, double>) {
-      return evaluate_with(source_.polynomials_for(pair_mu(k.roughness, k.effective_radius)), k);
-    } else {
-      return by_lane(k);  // mu varies per contact (eq. 18)
-    }
+    __builtin_unreachable();  // every Kind is handled above
+  }
+
+  /// Eq. 43 for a contact whose mu comes from eq. 18: the nearest precomputed polynomials.
+  NormalResult evaluate_grid(const NormalKinematics& k) const noexcept {
+    return evaluate_with(source_.polynomials_for(pair_mu(k.roughness, k.effective_radius)), k);
   }
 
   /// Eq. 43 for one set of polynomials.

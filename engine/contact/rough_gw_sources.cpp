@@ -229,7 +229,9 @@ RoughSource make_rough_source(const RoughGwParams& p, const std::string& where) 
   if (p.coefficients == RoughCoefficients::gw_solver) {
     const gw::Table& t = gw::default_table();
     s.gw_table = &t;
+    s.kind = RoughSource::Kind::gw_blend;
     if (!p.per_contact_mu()) {  // one mu: its curve, read four contacts at a time
+      s.kind = RoughSource::Kind::gw_curve;
       s.gw_curve = std::make_shared<const gw::Table::Curve>(t.curve(p.mu));
       s.gw_view = t.view(*s.gw_curve);
     }
@@ -237,6 +239,7 @@ RoughSource make_rough_source(const RoughGwParams& p, const std::string& where) 
   }
   if (!p.per_contact_mu()) {
     s.fixed = rough_polynomials(p.mu, p.coefficients, where + "/mu");
+    s.kind = RoughSource::Kind::polynomials;
     return s;
   }
   auto grid = std::make_shared<std::vector<RoughPolynomials>>();
@@ -247,6 +250,7 @@ RoughSource make_rough_source(const RoughGwParams& p, const std::string& where) 
     grid->push_back(rough_polynomials(mu, p.coefficients));
   }
   s.grid = std::move(grid);
+  s.kind = RoughSource::Kind::polynomial_grid;
   return s;
 }
 

@@ -100,6 +100,15 @@ void validate(const RoughGwParams& p, const std::string& where);
 struct RoughSource {
   static constexpr int kMuGrid = 1025;  ///< log-spaced mu nodes of the eq. 18 polynomial grid
 
+  /// Which of the members below hold the coefficients.
+  enum class Kind {
+    polynomials,      ///< `fixed`
+    polynomial_grid,  ///< `grid`
+    gw_curve,         ///< `gw_table`, `gw_curve`, `gw_view`
+    gw_blend,         ///< `gw_table`: the curves of each contact's mu blended
+  };
+  Kind kind = Kind::polynomials;
+
   std::optional<RoughPolynomials> fixed;                      ///< table / closed-form, one mu for every contact
   std::shared_ptr<const std::vector<RoughPolynomials>> grid;  ///< table / closed-form, eq. 18
   const gw::Table* gw_table = nullptr;                        ///< gw-solver (static lifetime)
