@@ -35,7 +35,7 @@ struct HertzNormal {
 
   /// F = 4/3 E* sqrt(R*) delta^(3/2) (eq. 28), k = dF/d(delta) = 2 E* a, a = sqrt(R* delta).
   template <class T>
-  NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
+  static NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) noexcept {
     const auto touching = k.overlap > 0.0;
     const T delta = select(touching, k.overlap, constant<T>(0.0));
     const T a = vsqrt(k.effective_radius * delta);

@@ -8,11 +8,7 @@ namespace sdem {
 
 NormalResult RoughGwNormal::evaluate_gw(const NormalKinematics& k) const noexcept {
   const double sigma = k.roughness, delta = k.overlap;
-  if (!(sigma > 0.0)) {  // smooth pair: the Hertz law, the same expressions as HertzNormal
-    const double dh = delta > 0.0 ? delta : 0.0;
-    const double ah = std::sqrt(k.effective_radius * dh);
-    return {4.0 / 3.0 * k.effective_modulus * ah * dh, 2.0 * k.effective_modulus * ah, ah, delta > 0.0 ? 1.0 : 0.0};
-  }
+  if (!(sigma > 0.0)) return HertzNormal::evaluate(k);  // smooth pair: the Hertz law
   const double ap = delta * k.terms[kInvRoughness];
   if (!(ap > -kReachSigmas)) return {0.0, 0.0, 0.0, 0.0};  // eq. 43: no force beyond a gap of 3 sigma
   const gw::Table& t = *source_.gw_table;

@@ -3,6 +3,7 @@
 /// fit of the modified Greenwood-Williamson model of two rough spheres. It acts from a gap of
 /// 3 sigma. docs/PHYSICS.md, "Rough-surface normal law", gives the continuity treatment; the
 /// coefficient sources are in rough_gw_sources.hpp.
+#include "engine/contact/hertz.hpp"
 #include "engine/contact/normal.hpp"
 #include "engine/contact/rough_gw_sources.hpp"
 #include "engine/core/simd.hpp"
@@ -148,9 +149,9 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const auto rough = sigma > 0.0;
   const auto touching = delta > 0.0;
 
-  // Hertz (sigma = 0): the same expressions as HertzNormal, bit for bit. Skipped when every
-  // lane is rough (the common case in a rough study).
-  T hertz_force = zero, hertz_stiffness = zero, ah = zero;
+  // Hertz (sigma = 0): HertzNormal's own evaluation. Skipped when every lane is rough (the
+  // common case in a rough study).
+  NormalResultT<T> hertz{zero, zero, zero, zero};
   // (No scan of the lanes: reading vector lanes one by one, even on a branch not taken, makes
   // the compiler keep the vectors in memory.)
   bool any_smooth;
@@ -158,12 +159,7 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
     any_smooth = !rough;
   else
     any_smooth = !k.all_rough;  // known from the pair list
-  if (any_smooth) {
-    const T dh = select(touching, delta, zero);
-    ah = vsqrt(r * dh);
-    hertz_force = 4.0 / 3.0 * k.effective_modulus * ah * dh;
-    hertz_stiffness = 2.0 * k.effective_modulus * ah;
-  }
+  if (any_smooth) hertz = HertzNormal::evaluate(k);
 
   const T s = select(rough, sigma, one);  // avoids 0/0 in smooth lanes
   // Pair terms (pair_terms): 1 / sigma and 4/3 E* sqrt(R* sigma).
@@ -207,12 +203,13 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const T regime_rough =
       select(in_reach, select(case1, one, select(touching, constant<T>(2.0), constant<T>(3.0))), zero);
 
-  const T out_force = select(rough, force, hertz_force);
-  const T out_stiff = select(rough, stiff, hertz_stiffness);
+  const T out_force = select(rough, force, hertz.force);
+  const T out_stiff = select(rough, stiff, hertz.stiffness);
   // Radius of the Hertz contact with the same normal stiffness (k = 2 E* a): Mindlin's k_t = 8 G* a
   // then keeps the Hertz ratio k_t / k_n = 4 G* / E*, which also holds asperity by asperity.
   const T a_rough = out_stiff * (0.5 / k.effective_modulus);
-  return {out_force, out_stiff, select(rough, a_rough, ah), select(rough, regime_rough, select(touching, one, zero))};
+  return {out_force, out_stiff, select(rough, a_rough, hertz.contact_radius),
+          select(rough, regime_rough, hertz.regime)};
 }
 
 }  // namespace sdem
