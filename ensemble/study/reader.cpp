@@ -10,6 +10,7 @@
 #include <fstream>
 #include <functional>
 #include <limits>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -132,6 +133,7 @@ std::string unsweepable(const std::string& pointer) {
       {"/paired", "pairing is a property of the design, for all cases at once"},
       {"/stopping", "the stopping rule is the study's"},
       {"/sweep", "a sweep cannot sweep itself"},
+      {"/links", "the links are the study's"},
   };
   for (const auto& [key, why] : fixed)
     if (pointer == key || pointer.rfind(key + "/", 0) == 0) return why;
@@ -319,9 +321,10 @@ json material_json(const Material& m) {
 StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   Reader r(errors);
   StudySpec s;
-  if (!r.object(doc, "",
-                {"name", "notes", "seed", "realisations", "database", "paired", "material", "wall_material",
-                 "particles", "roughness", "contact", "specimen", "stages", "simulation", "sweep", "vtk", "stopping"}))
+  if (!r.object(
+          doc, "",
+          {"name", "notes", "seed", "realisations", "database", "paired", "material", "wall_material", "particles",
+           "roughness", "contact", "specimen", "stages", "simulation", "sweep", "vtk", "stopping", "links"}))
     return s;
   s.name = r.text(doc, "", "name", s.name);
   s.notes = r.text(doc, "", "notes", s.notes);
@@ -508,6 +511,36 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
     }
   }
 
+  if (doc.contains("links")) {
+    const json& links = doc.at("links");
+    if (!links.is_object())
+      r.error("/links", "must be an object {\"/target/pointer\": \"/source/pointer\", ...}");
+    else
+      for (const auto& [target, source] : links.items()) {
+        const std::string where = "/links/" + escape_pointer_token(target);
+        if (!source.is_string()) {
+          r.error(where, "must be a JSON pointer into the study (a string), e.g. \"/material/youngs_modulus\"");
+          continue;
+        }
+        bool valid = true;
+        for (const std::string& p : {target, source.get<std::string>()}) {
+          try {
+            if (p.empty() || p[0] != '/') throw std::invalid_argument(p);
+            (void)json::json_pointer(p);
+          } catch (const std::exception&) {
+            r.error(where, "\"" + p + "\" is not a JSON pointer into the study (RFC 6901: \"/a/b\")");
+            valid = false;
+          }
+        }
+        if (!valid) continue;
+        if (const std::string why = unsweepable(target); !why.empty()) {
+          r.error(where, "\"" + target + "\" cannot vary between cases: " + why);
+          continue;
+        }
+        s.links.emplace_back(target, source.get<std::string>());
+      }
+  }
+
   if (doc.contains("sweep")) {
     const json& sw = doc.at("sweep");
     if (!sw.is_object())
@@ -629,6 +662,11 @@ json to_json(const StudySpec& s) {
       st["relative_half_width"] = r.relative_half_width;
     out["stopping"] = st;
   }
+  if (!s.links.empty()) {  // written only when present, like "stopping"
+    json links = json::object();
+    for (const auto& [target, source] : s.links) links[target] = source;
+    out["links"] = links;
+  }
   return out;
 }
 
@@ -648,9 +686,79 @@ std::string upgrade_stored_study(const std::string& text) {
   return doc.dump();
 }
 
+namespace {
+
+// The links checked against the normalised study (both keys exist, same JSON type, the target is
+// not swept, no cycle) and put in the order that applies a source before anything linked to it.
+std::vector<std::pair<std::string, std::string>> ordered_links(const StudySpec& spec, const json& base) {
+  std::vector<std::string> errors;
+  std::map<std::string, std::string> source_of;
+  for (const auto& [target, source] : spec.links) {
+    const std::string where = "/links/" + escape_pointer_token(target);
+    const json::json_pointer t(target), s(source);
+    bool ok = true;
+    for (const auto& [p, role] : {std::pair{t, "target"}, std::pair{s, "source"}})
+      if (!base.contains(p)) {
+        errors.push_back(where + ": the " + std::string(role) + " \"" + p.to_string() +
+                         "\" names no key of the study (see docs/STUDY.md for the keys)");
+        ok = false;
+      }
+    if (!ok) continue;
+    if (target == source || target.rfind(source + "/", 0) == 0 || source.rfind(target + "/", 0) == 0) {
+      errors.push_back(where + ": links a key to itself or to a part of itself (\"" + source + "\")");
+      continue;
+    }
+    if (base.at(t).type() != base.at(s).type()) {
+      errors.push_back(where + ": \"" + target + "\" is a " + base.at(t).type_name() + ", \"" + source + "\" a " +
+                       base.at(s).type_name() + "; link keys of the same kind");
+      continue;
+    }
+    for (const SweepParameter& p : spec.sweep)
+      if (p.path == target || p.path.rfind(target + "/", 0) == 0 || target.rfind(p.path + "/", 0) == 0)
+        errors.push_back(where + ": \"" + target + "\" is swept (\"" + p.path +
+                         "\") and linked; a key takes its values from one of the two");
+    source_of[target] = source;
+  }
+  // Depth-first from each target along its sources: a cycle returns to a target on the path.
+  std::vector<std::pair<std::string, std::string>> order;
+  std::map<std::string, int> state;  // 1 on the path, 2 done
+  std::function<void(const std::string&, std::vector<std::string>&)> visit = [&](const std::string& target,
+                                                                                 std::vector<std::string>& path) {
+    if (state[target] == 2) return;
+    if (state[target] == 1) {
+      std::string cycle;
+      for (auto it = std::find(path.begin(), path.end(), target); it != path.end(); ++it) cycle += *it + " <- ";
+      errors.push_back("/links: a cycle, " + cycle + target + "; a key cannot take its value from itself");
+      return;
+    }
+    state[target] = 1;
+    path.push_back(target);
+    if (const auto it = source_of.find(source_of.at(target)); it != source_of.end()) visit(it->first, path);
+    path.pop_back();
+    state[target] = 2;
+    order.emplace_back(target, source_of.at(target));
+  };
+  for (const auto& [target, source] : source_of) {
+    std::vector<std::string> path;
+    visit(target, path);
+  }
+  if (!errors.empty()) {
+    std::sort(errors.begin(), errors.end());
+    errors.erase(std::unique(errors.begin(), errors.end()), errors.end());
+    std::string all;
+    for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
+    throw InputError(all);
+  }
+  return order;
+}
+
+}  // namespace
+
 std::vector<StudyCase> expand_cases(const StudySpec& spec) {
   json base = to_json(spec);
   base["sweep"] = json::object();
+  base.erase("links");
+  const auto links = ordered_links(spec, base);
   std::size_t total = 1;
   for (const SweepParameter& p : spec.sweep) {
     if (p.values.empty() || total > static_cast<std::size_t>(kMaxCases) / p.values.size())
@@ -676,6 +784,7 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
       doc[ptr] = value;
       sc.parameters[p.path] = value;
     }
+    for (const auto& [target, source] : links) doc[json::json_pointer(target)] = doc[json::json_pointer(source)];
     std::vector<std::string> case_errors;
     sc.spec = parse_study(doc, case_errors);
     for (const std::string& e : case_errors)

@@ -74,6 +74,9 @@ struct StudySpec {
 
   std::vector<SweepParameter> sweep;
   std::optional<StoppingRule> stopping;
+  /// Linked keys ("links": {"/target": "/source"}): in every case the target takes the source's
+  /// value, after the sweep (docs/STUDY.md, "links"). Sorted by target.
+  std::vector<std::pair<std::string, std::string>> links;
 
   /// Optional particle snapshots (VTK, for ParaView) at these nominal axial strains of the
   /// loading stages (0 = the end of the isotropic stage), written to vtk_directory.

@@ -124,3 +124,39 @@ TEST_CASE("A sweep of mu with the gw-solver source reaches beyond the paper's ra
   CHECK(std::get<RoughGwParams>(cases.front().spec.law).mu == 0.5);
   CHECK(std::get<RoughGwParams>(cases.back().spec.law).mu == 100.0);
 }
+
+TEST_CASE("Linked keys take their source's value in every case, after the sweep", "[study][links]") {
+  // A sweep of the spheres' modulus with the walls' modulus linked to it; the walls' density
+  // linked to the spheres' (not swept). The links are part of the normalised study.
+  nlohmann::json doc = nlohmann::json::parse(R"({
+    "particles": {"count": 60}, "stages": [{"type": "isotropic"}],
+    "material": {"density": 2000},
+    "sweep": {"/material/youngs_modulus": [1e8, 3e8, 7e8]},
+    "links": {"/wall_material/youngs_modulus": "/material/youngs_modulus",
+              "/wall_material/density": "/material/density",
+              "/wall_material/restitution": "/wall_material/poisson_ratio",
+              "/wall_material/poisson_ratio": "/material/poisson_ratio"}})");
+  std::vector<std::string> errors;
+  const StudySpec spec = parse_study(doc, errors);
+  REQUIRE(errors.empty());
+  const auto cases = expand_cases(spec);
+  REQUIRE(cases.size() == 3);
+  const double swept[3] = {1e8, 3e8, 7e8};
+  for (std::size_t c = 0; c < 3; ++c) {
+    CHECK(cases[c].spec.material.youngs_modulus == swept[c]);
+    CHECK(cases[c].spec.wall_material.youngs_modulus == swept[c]);
+    CHECK(cases[c].spec.wall_material.density == 2000.0);
+    // A chain: restitution <- poisson_ratio <- the spheres' poisson_ratio (0.3 by default).
+    CHECK(cases[c].spec.wall_material.poisson_ratio == 0.3);
+    CHECK(cases[c].spec.wall_material.restitution == 0.3);
+    CHECK(cases[c].parameters.size() == 1);  // only the swept key is a parameter of the case
+  }
+  const nlohmann::json normal = to_json(spec);
+  CHECK(normal.at("links").size() == 4);
+  std::vector<std::string> again_errors;
+  CHECK(to_json(parse_study(normal, again_errors)) == normal);
+  // Without links the normalised form has no "links" key (databases of earlier studies match).
+  doc.erase("links");
+  std::vector<std::string> plain_errors;
+  CHECK_FALSE(to_json(parse_study(doc, plain_errors)).contains("links"));
+}
