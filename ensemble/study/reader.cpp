@@ -688,6 +688,18 @@ std::string upgrade_stored_study(const std::string& text) {
 
 namespace {
 
+// One InputError with every message, a line each (sorted and without repeats with `sort`).
+void throw_if_any(std::vector<std::string> errors, bool sort) {
+  if (errors.empty()) return;
+  if (sort) {
+    std::sort(errors.begin(), errors.end());
+    errors.erase(std::unique(errors.begin(), errors.end()), errors.end());
+  }
+  std::string all;
+  for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
+  throw InputError(all);
+}
+
 // The links checked against the normalised study (both keys exist, same JSON type, the target is
 // not swept, no cycle) and put in the order that applies a source before anything linked to it.
 std::vector<std::pair<std::string, std::string>> ordered_links(const StudySpec& spec, const json& base) {
@@ -742,13 +754,7 @@ std::vector<std::pair<std::string, std::string>> ordered_links(const StudySpec& 
     std::vector<std::string> path;
     visit(target, path);
   }
-  if (!errors.empty()) {
-    std::sort(errors.begin(), errors.end());
-    errors.erase(std::unique(errors.begin(), errors.end()), errors.end());
-    std::string all;
-    for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
-    throw InputError(all);
-  }
+  throw_if_any(std::move(errors), true);
   return order;
 }
 
@@ -791,13 +797,7 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
       errors.push_back("case " + std::to_string(c) + " " + sc.parameters.dump() + ": " + e);
     cases.push_back(std::move(sc));
   }
-  if (!errors.empty()) {
-    std::sort(errors.begin(), errors.end());
-    errors.erase(std::unique(errors.begin(), errors.end()), errors.end());
-    std::string all;
-    for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
-    throw InputError(all);
-  }
+  throw_if_any(std::move(errors), true);
   return cases;
 }
 
@@ -821,11 +821,7 @@ StudySpec read_study_text(const std::string& text, const std::string& source, st
   const json doc = parse_json_strict(text, source);
   std::vector<std::string> errors;
   StudySpec spec = parse_study(doc, errors);
-  if (!errors.empty()) {
-    std::string all;
-    for (const std::string& e : errors) all += (all.empty() ? "" : "\n") + e;
-    throw InputError(all);
-  }
+  throw_if_any(std::move(errors), false);
   std::vector<StudyCase> expanded = expand_cases(spec);  // every case of the sweep must be valid too
   if (cases) *cases = std::move(expanded);
   return spec;
