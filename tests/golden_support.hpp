@@ -127,10 +127,7 @@ inline FinalState run(const Setup& s) {
     particles.add(pk.id[i], pk.position[i], pk.radius[i], materials[mat].density, mat, sr * pk.radius[i]);
     particles.velocity.back() = pk.velocity[i];
   }
-  Domain domain;
-  domain.periodic = {true, true, true};
-  domain.lo = Vec3(pk.box[0], pk.box[2], pk.box[4]);
-  domain.length = Vec3(pk.box[1] - pk.box[0], pk.box[3] - pk.box[2], pk.box[5] - pk.box[4]);
+  const Domain domain = periodic_cell(pk);
   SimulationConfig config;
   config.time_step = 6e-6;
   config.threads = s.threads;

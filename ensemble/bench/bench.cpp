@@ -53,10 +53,7 @@ BenchResult run_bench(const BenchOptions& o) {
     particles.add(pk.id[i], pk.position[i], pk.radius[i], m.density, 0, o.sigma_r * pk.radius[i]);
     particles.velocity.back() = pk.velocity[i];
   }
-  Domain domain;
-  domain.periodic = {true, true, true};
-  domain.lo = Vec3(pk.box[0], pk.box[2], pk.box[4]);
-  domain.length = Vec3(pk.box[1] - pk.box[0], pk.box[3] - pk.box[2], pk.box[5] - pk.box[4]);
+  const Domain domain = periodic_cell(pk);
 
   SimulationConfig config;
   config.time_step = o.time_step;

@@ -80,4 +80,13 @@ Packing read_packing_file(const std::string& path) {
   return read_packing(in, path);
 }
 
+Domain periodic_cell(const Packing& packing) {
+  const auto& b = packing.box;
+  Domain d;
+  d.periodic = {true, true, true};
+  d.lo = Vec3(b[0], b[2], b[4]);
+  d.length = Vec3(b[1] - b[0], b[3] - b[2], b[5] - b[4]);
+  return d;
+}
+
 }  // namespace sdem

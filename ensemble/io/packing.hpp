@@ -2,6 +2,7 @@
 /// Reader for packing files: `# ... box x0 x1 y0 y1 z0 z1 ...` on a comment line, then one sphere
 /// per line, `id x y z radius` or `id x y z radius vx vy vz` (SI units). The format of
 /// the benchmark packings in bench/data/ (see docs/PERFORMANCE.md).
+#include "engine/boundary/domain.hpp"
 #include "engine/core/types.hpp"
 
 #include <array>
@@ -24,5 +25,8 @@ struct Packing {
 /// Parses a packing; `name` is used in error messages (InputError: "name:LINE: what; fix").
 Packing read_packing(std::istream& in, const std::string& name);
 Packing read_packing_file(const std::string& path);
+
+/// The packing's box as a cell periodic in x, y and z (the packing must have a box).
+Domain periodic_cell(const Packing& packing);
 
 }  // namespace sdem
