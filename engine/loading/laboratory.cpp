@@ -9,7 +9,7 @@
 namespace sdem {
 Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material,
                        ContactModel model, SimulationConfig config)
-    : cell_(cell), base_materials_(materials) {
+    : cell_(cell), base_materials_(materials), wall_material_(wall_material) {
   const Particles& p = specimen.particles;
   double d = 0.0, rho = 0.0, vol = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -25,27 +25,39 @@ Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> m
   Wall prototype;
   prototype.material = wall_material;
   if (cell == CellKind::walls) {
-    walls = box_walls(specimen.box_lo, specimen.box_hi, prototype);
-    bottom_ = 4;
-    top_ = 5;
+    walls = box_walls(specimen.box_lo, specimen.box_hi, prototype);  // -x, +x, -y, +y, -z, +z
+    for (int q = 0; q < 3; ++q) {
+      wall_lo_[q] = 2 * q;
+      wall_hi_[q] = 2 * q + 1;
+    }
   } else {
-    domain.periodic = {true, true, false};
+    const bool z = cell == CellKind::periodic;
+    domain.periodic = {true, true, z};
     domain.lo = specimen.box_lo;
     domain.length = specimen.box_hi - specimen.box_lo;
-    Wall bottom = prototype, top = prototype;
-    bottom.axis = top.axis = 2;
-    bottom.normal_sign = +1;
-    bottom.position = specimen.box_lo.z();
-    top.normal_sign = -1;
-    top.position = specimen.box_hi.z();
-    walls = {bottom, top};
-    bottom_ = 0;
-    top_ = 1;
+    if (!z) {
+      Wall bottom = prototype, top = prototype;
+      bottom.axis = top.axis = 2;
+      bottom.normal_sign = +1;
+      bottom.position = specimen.box_lo.z();
+      top.normal_sign = -1;
+      top.position = specimen.box_hi.z();
+      walls = {bottom, top};
+      wall_lo_[2] = 0;
+      wall_hi_[2] = 1;
+    }
   }
   sim_ = std::make_unique<Simulation>(std::move(specimen.particles), domain, std::move(materials), std::move(model),
                                       config, walls);
   sim_->compute_forces();
   reset_reference();
+}
+
+void Laboratory::set_max_overlap(double fraction) {
+  if (!(fraction > 0.0 && fraction <= 1.0))
+    throw InputError("simulation/max_overlap: must be in (0, 1], a fraction of the smaller radius (got " +
+                     to_text(fraction) + ")");
+  max_overlap_ = fraction;
 }
 
 void Laboratory::reset_reference() {
@@ -59,6 +71,75 @@ Mat3 Laboratory::sample_stress() const {
   return 0.5 * (s + s.transpose());
 }
 
+double Laboratory::axis_length(int q) const {
+  if (!walled(q)) return sim_->domain().length[q];
+  const std::vector<Wall>& w = sim_->walls();
+  return w[wall_hi_[q]].position - w[wall_lo_[q]].position;
+}
+
+double Laboratory::axis_rate(int q) const {
+  if (!walled(q)) return std::abs(sim_->domain().strain_rate[q]);
+  const std::vector<Wall>& w = sim_->walls();
+  return std::abs(w[wall_hi_[q]].velocity - w[wall_lo_[q]].velocity) / axis_length(q);
+}
+
+void Laboratory::drive_axis(int q, double rate, bool true_rate) {
+  // The true rate: d ln L / dt = -rate (walls at speeds proportional to the current length); the
+  // nominal rate: a constant speed, rate x the reference height.
+  const double length = axis_length(q);
+  if (!walled(q)) {
+    sim_->cell_servo()[q].active = false;
+    Vec3 r = sim_->domain().strain_rate;
+    r[q] = true_rate ? -rate : -rate * height0_ / length;
+    sim_->set_strain_rate(r);
+    return;
+  }
+  const double speed = 0.5 * rate * (true_rate ? length : height0_);  // each wall: half the relative speed
+  Wall& lo = sim_->walls()[wall_lo_[q]];
+  Wall& hi = sim_->walls()[wall_hi_[q]];
+  lo.control = hi.control = WallControl::velocity;
+  lo.velocity = +speed;
+  hi.velocity = -speed;
+}
+
+void Laboratory::servo_axis(int q, double target, double max_rate, double relaxation) {
+  if (!walled(q)) {
+    CellServo& s = sim_->cell_servo()[q];
+    s.active = true;
+    s.target_stress = target;
+    s.max_strain_rate = max_rate;
+    s.relaxation = relaxation;
+    return;
+  }
+  for (int w : {wall_lo_[q], wall_hi_[q]}) {
+    Wall& wall = sim_->walls()[w];
+    wall.control = WallControl::stress;
+    wall.target_stress = target;
+    wall.max_speed = 0.5 * max_rate * axis_length(q);
+    wall.relaxation = relaxation;
+  }
+}
+
+void Laboratory::hold_axis(int q) {
+  if (!walled(q)) {
+    sim_->cell_servo()[q].active = false;
+    Vec3 rate = sim_->domain().strain_rate;
+    rate[q] = 0.0;
+    sim_->set_strain_rate(rate);
+    return;
+  }
+  for (int w : {wall_lo_[q], wall_hi_[q]}) {
+    Wall& wall = sim_->walls()[w];
+    wall.control = WallControl::velocity;
+    wall.velocity = 0.0;
+  }
+}
+
+double Laboratory::axis_stress(int q) const {
+  if (!walled(q)) return contact_stress(sim_->state())(q, q);
+  return 0.5 * (wall_stress(sim_->state(), wall_lo_[q]) + wall_stress(sim_->state(), wall_hi_[q]));
+}
+
 void Laboratory::check_finite(const std::string& stage) const {
   const Particles& p = sim_->particles();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -66,17 +147,26 @@ void Laboratory::check_finite(const std::string& stage) const {
       throw RunFailure(stage + ": non-finite state of particle " + std::to_string(p.id[i]) + " at step " +
                        std::to_string(sim_->steps_done()) + " (time step too large for the contacts?)");
   }
-  // Overlaps beyond kMaxOverlap of the smaller radius leave the range of any contact law.
-  constexpr double kMaxOverlap = 0.25;
+}
+
+void Laboratory::step(const std::string& stage, StageSummary& summary) {
+  sim_->step();
+  const double overlap = max_relative_overlap(sim_->state());
+  summary.peak_overlap = std::max(summary.peak_overlap, overlap);
+  peak_overlap_ = std::max(peak_overlap_, overlap);
+  if (!(overlap > max_overlap_)) return;
+  // Overlaps beyond max_overlap of the smaller radius leave the range the contact laws were made for.
+  const Particles& p = sim_->particles();
   const ContactSet& c = sim_->pair_contacts();
+  std::string between = "a sphere and a wall";
   for (std::size_t k = 0; k < c.size(); ++k) {
     const double r = std::min(p.radius[c.first[k]], p.radius[c.second[k]]);
-    if (c.overlap[k] > kMaxOverlap * r)
-      throw RunFailure(stage + ": excessive overlap " + to_text(c.overlap[k] / r) +
-                       " x the smaller radius between particles " + std::to_string(p.id[c.first[k]]) + " and " +
-                       std::to_string(p.id[c.second[k]]) + " at step " + std::to_string(sim_->steps_done()) +
-                       " (stress too high for the modulus?)");
+    if (c.overlap[k] / r == overlap)
+      between = "particles " + std::to_string(p.id[c.first[k]]) + " and " + std::to_string(p.id[c.second[k]]);
   }
+  throw RunFailure(stage + ": excessive overlap " + to_text(overlap) + " x the smaller radius between " + between +
+                   " at step " + std::to_string(sim_->steps_done()) + ", above simulation/max_overlap " +
+                   to_text(max_overlap_) + " (stress too high for the modulus? raise max_overlap or lower the load)");
 }
 
 LabRecord Laboratory::record(const std::string& stage, double nominal_strain, double strain_rate) const {
@@ -94,6 +184,7 @@ LabRecord Laboratory::record(const std::string& stage, double nominal_strain, do
   r.cases = contact_cases(sim_->state());
   r.unbalanced = unbalanced_force_ratio(sim_->state());
   r.kinetic_energy = kinetic_energy(sim_->state());
+  r.max_overlap = max_relative_overlap(sim_->state());
   const double p = r.stress_contacts.trace() / 3.0;
   r.inertial_number = p > 0.0 ? std::abs(strain_rate) * mean_diameter_ * std::sqrt(density_ / p) : 0.0;
   r.step = sim_->steps_done();
@@ -105,40 +196,47 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
   if (!(spec.pressure > 0.0))
     throw InputError("stages/isotropic/pressure: must be > 0 Pa (got " + to_text(spec.pressure) + ")");
   if (!(spec.tolerance > 0.0)) throw InputError("stages/isotropic/tolerance: must be > 0");
+  if (!(spec.max_inertial_number > 0.0))
+    throw InputError("stages/isotropic/max_inertial_number: must be > 0 (got " + to_text(spec.max_inertial_number) +
+                     ")");
   if (loading_started_) throw InputError("stages/isotropic: only the first stage may be isotropic");
   ++stage_index_;
   Simulation& sim = *sim_;
   if (spec.friction >= 0.0) {
     std::vector<Material> prep = base_materials_;
-    const Index wall_material = sim.walls()[0].material;
     for (std::size_t m = 0; m < prep.size(); ++m)
-      if (m != wall_material) prep[m].friction = spec.friction;
+      if (m != wall_material_) prep[m].friction = spec.friction;
     sim.set_materials(prep);
   }
   sim.set_local_damping(spec.local_damping);
-  const SampleBox box0 = sample_box(sim.state());
-  const double size = box0.length.maxCoeff();
+  const double size = sample_box(sim.state()).length.maxCoeff();
   const double vmax = spec.max_wall_speed > 0.0 ? spec.max_wall_speed : 1e-4 * size / sim.time_step();
-  for (Wall& w : sim.walls()) {
-    w.control = WallControl::stress;
-    w.target_stress = spec.pressure;
-    w.max_speed = vmax;
-    w.relaxation = spec.relaxation;
-  }
-  for (int q = 0; q < 3; ++q) {
-    CellServo& s = sim.cell_servo()[q];
-    s.active = sim.domain().periodic[q];
-    s.target_stress = spec.pressure;
-    s.max_strain_rate = vmax / box0.length[q];
-    s.relaxation = spec.relaxation;
-  }
+  // The quasi-static cap: I = edot d sqrt(rho / p) <= max_inertial_number at the target pressure.
+  const double inertial_scale = mean_diameter_ * std::sqrt(density_ / spec.pressure);  // I / edot [s]
+  const double rate_cap = spec.max_inertial_number / inertial_scale;                   // [1/s]
+  // Rate limit of each axis: the speed limit of a wall, or of a cell length, and the cap. A wall's
+  // speed is set from the length before the step it moves in: (1 - cap dt) keeps |dL/dt| / L below
+  // the cap for the length after it too.
+  const double wall_cap = rate_cap * (1.0 - std::min(rate_cap * sim.time_step(), 0.5));
+  auto limit = [&](int q) {
+    return walled(q) ? std::min(wall_cap, 2.0 * vmax / axis_length(q)) : std::min(rate_cap, vmax / axis_length(q));
+  };
+  for (int q = 0; q < 3; ++q) servo_axis(q, spec.pressure, limit(q), spec.relaxation);
   StageSummary out;
   const std::uint64_t start = sim.steps_done();
   double worst = 1.0, ub = 1.0;
   bool done = false;
   while (sim.steps_done() - start < spec.max_steps) {
-    sim.run(spec.check_every);
-    check_finite("isotropic");  // also excessive overlaps
+    for (std::uint64_t i = 0; i < spec.check_every; ++i) {
+      step("isotropic", out);
+      double edot = 0.0;
+      for (int q = 0; q < 3; ++q) {
+        edot = std::max(edot, axis_rate(q));
+        servo_axis(q, spec.pressure, limit(q), spec.relaxation);  // the limit follows the shrinking lengths
+      }
+      out.max_inertial_number = std::max(out.max_inertial_number, edot * inertial_scale);
+    }
+    check_finite("isotropic");
     // The principal stresses of the cell: its axes are the principal directions the boundaries
     // control (wall stresses; Love-Weber sigma_kk on periodic axes). The contact stress may keep
     // a small shear that normal-stress control cannot remove (docs/PHYSICS.md).
@@ -155,18 +253,15 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
     }
   }
   out.steps = sim.steps_done() - start;
+  out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-12);
   if (!done) {
     throw RunFailure("isotropic: not in equilibrium after " + std::to_string(out.steps) +
                      " steps (largest error of a principal stress " + to_text(100.0 * worst) +
-                     " %, unbalanced force ratio " + to_text(ub) + "); raise max_steps or the wall speed limit");
+                     " %, unbalanced force ratio " + to_text(ub) +
+                     "); raise max_steps, max_inertial_number or the wall speed limit");
   }
   // Hold the cell: walls and cell lengths fixed, friction of the test.
-  for (Wall& w : sim.walls()) {
-    w.control = WallControl::velocity;
-    w.velocity = 0.0;
-  }
-  for (CellServo& s : sim.cell_servo()) s.active = false;
-  sim.set_strain_rate(Vec3::Zero());
+  for (int q = 0; q < 3; ++q) hold_axis(q);
   if (spec.friction >= 0.0) sim.set_materials(base_materials_);
   reset_reference();
   if (sink) sink(record("isotropic", 0.0, 0.0));
@@ -184,97 +279,134 @@ double default_rate(const LoadingSpec& spec, double mean_diameter, double densit
   return spec.max_inertial_number / (mean_diameter * std::sqrt(density / pressure));
 }
 
+// A stress-ended leg may travel at most this axial strain before it fails [-].
+constexpr double kMaxStressLegStrain = 0.5;
+
 }  // namespace
 
 StageSummary Laboratory::oedometer(const LoadingSpec& spec, const RecordSink& sink) {
-  if (cell_ != CellKind::periodic_lateral)
-    throw InputError("stages/oedometer: needs the periodic-lateral cell (fixed lateral lengths, walls top and bottom)");
-  Simulation& sim = *sim_;
-  for (CellServo& s : sim.cell_servo()) s.active = false;
-  sim.set_strain_rate(Vec3::Zero());
-  return axial_loading("oedometer", spec, sink, {});
+  return axial_loading("oedometer", spec, sink, false);
 }
 
 StageSummary Laboratory::triaxial(const LoadingSpec& spec, const RecordSink& sink) {
-  if (cell_ != CellKind::walls) throw InputError("stages/triaxial: needs the cell of six walls");
   if (!(spec.confining > 0.0))
     throw InputError("stages/triaxial/confining: must be > 0 Pa (got " + to_text(spec.confining) + ")");
-  Simulation& sim = *sim_;
-  std::vector<int> lateral = {0, 1, 2, 3};
-  for (int w : lateral) {
-    Wall& wall = sim.walls()[w];
-    wall.control = WallControl::stress;
-    wall.target_stress = spec.confining;
-    wall.relaxation = spec.relaxation;
-  }
-  return axial_loading("triaxial", spec, sink, lateral);
+  return axial_loading("triaxial", spec, sink, true);
 }
 
 StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink,
-                                       const std::vector<int>& servo_walls) {
-  if (!(spec.final_strain > 0.0 && spec.final_strain < 1.0))
-    throw InputError("stages/" + stage + "/final_strain: must be in (0, 1) (got " + to_text(spec.final_strain) + ")");
+                                       bool triaxial) {
+  const bool by_stress = spec.final_axial_stress.has_value();
+  if (by_stress && !(*spec.final_axial_stress >= 0.0))
+    throw InputError("stages/" + stage + "/final_axial_stress: must be >= 0 Pa (got " +
+                     to_text(*spec.final_axial_stress) + ")");
+  if (!by_stress && !(spec.final_strain > -1.0 && spec.final_strain < 1.0))
+    throw InputError("stages/" + stage + "/final_strain: must be in (-1, 1) (got " + to_text(spec.final_strain) + ")");
   if (!(spec.record_every > 0.0)) throw InputError("stages/" + stage + "/record_every: must be > 0");
   // Strains are cumulative from the start of the first loading stage; a later stage continues.
   if (!loading_started_) {
     reset_reference();
     loading_started_ = true;
     strain_reached_ = 0.0;
+    grid_origin_ = 0.0;
   }
   const double start_strain = strain_reached_;
-  if (!(spec.final_strain > start_strain))
-    throw InputError("stages/" + stage + "/final_strain: must exceed the strain the previous loading stage reached (" +
-                     to_text(start_strain) + "); final_strain is cumulative (unloading is not supported yet)");
+  if (!by_stress && spec.final_strain == start_strain)
+    throw InputError("stages/" + stage + "/final_strain: equals the strain the stage starts from (" +
+                     to_text(start_strain) + "); final_strain is cumulative since the first loading stage");
   ++stage_index_;
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
   const double p = std::max(sample_stress().trace() / 3.0, 1.0);
   const bool true_rate = !(spec.axial_strain_rate > 0.0);
   const double rate = default_rate(spec, mean_diameter_, density_, p);
-  Wall& bottom = sim.walls()[bottom_];
-  Wall& top = sim.walls()[top_];
-  bottom.control = top.control = WallControl::velocity;
-  // Each wall moves at half the relative speed: rate x H (true rate) or rate x H0 (nominal).
-  auto set_speed = [&] {
-    const double speed = 0.5 * rate * (true_rate ? top.position - bottom.position : height0_);
-    bottom.velocity = +speed;
-    top.velocity = -speed;
-    for (int w : servo_walls) sim.walls()[w].max_speed = 10.0 * speed;
-    return speed;
+  // dir = +1 loads (compresses), -1 unloads.
+  const double dir = by_stress ? (*spec.final_axial_stress >= axis_stress(2) ? 1.0 : -1.0)
+                               : (spec.final_strain > start_strain ? 1.0 : -1.0);
+  auto strain = [&] { return (height0_ - axis_length(2)) / height0_; };
+  for (int q = 0; q < 2; ++q) hold_axis(q);
+  // Each step: the axial drive, and the lateral servo's limit (the lateral lengths may change 10x
+  // as fast as the height).
+  // A strain-ended leg lands on its final strain: the step that would pass it moves the axis
+  // exactly there (the length changes by -edot L dt in a step, walls or cell).
+  const double final_length = height0_ * (1.0 - spec.final_strain);
+  bool landing = false;
+  double edot = 0.0;  // the leg's true strain rate, compression + [1/s]
+  auto drive = [&] {
+    const double length = axis_length(2);
+    edot = dir * (true_rate ? rate : rate * height0_ / length);
+    if (!by_stress && dir * (final_length - length * (1.0 - edot * sim.time_step())) >= 0.0) {
+      landing = true;
+      drive_axis(2, (1.0 - final_length / length) / sim.time_step(), true);
+    } else {
+      drive_axis(2, dir * rate, true_rate);
+    }
+    if (triaxial) {
+      const double lateral = 10.0 * rate * (true_rate ? axis_length(2) : height0_);  // |dL/dt| limit [m/s]
+      for (int q = 0; q < 2; ++q) servo_axis(q, spec.confining, lateral / axis_length(q), spec.relaxation);
+    }
   };
-  set_speed();
-
   StageSummary out;
   const std::uint64_t start = sim.steps_done();
-  // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
-  const double duration = true_rate ? std::log((1.0 - start_strain) / (1.0 - spec.final_strain)) / rate
-                                    : (spec.final_strain - start_strain) / rate;
-  const double steps_needed = std::ceil(duration / sim.time_step());
-  if (!(steps_needed < 1e12))
-    throw InputError("stages/" + stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
-                     " steps; raise the rate (or leave it 0 for the rate of max_inertial_number)");
-  const auto total = static_cast<std::uint64_t>(steps_needed);
-  // Grid points start + k record_every (k = 1, 2, ...), then the final strain.
-  std::uint64_t k = 1;
-  double next = start_strain + spec.record_every;
-  auto strain = [&] { return (height0_ - (top.position - bottom.position)) / height0_; };
-  for (std::uint64_t s = 0; s < total + 1; ++s) {
-    const double speed = true_rate ? set_speed() : bottom.velocity;
-    sim.step();
-    const double e = strain();
-    if (e + 1e-12 >= next || e >= spec.final_strain) {
+  std::uint64_t total = 0;
+  if (!by_stress) {
+    // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
+    const double duration = true_rate ? std::abs(std::log((1.0 - start_strain) / (1.0 - spec.final_strain))) / rate
+                                      : std::abs(spec.final_strain - start_strain) / rate;
+    const double steps_needed = std::ceil(duration / sim.time_step());
+    if (!(steps_needed < 1e12))
+      throw InputError("stages/" + stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
+                       " steps; raise the rate (or leave it 0 for the rate of max_inertial_number)");
+    total = static_cast<std::uint64_t>(steps_needed);
+  }
+  // Grid points grid_origin_ + k record_every beyond the start in the direction of travel, then the end.
+  double k = std::floor((start_strain - grid_origin_) / spec.record_every);
+  auto grid = [&](double j) { return grid_origin_ + j * spec.record_every; };
+  double next;
+  if (dir > 0) {
+    while (grid(k) <= start_strain + 1e-12) ++k;
+  } else {
+    ++k;
+    while (grid(k) >= start_strain - 1e-12) --k;
+  }
+  next = grid(k);
+  // Stress-ended legs: walls give sigma_zz every step; on a periodic axis Love-Weber every 10 steps.
+  const std::uint64_t stress_every = walled(2) ? 1 : 10;
+  double e = strain();
+  for (std::uint64_t s = 0;; ++s) {
+    drive();
+    step(stage, out);
+    e = strain();
+    bool end = false;
+    if (by_stress) {
+      if (s % stress_every == stress_every - 1 && dir * (axis_stress(2) - *spec.final_axial_stress) >= 0.0) end = true;
+      if (std::abs(e - start_strain) > kMaxStressLegStrain || e >= 0.99)
+        throw RunFailure(stage + ": final_axial_stress " + to_text(*spec.final_axial_stress) +
+                         " Pa not reached after an axial strain of " + to_text(std::abs(e - start_strain)) +
+                         " (axial stress " + to_text(axis_stress(2)) + " Pa)");
+    } else {
+      end = landing || dir * (e - spec.final_strain) >= 0.0 || s >= total;
+    }
+    if (dir * (e - next) >= -1e-12 || end) {
       check_finite(stage);
-      const double nominal = e >= spec.final_strain ? spec.final_strain : next;
-      // The inertial number from the true strain rate: relative wall speed over current height.
-      LabRecord r = record(stage, nominal, 2.0 * speed / (top.position - bottom.position));
+      const double nominal = end ? (by_stress ? e : spec.final_strain) : next;
+      // The inertial number from the leg's true strain rate v_rel / H (not the landing step's).
+      LabRecord r = record(stage, nominal, edot);
       out.max_inertial_number = std::max(out.max_inertial_number, r.inertial_number);
       if (sink) sink(r);
-      while (next <= e + 1e-12) next = start_strain + static_cast<double>(++k) * spec.record_every;
-      if (e >= spec.final_strain) break;
+      while (dir * (e - next) >= -1e-12) {
+        k += dir;
+        next = grid(k);
+      }
+      if (end) break;
     }
   }
-  bottom.velocity = top.velocity = 0.0;
-  strain_reached_ = spec.final_strain;
+  for (int q = 0; q < 3; ++q) hold_axis(q);
+  strain_reached_ = by_stress ? e : spec.final_strain;
+  if (by_stress)
+    grid_origin_ = 0.0;
+  else
+    grid_origin_ = spec.final_strain;
   out.steps = sim.steps_done() - start;
   out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-9);
   return out;

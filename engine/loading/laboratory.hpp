@@ -1,16 +1,23 @@
 #pragma once
-/// The virtual laboratory: a specimen in a cell (six walls, or periodic lateral boundaries with
-/// rigid top and bottom walls), brought to an isotropic stress and then loaded by 1D
-/// consolidation (oedometer) or drained triaxial compression, with records at fixed increments
-/// of axial strain. Engine-level: no I/O; records go to a callback. docs/PHYSICS.md, "Laboratory".
+/// The virtual laboratory: a specimen in a cell (six walls; periodic lateral boundaries with rigid
+/// top and bottom walls; or a fully periodic cell), brought to an isotropic stress and then loaded
+/// by 1D consolidation (oedometer) or drained triaxial compression, in legs that load or unload to
+/// an axial strain or an axial stress, with records at fixed increments of axial strain.
+/// Engine-level: no I/O; records go to a callback. docs/PHYSICS.md, "Laboratory".
+///
+/// Each axis of the cell is driven either by its pair of walls or by the periodic cell length;
+/// the stages say what each axis does (hold, strain-controlled, stress-controlled) and the
+/// laboratory maps that onto walls or cell alike.
 #include "engine/contact/laws.hpp"
 #include "engine/core/material.hpp"
 #include "engine/measure/measure.hpp"
 #include "engine/setup/specimen.hpp"
 #include "engine/simulation.hpp"
 
+#include <array>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 namespace sdem {
@@ -18,6 +25,7 @@ namespace sdem {
 enum class CellKind {
   walls,             ///< (a) a box of six rigid walls
   periodic_lateral,  ///< (b) periodic x and y (a deformable periodic cell), walls at bottom and top (z)
+  periodic,          ///< (c) periodic x, y and z: no walls (YADE's PeriTriaxController, LAMMPS fix deform)
 };
 
 /// One record of a stage (the same strain grid in every realisation).
@@ -36,6 +44,7 @@ struct LabRecord {
   double unbalanced = 0.0;
   double kinetic_energy = 0.0;   ///< [J]
   double inertial_number = 0.0;  ///< edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H [-]
+  double max_overlap = 0.0;      ///< largest overlap / smaller radius at this instant [-]
   std::uint64_t step = 0;
   double time = 0.0;  ///< [s]
 };
@@ -43,8 +52,9 @@ using RecordSink = std::function<void(const LabRecord&)>;
 
 struct StageSummary {
   std::uint64_t steps = 0;
-  double max_inertial_number = 0.0;
-  bool quasi_static = true;  ///< false when the inertial number exceeded the stage's limit
+  double max_inertial_number = 0.0;  ///< largest I of the stage (isotropic: every step; loading: at records) [-]
+  bool quasi_static = true;          ///< false when the inertial number exceeded the stage's limit
+  double peak_overlap = 0.0;         ///< largest overlap / smaller radius of the stage, every step [-]
 };
 
 struct IsotropicSpec {
@@ -52,7 +62,10 @@ struct IsotropicSpec {
   double tolerance = 0.01;   ///< every principal stress within this fraction of p0 [-]
   double unbalanced = 1e-3;  ///< unbalanced-force ratio below this [-]
   std::uint64_t max_steps = 2'000'000;
-  double max_wall_speed = 0.0;      ///< [m/s]; 0 = 1e-3 x the box size per 1e3 steps
+  double max_wall_speed = 0.0;  ///< [m/s]; 0 = 1e-4 x the box size per step
+  /// Cap on I = edot d sqrt(rho / p), edot = max_k |dL_k/dt| / L_k over the moving axes and p the
+  /// target pressure: the compression rate of walls and cell is at most I d^-1 sqrt(p / rho) [-]
+  double max_inertial_number = 1e-3;
   double relaxation = 0.2;          ///< servo relaxation [-]
   double local_damping = 0.3;       ///< Cundall damping during the stage [-]
   double friction = -1.0;           ///< friction during preparation; < 0 keeps the material's
@@ -60,14 +73,17 @@ struct IsotropicSpec {
 };
 
 struct LoadingSpec {
-  double axial_strain_rate = 0.0;     ///< nominal rate, constant wall speed [1/s]; 0 = a constant true rate
-                                      ///< v_rel / H at which the inertial number is max_inertial_number
-  double final_strain = 0.2;          ///< axial strain at the end, cumulative since the first loading stage [-]
-  double record_every = 0.005;        ///< axial strain between records [-]
-  double confining = 5e6;             ///< sigma_3 of the triaxial test [Pa] (lateral servo)
-  double max_inertial_number = 1e-3;  ///< the default rate keeps I at this value; above it the stage is flagged
-  double local_damping = 0.0;         ///< Cundall damping during loading [-]
-  double relaxation = 0.2;            ///< lateral servo relaxation (triaxial) [-]
+  double axial_strain_rate = 0.0;            ///< nominal rate, constant wall speed [1/s]; 0 = a constant true rate
+                                             ///< v_rel / H at which the inertial number is max_inertial_number
+  double final_strain = 0.2;                 ///< axial strain at the end, cumulative since the first loading stage;
+                                             ///< below the stage's start it unloads [-]
+  std::optional<double> final_axial_stress;  ///< if set, the stage ends here instead, loading or unloading
+                                             ///< towards it (compression +) [Pa]
+  double record_every = 0.005;               ///< axial strain between records [-]
+  double confining = 5e6;                    ///< sigma_3 of the triaxial test [Pa] (lateral servo)
+  double max_inertial_number = 1e-3;         ///< the default rate keeps I at this value; above it the stage is flagged
+  double local_damping = 0.0;                ///< Cundall damping during loading [-]
+  double relaxation = 0.2;                   ///< lateral servo relaxation (triaxial) [-]
 };
 
 class Laboratory {
@@ -75,6 +91,12 @@ class Laboratory {
   /// Walls use material `wall_material` (frictionless by default in the studies).
   Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material, ContactModel model,
              SimulationConfig config);
+
+  /// The overlap guard: a realisation fails when an overlap exceeds this fraction of the smaller
+  /// radius (checked every step), in (0, 1] [-].
+  void set_max_overlap(double fraction);
+  /// Largest overlap / smaller radius seen so far, every step of every stage [-].
+  double peak_overlap() const noexcept { return peak_overlap_; }
 
   StageSummary isotropic(const IsotropicSpec& spec, const RecordSink& sink);
   StageSummary oedometer(const LoadingSpec& spec, const RecordSink& sink);
@@ -87,11 +109,25 @@ class Laboratory {
   double mean_diameter() const noexcept { return mean_diameter_; }
 
  private:
-  StageSummary axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink,
-                             const std::vector<int>& servo_walls);
+  StageSummary axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink, bool triaxial);
+  // One axis of the cell, driven by its walls or by the periodic length.
+  bool walled(int q) const noexcept { return wall_lo_[q] >= 0; }
+  double axis_length(int q) const;
+  /// |dL/dt| / L of axis q now [1/s].
+  double axis_rate(int q) const;
+  /// Moves axis q at the strain rate `rate` (compression +) [1/s]: the true rate (d ln L / dt =
+  /// -rate) or the nominal one (dL/dt = -rate x the reference height).
+  void drive_axis(int q, double rate, bool true_rate);
+  /// Stress control of axis q towards `target` [Pa], |dL/dt| / L at most `max_rate` [1/s].
+  void servo_axis(int q, double target, double max_rate, double relaxation);
+  void hold_axis(int q);
+  /// Mean normal stress on axis q: its walls, or Love-Weber sigma_qq on a periodic axis [Pa].
+  double axis_stress(int q) const;
   Mat3 sample_stress() const;
   void reset_reference();
   void check_finite(const std::string& stage) const;
+  /// One step with the overlap guard (throws RunFailure past max_overlap).
+  void step(const std::string& stage, StageSummary& summary);
 
   std::unique_ptr<Simulation> sim_;
   CellKind cell_;
@@ -102,8 +138,12 @@ class Laboratory {
   int stage_index_ = -1;          // index of the running stage
   bool loading_started_ = false;  // the strain reference is fixed at the first loading stage
   double strain_reached_ = 0.0;   // nominal cumulative strain at the end of the last loading stage [-]
-  // Wall indices (box_walls order): -x, +x, -y, +y, -z, +z; periodic cells have only -z, +z.
-  int bottom_ = 4, top_ = 5;
+  double grid_origin_ = 0.0;      // records at grid_origin_ + k record_every (0 after a stress-ended leg) [-]
+  double max_overlap_ = 0.25;     // [-]
+  double peak_overlap_ = 0.0;     // [-]
+  Index wall_material_ = 0;
+  // Wall indices of each axis (lower, upper); -1 on periodic axes.
+  std::array<int, 3> wall_lo_{-1, -1, -1}, wall_hi_{-1, -1, -1};
 };
 
 }  // namespace sdem

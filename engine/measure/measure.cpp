@@ -28,6 +28,20 @@ Mat3 contact_stress(const State& st) {
   return s / sample_box(st).volume();
 }
 
+double max_relative_overlap(const State& st) {
+  const std::vector<double>& r = st.particles.radius;
+  const ContactSet& c = st.pairs;
+  double worst = 0.0;
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    const double d = c.overlap[k];
+    if (d > 0.0) worst = std::max(worst, d / std::min(r[c.first[k]], r[c.second[k]]));
+  }
+  const ContactSet& w = st.wall_pairs;
+  for (std::size_t k = 0; k < w.size(); ++k)
+    if (w.overlap[k] > 0.0) worst = std::max(worst, w.overlap[k] / r[w.first[k]]);
+  return worst;
+}
+
 Mat3 boundary_stress(const State& st) {
   Mat3 s = Mat3::Zero();
   int count[3] = {0, 0, 0};

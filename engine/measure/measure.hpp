@@ -27,6 +27,10 @@ struct CellResponse {
 };
 CellResponse cell_axis_response(const State& s);
 
+/// Largest overlap over the smaller radius [-]: sphere pairs delta / min(R_a, R_b), wall
+/// contacts delta / R (0 when nothing overlaps). The laboratory's overlap guard.
+double max_relative_overlap(const State& s);
+
 /// Solid volume [m^3]: spheres minus pairwise lens overlaps minus caps cut off by walls.
 double solid_volume(const State& s);
 

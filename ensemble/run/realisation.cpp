@@ -27,7 +27,8 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   sp.roughness = spec.roughness;
   sp.aspect = spec.aspect;
   sp.solid_fraction = spec.solid_fraction;
-  sp.periodic = {spec.cell == CellKind::periodic_lateral, spec.cell == CellKind::periodic_lateral, false};
+  const bool lateral = spec.cell != CellKind::walls;
+  sp.periodic = {lateral, lateral, spec.cell == CellKind::periodic};
   sp.density = spec.material.density;
   Specimen specimen =
       generate_specimen(sp, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
@@ -38,6 +39,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   config.skin = spec.skin;
   config.threads = spec.threads;
   Laboratory lab(std::move(specimen), spec.cell, {spec.material, spec.wall_material}, 1, model, config);
+  lab.set_max_overlap(spec.max_overlap);
 
   RealisationResult out;
   auto sink = [&](const LabRecord& r) {
@@ -59,6 +61,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
     else
       out.stages.push_back(lab.triaxial(std::get<TriaxialStage>(stage).spec, sink));
   }
+  out.peak_overlap = lab.peak_overlap();
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }

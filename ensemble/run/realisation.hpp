@@ -14,7 +14,8 @@ namespace sdem {
 struct RealisationResult {
   std::vector<LabRecord> records;
   std::vector<StageSummary> stages;
-  double seconds = 0.0;  ///< wall-clock time [s]
+  double peak_overlap = 0.0;  ///< largest overlap / smaller radius, every step [-]
+  double seconds = 0.0;       ///< wall-clock time [s]
 };
 
 RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,

@@ -73,18 +73,28 @@ CREATE TABLE IF NOT EXISTS scalars (
   value REAL NOT NULL,
   PRIMARY KEY (case_index, replicate, name)
 ) STRICT;
-CREATE VIEW IF NOT EXISTS curve_stats AS
-  SELECT case_index, stage, x, quantity, COUNT(*) AS n, AVG(value) AS mean,
+-- Two-pass standard deviations (mean first, then the squared deviations): the one-pass form
+-- sum x^2 - n mean^2 cancels to noise when every replicate agrees. Views are recreated on open.
+DROP VIEW IF EXISTS curve_stats;
+CREATE VIEW curve_stats AS
+  SELECT r.case_index, r.stage, r.x, r.quantity, COUNT(*) AS n, m.mean AS mean,
          CASE WHEN COUNT(*) > 1
-              THEN sqrt(max(SUM(value * value) - COUNT(*) * AVG(value) * AVG(value), 0) / (COUNT(*) - 1))
+              THEN sqrt(SUM((r.value - m.mean) * (r.value - m.mean)) / (COUNT(*) - 1))
          END AS sd
-  FROM records GROUP BY case_index, stage, x, quantity;
-CREATE VIEW IF NOT EXISTS scalar_stats AS
-  SELECT case_index, name, COUNT(*) AS n, AVG(value) AS mean,
+  FROM records r
+  JOIN (SELECT case_index, stage, x, quantity, AVG(value) AS mean FROM records
+        GROUP BY case_index, stage, x, quantity) m USING (case_index, stage, x, quantity)
+  GROUP BY r.case_index, r.stage, r.x, r.quantity;
+DROP VIEW IF EXISTS scalar_stats;
+CREATE VIEW scalar_stats AS
+  SELECT s.case_index, s.name, COUNT(*) AS n, m.mean AS mean,
          CASE WHEN COUNT(*) > 1
-              THEN sqrt(max(SUM(value * value) - COUNT(*) * AVG(value) * AVG(value), 0) / (COUNT(*) - 1))
+              THEN sqrt(SUM((s.value - m.mean) * (s.value - m.mean)) / (COUNT(*) - 1))
          END AS sd
-  FROM scalars GROUP BY case_index, name;
+  FROM scalars s
+  JOIN (SELECT case_index, name, AVG(value) AS mean FROM scalars GROUP BY case_index, name) m
+    USING (case_index, name)
+  GROUP BY s.case_index, s.name;
 )SQL";
 
 std::string now_utc() {
@@ -125,7 +135,7 @@ const std::vector<std::string>& record_quantities() {
                                                  "active_coordination", "case_I_share",      "case_II_share",
                                                  "case_III_share",      "case_I_force",      "case_II_force",
                                                  "case_III_force",      "unbalanced",        "kinetic_energy",
-                                                 "inertial_number"};
+                                                 "inertial_number",     "max_overlap"};
   return names;
 }
 
@@ -159,7 +169,8 @@ std::vector<double> record_values(const LabRecord& r) {
           r.cases.mean_normal_force[2],
           r.unbalanced,
           r.kinetic_energy,
-          r.inertial_number};
+          r.inertial_number,
+          r.max_overlap};
 }
 
 const std::vector<std::string>& scalar_names() {
@@ -179,11 +190,14 @@ const std::vector<std::string>& scalar_names() {
                                                  "final_case_I_share",
                                                  "final_case_II_share",
                                                  "final_case_III_share",
-                                                 "max_inertial_number"};
+                                                 "max_inertial_number",
+                                                 "max_inertial_number_isotropic",
+                                                 "peak_overlap"};
   return names;
 }
 
-std::vector<std::pair<std::string, double>> realisation_scalars(const std::vector<LabRecord>& records) {
+std::vector<std::pair<std::string, double>> realisation_scalars(const RealisationResult& result) {
+  const std::vector<LabRecord>& records = result.records;
   std::vector<std::pair<std::string, double>> out;
   if (records.empty()) return out;
   const LabRecord& prep = records.front();  // end of the isotropic stage
@@ -213,6 +227,10 @@ std::vector<std::pair<std::string, double>> realisation_scalars(const std::vecto
   double max_i = 0.0;
   for (const LabRecord& r : records) max_i = std::max(max_i, r.inertial_number);
   out.push_back({"max_inertial_number", max_i});
+  // The first stage is the isotropic one (its I is tracked every step).
+  out.push_back(
+      {"max_inertial_number_isotropic", result.stages.empty() ? 0.0 : result.stages.front().max_inertial_number});
+  out.push_back({"peak_overlap", result.peak_overlap});
   return out;
 }
 
@@ -394,7 +412,7 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
       if (crash == writes_ && i == result->records.size() / 2) std::_Exit(9);  // test: killed mid-transaction
     }
     sql::Statement sc(*db_, "INSERT INTO scalars VALUES (?, ?, ?, ?)");
-    for (const auto& [name, value] : realisation_scalars(result->records))
+    for (const auto& [name, value] : realisation_scalars(*result))
       sc.bind(1, case_index).bind(2, replicate).bind(3, name).bind(4, value).run();
   }
   std::uint64_t steps = 0;

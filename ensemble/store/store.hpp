@@ -24,8 +24,8 @@ const std::vector<std::string>& record_quantities();
 const std::vector<std::string>& scalar_names();
 /// Values of one record, in the order of record_quantities().
 std::vector<double> record_values(const LabRecord& r);
-/// Per-realisation scalars (name, value) from its records.
-std::vector<std::pair<std::string, double>> realisation_scalars(const std::vector<LabRecord>& records);
+/// Per-realisation scalars (name, value) from its records and stage summaries.
+std::vector<std::pair<std::string, double>> realisation_scalars(const RealisationResult& result);
 
 /// An exclusive lock on `DB.lock` beside a database (flock), held for the lifetime of the
 /// object and released by the kernel on any exit, SIGKILL included; the file holds the pid of

@@ -249,8 +249,8 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
   if (errors.size() > before) return IsotropicStage{};
   if (type == "isotropic") {
     r.object(v, path,
-             {"type", "pressure", "tolerance", "unbalanced", "max_steps", "max_wall_speed", "relaxation",
-              "local_damping", "friction"});
+             {"type", "pressure", "tolerance", "unbalanced", "max_steps", "max_wall_speed", "max_inertial_number",
+              "relaxation", "local_damping", "friction"});
     IsotropicStage s;
     IsotropicSpec& o = s.spec;
     o.pressure = r.number(v, path, "pressure", o.pressure, positive, "must be > 0 Pa");
@@ -261,6 +261,8 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
         r.integer(v, path, "max_steps", static_cast<std::int64_t>(o.max_steps), 1, 1'000'000'000'000LL));
     o.max_wall_speed =
         r.number(v, path, "max_wall_speed", o.max_wall_speed, non_negative, "must be >= 0 m/s (0 = automatic)");
+    o.max_inertial_number = r.number(v, path, "max_inertial_number", o.max_inertial_number, positive,
+                                     "must be > 0 (the cap on I = edot d sqrt(rho / p) while the cell compresses)");
     o.relaxation = r.number(
         v, path, "relaxation", o.relaxation, [](double x) { return x > 0.0 && x <= 1.0; }, "must be in (0, 1]");
     o.local_damping = r.number(
@@ -271,11 +273,17 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
     return s;
   }
   r.object(v, path,
-           {"type", "final_strain", "record_every", "axial_strain_rate", "confining", "max_inertial_number",
-            "local_damping", "relaxation"});
+           {"type", "final_strain", "final_axial_stress", "record_every", "axial_strain_rate", "confining",
+            "max_inertial_number", "local_damping", "relaxation"});
   LoadingSpec o;
+  if (v.is_object() && v.contains("final_strain") && v.contains("final_axial_stress"))
+    r.error(path + "/final_axial_stress", "give final_strain or final_axial_stress, not both: a leg ends at one");
   o.final_strain = r.number(
-      v, path, "final_strain", o.final_strain, [](double x) { return x > 0.0 && x < 1.0; }, "must be in (0, 1)");
+      v, path, "final_strain", o.final_strain, [](double x) { return x > -1.0 && x < 1.0; },
+      "must be in (-1, 1): the axial strain since the first loading stage, compression +");
+  if (v.is_object() && v.contains("final_axial_stress"))
+    o.final_axial_stress =
+        r.number(v, path, "final_axial_stress", 0.0, non_negative, "must be >= 0 Pa (compression +)");
   o.record_every = r.number(v, path, "record_every", o.record_every, positive, "must be > 0");
   o.axial_strain_rate = r.number(v, path, "axial_strain_rate", o.axial_strain_rate, non_negative,
                                  "must be >= 0 1/s (0 = from max_inertial_number)");
@@ -290,7 +298,17 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
   return TriaxialStage{o};
 }
 
-std::string cell_name(CellKind c) { return c == CellKind::walls ? "walls" : "periodic-lateral"; }
+std::string cell_name(CellKind c) {
+  switch (c) {
+    case CellKind::walls:
+      return "walls";
+    case CellKind::periodic_lateral:
+      return "periodic-lateral";
+    case CellKind::periodic:
+      break;
+  }
+  return "periodic";
+}
 std::string distribution_name(SizeDistribution d) {
   switch (d) {
     case SizeDistribution::gaussian:
@@ -386,9 +404,9 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
 
   const json& specimen = r.child(doc, "specimen");
   r.object(specimen, "/specimen", {"cell", "aspect", "solid_fraction"});
-  s.cell = r.choice(specimen, "/specimen", "cell", "periodic-lateral", {"walls", "periodic-lateral"}) == "walls"
-               ? CellKind::walls
-               : CellKind::periodic_lateral;
+  const std::string cell =
+      r.choice(specimen, "/specimen", "cell", "periodic-lateral", {"walls", "periodic-lateral", "periodic"});
+  s.cell = cell == "walls" ? CellKind::walls : cell == "periodic" ? CellKind::periodic : CellKind::periodic_lateral;
   s.solid_fraction = r.number(
       specimen, "/specimen", "solid_fraction", s.solid_fraction, [](double x) { return x > 0.0 && x <= 0.45; },
       "must be in (0, 0.45]: random placement jams near 0.38; the isotropic stage densifies");
@@ -414,7 +432,10 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   }
   if (!s.stages.empty() && !std::holds_alternative<IsotropicStage>(s.stages.front()))
     r.error("/stages/0/type", "the first stage must be \"isotropic\" (it brings the specimen to equilibrium)");
-  double reached = 0.0;  // cumulative axial strain at the end of the previous loading stage
+  // The cumulative axial strain at the end of the previous loading leg; unknown after a leg that
+  // ends at a stress.
+  double reached = 0.0;
+  bool known = true;
   for (std::size_t i = 0; i < s.stages.size(); ++i) {
     const std::string p = "/stages/" + std::to_string(i);
     const json& raw = doc.at("stages")[i];
@@ -425,33 +446,37 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
     if (!typed) continue;  // reported by read_stage
     if (i > 0 && std::holds_alternative<IsotropicStage>(s.stages[i]))
       r.error(p + "/type", "only the first stage may be \"isotropic\"");
-    if (!std::holds_alternative<IsotropicStage>(s.stages[i])) {
-      const LoadingSpec& o = std::holds_alternative<OedometerStage>(s.stages[i])
-                                 ? std::get<OedometerStage>(s.stages[i]).spec
-                                 : std::get<TriaxialStage>(s.stages[i]).spec;
-      if (!(o.final_strain > reached))
-        r.error(p + "/final_strain", "must exceed " + to_text(reached) +
-                                         ", the final_strain of the loading stage before it: final_strain is the axial "
-                                         "strain since the start of the first loading stage, cumulative (unloading is "
-                                         "not supported yet)");
-      else if (o.record_every > o.final_strain - reached)
-        r.error(p + "/record_every", "must not exceed the stage's strain range, final_strain - " + to_text(reached) +
-                                         " = " + to_text(o.final_strain - reached));
-      else if ((o.final_strain - reached) / o.record_every > kMaxRecordsPerStage)
-        r.error(p + "/record_every", "gives " + to_text((o.final_strain - reached) / o.record_every) +
-                                         " records in the stage; at most " + to_text(kMaxRecordsPerStage) +
-                                         ": record less often (e.g. " + to_text((o.final_strain - reached) / 1000.0) +
-                                         ")");
-      reached = std::max(reached, o.final_strain);
+    if (std::holds_alternative<IsotropicStage>(s.stages[i])) continue;
+    const LoadingSpec& o = std::holds_alternative<OedometerStage>(s.stages[i])
+                               ? std::get<OedometerStage>(s.stages[i]).spec
+                               : std::get<TriaxialStage>(s.stages[i]).spec;
+    if (o.final_axial_stress) {
+      known = false;
+      continue;
     }
-    if (std::holds_alternative<OedometerStage>(s.stages[i]) && s.cell != CellKind::periodic_lateral)
-      r.error(p + "/type", "oedometer needs /specimen/cell \"periodic-lateral\"");
-    if (std::holds_alternative<TriaxialStage>(s.stages[i]) && s.cell != CellKind::walls)
-      r.error(p + "/type", "triaxial needs /specimen/cell \"walls\"");
+    if (known) {
+      const double range = std::abs(o.final_strain - reached);
+      if (!(range > 0.0))
+        r.error(p + "/final_strain", "equals " + to_text(reached) +
+                                         ", where the loading leg before it ends: final_strain is the axial strain "
+                                         "since the start of the first loading stage, cumulative (below it unloads)");
+      else if (o.record_every > range)
+        r.error(p + "/record_every", "must not exceed the stage's strain range, |final_strain - " + to_text(reached) +
+                                         "| = " + to_text(range));
+      else if (range / o.record_every > kMaxRecordsPerStage)
+        r.error(p + "/record_every", "gives " + to_text(range / o.record_every) + " records in the stage; at most " +
+                                         to_text(kMaxRecordsPerStage) + ": record less often (e.g. " +
+                                         to_text(range / 1000.0) + ")");
+    }
+    reached = o.final_strain;
+    known = true;
   }
 
   const json& sim = r.child(doc, "simulation");
-  r.object(sim, "/simulation", {"time_step_safety", "skin", "threads"});
+  r.object(sim, "/simulation", {"time_step_safety", "skin", "threads", "max_overlap"});
+  s.max_overlap = r.number(
+      sim, "/simulation", "max_overlap", s.max_overlap, [](double x) { return x > 0.0 && x <= 1.0; },
+      "must be in (0, 1], a fraction of the smaller radius");
   s.time_step_safety = r.number(
       sim, "/simulation", "time_step_safety", s.time_step_safety, [](double x) { return x > 0.0 && x <= 1.0; },
       "must be in (0, 1]");
@@ -603,20 +628,25 @@ json to_json(const StudySpec& s) {
                         {"unbalanced", o.unbalanced},
                         {"max_steps", o.max_steps},
                         {"max_wall_speed", o.max_wall_speed},
+                        {"max_inertial_number", o.max_inertial_number},
                         {"relaxation", o.relaxation},
                         {"local_damping", o.local_damping},
                         {"friction", o.friction}});
     } else {
       const bool oed = std::holds_alternative<OedometerStage>(st);
       const LoadingSpec& o = oed ? std::get<OedometerStage>(st).spec : std::get<TriaxialStage>(st).spec;
-      stages.push_back({{"type", oed ? "oedometer" : "triaxial"},
-                        {"final_strain", o.final_strain},
-                        {"record_every", o.record_every},
-                        {"axial_strain_rate", o.axial_strain_rate},
-                        {"confining", o.confining},
-                        {"max_inertial_number", o.max_inertial_number},
-                        {"local_damping", o.local_damping},
-                        {"relaxation", o.relaxation}});
+      json leg = {{"type", oed ? "oedometer" : "triaxial"},
+                  {"record_every", o.record_every},
+                  {"axial_strain_rate", o.axial_strain_rate},
+                  {"confining", o.confining},
+                  {"max_inertial_number", o.max_inertial_number},
+                  {"local_damping", o.local_damping},
+                  {"relaxation", o.relaxation}};
+      if (o.final_axial_stress)
+        leg["final_axial_stress"] = *o.final_axial_stress;
+      else
+        leg["final_strain"] = o.final_strain;
+      stages.push_back(leg);
     }
   }
   json radius = {{"distribution", distribution_name(s.radius.kind)},
@@ -648,7 +678,11 @@ json to_json(const StudySpec& s) {
                 {"aspect", {s.aspect.x(), s.aspect.y(), s.aspect.z()}},
                 {"solid_fraction", s.solid_fraction}}},
               {"stages", stages},
-              {"simulation", {{"time_step_safety", s.time_step_safety}, {"skin", s.skin}, {"threads", s.threads}}},
+              {"simulation",
+               {{"time_step_safety", s.time_step_safety},
+                {"skin", s.skin},
+                {"threads", s.threads},
+                {"max_overlap", s.max_overlap}}},
               {"sweep", sweep},
               {"vtk", {{"directory", s.vtk_directory}, {"strains", s.vtk_strains}}}};
   // Written only when present: the normalised form of a study without one is unchanged.

@@ -71,6 +71,7 @@ struct StudySpec {
   double time_step_safety = 0.2;  ///< [-]
   double skin = 0.0;              ///< [m]; 0 = r_min / 4
   int threads = 1;                ///< threads inside one realisation
+  double max_overlap = 0.25;      ///< the overlap guard: fraction of the smaller radius (0, 1] [-]
 
   std::vector<SweepParameter> sweep;
   std::optional<StoppingRule> stopping;

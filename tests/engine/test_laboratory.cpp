@@ -24,7 +24,8 @@ Laboratory make_lab(CellKind cell, std::size_t n, std::uint64_t seed) {
   spec.sizes.mean = 0.005;
   spec.sizes.relative_sd = 0.2;
   spec.solid_fraction = 0.3;
-  spec.periodic = {cell == CellKind::periodic_lateral, cell == CellKind::periodic_lateral, false};
+  const bool lateral = cell != CellKind::walls;
+  spec.periodic = {lateral, lateral, cell == CellKind::periodic};
   Specimen s = generate_specimen(spec, stream(seed, StreamId::sizes), stream(seed, StreamId::positions),
                                  stream(seed, StreamId::roughness));
   Material m = test::elastic_material(0.5, 0.3);
@@ -37,14 +38,26 @@ Laboratory make_lab(CellKind cell, std::size_t n, std::uint64_t seed) {
 }  // namespace
 
 TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[laboratory][isotropic]") {
-  const CellKind cell = GENERATE(CellKind::walls, CellKind::periodic_lateral);
+  const CellKind cell = GENERATE(CellKind::walls, CellKind::periodic_lateral, CellKind::periodic);
   Laboratory lab = make_lab(cell, 400, 3);
   IsotropicSpec iso;
   iso.pressure = 1e5;
   iso.friction = 0.1;  // preparation friction differs from the test's 0.3
   LabRecord last;
+  const Vec3 length0 = sample_box(lab.simulation().state()).length;
+  const double t0 = lab.simulation().time();
   const StageSummary s = lab.isotropic(iso, [&](const LabRecord& r) { last = r; });
   INFO("cell " << static_cast<int>(cell) << ", steps " << s.steps);
+  // The quasi-static cap: no axis shortened faster than edot_max = I_max / (d sqrt(rho / p0)),
+  // measured from the lengths alone: ln(L0 / L) <= edot_max t.
+  const double rho = lab.simulation().materials()[0].density;
+  const double edot_max = iso.max_inertial_number / (lab.mean_diameter() * std::sqrt(rho / iso.pressure));
+  const Vec3 length = sample_box(lab.simulation().state()).length;
+  for (int q = 0; q < 3; ++q)
+    CHECK(std::log(length0[q] / length[q]) <= edot_max * (lab.simulation().time() - t0) * (1.0 + 1e-6));
+  CHECK(s.max_inertial_number <= iso.max_inertial_number * (1.0 + 1e-6));
+  CHECK(s.max_inertial_number > 0.5 * iso.max_inertial_number);  // the cap is what limits the preparation
+  CHECK(s.quasi_static);
   CHECK(last.stage == "isotropic");
   const Mat3 c = last.stress_contacts;
   for (int q = 0; q < 3; ++q) CHECK(c(q, q) == Approx(1e5).epsilon(0.01));
@@ -62,11 +75,13 @@ TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[la
 }
 
 TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "[laboratory][oedometer]") {
-  Laboratory lab = make_lab(CellKind::periodic_lateral, 400, 5);
+  const CellKind cell = GENERATE(CellKind::periodic_lateral, CellKind::periodic, CellKind::walls);
+  INFO("cell " << static_cast<int>(cell));
+  Laboratory lab = make_lab(cell, 400, 5);
   IsotropicSpec iso;
   iso.pressure = 1e5;
   lab.isotropic(iso, {});
-  const Vec3 lateral = lab.simulation().domain().length;
+  const Vec3 lateral = sample_box(lab.simulation().state()).length;
   LoadingSpec load;
   load.final_strain = 0.02;
   load.record_every = 0.005;
@@ -86,15 +101,18 @@ TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "
   for (std::size_t i = 0; i < records.size(); ++i) {
     CHECK(records[i].nominal_strain == Approx(0.005 * (i + 1)).margin(1e-12));
     CHECK(records[i].axial_strain == Approx(records[i].nominal_strain).epsilon(1e-3));
-    CHECK(-std::log(1.0 - records[i].axial_strain) == Approx(rate * (records[i].time - t0)).epsilon(1e-6));
+    if (i + 1 < records.size())  // the last step lands on the final strain
+      CHECK(-std::log(1.0 - records[i].axial_strain) == Approx(rate * (records[i].time - t0)).epsilon(1e-6));
+    else
+      CHECK(records[i].axial_strain == Approx(load.final_strain).margin(1e-12));
     // The inertial number from the true rate: I = rate d sqrt(rho / p) with the record's p.
     const double p = records[i].stress_contacts.trace() / 3.0;
     CHECK(records[i].inertial_number == Approx(rate * lab.mean_diameter() * std::sqrt(rho / p)).epsilon(1e-5));
   }
   // ... and the rate is the one at which I equals the limit at the start of the stage.
   CHECK(records.front().inertial_number == Approx(1e-3).epsilon(0.2));
-  CHECK(lab.simulation().domain().length[0] == lateral[0]);  // lateral strain exactly zero
-  CHECK(lab.simulation().domain().length[1] == lateral[1]);
+  CHECK(sample_box(lab.simulation().state()).length[0] == lateral[0]);  // lateral strain exactly zero
+  CHECK(sample_box(lab.simulation().state()).length[1] == lateral[1]);
   // 1D consolidation: the volumetric strain equals the axial strain.
   CHECK(records.back().volumetric_strain == Approx(records.back().axial_strain).epsilon(1e-9));
   CHECK(records.back().stress_contacts(2, 2) > 1e5);  // it loads
@@ -102,7 +120,9 @@ TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "
 }
 
 TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[laboratory][triaxial]") {
-  Laboratory lab = make_lab(CellKind::walls, 400, 7);
+  const CellKind cell = GENERATE(CellKind::walls, CellKind::periodic);
+  INFO("cell " << static_cast<int>(cell));
+  Laboratory lab = make_lab(cell, 400, 7);
   IsotropicSpec iso;
   iso.pressure = 1e5;
   lab.isotropic(iso, {});
@@ -114,11 +134,15 @@ TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[l
   std::vector<LabRecord> records;
   lab.triaxial(load, [&](const LabRecord& r) { records.push_back(r); });
   REQUIRE(records.size() == 10);
+  // The lateral boundary stress: the walls', or Love-Weber on the periodic lateral axes.
+  const bool walls = cell == CellKind::walls;
   for (const LabRecord& r : records) {
-    CHECK(r.stress_walls(0, 0) == Approx(1e5).epsilon(0.01));
-    CHECK(r.stress_walls(1, 1) == Approx(1e5).epsilon(0.01));
+    const Mat3& lateral = walls ? r.stress_walls : r.stress_contacts;
+    CHECK(lateral(0, 0) == Approx(1e5).epsilon(0.01));
+    CHECK(lateral(1, 1) == Approx(1e5).epsilon(0.01));
+    CHECK(r.axial_strain == Approx(r.nominal_strain).epsilon(1e-3));
   }
-  CHECK(records.back().stress_walls(2, 2) > 1.1e5);  // deviatoric load builds up
+  CHECK(records.back().stress_contacts(2, 2) > 1.1e5);  // deviatoric load builds up
 }
 
 TEST_CASE("FCC lattice: porosity and stress exactly", "[laboratory][measure]") {
@@ -166,9 +190,21 @@ TEST_CASE("Laboratory bad input", "[laboratory][input]") {
   IsotropicSpec iso;
   iso.pressure = -1.0;
   CHECK_THROWS_WITH(lab.isotropic(iso, {}), "stages/isotropic/pressure: must be > 0 Pa (got -1)");
+  iso.pressure = 1e5;
+  iso.max_inertial_number = 0.0;
+  CHECK_THROWS_WITH(lab.isotropic(iso, {}), "stages/isotropic/max_inertial_number: must be > 0 (got 0)");
+  CHECK_THROWS_WITH(lab.set_max_overlap(0.0),
+                    "simulation/max_overlap: must be in (0, 1], a fraction of the smaller radius (got 0)");
+  CHECK_THROWS_WITH(lab.set_max_overlap(1.01),
+                    "simulation/max_overlap: must be in (0, 1], a fraction of the smaller radius (got 1.01)");
   LoadingSpec load;
+  load.final_axial_stress = -1.0;
+  CHECK_THROWS_WITH(lab.oedometer(load, {}), "stages/oedometer/final_axial_stress: must be >= 0 Pa (got -1)");
+  load.final_axial_stress.reset();
+  load.final_strain = 0.0;  // the start
   CHECK_THROWS_WITH(lab.oedometer(load, {}),
-                    "stages/oedometer: needs the periodic-lateral cell (fixed lateral lengths, walls top and bottom)");
+                    "stages/oedometer/final_strain: equals the strain the stage starts from (0); final_strain is "
+                    "cumulative since the first loading stage");
   load.confining = -5.0;
   CHECK_THROWS_WITH(lab.triaxial(load, {}), "stages/triaxial/confining: must be > 0 Pa (got -5)");
 }
@@ -190,4 +226,147 @@ TEST_CASE("A stage fails on excessive overlap", "[laboratory][failure]") {
   iso.pressure = 1e6;
   CHECK_THROWS_AS(lab.isotropic(iso, {}), RunFailure);
   CHECK_THROWS_WITH(lab.isotropic(iso, {}), Catch::StartsWith("isotropic: excessive overlap"));
+}
+
+namespace {
+
+// Largest overlap / smaller radius by brute force over all sphere pairs (minimum image), from the
+// positions alone: independent of the contact set the laboratory reads.
+double brute_force_overlap(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double gap = sim.domain().minimum_image(p.position[i] - p.position[j]).norm();
+      const double d = p.radius[i] + p.radius[j] - gap;
+      if (d > 0.0) worst = std::max(worst, d / std::min(p.radius[i], p.radius[j]));
+    }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("The overlap guard: records' max_overlap by brute force, the peak, and the chosen limit",
+          "[laboratory][failure]") {
+  Laboratory lab = make_lab(CellKind::periodic, 300, 11);
+  IsotropicSpec iso;
+  iso.pressure = 1e5;
+  std::vector<double> at_records, brute;
+  auto sink = [&](const LabRecord& r) {
+    at_records.push_back(r.max_overlap);
+    brute.push_back(brute_force_overlap(lab.simulation()));
+  };
+  lab.isotropic(iso, sink);
+  LoadingSpec load;
+  load.final_strain = 0.02;
+  load.record_every = 0.005;
+  lab.oedometer(load, sink);
+  REQUIRE(at_records.size() == 5);
+  for (std::size_t i = 0; i < at_records.size(); ++i) {
+    CHECK(at_records[i] == Approx(brute[i]).epsilon(1e-9));
+    CHECK(lab.peak_overlap() >= at_records[i]);
+  }
+  CHECK(at_records.back() > at_records.front());  // loading raises the overlaps
+  // A guard below what the test needs ends it, naming the limit.
+  Laboratory strict = make_lab(CellKind::periodic, 300, 11);
+  strict.set_max_overlap(0.5 * at_records.front());
+  CHECK_THROWS_WITH(strict.isotropic(iso, {}), Catch::Contains("above simulation/max_overlap"));
+  CHECK(strict.peak_overlap() > 0.5 * at_records.front());
+}
+
+TEST_CASE("Load-unload-reload: legs to a strain or a stress, unloading stiffer than loading",
+          "[laboratory][oedometer][cycle]") {
+  const CellKind cell = GENERATE(CellKind::periodic, CellKind::periodic_lateral);
+  INFO("cell " << static_cast<int>(cell));
+  Laboratory lab = make_lab(cell, 400, 13);
+  IsotropicSpec iso;
+  iso.pressure = 1e5;
+  lab.isotropic(iso, {});
+  std::vector<LabRecord> rec;
+  auto sink = [&](const LabRecord& r) { rec.push_back(r); };
+  LoadingSpec load;
+  load.record_every = 0.001;
+  load.final_strain = 0.01;
+  lab.oedometer(load, sink);
+  const std::size_t peak = rec.size() - 1;
+  load.final_strain = 0.008;  // below the start: unloads
+  lab.oedometer(load, sink);
+  const std::size_t low = rec.size() - 1;
+  const double target = rec[peak].stress_contacts(2, 2) * 1.2;
+  load.final_axial_stress = target;  // reload to 1.2 x the peak stress
+  lab.oedometer(load, sink);
+  // Legs: 10 records up, 2 down, then up to the stress on the grid (multiples of record_every).
+  REQUIRE(peak == 9);
+  REQUIRE(low == 11);
+  CHECK(rec[10].nominal_strain == Approx(0.009).margin(1e-12));
+  CHECK(rec[11].nominal_strain == Approx(0.008).margin(1e-12));
+  for (std::size_t i = 10; i <= low; ++i) {
+    CHECK(rec[i].stage_index == 2);
+    CHECK(rec[i].axial_strain == Approx(rec[i].nominal_strain).epsilon(2e-3));
+    CHECK(rec[i].stress_contacts(2, 2) < rec[i - 1].stress_contacts(2, 2));  // unloading
+  }
+  for (std::size_t i = low + 1; i + 1 < rec.size(); ++i) {
+    CHECK(rec[i].stage_index == 3);
+    const double grid = rec[i].nominal_strain / 0.001;
+    CHECK(grid == Approx(std::round(grid)).margin(1e-9));
+  }
+  // The stress leg ends once the axial stress reaches its target (within one check's travel).
+  const LabRecord& end = rec.back();
+  CHECK(end.stage_index == 3);
+  CHECK(end.nominal_strain == end.axial_strain);
+  const double axial_end = cell == CellKind::periodic ? end.stress_contacts(2, 2) : end.stress_walls(2, 2);
+  CHECK(axial_end >= target);
+  CHECK(axial_end == Approx(target).epsilon(0.01));
+  // Unloading is stiffer than loading at the same stress: the unloading secant modulus against the
+  // loading tangent modulus where loading passed the same stresses.
+  auto sz = [&](std::size_t i) { return rec[i].stress_contacts(2, 2); };
+  auto ez = [&](std::size_t i) { return rec[i].axial_strain; };
+  const double unloading = (sz(peak) - sz(low)) / (ez(peak) - ez(low));
+  std::size_t j = 1;
+  while (j < peak && sz(j) < sz(low)) ++j;  // the loading interval that covers sigma(low) .. sigma(peak)
+  const double loading = (sz(peak) - sz(j - 1)) / (ez(peak) - ez(j - 1));
+  INFO("unloading " << unloading << " Pa, loading " << loading << " Pa");
+  CHECK(unloading > 1.5 * loading);
+}
+
+TEST_CASE("A small cycle of a frictionless FCC lattice returns to its start", "[laboratory][cycle]") {
+  // Every sphere of a perfect lattice has the same neighbourhood: the deformation stays affine and
+  // elastic, so a cycle of 1e-4 axial strain must come back to the start state.
+  const double r = 0.005, d = 2e-6;
+  const int n = 3;
+  const double a = (2.0 * r - d) * std::sqrt(2.0);
+  Specimen sp;
+  const Vec3 basis[4] = {Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5), Vec3(0, 0.5, 0.5)};
+  Index id = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        for (const Vec3& b : basis) sp.particles.add(id++, a * (Vec3(i, j, k) + b + Vec3(0.25, 0.25, 0.25)), r, 2650.0);
+  sp.box_hi = Vec3::Constant(n * a);
+  Material m = test::elastic_material(0.5, 0.0);  // frictionless
+  m.youngs_modulus = 1e9;
+  Laboratory lab(std::move(sp), CellKind::periodic, {m, m}, 1, ContactModel{}, SimulationConfig{});
+  const Mat3 s0 = contact_stress(lab.simulation().state());
+  std::vector<Vec3> x0(lab.simulation().particles().size());  // by id (the engine reorders spheres)
+  for (std::size_t i = 0; i < x0.size(); ++i)
+    x0[lab.simulation().particles().id[i]] = lab.simulation().particles().position[i];
+  LoadingSpec load;
+  load.record_every = 5e-5;
+  load.final_strain = 1e-4;
+  std::vector<LabRecord> rec;
+  lab.oedometer(load, [&](const LabRecord& x) { rec.push_back(x); });
+  CHECK(rec.back().stress_contacts(2, 2) > 1.01 * s0(2, 2));  // it loaded
+  load.final_strain = 0.0;
+  lab.oedometer(load, [&](const LabRecord& x) { rec.push_back(x); });
+  lab.simulation().run(200);  // settle at the start strain
+  const Mat3 s1 = contact_stress(lab.simulation().state());
+  CHECK((s1 - s0).norm() <= 1e-6 * s0.norm());
+  CHECK(sample_box(lab.simulation().state()).length[2] == Approx(n * a).epsilon(1e-9));
+  double moved = 0.0;
+  for (std::size_t i = 0; i < x0.size(); ++i) {
+    const std::size_t k = lab.simulation().find(static_cast<Index>(i));
+    moved = std::max(moved,
+                     lab.simulation().domain().minimum_image(lab.simulation().particles().position[k] - x0[i]).norm());
+  }
+  CHECK(moved <= 1e-6 * r);
 }

@@ -138,9 +138,10 @@ TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig
   CHECK(j["cases"][0]["stage"] == 2);
   CHECK(j["cases"][0]["points"].size() == 2);
   test::expect_bad_input("bands --db " + db + " --quantity porosity --stage 3", "--stage: must be in [0, 2]");
-  // A later stage must go beyond the previous one (cumulative final_strain).
+  // A later leg must move (cumulative final_strain; below the previous one it unloads).
   doc["stages"][2]["final_strain"] = 0.01;
-  test::expect_bad_input("validate " + write_study(doc, "not_beyond"), "/stages/2/final_strain: must exceed 0.01");
+  test::expect_bad_input("validate " + write_study(doc, "not_beyond"),
+                         "/stages/2/final_strain: equals 0.01, where the loading leg before it ends");
 }
 
 TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band", "[ensemble][stats][slow]") {
@@ -261,9 +262,11 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
 }
 
 TEST_CASE("The scalar names are those a realisation stores", "[ensemble][stats]") {
-  LabRecord r;
+  RealisationResult result;
+  result.records = {LabRecord{}, LabRecord{}};
+  result.stages = {StageSummary{}};
   std::vector<std::string> names;
-  for (const auto& [name, value] : realisation_scalars({r, r})) names.push_back(name);
+  for (const auto& [name, value] : realisation_scalars(result)) names.push_back(name);
   CHECK(names == scalar_names());
 }
 
