@@ -34,8 +34,12 @@ const char* to_string(BandKind k) {
 }
 
 double BandBlock::max_half_width() const {
+  // Lone points (n < 2: the ends of stress-ended legs, one realisation each) do not count once
+  // other points have a band.
+  const bool lone_only = std::none_of(points.begin(), points.end(), [](const BandPoint& p) { return p.n >= 2; });
   double w = 0.0;
   for (const BandPoint& p : points) {
+    if (p.n < 2 && !lone_only) continue;
     if (std::isnan(p.lower)) return kUndefined;
     w = std::max(w, 0.5 * (p.upper - p.lower));
   }
@@ -101,7 +105,41 @@ std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quanti
   return out;
 }
 
+namespace {
+
+BandBlock band_of_points(const CurveBlock& curve, BandKind kind, double level);
+
+}  // namespace
+
+// Points that only one realisation reached (the end of a leg that stops at a stress sits at that
+// realisation's own strain) keep undefined intervals and stay out of the band's critical value,
+// so that they do not void the band of the points every realisation shares.
 BandBlock band_of(const CurveBlock& curve, BandKind kind, double level) {
+  CurveBlock shared = curve, lone = curve;
+  shared.x.clear();
+  shared.values.clear();
+  lone.x.clear();
+  lone.values.clear();
+  for (std::size_t j = 0; j < curve.x.size(); ++j) {
+    CurveBlock& to = curve.values[j].size() >= 2 ? shared : lone;
+    to.x.push_back(curve.x[j]);
+    to.values.push_back(curve.values[j]);
+  }
+  if (shared.x.empty() || lone.x.empty()) return band_of_points(curve, kind, level);
+  BandBlock out = band_of_points(shared, kind, level);
+  for (std::size_t j = 0; j < lone.x.size(); ++j) {
+    std::vector<double> v;
+    for (const auto& [r, value] : lone.values[j]) v.push_back(value);
+    const SampleStats st = sample_stats(v, level);
+    out.points.push_back({lone.x[j], st.n, st.mean, kUndefined, kUndefined, kUndefined});
+  }
+  std::sort(out.points.begin(), out.points.end(), [](const BandPoint& a, const BandPoint& b) { return a.x < b.x; });
+  return out;
+}
+
+namespace {
+
+BandBlock band_of_points(const CurveBlock& curve, BandKind kind, double level) {
   BandBlock out;
   out.case_index = curve.case_index;
   out.stage = curve.stage;
@@ -177,6 +215,8 @@ BandBlock band_of(const CurveBlock& curve, BandKind kind, double level) {
   return out;
 }
 
+}  // namespace
+
 BandSet compute_bands(const std::string& db_path, const std::string& quantity, double level, BandKind kind,
                       std::optional<int> stage) {
   check_record_quantity(quantity);
@@ -208,10 +248,16 @@ std::vector<std::string> band_warnings(const BandSet& bands) {
                     std::to_string(info.done) +
                     " done ones, and failures can bias it (sdem summary lists their reasons)");
   for (const BandBlock& b : bands.blocks) {
-    const bool single = std::any_of(b.points.begin(), b.points.end(), [](const BandPoint& p) { return p.n < 2; });
-    if (single)
-      out.push_back("case " + std::to_string(b.case_index) + " stage " + std::to_string(b.stage) +
+    const auto lone = std::count_if(b.points.begin(), b.points.end(), [](const BandPoint& p) { return p.n < 2; });
+    if (lone == 0) continue;
+    const std::string block = "case " + std::to_string(b.case_index) + " stage " + std::to_string(b.stage);
+    if (static_cast<std::size_t>(lone) == b.points.size())
+      out.push_back(block +
                     ": one realisation only: intervals are undefined (empty in CSV, null in JSON); run at least 2");
+    else  // the ends of a leg that stops at a stress: each realisation's own strain
+      out.push_back(block + ": " + std::to_string(lone) +
+                    " point(s) with one realisation (where a leg ending at a stress stopped): intervals undefined "
+                    "there, the band holds the other points");
   }
   return out;
 }

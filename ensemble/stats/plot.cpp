@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
@@ -35,14 +36,27 @@ std::string band_plot_data(const BandSet& bands) {
   for (const auto& [c, blocks] : by_case) {
     if (!first) d << "\n\n";
     first = false;
-    for (const BandBlock* b : blocks)
-      for (const BandPoint& p : b->points) {
-        d << p.x << ' ' << p.mean << ' ';
-        if (std::isnan(p.lower))
+    // One curve per case through its stages, each leg in its direction of travel: a leg that
+    // lies below where the curve stands unloads and is drawn from its highest x down. Lone points
+    // (n = 1 in a block with a band: where a stress-ended leg stopped, one realisation each) are
+    // left out of the mean line.
+    double at = -std::numeric_limits<double>::infinity();
+    for (const BandBlock* b : blocks) {
+      const bool shared = std::any_of(b->points.begin(), b->points.end(), [](const BandPoint& p) { return p.n >= 2; });
+      std::vector<const BandPoint*> leg;
+      for (const BandPoint& p : b->points)
+        if (p.n >= 2 || !shared) leg.push_back(&p);
+      if (leg.empty()) continue;
+      if (leg.size() > 1 && leg.back()->x <= at + 1e-12) std::reverse(leg.begin(), leg.end());
+      for (const BandPoint* p : leg) {
+        d << p->x << ' ' << p->mean << ' ';
+        if (std::isnan(p->lower))
           d << "NaN NaN\n";
         else
-          d << p.lower << ' ' << p.upper << '\n';
+          d << p->lower << ' ' << p->upper << '\n';
       }
+      at = leg.back()->x;
+    }
   }
   return d.str();
 }

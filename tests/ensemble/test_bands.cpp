@@ -420,3 +420,52 @@ TEST_CASE("sdem plan: the realisations a target needs, against a direct search",
   }
   test::expect_bad_input("plan --db " + db + " --quantity porosity", "give --half-width H or --relative-half-width R");
 }
+
+TEST_CASE("A lone point (the end of a stress-ended leg) leaves the shared points' band as it is",
+          "[ensemble][stats][stages]") {
+  CurveBlock shared;
+  shared.x = {0.001, 0.002, 0.003};
+  shared.values = {{{0, 1.0}, {1, 1.3}, {2, 0.8}}, {{0, 2.0}, {1, 2.1}, {2, 1.7}}, {{0, 3.2}, {1, 2.9}, {2, 3.0}}};
+  CurveBlock with = shared;
+  with.x.insert(with.x.begin() + 2, 0.0027);  // replicate 1 stopped here
+  with.values.insert(with.values.begin() + 2, {{1, 2.6}});
+  for (BandKind kind : {BandKind::mean, BandKind::prediction, BandKind::simultaneous}) {
+    const BandBlock a = band_of(shared, kind, 0.95), b = band_of(with, kind, 0.95);
+    INFO(to_string(kind));
+    CHECK(b.method == a.method);
+    CHECK(b.critical_value == a.critical_value);
+    REQUIRE(b.points.size() == 4);
+    for (std::size_t i = 0, j = 0; i < b.points.size(); ++i) {
+      if (b.points[i].x == 0.0027) {
+        CHECK(b.points[i].n == 1);
+        CHECK(b.points[i].mean == 2.6);
+        CHECK(std::isnan(b.points[i].lower));
+        continue;
+      }
+      CHECK(b.points[i].lower == a.points[j].lower);
+      CHECK(b.points[i].upper == a.points[j].upper);
+      ++j;
+    }
+    CHECK(b.max_half_width() == a.max_half_width());
+    CHECK(std::isfinite(b.max_half_width()));
+  }
+}
+
+TEST_CASE("A load-unload-reload cycle plots as one curve, each leg in its direction", "[ensemble][stats][stages]") {
+  auto block = [](int stage, std::vector<std::pair<double, std::size_t>> xn) {
+    BandBlock b;
+    b.stage = stage;
+    for (const auto& [x, n] : xn) b.points.push_back({x, n, 10.0 * x, 0.1, 10.0 * x - 0.1, 10.0 * x + 0.1});
+    return b;
+  };
+  BandSet set;
+  set.quantity = "axial_stress";
+  set.blocks = {block(0, {{0.0, 3}}), block(1, {{0.01, 3}, {0.02, 3}}),
+                block(2, {{0.004, 1}, {0.005, 3}, {0.01, 3}, {0.015, 3}}),  // unloads to a stress: one lone end
+                block(3, {{0.01, 3}, {0.02, 3}, {0.03, 3}})};
+  std::istringstream data(band_plot_data(set));
+  std::vector<double> xs;
+  for (std::string line; std::getline(data, line);)
+    if (!line.empty()) xs.push_back(std::stod(line));
+  CHECK(xs == std::vector<double>{0.0, 0.01, 0.02, 0.015, 0.01, 0.005, 0.01, 0.02, 0.03});
+}
