@@ -281,6 +281,9 @@ double default_rate(const LoadingSpec& spec, double mean_diameter, double densit
 
 // A stress-ended leg may travel at most this axial strain before it fails [-].
 constexpr double kMaxStressLegStrain = 0.5;
+// The slowest an unloading leg at the default rate gets, against its start rate [-]: I stays at
+// the limit down to a mean stress of 1 % of the leg's start.
+constexpr double kMinUnloadingRate = 0.1;
 
 }  // namespace
 
@@ -319,7 +322,8 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   sim.set_local_damping(spec.local_damping);
   const double p = std::max(sample_stress().trace() / 3.0, 1.0);
   const bool true_rate = !(spec.axial_strain_rate > 0.0);
-  const double rate = default_rate(spec, mean_diameter_, density_, p);
+  const double rate0 = default_rate(spec, mean_diameter_, density_, p);
+  double rate = rate0;
   // dir = +1 loads (compresses), -1 unloads.
   const double dir = by_stress ? (*spec.final_axial_stress >= axis_stress(2) ? 1.0 : -1.0)
                                : (spec.final_strain > start_strain ? 1.0 : -1.0);
@@ -351,8 +355,10 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   std::uint64_t total = 0;
   if (!by_stress) {
     // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
-    const double duration = true_rate ? std::abs(std::log((1.0 - start_strain) / (1.0 - spec.final_strain))) / rate
-                                      : std::abs(spec.final_strain - start_strain) / rate;
+    // (An unloading leg at the default rate may slow down to kMinUnloadingRate x its start rate.)
+    const double slowest = true_rate && dir < 0 ? kMinUnloadingRate * rate0 : rate0;
+    const double duration = true_rate ? std::abs(std::log((1.0 - start_strain) / (1.0 - spec.final_strain))) / slowest
+                                      : std::abs(spec.final_strain - start_strain) / slowest;
     const double steps_needed = std::ceil(duration / sim.time_step());
     if (!(steps_needed < 1e12))
       throw InputError("stages/" + stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
@@ -374,6 +380,12 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   const std::uint64_t stress_every = walled(2) ? 1 : 10;
   double e = strain();
   for (std::uint64_t s = 0;; ++s) {
+    // Unloading at the default rate: as the stress drops, the rate follows I = max_inertial_number
+    // from the current mean stress (every 100 steps), down to kMinUnloadingRate x the start rate.
+    if (true_rate && dir < 0 && s % 100 == 0 && s > 0) {
+      const double p_now = std::max(sample_stress().trace() / 3.0, 1.0);
+      rate = std::max(kMinUnloadingRate * rate0, std::min(rate, default_rate(spec, mean_diameter_, density_, p_now)));
+    }
     drive();
     step(stage, out);
     e = strain();

@@ -331,17 +331,18 @@ int run(int argc, char** argv) {
         throw InputError("--replicate: must be in [0, " + std::to_string(replicates - 1) + "]");
       std::printf("%s: case %d %s, replicate %d\n", run_path.c_str(), run_case,
                   cases[run_case].parameters.dump().c_str(), run_replicate);
-      std::printf("%-10s %8s %9s %9s %11s %11s %11s %8s %6s %6s %6s %6s %9s\n", "stage", "eps_a", "eps_a_act", "eps_v",
-                  "s_xx[Pa]", "s_yy[Pa]", "s_zz[Pa]", "porosity", "Z", "I", "II", "III", "inertial");
+      std::printf("%-10s %8s %9s %9s %11s %11s %11s %8s %6s %6s %6s %6s %9s %7s\n", "stage", "eps_a", "eps_a_act",
+                  "eps_v", "s_xx[Pa]", "s_yy[Pa]", "s_zz[Pa]", "porosity", "Z", "I", "II", "III", "inertial",
+                  "overlap");
       const RealisationResult res =
           run_realisation(cases[run_case].spec, spec.seed, run_case, run_replicate, [](const LabRecord& x) {
-            std::printf("%-10s %8.4f %9.5f %9.5f %11.4g %11.4g %11.4g %8.4f %6.3f %6.3f %6.3f %6.3f %9.2e\n",
+            std::printf("%-10s %8.4f %9.5f %9.5f %11.4g %11.4g %11.4g %8.4f %6.3f %6.3f %6.3f %6.3f %9.2e %7.4f\n",
                         x.stage.c_str(), x.nominal_strain, x.axial_strain, x.volumetric_strain, x.stress_contacts(0, 0),
                         x.stress_contacts(1, 1), x.stress_contacts(2, 2), x.porosity, x.coordination.mean,
-                        x.cases.share[0], x.cases.share[1], x.cases.share[2], x.inertial_number);
+                        x.cases.share[0], x.cases.share[1], x.cases.share[2], x.inertial_number, x.max_overlap);
             std::fflush(stdout);
           });
-      std::printf("done in %.1f s\n", res.seconds);
+      std::printf("done in %.1f s; peak overlap %.4f of the smaller radius\n", res.seconds, res.peak_overlap);
       if (!csv_path.empty()) {
         const std::string tmp = csv_path + ".part";
         std::ofstream out(tmp);
@@ -349,7 +350,8 @@ int run(int argc, char** argv) {
                "syz,"
                "porosity,coordination,mechanical_coordination,active_coordination,case_I_share,case_II_share,case_III_"
                "share,"
-               "case_I_force,case_II_force,case_III_force,unbalanced,kinetic_energy,inertial_number,step,time\n";
+               "case_I_force,case_II_force,case_III_force,unbalanced,kinetic_energy,inertial_number,max_overlap,step,"
+               "time\n";
         out.precision(10);
         for (const LabRecord& x : res.records) {
           const Mat3& c = x.stress_contacts;
@@ -361,7 +363,7 @@ int run(int argc, char** argv) {
               << x.cases.share[0] << ',' << x.cases.share[1] << ',' << x.cases.share[2] << ','
               << x.cases.mean_normal_force[0] << ',' << x.cases.mean_normal_force[1] << ','
               << x.cases.mean_normal_force[2] << ',' << x.unbalanced << ',' << x.kinetic_energy << ','
-              << x.inertial_number << ',' << x.step << ',' << x.time << '\n';
+              << x.inertial_number << ',' << x.max_overlap << ',' << x.step << ',' << x.time << '\n';
         }
         out.close();
         if (!out) {

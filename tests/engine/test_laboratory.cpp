@@ -290,7 +290,9 @@ TEST_CASE("Load-unload-reload: legs to a strain or a stress, unloading stiffer t
   lab.oedometer(load, sink);
   const std::size_t peak = rec.size() - 1;
   load.final_strain = 0.008;  // below the start: unloads
-  lab.oedometer(load, sink);
+  const StageSummary unload = lab.oedometer(load, sink);
+  // As the stress drops the default rate slows down: I stays at the limit (checked every 100 steps).
+  CHECK(unload.max_inertial_number <= 1.02e-3);
   const std::size_t low = rec.size() - 1;
   const double target = rec[peak].stress_contacts(2, 2) * 1.2;
   load.final_axial_stress = target;  // reload to 1.2 x the peak stress
