@@ -323,7 +323,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   const double p = std::max(sample_stress().trace() / 3.0, 1.0);
   const bool true_rate = !(spec.axial_strain_rate > 0.0);
   const double rate0 = default_rate(spec, mean_diameter_, density_, p);
-  double rate = rate0;
+  double rate = rate0, p_last = p;
   // dir = +1 loads (compresses), -1 unloads.
   const double dir = by_stress ? (*spec.final_axial_stress >= axis_stress(2) ? 1.0 : -1.0)
                                : (spec.final_strain > start_strain ? 1.0 : -1.0);
@@ -382,9 +382,13 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   for (std::uint64_t s = 0;; ++s) {
     // Unloading at the default rate: as the stress drops, the rate follows I = max_inertial_number
     // from the current mean stress (every 100 steps), down to kMinUnloadingRate x the start rate.
+    // The stress of the next check is extrapolated from the last two (p_now^2 / p_last), so that
+    // I stays below the limit until then.
     if (true_rate && dir < 0 && s % 100 == 0 && s > 0) {
       const double p_now = std::max(sample_stress().trace() / 3.0, 1.0);
-      rate = std::max(kMinUnloadingRate * rate0, std::min(rate, default_rate(spec, mean_diameter_, density_, p_now)));
+      const double p_next = std::min(p_now, p_now * p_now / p_last);
+      p_last = p_now;
+      rate = std::max(kMinUnloadingRate * rate0, std::min(rate, default_rate(spec, mean_diameter_, density_, p_next)));
     }
     drive();
     step(stage, out);

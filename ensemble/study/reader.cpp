@@ -824,7 +824,23 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
       doc[ptr] = value;
       sc.parameters[p.path] = value;
     }
-    for (const auto& [target, source] : links) doc[json::json_pointer(target)] = doc[json::json_pointer(source)];
+    bool linked = true;
+    for (const auto& [target, source] : links) {
+      // A sweep of a parent (e.g. "/material" as a whole) may leave a case without the key.
+      const json::json_pointer t(target), s(source);
+      if (!doc.contains(s) || !doc.contains(t)) {
+        errors.push_back("case " + std::to_string(c) + " " + sc.parameters.dump() + ": /links/" +
+                         escape_pointer_token(target) + ": \"" + (doc.contains(s) ? target : source) +
+                         "\" names no key in this case (the sweep replaced a part of the study that holds it)");
+        linked = false;
+        break;
+      }
+      doc[t] = doc[s];
+    }
+    if (!linked) {
+      cases.push_back(std::move(sc));
+      continue;
+    }
     std::vector<std::string> case_errors;
     sc.spec = parse_study(doc, case_errors);
     for (const std::string& e : case_errors)

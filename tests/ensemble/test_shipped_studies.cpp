@@ -31,12 +31,12 @@ std::string temp(const std::string& name) {
 
 // A reduced copy: fewer spheres, one realisation, quasi-static rates at I = 1e-2 instead of the
 // shipped 1e-3 (ten times fewer steps). Guard, strains, stresses, materials and sweep as shipped.
-std::string reduced(const std::string& name, int count) {
+std::string reduced(const std::string& name, int count, const std::string& db) {
   json doc = load(studies() / (name + ".json"));
   doc["particles"]["count"] = count;
   doc["realisations"] = 1;
   doc.erase("stopping");
-  doc["database"] = temp(name + ".db");
+  doc["database"] = db;
   for (json& stage : doc["stages"]) stage["max_inertial_number"] = 1e-2;
   const std::string path = temp(name + ".json");
   std::ofstream(path) << doc.dump(2);
@@ -67,11 +67,12 @@ TEST_CASE("The paper's and the element-test studies, reduced, run every case to 
                                                                {"modulus-sweep", 300}}));
   INFO(name);
   const json shipped = load(studies() / (name + ".json"));
-  const std::string study = reduced(name, count);
+  const std::string path = temp(name + ".db");
+  const std::string study = reduced(name, count, path);
   const test::CliResult r = test::run_sdem("run " + study + " --quiet");
   INFO(r.out);
   REQUIRE(r.code == 0);
-  auto db = open_results(temp(name + ".db"));
+  auto db = open_results(path);
   sql::Statement cases(*db, "SELECT COUNT(*) FROM cases");
   REQUIRE(cases.step());
   const int n_cases = static_cast<int>(cases.column_int(0));
