@@ -38,6 +38,20 @@ inline double effective_modulus(const Material& m) {
 }
 
 /// Random non-overlapping spheres in a periodic cube of side `box` by sequential placement.
+/// An FCC lattice of 4 n^3 equal spheres of radius r [m] in a cubic periodic cell of side n a,
+/// a = (2 r - overlap) sqrt 2, so that each sphere overlaps its 12 neighbours by `overlap` [m].
+inline Particles fcc_lattice(int n, double r, double overlap, double density) {
+  const double a = (2.0 * r - overlap) * std::sqrt(2.0);  // cubic cell: neighbours at a / sqrt 2
+  const Vec3 basis[4] = {Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5), Vec3(0, 0.5, 0.5)};
+  Particles p;
+  Index id = 0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j)
+      for (int k = 0; k < n; ++k)
+        for (const Vec3& b : basis) p.add(id++, a * (Vec3(i, j, k) + b + Vec3(0.25, 0.25, 0.25)), r, density);
+  return p;
+}
+
 inline Particles random_gas(std::size_t n, double box, double r_min, double r_max, double density, std::uint64_t seed,
                             const Domain& domain) {
   RandomStream rs(seed, 0, 0, StreamId::positions), sizes(seed, 0, 0, StreamId::sizes);

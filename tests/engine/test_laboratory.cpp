@@ -42,7 +42,8 @@ TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[la
   Laboratory lab = make_lab(cell, 400, 3);
   IsotropicSpec iso;
   iso.pressure = 1e5;
-  iso.friction = 0.1;  // preparation friction differs from the test's 0.3
+  iso.friction = 0.1;              // preparation friction differs from the test's 0.3
+  iso.max_inertial_number = 1e-2;  // binding (checked below), and 5x fewer steps than the default
   LabRecord last;
   const Vec3 length0 = sample_box(lab.simulation().state()).length;
   const double t0 = lab.simulation().time();
@@ -80,6 +81,7 @@ TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "
   Laboratory lab = make_lab(cell, 400, 5);
   IsotropicSpec iso;
   iso.pressure = 1e5;
+  iso.max_inertial_number = 0.1;  // the preparation is not under test
   lab.isotropic(iso, {});
   const Vec3 lateral = sample_box(lab.simulation().state()).length;
   LoadingSpec load;
@@ -125,6 +127,7 @@ TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[l
   Laboratory lab = make_lab(cell, 400, 7);
   IsotropicSpec iso;
   iso.pressure = 1e5;
+  iso.max_inertial_number = 0.1;  // the preparation is not under test
   lab.isotropic(iso, {});
   LoadingSpec load;
   load.confining = 1e5;
@@ -152,13 +155,7 @@ TEST_CASE("FCC lattice: porosity and stress exactly", "[laboratory][measure]") {
   const double r = 0.01, d = GENERATE(0.0, 1e-5);
   const int n = 4;
   const double a = (2.0 * r - d) * std::sqrt(2.0);  // cubic cell: neighbours at a / sqrt 2
-  Particles p;
-  const Vec3 basis[4] = {Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5), Vec3(0, 0.5, 0.5)};
-  Index id = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k)
-        for (const Vec3& b : basis) p.add(id++, a * (Vec3(i, j, k) + b + Vec3(0.25, 0.25, 0.25)), r, 2500.0);
+  Particles p = test::fcc_lattice(n, r, d, 2500.0);
   Domain dom;
   dom.periodic = {true, true, true};
   dom.length = Vec3(n * a, n * a, n * a);
@@ -251,6 +248,7 @@ TEST_CASE("The overlap guard: records' max_overlap by brute force, the peak, and
   Laboratory lab = make_lab(CellKind::periodic, 300, 11);
   IsotropicSpec iso;
   iso.pressure = 1e5;
+  iso.max_inertial_number = 0.1;  // the preparation is not under test
   std::vector<double> at_records, brute;
   auto sink = [&](const LabRecord& r) {
     at_records.push_back(r.max_overlap);
@@ -281,6 +279,7 @@ TEST_CASE("Load-unload-reload: legs to a strain or a stress, unloading stiffer t
   Laboratory lab = make_lab(cell, 400, 13);
   IsotropicSpec iso;
   iso.pressure = 1e5;
+  iso.max_inertial_number = 0.1;  // the preparation is not under test
   lab.isotropic(iso, {});
   std::vector<LabRecord> rec;
   auto sink = [&](const LabRecord& r) { rec.push_back(r); };
@@ -338,12 +337,7 @@ TEST_CASE("A small cycle of a frictionless FCC lattice returns to its start", "[
   const int n = 3;
   const double a = (2.0 * r - d) * std::sqrt(2.0);
   Specimen sp;
-  const Vec3 basis[4] = {Vec3(0, 0, 0), Vec3(0.5, 0.5, 0), Vec3(0.5, 0, 0.5), Vec3(0, 0.5, 0.5)};
-  Index id = 0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j)
-      for (int k = 0; k < n; ++k)
-        for (const Vec3& b : basis) sp.particles.add(id++, a * (Vec3(i, j, k) + b + Vec3(0.25, 0.25, 0.25)), r, 2650.0);
+  sp.particles = test::fcc_lattice(n, r, d, 2650.0);
   sp.box_hi = Vec3::Constant(n * a);
   Material m = test::elastic_material(0.5, 0.0);  // frictionless
   m.youngs_modulus = 1e9;
