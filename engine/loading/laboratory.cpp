@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 namespace sdem {
 Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material,
@@ -330,9 +329,8 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   auto strain = [&] { return (height0_ - axis_length(2)) / height0_; };
   for (int q = 0; q < 2; ++q) hold_axis(q);
   // Each step: the axial drive, and the lateral servo's limit (the lateral lengths may change 10x
-  // as fast as the height).
-  // A strain-ended leg lands on its final strain: the step that would pass it moves the axis
-  // exactly there (the length changes by -edot L dt in a step, walls or cell).
+  // as fast as the height). A strain-ended leg lands on its final strain: the step that would pass
+  // it moves the axis exactly there (the length changes by -edot L dt in a step, walls or cell).
   const double final_length = height0_ * (1.0 - spec.final_strain);
   bool landing = false;
   double edot = 0.0;  // the leg's true strain rate, compression + [1/s]
@@ -368,14 +366,13 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   // Grid points grid_origin_ + k record_every beyond the start in the direction of travel, then the end.
   double k = std::floor((start_strain - grid_origin_) / spec.record_every);
   auto grid = [&](double j) { return grid_origin_ + j * spec.record_every; };
-  double next;
   if (dir > 0) {
     while (grid(k) <= start_strain + 1e-12) ++k;
   } else {
     ++k;
     while (grid(k) >= start_strain - 1e-12) --k;
   }
-  next = grid(k);
+  double next = grid(k);
   // Stress-ended legs: walls give sigma_zz every step; on a periodic axis Love-Weber every 10 steps.
   const std::uint64_t stress_every = walled(2) ? 1 : 10;
   double e = strain();
@@ -419,10 +416,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   }
   for (int q = 0; q < 3; ++q) hold_axis(q);
   strain_reached_ = by_stress ? e : spec.final_strain;
-  if (by_stress)
-    grid_origin_ = 0.0;
-  else
-    grid_origin_ = spec.final_strain;
+  grid_origin_ = by_stress ? 0.0 : spec.final_strain;
   out.steps = sim.steps_done() - start;
   out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-9);
   return out;
