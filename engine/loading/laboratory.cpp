@@ -207,6 +207,15 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
       if (m != wall_material_) prep[m].friction = spec.friction;
     sim.set_materials(prep);
   }
+  const StageSummary out = consolidate(spec, "isotropic");
+  if (spec.friction >= 0.0) sim.set_materials(base_materials_);
+  reset_reference();
+  if (sink) sink(record("isotropic", 0.0, 0.0));
+  return out;
+}
+
+StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::string& stage) {
+  Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
   const double size = sample_box(sim.state()).length.maxCoeff();
   const double vmax = spec.max_wall_speed > 0.0 ? spec.max_wall_speed : 1e-4 * size / sim.time_step();
@@ -227,7 +236,7 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
   bool done = false;
   while (sim.steps_done() - start < spec.max_steps) {
     for (std::uint64_t i = 0; i < spec.check_every; ++i) {
-      step("isotropic", out);
+      step(stage, out);
       double edot = 0.0;
       for (int q = 0; q < 3; ++q) {
         edot = std::max(edot, axis_rate(q));
@@ -235,7 +244,7 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
       }
       out.max_inertial_number = std::max(out.max_inertial_number, edot * inertial_scale);
     }
-    check_finite("isotropic");
+    check_finite(stage);
     // The principal stresses of the cell: its axes are the principal directions the boundaries
     // control (wall stresses; Love-Weber sigma_kk on periodic axes). The contact stress may keep
     // a small shear that normal-stress control cannot remove (docs/PHYSICS.md).
@@ -254,16 +263,13 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
   out.steps = sim.steps_done() - start;
   out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-12);
   if (!done) {
-    throw RunFailure("isotropic: not in equilibrium after " + std::to_string(out.steps) +
-                     " steps (largest error of a principal stress " + to_text(100.0 * worst) +
-                     " %, unbalanced force ratio " + to_text(ub) +
+    throw RunFailure(stage + ": not in equilibrium at " + to_text(spec.pressure) + " Pa after " +
+                     std::to_string(out.steps) + " steps (largest error of a principal stress " +
+                     to_text(100.0 * worst) + " %, unbalanced force ratio " + to_text(ub) +
                      "); raise max_steps, max_inertial_number or the wall speed limit");
   }
-  // Hold the cell: walls and cell lengths fixed, friction of the test.
+  // Hold the cell: walls and cell lengths fixed.
   for (int q = 0; q < 3; ++q) hold_axis(q);
-  if (spec.friction >= 0.0) sim.set_materials(base_materials_);
-  reset_reference();
-  if (sink) sink(record("isotropic", 0.0, 0.0));
   return out;
 }
 
@@ -419,6 +425,93 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   grid_origin_ = by_stress ? 0.0 : spec.final_strain;
   out.steps = sim.steps_done() - start;
   out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-9);
+  return out;
+}
+
+void Laboratory::relax(const std::string& stage, double unbalanced, std::uint64_t max_steps, StageSummary& out) {
+  // At least one round of steps at rest: the forces of the last strained step still hold the
+  // viscous part of the cell's affine motion, and a symmetric packing can balance at any speed.
+  constexpr std::uint64_t kEvery = 50;
+  const std::uint64_t start = sim_->steps_done();
+  for (std::uint64_t i = 0; i < kEvery; ++i) step(stage, out);
+  double ub = unbalanced_force_ratio(sim_->state());
+  while (!(ub < unbalanced)) {
+    if (sim_->steps_done() - start >= max_steps)
+      throw RunFailure(stage + ": no equilibrium after " + std::to_string(max_steps) +
+                       " steps (unbalanced force ratio " + to_text(ub) + ", asked below " + to_text(unbalanced) +
+                       "); raise max_steps or unbalanced");
+    for (std::uint64_t i = 0; i < kEvery; ++i) step(stage, out);
+    check_finite(stage);
+    ub = unbalanced_force_ratio(sim_->state());
+  }
+}
+
+void Laboratory::strain_cell(const Vec3& target, std::uint64_t n, const std::string& stage, StageSummary& out) {
+  // d ln L / dt chosen each step so that the lengths land on the target after n steps
+  // (L <- L (1 + rate dt) in the integrator).
+  const double dt = sim_->time_step();
+  for (std::uint64_t i = 0; i < n; ++i) {
+    const Vec3& length = sim_->domain().length;
+    Vec3 rate;
+    for (int q = 0; q < 3; ++q)
+      rate[q] = (std::pow(target[q] / length[q], 1.0 / static_cast<double>(n - i)) - 1.0) / dt;
+    sim_->set_strain_rate(rate);
+    step(stage, out);
+  }
+  sim_->set_strain_rate(Vec3::Zero());
+}
+
+StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& sink) {
+  const std::string stage = "stiffness";
+  if (cell_ != CellKind::periodic)
+    throw InputError("stages/stiffness: needs /specimen/cell \"periodic\" (the probes strain the periodic cell)");
+  if (spec.pressures.size() < 2) throw InputError("stages/stiffness/pressures: give at least 2 pressures");
+  for (std::size_t i = 0; i < spec.pressures.size(); ++i)
+    if (!(spec.pressures[i] > 0.0) || (i > 0 && !(spec.pressures[i] > spec.pressures[i - 1])))
+      throw InputError("stages/stiffness/pressures: must be > 0 Pa and strictly ascending (got " +
+                       to_text(spec.pressures[i]) + " at " + std::to_string(i) + ")");
+  if (!(spec.amplitude > 0.0 && spec.amplitude <= 1e-3))
+    throw InputError("stages/stiffness/amplitude: must be in (0, 1e-3] (got " + to_text(spec.amplitude) + ")");
+  if (!(spec.unbalanced > 0.0)) throw InputError("stages/stiffness/unbalanced: must be > 0");
+  ++stage_index_;
+  StageSummary out;
+  const std::uint64_t start = sim_->steps_done();
+  const double a = spec.amplitude;
+  for (const double pressure : spec.pressures) {
+    IsotropicSpec iso = spec.consolidation;
+    iso.pressure = pressure;
+    const StageSummary c = consolidate(iso, stage);
+    out.max_inertial_number = std::max(out.max_inertial_number, c.max_inertial_number);
+    out.peak_overlap = std::max(out.peak_overlap, c.peak_overlap);
+    sim_->set_local_damping(spec.local_damping);
+    relax(stage, spec.unbalanced, spec.max_steps, out);
+    LabRecord r = record(stage, pressure, 0.0);
+    const Vec3 base = sim_->domain().length;
+    // Two-sided increments of strain e (compression +): the stress at +e and at -e, each from
+    // equilibrium, and the strains the cell reached.
+    auto probe = [&](const Vec3& e, Mat3 sigma[2], Vec3 strain[2]) {
+      for (int side = 0; side < 2; ++side) {
+        const double sign = side == 0 ? 1.0 : -1.0;
+        strain_cell(base.cwiseProduct(Vec3::Ones() - sign * e), spec.apply_steps, stage, out);
+        relax(stage, spec.unbalanced, spec.max_steps, out);
+        sigma[side] = sample_stress();
+        strain[side] = -(sim_->domain().length - base).cwiseQuotient(base);
+        strain_cell(base, spec.apply_steps, stage, out);
+        relax(stage, spec.unbalanced, spec.max_steps, out);
+      }
+    };
+    Mat3 s[2];
+    Vec3 e[2];
+    probe(Vec3(a, a, a), s, e);  // volumetric
+    r.bulk_modulus = (s[0].trace() - s[1].trace()) / 3.0 / (e[0].sum() - e[1].sum());
+    probe(Vec3(a, -a, 0.0), s, e);  // pure shear in x-y
+    r.shear_modulus =
+        ((s[0](0, 0) - s[0](1, 1)) - (s[1](0, 0) - s[1](1, 1))) / (2.0 * ((e[0][0] - e[0][1]) - (e[1][0] - e[1][1])));
+    probe(Vec3(0.0, 0.0, a), s, e);  // axial, lateral strains zero
+    r.constrained_modulus = (s[0](2, 2) - s[1](2, 2)) / (e[0][2] - e[1][2]);
+    if (sink) sink(r);
+  }
+  out.steps = sim_->steps_done() - start;
   return out;
 }
 

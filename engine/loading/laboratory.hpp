@@ -16,6 +16,7 @@
 
 #include <array>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -45,6 +46,10 @@ struct LabRecord {
   double kinetic_energy = 0.0;   ///< [J]
   double inertial_number = 0.0;  ///< edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H [-]
   double max_overlap = 0.0;      ///< largest overlap / smaller radius at this instant [-]
+  /// Stiffness stage only (NaN elsewhere), from two-sided strain probes at this record's state [Pa].
+  double bulk_modulus = std::numeric_limits<double>::quiet_NaN();         ///< K = dp / d eps_v
+  double shear_modulus = std::numeric_limits<double>::quiet_NaN();        ///< G from pure shear (+a, -a, 0)
+  double constrained_modulus = std::numeric_limits<double>::quiet_NaN();  ///< M = d sigma_zz / d eps_zz, lateral 0
   std::uint64_t step = 0;
   double time = 0.0;  ///< [s]
 };
@@ -86,6 +91,19 @@ struct LoadingSpec {
   double relaxation = 0.2;                   ///< lateral servo relaxation (triaxial) [-]
 };
 
+/// Small-strain stiffness at a series of isotropic pressures (periodic cell): at each, re-consolidate,
+/// servo off, equilibrium, then two-sided strain probes +-a (volumetric, pure shear, axial). The
+/// record at x = the pressure holds K, G and M. docs/PHYSICS.md, "Small-strain stiffness".
+struct StiffnessSpec {
+  std::vector<double> pressures;        ///< strictly ascending, at least 2 [Pa]
+  double amplitude = 1e-6;              ///< a, the strain of one probe [-]
+  double unbalanced = 1e-4;             ///< equilibrium before each measurement [-]
+  double local_damping = 0.3;           ///< Cundall damping while probing [-]
+  std::uint64_t apply_steps = 100;      ///< steps over which an increment is applied
+  std::uint64_t max_steps = 2'000'000;  ///< per relaxation
+  IsotropicSpec consolidation;          ///< criteria of each re-consolidation (pressure set per point)
+};
+
 class Laboratory {
  public:
   /// Walls use material `wall_material` (frictionless by default in the studies).
@@ -101,6 +119,7 @@ class Laboratory {
   StageSummary isotropic(const IsotropicSpec& spec, const RecordSink& sink);
   StageSummary oedometer(const LoadingSpec& spec, const RecordSink& sink);
   StageSummary triaxial(const LoadingSpec& spec, const RecordSink& sink);
+  StageSummary stiffness(const StiffnessSpec& spec, const RecordSink& sink);
 
   Simulation& simulation() noexcept { return *sim_; }
   /// The record of the current state (reference height and volume: the start of the first
@@ -109,6 +128,9 @@ class Laboratory {
   double mean_diameter() const noexcept { return mean_diameter_; }
 
  private:
+  StageSummary consolidate(const IsotropicSpec& spec, const std::string& stage);
+  void relax(const std::string& stage, double unbalanced, std::uint64_t max_steps, StageSummary& out);
+  void strain_cell(const Vec3& target, std::uint64_t n, const std::string& stage, StageSummary& out);
   StageSummary axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink, bool triaxial);
   // One axis of the cell, driven by its walls or by the periodic length.
   bool walled(int q) const noexcept { return wall_lo_[q] >= 0; }

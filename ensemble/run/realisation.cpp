@@ -58,6 +58,8 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
       out.stages.push_back(lab.isotropic(iso->spec, sink));
     else if (const auto* oed = std::get_if<OedometerStage>(&stage))
       out.stages.push_back(lab.oedometer(oed->spec, sink));
+    else if (const auto* stiff = std::get_if<StiffnessStage>(&stage))
+      out.stages.push_back(lab.stiffness(stiff->spec, sink));
     else
       out.stages.push_back(lab.triaxial(std::get<TriaxialStage>(stage).spec, sink));
   }

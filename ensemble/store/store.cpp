@@ -12,10 +12,12 @@
 #include <fstream>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <functional>
+#include <limits>
 
 namespace sdem {
 namespace {
@@ -126,16 +128,17 @@ int crash_in_write() {
 }  // namespace
 
 const std::vector<std::string>& record_quantities() {
-  static const std::vector<std::string> names = {"axial_strain",        "volumetric_strain", "porosity",
-                                                 "mean_stress",         "deviatoric_stress", "axial_stress",
-                                                 "lateral_stress",      "stress_xx",         "stress_yy",
-                                                 "stress_zz",           "stress_xy",         "stress_xz",
-                                                 "stress_yz",           "wall_stress_xx",    "wall_stress_yy",
-                                                 "wall_stress_zz",      "coordination",      "mechanical_coordination",
-                                                 "active_coordination", "case_I_share",      "case_II_share",
-                                                 "case_III_share",      "case_I_force",      "case_II_force",
-                                                 "case_III_force",      "unbalanced",        "kinetic_energy",
-                                                 "inertial_number",     "max_overlap"};
+  static const std::vector<std::string> names = {"axial_strain",        "volumetric_strain",  "porosity",
+                                                 "mean_stress",         "deviatoric_stress",  "axial_stress",
+                                                 "lateral_stress",      "stress_xx",          "stress_yy",
+                                                 "stress_zz",           "stress_xy",          "stress_xz",
+                                                 "stress_yz",           "wall_stress_xx",     "wall_stress_yy",
+                                                 "wall_stress_zz",      "coordination",       "mechanical_coordination",
+                                                 "active_coordination", "case_I_share",       "case_II_share",
+                                                 "case_III_share",      "case_I_force",       "case_II_force",
+                                                 "case_III_force",      "unbalanced",         "kinetic_energy",
+                                                 "inertial_number",     "max_overlap",        "bulk_modulus",
+                                                 "shear_modulus",       "constrained_modulus"};
   return names;
 }
 
@@ -170,7 +173,10 @@ std::vector<double> record_values(const LabRecord& r) {
           r.unbalanced,
           r.kinetic_energy,
           r.inertial_number,
-          r.max_overlap};
+          r.max_overlap,
+          r.bulk_modulus,
+          r.shear_modulus,
+          r.constrained_modulus};
 }
 
 const std::vector<std::string>& scalar_names() {
@@ -192,7 +198,10 @@ const std::vector<std::string>& scalar_names() {
                                                  "final_case_III_share",
                                                  "max_inertial_number",
                                                  "max_inertial_number_isotropic",
-                                                 "peak_overlap"};
+                                                 "peak_overlap",
+                                                 "bulk_modulus_exponent",
+                                                 "shear_modulus_exponent",
+                                                 "constrained_modulus_exponent"};
   return names;
 }
 
@@ -231,6 +240,28 @@ std::vector<std::pair<std::string, double>> realisation_scalars(const Realisatio
   out.push_back(
       {"max_inertial_number_isotropic", result.stages.empty() ? 0.0 : result.stages.front().max_inertial_number});
   out.push_back({"peak_overlap", result.peak_overlap});
+  // Stiffness stages: the least-squares slope of ln modulus against ln measured mean stress.
+  auto exponent = [&](double LabRecord::*modulus) {
+    double n = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+    for (const LabRecord& r : records) {
+      const double m = r.*modulus, p = r.stress_contacts.trace() / 3.0;
+      if (r.stage != "stiffness" || !(m > 0.0) || !(p > 0.0)) continue;
+      const double x = std::log(p), y = std::log(m);
+      n += 1.0;
+      sx += x;
+      sy += y;
+      sxx += x * x;
+      sxy += x * y;
+    }
+    const double d = n * sxx - sx * sx;
+    return n >= 2.0 && d > 0.0 ? (n * sxy - sx * sy) / d : std::numeric_limits<double>::quiet_NaN();
+  };
+  for (const auto& [name, modulus] : {std::pair{"bulk_modulus_exponent", &LabRecord::bulk_modulus},
+                                      std::pair{"shear_modulus_exponent", &LabRecord::shear_modulus},
+                                      std::pair{"constrained_modulus_exponent", &LabRecord::constrained_modulus}}) {
+    const double e = exponent(modulus);
+    if (!std::isnan(e)) out.push_back({name, e});  // only with a stiffness stage
+  }
   return out;
 }
 
@@ -391,14 +422,15 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
       const LabRecord& r = result->records[i];
       const std::vector<double> values = record_values(r);
       for (std::size_t q = 0; q < names.size(); ++q)
-        rec.bind(1, case_index)
-            .bind(2, replicate)
-            .bind(3, static_cast<int>(i))
-            .bind(4, r.stage_index)
-            .bind(5, r.nominal_strain)
-            .bind(6, names[q])
-            .bind(7, values[q])
-            .run();
+        if (!std::isnan(values[q]))  // quantities of another kind of stage (the moduli) are not stored
+          rec.bind(1, case_index)
+              .bind(2, replicate)
+              .bind(3, static_cast<int>(i))
+              .bind(4, r.stage_index)
+              .bind(5, r.nominal_strain)
+              .bind(6, names[q])
+              .bind(7, values[q])
+              .run();
       for (std::size_t b = 0; b < r.cases.bin_count.size(); ++b)
         hist.bind(1, case_index)
             .bind(2, replicate)

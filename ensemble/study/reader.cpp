@@ -245,8 +245,35 @@ void read_contact(Reader& r, const json& contact, StudySpec& s, std::vector<std:
 
 Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<std::string>& errors) {
   const std::size_t before = errors.size();
-  const std::string type = r.choice(v, path, "type", "isotropic", {"isotropic", "oedometer", "triaxial"});
+  const std::string type = r.choice(v, path, "type", "isotropic", {"isotropic", "oedometer", "triaxial", "stiffness"});
   if (errors.size() > before) return IsotropicStage{};
+  if (type == "stiffness") {
+    r.object(v, path, {"type", "pressures", "amplitude", "unbalanced", "local_damping", "max_steps"});
+    StiffnessStage s;
+    StiffnessSpec& o = s.spec;
+    const bool has = v.is_object() && v.contains("pressures");
+    const json& ps = has ? v.at("pressures") : json();
+    bool ok = has && ps.is_array() && ps.size() >= 2;
+    for (std::size_t i = 0; ok && i < ps.size(); ++i)
+      ok = ps[i].is_number() && std::isfinite(ps[i].get<double>()) && ps[i].get<double>() > 0.0 &&
+           (i == 0 || ps[i].get<double>() > ps[i - 1].get<double>());
+    if (!ok)
+      r.error(path + "/pressures",
+              "must be at least 2 pressures > 0 Pa, strictly ascending, e.g. [5e4, 1e5, 2e5] (got " +
+                  (has ? show(ps) : std::string("nothing")) + ")");
+    else
+      for (const json& x : ps) o.pressures.push_back(x.get<double>());
+    o.amplitude = r.number(
+        v, path, "amplitude", o.amplitude, [](double x) { return x > 0.0 && x <= 1e-3; },
+        "must be in (0, 1e-3]: a small-strain probe");
+    o.unbalanced = r.number(v, path, "unbalanced", o.unbalanced, positive, "must be > 0");
+    o.local_damping = r.number(
+        v, path, "local_damping", o.local_damping, [](double x) { return x >= 0.0 && x < 1.0; }, "must be in [0, 1)");
+    o.max_steps = static_cast<std::uint64_t>(
+        r.integer(v, path, "max_steps", static_cast<std::int64_t>(o.max_steps), 1, 1'000'000'000'000LL));
+    o.consolidation.max_steps = o.max_steps;
+    return s;
+  }
   if (type == "isotropic") {
     r.object(v, path,
              {"type", "pressure", "tolerance", "unbalanced", "max_steps", "max_wall_speed", "max_inertial_number",
@@ -442,11 +469,14 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
     const bool typed =
         raw.is_object() && (!raw.contains("type") || (raw.at("type").is_string() &&
                                                       (raw.at("type") == "isotropic" || raw.at("type") == "oedometer" ||
-                                                       raw.at("type") == "triaxial")));
+                                                       raw.at("type") == "triaxial" || raw.at("type") == "stiffness")));
     if (!typed) continue;  // reported by read_stage
     if (i > 0 && std::holds_alternative<IsotropicStage>(s.stages[i]))
       r.error(p + "/type", "only the first stage may be \"isotropic\"");
-    if (std::holds_alternative<IsotropicStage>(s.stages[i])) continue;
+    if (std::holds_alternative<StiffnessStage>(s.stages[i]) && s.cell != CellKind::periodic)
+      r.error(p + "/type", "stiffness needs /specimen/cell \"periodic\" (the probes strain the periodic cell)");
+    if (std::holds_alternative<IsotropicStage>(s.stages[i]) || std::holds_alternative<StiffnessStage>(s.stages[i]))
+      continue;
     const LoadingSpec& o = std::holds_alternative<OedometerStage>(s.stages[i])
                                ? std::get<OedometerStage>(s.stages[i]).spec
                                : std::get<TriaxialStage>(s.stages[i]).spec;
@@ -632,6 +662,14 @@ json to_json(const StudySpec& s) {
                         {"relaxation", o.relaxation},
                         {"local_damping", o.local_damping},
                         {"friction", o.friction}});
+    } else if (const auto* stiff = std::get_if<StiffnessStage>(&st)) {
+      const StiffnessSpec& o = stiff->spec;
+      stages.push_back({{"type", "stiffness"},
+                        {"pressures", o.pressures},
+                        {"amplitude", o.amplitude},
+                        {"unbalanced", o.unbalanced},
+                        {"local_damping", o.local_damping},
+                        {"max_steps", o.max_steps}});
     } else {
       const bool oed = std::holds_alternative<OedometerStage>(st);
       const LoadingSpec& o = oed ? std::get<OedometerStage>(st).spec : std::get<TriaxialStage>(st).spec;

@@ -26,7 +26,10 @@ struct OedometerStage {
 struct TriaxialStage {
   LoadingSpec spec;
 };
-using Stage = std::variant<IsotropicStage, OedometerStage, TriaxialStage>;
+struct StiffnessStage {
+  StiffnessSpec spec;
+};
+using Stage = std::variant<IsotropicStage, OedometerStage, TriaxialStage, StiffnessStage>;
 
 /// One parameter of the sweep: a JSON pointer into the normalised study and its values.
 struct SweepParameter {

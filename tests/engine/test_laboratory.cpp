@@ -366,3 +366,83 @@ TEST_CASE("A small cycle of a frictionless FCC lattice returns to its start", "[
   }
   CHECK(moved <= 1e-6 * r);
 }
+
+TEST_CASE("Stiffness probes of an FCC lattice give the closed-form lattice moduli", "[laboratory][stiffness]") {
+  // Equal Hertz-Mindlin spheres on an FCC lattice, cube axes. Each sphere has 6 contacts per
+  // volume a^3 / 4 along <110>, branch length l = 2r - delta. An affine strain (exact on the
+  // lattice: every site is a centre of symmetry) gives C11 = 4 l^2 (kn + kt) / a^3 and
+  // C12 = 2 l^2 (kn - kt) / a^3, so K = (C11 + 2 C12) / 3, the pure-shear probe (C11 - C12) / 2
+  // and M = C11; kn = 2 E* sqrt(R* delta), kt = 8 G* sqrt(R* delta) (Mindlin).
+  const double r = 0.005, E = 1e9, nu = 0.25;
+  const int n = 3;
+  Specimen sp;
+  sp.particles = test::fcc_lattice(n, r, 1e-6, 2650.0);
+  sp.box_hi = Vec3::Constant(n * (2.0 * r - 1e-6) * std::sqrt(2.0));
+  Material m = test::elastic_material(0.5, 0.5);
+  m.youngs_modulus = E;
+  m.poisson_ratio = nu;
+  Laboratory lab(std::move(sp), CellKind::periodic, {m, m}, 1, ContactModel{}, SimulationConfig{});
+  StiffnessSpec spec;
+  spec.pressures = {5e4, 1e5, 2e5, 4e5, 8e5};
+  spec.amplitude = 1e-6;
+  const double estar = E / (2.0 * (1.0 - nu * nu));
+  const double gstar = 1.0 / (2.0 * 2.0 * (2.0 - nu) * (1.0 + nu) / E);
+  std::vector<LabRecord> rec;
+  lab.stiffness(spec, [&](const LabRecord& x) {
+    rec.push_back(x);
+    const ContactSet& c = lab.simulation().pair_contacts();
+    double delta = 0.0;
+    for (std::size_t k = 0; k < c.size(); ++k) delta = std::max(delta, c.overlap[k]);
+    const double l = 2.0 * r - delta, a = lab.simulation().domain().length[0] / n;
+    const double kn = 2.0 * estar * std::sqrt(0.5 * r * delta), kt = 8.0 * gstar * std::sqrt(0.5 * r * delta);
+    const double c11 = 4.0 * l * l * (kn + kt) / (a * a * a), c12 = 2.0 * l * l * (kn - kt) / (a * a * a);
+    INFO("pressure " << x.nominal_strain << " Pa, delta " << delta << " m");
+    CHECK(x.bulk_modulus == Approx((c11 + 2.0 * c12) / 3.0).epsilon(0.01));
+    CHECK(x.shear_modulus == Approx(0.5 * (c11 - c12)).epsilon(0.01));
+    CHECK(x.constrained_modulus == Approx(c11).epsilon(0.01));
+  });
+  REQUIRE(rec.size() == 5);
+  // Hertz: K ~ sqrt(delta), p ~ delta^(3/2), so every modulus grows as p^(1/3).
+  for (double LabRecord::*modulus :
+       {&LabRecord::bulk_modulus, &LabRecord::shear_modulus, &LabRecord::constrained_modulus}) {
+    double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+    for (const LabRecord& x : rec) {
+      const double u = std::log(x.stress_contacts.trace() / 3.0), v = std::log(x.*modulus);
+      sx += u;
+      sy += v;
+      sxx += u * u;
+      sxy += u * v;
+    }
+    const double k = static_cast<double>(rec.size());
+    CHECK((k * sxy - sx * sy) / (k * sxx - sx * sx) == Approx(1.0 / 3.0).margin(0.005));
+  }
+  // The probes return: the cell and the stress are where the last probe started.
+  CHECK(lab.simulation().domain().length[0] == Approx(lab.simulation().domain().length[2]).epsilon(1e-12));
+}
+
+TEST_CASE("Stiffness of a random packing: isotropic (M = K + 4G/3) and independent of the amplitude",
+          "[laboratory][stiffness][slow]") {
+  auto run = [](double amplitude) {
+    Laboratory lab = make_lab(CellKind::periodic, 300, 17);
+    IsotropicSpec iso;
+    iso.pressure = 1e5;
+    iso.max_inertial_number = 0.1;  // the preparation is not under test
+    lab.isotropic(iso, {});
+    StiffnessSpec spec;
+    spec.pressures = {1e5, 2e5};
+    spec.amplitude = amplitude;
+    std::vector<LabRecord> rec;
+    lab.stiffness(spec, [&](const LabRecord& x) { rec.push_back(x); });
+    return rec;
+  };
+  const std::vector<LabRecord> a = run(1e-6), b = run(1e-7);
+  REQUIRE(a.size() == 2);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    INFO("point " << i << ": K " << a[i].bulk_modulus << ", G " << a[i].shear_modulus << ", M "
+                  << a[i].constrained_modulus);
+    CHECK(a[i].constrained_modulus == Approx(a[i].bulk_modulus + 4.0 / 3.0 * a[i].shear_modulus).epsilon(0.05));
+    CHECK(b[i].bulk_modulus == Approx(a[i].bulk_modulus).epsilon(0.02));
+    CHECK(b[i].shear_modulus == Approx(a[i].shear_modulus).epsilon(0.02));
+    CHECK(b[i].constrained_modulus == Approx(a[i].constrained_modulus).epsilon(0.02));
+  }
+}

@@ -265,6 +265,13 @@ TEST_CASE("The scalar names are those a realisation stores", "[ensemble][stats]"
   RealisationResult result;
   result.records = {LabRecord{}, LabRecord{}};
   result.stages = {StageSummary{}};
+  for (double p : {1e5, 2e5}) {  // a stiffness stage adds the moduli's exponents
+    LabRecord s;
+    s.stage = "stiffness";
+    s.stress_contacts = p * Mat3::Identity();
+    s.bulk_modulus = s.shear_modulus = s.constrained_modulus = 1e8 * std::cbrt(p);
+    result.records.push_back(s);
+  }
   std::vector<std::string> names;
   for (const auto& [name, value] : realisation_scalars(result)) names.push_back(name);
   CHECK(names == scalar_names());

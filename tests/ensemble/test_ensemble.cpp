@@ -61,7 +61,8 @@ TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][det
       "SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 "
       "FROM records ORDER BY 1, 2, 3, 6";
   const auto ra = rows(a, records), rb = rows(b, records);
-  CHECK(ra.size() == 2 * 3 * 9 * record_quantities().size());  // cases x replicates x records x quantities
+  // cases x replicates x records x quantities (the three moduli belong to stiffness stages only)
+  CHECK(ra.size() == 2 * 3 * 9 * (record_quantities().size() - 3));
   CHECK(ra == rb);
   const std::string scalars =
       "SELECT case_index, replicate, name, printf('%.17g', value), 0, 0, 0, 0 FROM scalars ORDER BY 1, 2, 3";
