@@ -60,6 +60,7 @@ void Simulation::set_time_step(double dt) {
                      " s); use at most " + to_text(0.2 * e.stable()) + " s or 0 for automatic");
   }
   state_.dt = dt;
+  config_.time_step = dt;  // fixed from now on
 }
 
 void Simulation::set_local_damping(double lambda) {
@@ -206,6 +207,9 @@ void Simulation::step() {
   update_servos();
   state_.time += state_.dt;
   ++state_.steps;
+  // The automatic time step follows the contacts as they stiffen or soften (docs/PHYSICS.md, "Integration").
+  if (config_.time_step == 0.0 && state_.steps % kTimeStepCheckEvery == 0)
+    state_.dt = config_.time_step_safety * sdem::time_step_estimate(state_).stable();
 }
 
 void Simulation::run(std::uint64_t n) {

@@ -91,22 +91,50 @@ Vec3 wall_normal(const State& s, std::size_t k) {
 
 TimeStepEstimate time_step_estimate(const State& s) {
   TimeStepEstimate e{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
-  for (std::size_t i = 0; i < s.particles.size(); ++i) {
-    const Material& m = s.materials[s.particles.material[i]];
+  const Particles& q = s.particles;
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    const Material& m = s.materials[q.material[i]];
     const double g = m.youngs_modulus / (2.0 * (1.0 + m.poisson_ratio));
-    const double t = kPi * s.particles.radius[i] * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
+    const double t = kPi * q.radius[i] * std::sqrt(m.density / g) / (0.1631 * m.poisson_ratio + 0.8766);
     e.rayleigh = std::min(e.rayleigh, t);
   }
-  auto contact = [&](const ContactConstants& c, double overlap) {
-    const double k = normal_response(s, c, overlap).stiffness;
-    if (k > 0.0) e.contact = std::min(e.contact, 2.0 * std::sqrt(c.effective_mass / k));
+  // The contact bound (docs/PHYSICS.md, "Integration"). In mass-scaled coordinates the stiffness
+  // matrix is a sum of one small matrix per contact, A_c; for any vector, x'A x <= sum_c lambda_c
+  // (|x_a|^2 + |x_b|^2), so omega_max^2 <= max_i sum_{c at i} lambda_c, with lambda_c the largest
+  // eigenvalue of A_c. The normal spring moves the centres: k_n (1/m_a + 1/m_b); the tangential
+  // spring also turns both spheres at lever arm r: k_t (1/m_a + 1/m_b + r_a^2/I_a + r_b^2/I_b)
+  // (the two act on orthogonal components, so the larger counts); the rolling spring turns them
+  // only: k_r (1/I_a + 1/I_b), added (it shares the rotations with the tangential spring).
+  std::vector<double> load(q.size(), 0.0);  // sum of lambda_c over the contacts of each sphere [1/s^2]
+  double zeta = 0.0;                        // largest damping ratio of a contact [-]
+  auto add = [&](const ContactSet& set, std::size_t k, Index a, Index b, const ContactConstants& c, bool wall) {
+    const double kn = std::max(normal_response(s, c, set.overlap[k]).stiffness, 0.0);
+    const double kt = set.tangential_stiffness.empty() ? 0.0 : std::max(set.tangential_stiffness[k], 0.0);
+    const PairProperties& pp = s.material_pairs[c.properties];
+    const double inv_m = 1.0 / q.mass[a] + (wall ? 0.0 : 1.0 / q.mass[b]);
+    const double inv_i = 1.0 / q.inertia[a] + (wall ? 0.0 : 1.0 / q.inertia[b]);
+    const double lever =
+        q.radius[a] * q.radius[a] / q.inertia[a] + (wall ? 0.0 : q.radius[b] * q.radius[b] / q.inertia[b]);
+    double lambda = std::max(kn * inv_m, kt * (inv_m + lever));
+    if (s.model.has_rolling()) {
+      const double r = c.effective_radius;
+      lambda += 2.25 * kn * pp.rolling_friction * pp.rolling_friction * r * r * inv_i;
+    }
+    load[a] += lambda;
+    if (!wall) load[b] += lambda;
+    zeta = std::max(zeta, 0.5 * pp.damping_ratio);
   };
   for (std::size_t k = 0; k < s.pairs.size(); ++k)
     if (s.pairs.regime[k] != ContactCase::none)
-      contact(pair_constants(s, s.pairs.first[k], s.pairs.second[k]), s.pairs.overlap[k]);
+      add(s.pairs, k, s.pairs.first[k], s.pairs.second[k], pair_constants(s, s.pairs.first[k], s.pairs.second[k]),
+          false);
   for (std::size_t k = 0; k < s.wall_pairs.size(); ++k)
     if (s.wall_pairs.regime[k] != ContactCase::none)
-      contact(wall_constants(s, s.wall_pairs.first[k], s.wall_pairs.second[k]), s.wall_pairs.overlap[k]);
+      add(s.wall_pairs, k, s.wall_pairs.first[k], 0, wall_constants(s, s.wall_pairs.first[k], s.wall_pairs.second[k]),
+          true);
+  const double omega2 = load.empty() ? 0.0 : *std::max_element(load.begin(), load.end());
+  // Velocity Verlet with viscous damping of ratio zeta is stable for omega dt <= 2 (sqrt(1 + zeta^2) - zeta).
+  if (omega2 > 0.0) e.contact = 2.0 / std::sqrt(omega2) * (std::sqrt(1.0 + zeta * zeta) - zeta);
   return e;
 }
 

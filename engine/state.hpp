@@ -84,10 +84,14 @@ double wall_stress(const State& s, std::size_t w);
 /// Stable time-step estimates [s].
 struct TimeStepEstimate {
   double rayleigh;  ///< pi r_min sqrt(rho/G) / (0.1631 nu + 0.8766) of the smallest particle [s]
-  double contact;   ///< 2 sqrt(m*/k) of the stiffest current contact (inf without contacts) [s]
+  /// 2 / omega_max (sqrt(1 + zeta^2) - zeta), omega_max^2 bounded by the largest sum over a
+  /// sphere's contacts of each contact's normal, tangential-rotational and rolling stiffness over
+  /// mass or inertia; zeta the largest damping ratio (inf without contacts) [s]
+  double contact;
   double stable() const noexcept { return rayleigh < contact ? rayleigh : contact; }
 };
-/// From the smallest particle and the stiffest contact of the last force evaluation.
+/// From the smallest particle and the contacts of the last force evaluation (their k_n at the
+/// current overlap, k_t of the last step).
 TimeStepEstimate time_step_estimate(const State& s);
 
 }  // namespace sdem

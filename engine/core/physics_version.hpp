@@ -9,7 +9,9 @@ namespace sdem {
 /// 1: sdem 0.1. 2: incremental tangential spring (Thornton et al.), true strain rate for the
 /// inertial number and a constant true rate as the default loading (issue 17). 3: the isotropic
 /// stage's compression rate capped by max_inertial_number (1e-3), loading legs land on their final
-/// strain, the overlap guard counts wall contacts too (issue 12).
-inline constexpr int kPhysicsVersion = 3;
+/// strain, the overlap guard counts wall contacts too (issue 12). 4: the automatic time step counts
+/// the tangential-rotational and rolling modes and follows the contacts every kTimeStepCheckEvery
+/// steps (issue 13).
+inline constexpr int kPhysicsVersion = 4;
 
 }  // namespace sdem

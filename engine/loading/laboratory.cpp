@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace sdem {
 Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material,
@@ -263,9 +264,9 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
   out.steps = sim.steps_done() - start;
   out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-12);
   if (!done) {
-    throw RunFailure(stage + ": not in equilibrium at " + to_text(spec.pressure) + " Pa after " +
-                     std::to_string(out.steps) + " steps (largest error of a principal stress " +
-                     to_text(100.0 * worst) + " %, unbalanced force ratio " + to_text(ub) +
+    throw RunFailure(stage + ": not in equilibrium after " + std::to_string(out.steps) + " steps at " +
+                     to_text(spec.pressure) + " Pa (largest error of a principal stress " + to_text(100.0 * worst) +
+                     " %, unbalanced force ratio " + to_text(ub) +
                      "); raise max_steps, max_inertial_number or the wall speed limit");
   }
   // Hold the cell: walls and cell lengths fixed.
@@ -283,6 +284,9 @@ double default_rate(const LoadingSpec& spec, double mean_diameter, double densit
   if (spec.axial_strain_rate > 0.0) return spec.axial_strain_rate;
   return spec.max_inertial_number / (mean_diameter * std::sqrt(density / pressure));
 }
+
+// The friction coefficient of a stuck contact: mu F_n far above any tangential force [-].
+constexpr double kStickingFriction = 1e9;
 
 // A stress-ended leg may travel at most this axial strain before it fails [-].
 constexpr double kMaxStressLegStrain = 0.5;
@@ -356,19 +360,19 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   };
   StageSummary out;
   const std::uint64_t start = sim.steps_done();
-  std::uint64_t total = 0;
+  double duration = std::numeric_limits<double>::infinity();  // [s]
   if (!by_stress) {
     // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
     // (An unloading leg at the default rate may slow down to kMinUnloadingRate x its start rate.)
     const double slowest = true_rate && dir < 0 ? kMinUnloadingRate * rate0 : rate0;
-    const double duration = true_rate ? std::abs(std::log((1.0 - start_strain) / (1.0 - spec.final_strain))) / slowest
-                                      : std::abs(spec.final_strain - start_strain) / slowest;
+    duration = true_rate ? std::abs(std::log((1.0 - start_strain) / (1.0 - spec.final_strain))) / slowest
+                         : std::abs(spec.final_strain - start_strain) / slowest;
     const double steps_needed = std::ceil(duration / sim.time_step());
     if (!(steps_needed < 1e12))
       throw InputError("stages/" + stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
                        " steps; raise the rate (or leave it 0 for the rate of max_inertial_number)");
-    total = static_cast<std::uint64_t>(steps_needed);
   }
+  const double start_time = sim.time();
   // Grid points grid_origin_ + k record_every beyond the start in the direction of travel, then the end.
   double k = std::floor((start_strain - grid_origin_) / spec.record_every);
   auto grid = [&](double j) { return grid_origin_ + j * spec.record_every; };
@@ -404,7 +408,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
                          " Pa not reached after an axial strain of " + to_text(std::abs(e - start_strain)) +
                          " (axial stress " + to_text(axis_stress(2)) + " Pa)");
     } else {
-      end = landing || dir * (e - spec.final_strain) >= 0.0 || s >= total;
+      end = landing || dir * (e - spec.final_strain) >= 0.0 || sim.time() - start_time >= duration;
     }
     if (dir * (e - next) >= -1e-12 || end) {
       check_finite(stage);
@@ -484,20 +488,34 @@ StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& 
     out.max_inertial_number = std::max(out.max_inertial_number, c.max_inertial_number);
     out.peak_overlap = std::max(out.peak_overlap, c.peak_overlap);
     sim_->set_local_damping(spec.local_damping);
+    if (!spec.sliding) {
+      // Contacts at the Coulomb limit after the consolidation would slide under a probe of any
+      // amplitude (a response neither linear nor symmetric): the probes keep them stuck.
+      std::vector<Material> stuck = base_materials_;
+      for (std::size_t m = 0; m < stuck.size(); ++m)
+        if (m != wall_material_) stuck[m].friction = kStickingFriction;
+      sim_->set_materials(stuck);
+    }
     relax(stage, spec.unbalanced, spec.max_steps, out);
     LabRecord r = record(stage, pressure, 0.0);
     const Vec3 base = sim_->domain().length;
     // Two-sided increments of strain e (compression +): the stress at +e and at -e, each from
-    // equilibrium, and the strains the cell reached.
+    // equilibrium and back to it, and the strains the cell reached. Each side's response is taken
+    // against the mean of the equilibrium stresses before and after it, so that a slow drift of
+    // the packing (creep, which the unbalanced-force criterion does not stop) cancels to first order.
     auto probe = [&](const Vec3& e, Mat3 sigma[2], Vec3 strain[2]) {
+      Mat3 before = sample_stress();
       for (int side = 0; side < 2; ++side) {
         const double sign = side == 0 ? 1.0 : -1.0;
         strain_cell(base.cwiseProduct(Vec3::Ones() - sign * e), spec.apply_steps, stage, out);
         relax(stage, spec.unbalanced, spec.max_steps, out);
-        sigma[side] = sample_stress();
+        const Mat3 strained = sample_stress();
         strain[side] = -(sim_->domain().length - base).cwiseQuotient(base);
         strain_cell(base, spec.apply_steps, stage, out);
         relax(stage, spec.unbalanced, spec.max_steps, out);
+        const Mat3 after = sample_stress();
+        sigma[side] = strained - 0.5 * (before + after);
+        before = after;
       }
     };
     Mat3 s[2];
@@ -509,6 +527,7 @@ StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& 
         ((s[0](0, 0) - s[0](1, 1)) - (s[1](0, 0) - s[1](1, 1))) / (2.0 * ((e[0][0] - e[0][1]) - (e[1][0] - e[1][1])));
     probe(Vec3(0.0, 0.0, a), s, e);  // axial, lateral strains zero
     r.constrained_modulus = (s[0](2, 2) - s[1](2, 2)) / (e[0][2] - e[1][2]);
+    if (!spec.sliding) sim_->set_materials(base_materials_);
     if (sink) sink(r);
   }
   out.steps = sim_->steps_done() - start;

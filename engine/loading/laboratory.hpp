@@ -95,13 +95,18 @@ struct LoadingSpec {
 /// servo off, equilibrium, then two-sided strain probes +-a (volumetric, pure shear, axial). The
 /// record at x = the pressure holds K, G and M. docs/PHYSICS.md, "Small-strain stiffness".
 struct StiffnessSpec {
-  std::vector<double> pressures;        ///< strictly ascending, at least 2 [Pa]
-  double amplitude = 1e-6;              ///< a, the strain of one probe [-]
-  double unbalanced = 1e-4;             ///< equilibrium before each measurement [-]
-  double local_damping = 0.3;           ///< Cundall damping while probing [-]
+  std::vector<double> pressures;  ///< strictly ascending, at least 2 [Pa]
+  double amplitude = 1e-6;        ///< a, the strain of one probe [-]
+  /// Equilibrium before each measurement: the unbalanced-force ratio below this [-]. The stress
+  /// noise of a relaxed state is of this order relative to p, against a probe's M a / p.
+  double unbalanced = 1e-8;
+  double local_damping = 0.9;           ///< Cundall damping while probing (not in the static answer) [-]
   std::uint64_t apply_steps = 100;      ///< steps over which an increment is applied
   std::uint64_t max_steps = 2'000'000;  ///< per relaxation
   IsotropicSpec consolidation;          ///< criteria of each re-consolidation (pressure set per point)
+  /// false: during the probes every contact sticks (the elastic moduli of the contact network,
+  /// Agnolin & Roux 2007); true: contacts slide at the material's friction [-]
+  bool sliding = false;
 };
 
 class Laboratory {

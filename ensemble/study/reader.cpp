@@ -248,7 +248,7 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
   const std::string type = r.choice(v, path, "type", "isotropic", {"isotropic", "oedometer", "triaxial", "stiffness"});
   if (errors.size() > before) return IsotropicStage{};
   if (type == "stiffness") {
-    r.object(v, path, {"type", "pressures", "amplitude", "unbalanced", "local_damping", "max_steps"});
+    r.object(v, path, {"type", "pressures", "amplitude", "unbalanced", "local_damping", "max_steps", "sliding"});
     StiffnessStage s;
     StiffnessSpec& o = s.spec;
     const bool has = v.is_object() && v.contains("pressures");
@@ -272,6 +272,7 @@ Stage read_stage(Reader& r, const json& v, const std::string& path, std::vector<
     o.max_steps = static_cast<std::uint64_t>(
         r.integer(v, path, "max_steps", static_cast<std::int64_t>(o.max_steps), 1, 1'000'000'000'000LL));
     o.consolidation.max_steps = o.max_steps;
+    o.sliding = r.boolean(v, path, "sliding", o.sliding);
     return s;
   }
   if (type == "isotropic") {
@@ -669,7 +670,8 @@ json to_json(const StudySpec& s) {
                         {"amplitude", o.amplitude},
                         {"unbalanced", o.unbalanced},
                         {"local_damping", o.local_damping},
-                        {"max_steps", o.max_steps}});
+                        {"max_steps", o.max_steps},
+                        {"sliding", o.sliding}});
     } else {
       const bool oed = std::holds_alternative<OedometerStage>(st);
       const LoadingSpec& o = oed ? std::get<OedometerStage>(st).spec : std::get<TriaxialStage>(st).spec;

@@ -1,5 +1,6 @@
 // Conservation laws of an elastic frictionless dense periodic gas: energy (kinetic + Hertz
 // elastic) drifts less than 1e-4 relative over 10,000 steps; momentum is conserved to round-off.
+// The stable time step against the instability of a dense frictional lattice.
 #include "engine/measure/measure.hpp"
 #include "tests/support.hpp"
 
@@ -46,4 +47,64 @@ TEST_CASE("Elastic frictionless periodic gas conserves energy and momentum", "[i
   CHECK(std::abs(energy() - e0) / e0 < 1e-4);
   CHECK(worst < 1e-4);
   CHECK(momentum(sim.state()).norm() < 1e-12 * p_scale);
+}
+
+namespace {
+
+// A compressed FCC lattice (Z = 12, overlap 2 % of r) whose contacts stick (friction 1e9, no
+// damping), given random velocities and spins, at the automatic dt = factor x the stable estimate.
+// Returns the largest kinetic energy over `steps` steps relative to the start [-]: bounded while
+// the integration is stable, growing without bound once dt passes 2 / omega_max of the coupled
+// translational-rotational system.
+double fcc_energy_growth(double factor, int steps, double* dt = nullptr, double* pair_bound = nullptr) {
+  const double r = 0.005, overlap = 0.02 * r;
+  const int n = 3;
+  Particles p = test::fcc_lattice(n, r, overlap, 2500.0);
+  RandomStream vs(3, 0, 0, StreamId::velocities);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] = 1e-4 * Vec3(vs.normal(), vs.normal(), vs.normal());
+    p.angular_velocity[i] = 1e-4 / r * Vec3(vs.normal(), vs.normal(), vs.normal());
+  }
+  Domain d;
+  d.periodic = {true, true, true};
+  d.length = Vec3::Constant(n * (2.0 * r - overlap) * std::sqrt(2.0));
+  Material m = test::elastic_material(1.0, 1e9);
+  SimulationConfig c;
+  c.time_step_safety = factor;
+  Simulation sim(std::move(p), d, {m}, ContactModel{}, c);
+  sim.compute_forces();
+  if (dt) *dt = sim.time_step();
+  if (pair_bound) {  // 2 sqrt(m* / k_n) of one contact: the bound before physics version 4
+    const double mass = sim.particles().mass[0], rs = 0.5 * r;
+    const double kn = 2.0 * test::effective_modulus(m) * std::sqrt(rs * overlap);
+    *pair_bound = 2.0 * std::sqrt(0.5 * mass / kn);
+  }
+  auto rotational = [&] {
+    double e = 0.0;
+    for (std::size_t i = 0; i < sim.particles().size(); ++i)
+      e += 0.5 * sim.particles().inertia[i] * sim.particles().angular_velocity[i].squaredNorm();
+    return e;
+  };
+  const double e0 = kinetic_energy(sim.state()) + rotational();
+  double worst = 0.0;
+  for (int s = 0; s < steps; ++s) {
+    sim.step();
+    worst = std::max(worst, (kinetic_energy(sim.state()) + rotational()) / e0);
+    if (!(worst < 1e6)) break;
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("The stable time step bounds the fastest mode of a dense frictional lattice", "[integrate][time_step]") {
+  // The estimate is a bound (stable at 1x) and a tight one (unstable at 2x): the tangential springs
+  // turn the spheres, and that mode is the fastest of a Z = 12 lattice.
+  double dt = 0.0, pair_bound = 0.0;
+  CHECK(fcc_energy_growth(1.0, 20000, &dt, &pair_bound) < 2.0);
+  CHECK(fcc_energy_growth(2.0, 20000) > 1e3);
+  // The bound of one contact's normal mode alone (before physics version 4) is 6x too large:
+  // half of it is already unstable.
+  CHECK(pair_bound > 5.0 * dt);
+  CHECK(fcc_energy_growth(0.5 * pair_bound / dt, 20000) > 1e3);
 }

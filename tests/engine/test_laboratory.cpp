@@ -368,11 +368,17 @@ TEST_CASE("A small cycle of a frictionless FCC lattice returns to its start", "[
 }
 
 TEST_CASE("Stiffness probes of an FCC lattice give the closed-form lattice moduli", "[laboratory][stiffness]") {
-  // Equal Hertz-Mindlin spheres on an FCC lattice, cube axes. Each sphere has 6 contacts per
-  // volume a^3 / 4 along <110>, branch length l = 2r - delta. An affine strain (exact on the
-  // lattice: every site is a centre of symmetry) gives C11 = 4 l^2 (kn + kt) / a^3 and
-  // C12 = 2 l^2 (kn - kt) / a^3, so K = (C11 + 2 C12) / 3, the pure-shear probe (C11 - C12) / 2
-  // and M = C11; kn = 2 E* sqrt(R* delta), kt = 8 G* sqrt(R* delta) (Mindlin).
+  // Equal Hertz-Mindlin spheres on an FCC lattice, cube axes: each sphere has 12 neighbours along
+  // <110> at branch length l = 2r - delta, and the cell holds 4 spheres per a^3. An affine strain
+  // eps is exact on the lattice (every site is a centre of symmetry). Per contact of normal n the
+  // force on a sphere changes by
+  //   df = k_n l (n.eps.n) n + (k_t l + F_n) (eps.n - (n.eps.n) n)
+  // (stretch; the Mindlin spring; the normal force turning with the branch) and the branch by
+  // l eps.n, so the Love-Weber stress changes by
+  //   d sigma = (1/V) sum_c [df l n' + F_n l n (eps.n)'] - sigma tr(eps)
+  // (symmetrised), with k_n = 2 E* sqrt(R* delta), k_t = 8 G* sqrt(R* delta) and
+  // F_n = 4/3 E* sqrt(R*) delta^(3/2). Without the F_n terms these are C11 = 4 l^2 (k_n + k_t) / a^3
+  // and C12 = 2 l^2 (k_n - k_t) / a^3; the F_n terms are of order delta / l.
   const double r = 0.005, E = 1e9, nu = 0.25;
   const int n = 3;
   Specimen sp;
@@ -387,19 +393,51 @@ TEST_CASE("Stiffness probes of an FCC lattice give the closed-form lattice modul
   spec.amplitude = 1e-6;
   const double estar = E / (2.0 * (1.0 - nu * nu));
   const double gstar = 1.0 / (2.0 * 2.0 * (2.0 - nu) * (1.0 + nu) / E);
+  std::vector<Vec3> directions;
+  for (int q = 0; q < 3; ++q)
+    for (double u : {-1.0, 1.0})
+      for (double v : {-1.0, 1.0}) {
+        Vec3 d = Vec3::Zero();
+        d[(q + 1) % 3] = u;
+        d[(q + 2) % 3] = v;
+        directions.push_back(d.normalized());
+      }
   std::vector<LabRecord> rec;
   lab.stiffness(spec, [&](const LabRecord& x) {
     rec.push_back(x);
     const ContactSet& c = lab.simulation().pair_contacts();
     double delta = 0.0;
     for (std::size_t k = 0; k < c.size(); ++k) delta = std::max(delta, c.overlap[k]);
-    const double l = 2.0 * r - delta, a = lab.simulation().domain().length[0] / n;
-    const double kn = 2.0 * estar * std::sqrt(0.5 * r * delta), kt = 8.0 * gstar * std::sqrt(0.5 * r * delta);
-    const double c11 = 4.0 * l * l * (kn + kt) / (a * a * a), c12 = 2.0 * l * l * (kn - kt) / (a * a * a);
+    const double l = 2.0 * r - delta, a = lab.simulation().domain().length[0] / n, rs = 0.5 * r;
+    const double kn = 2.0 * estar * std::sqrt(rs * delta), kt = 8.0 * gstar * std::sqrt(rs * delta);
+    const double fn = 4.0 / 3.0 * estar * std::sqrt(rs) * std::pow(delta, 1.5);
+    const double volume = a * a * a / 4.0;  // per sphere; each contact is shared by two spheres
+    Mat3 sigma = Mat3::Zero();
+    for (const Vec3& d : directions) sigma += 0.5 * fn * l * d * d.transpose() / volume;
+    auto response = [&](const Mat3& eps) {
+      Mat3 ds = sigma * eps.trace();
+      for (const Vec3& d : directions) {
+        const Vec3 en = eps * d;
+        const double stretch = d.dot(en);
+        const Vec3 df = kn * l * stretch * d + (kt * l - fn) * (en - stretch * d);
+        ds += 0.5 * (df * l * d.transpose() - fn * l * d * en.transpose()) / volume;
+      }
+      return Mat3(0.5 * (ds + ds.transpose()));
+    };
+    const Mat3 volumetric = Mat3::Identity(), shear = Vec3(1.0, -1.0, 0.0).asDiagonal(),
+               axial = Vec3(0.0, 0.0, 1.0).asDiagonal();
+    const double bulk = response(volumetric).trace() / 3.0 / 3.0;
+    const Mat3 s = response(shear);
+    const double shear_modulus = (s(0, 0) - s(1, 1)) / (2.0 * 2.0);
+    const double constrained = response(axial)(2, 2);
     INFO("pressure " << x.nominal_strain << " Pa, delta " << delta << " m");
-    CHECK(x.bulk_modulus == Approx((c11 + 2.0 * c12) / 3.0).epsilon(0.01));
-    CHECK(x.shear_modulus == Approx(0.5 * (c11 - c12)).epsilon(0.01));
-    CHECK(x.constrained_modulus == Approx(c11).epsilon(0.01));
+    CHECK(x.bulk_modulus == Approx(bulk).epsilon(0.002));
+    CHECK(x.shear_modulus == Approx(shear_modulus).epsilon(0.002));
+    CHECK(x.constrained_modulus == Approx(constrained).epsilon(0.002));
+    // Without the initial-stress terms (C11, C12 only) the lattice moduli differ by order delta / l.
+    const double c11 = 4.0 * l * l * (kn + kt) / (a * a * a), c12 = 2.0 * l * l * (kn - kt) / (a * a * a);
+    CHECK(x.constrained_modulus == Approx(c11).epsilon(0.01 + 2.0 * delta / l));
+    CHECK(x.shear_modulus == Approx(0.5 * (c11 - c12)).epsilon(0.01 + 2.0 * delta / l));
   });
   REQUIRE(rec.size() == 5);
   // Hertz: K ~ sqrt(delta), p ~ delta^(3/2), so every modulus grows as p^(1/3).

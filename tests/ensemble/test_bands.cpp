@@ -244,7 +244,11 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
   const Split csv = run_split("summary --db " + db + " --format csv");
   REQUIRE(csv.code == 0);
   const auto rows = parse_csv(csv.out);
-  REQUIRE(rows.size() == 1 + scalar_names().size());
+  // Every scalar but the stiffness stage's exponents (no stiffness stage here).
+  std::set<std::string> expected;
+  for (const std::string& n : scalar_names())
+    if (n.find("_modulus_exponent") == std::string::npos) expected.insert(n);
+  REQUIRE(rows.size() == 1 + expected.size());
   std::set<std::string> names;
   for (std::size_t i = 1; i < rows.size(); ++i) {
     REQUIRE(rows[i].size() == 10);
@@ -252,7 +256,7 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
     names.insert(rows[i][4]);
     CHECK(std::stoi(rows[i][5]) == 2);
   }
-  CHECK(names == std::set<std::string>(scalar_names().begin(), scalar_names().end()));
+  CHECK(names == expected);
   const Split js = run_split("summary --db " + db + " --format json");
   CHECK(json::parse(js.out)[0]["parameters"]["/vtk/directory"] == long_value);
   const Split bj = run_split("bands --db " + db + " --quantity porosity --format json");
