@@ -66,6 +66,9 @@ set_source_files_properties(engine/gw/solver.cpp bench/bench_gw.cpp ensemble/sta
 file(GLOB_RECURSE SDEM_ENSEMBLE_SOURCES CONFIGURE_DEPENDS ensemble/*.cpp)
 list(FILTER SDEM_ENSEMBLE_SOURCES EXCLUDE REGEX ".*/cli/main\\.cpp$")
 add_library(sdem_ensemble STATIC ${SDEM_ENSEMBLE_SOURCES})
+string(TOUPPER "${CMAKE_BUILD_TYPE}" SDEM_BUILD_TYPE_UPPER)
+# A checkpoint resumes only in the build that wrote it (its bits depend on compiler and flags).
+target_compile_definitions(sdem_ensemble PRIVATE SDEM_BUILD_ID="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} [${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${SDEM_BUILD_TYPE_UPPER}}] native=${SDEM_NATIVE} sanitize=${SDEM_SANITIZE}")
 target_precompile_headers(sdem_ensemble PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector> <map>)
 target_include_directories(sdem_ensemble PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR}
                                                 ${Boost_INCLUDE_DIRS})

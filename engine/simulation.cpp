@@ -87,6 +87,31 @@ void Simulation::set_materials(std::vector<Material> materials) {
   if (initialised_) fill_pair_terms(state_, *parallel_);
 }
 
+void Simulation::save(ArchiveWriter& a) const {
+  sdem::save(a, state_);
+  contacts_.save(a);
+  a.value(config_.time_step);
+  a.value(config_.local_damping);
+  a.value(initialised_);
+  a.vector(packed_.x);
+  a.vector(packed_.v);
+  a.vector(packed_.w);
+  a.value(packed_.stale);
+}
+
+void Simulation::load(ArchiveReader& a) {
+  if (!initialised_) initialise();  // sizes the scratch, then everything is overwritten
+  sdem::load(a, state_);
+  contacts_.load(a);
+  a.value(config_.time_step);
+  a.value(config_.local_damping);
+  a.value(initialised_);
+  a.vector(packed_.x);
+  a.vector(packed_.v);
+  a.vector(packed_.w);
+  a.value(packed_.stale);
+}
+
 void Simulation::set_strain_rate(const Vec3& rate) {
   for (int k = 0; k < 3; ++k) {
     if (rate[k] != 0.0 && !state_.domain.periodic[k])

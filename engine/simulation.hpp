@@ -92,6 +92,12 @@ class Simulation {
   /// Replaces the materials (same count; validated).
   void set_materials(std::vector<Material> materials);
 
+  /// Everything the next steps depend on (checkpoints): the state, the contact upkeep, the packed
+  /// copies and the time step setting. A simulation built from the same input and loaded
+  /// continues bit for bit as the saved one would have.
+  void save(ArchiveWriter& a) const;
+  void load(ArchiveReader& a);
+
  private:
   void initialise();
   void evaluate_forces(bool kick);

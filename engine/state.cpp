@@ -89,6 +89,75 @@ Vec3 wall_normal(const State& s, std::size_t k) {
   return n;
 }
 
+namespace {
+
+template <class Archive, class Set>
+void contact_set_fields(Archive& a, Set& c) {
+  a.vector(c.first);
+  a.vector(c.second);
+  for (auto* v : {&c.tangential, &c.rolling, &c.force, &c.moment, &c.rolling_torque}) {
+    a.vector(v->x);
+    a.vector(v->y);
+    a.vector(v->z);
+  }
+  a.vector(c.tangential_stiffness);
+  a.vector(c.overlap);
+  a.vector(c.regime);
+  a.vector(c.roughness);
+  for (auto& t : c.terms) a.vector(t);
+  a.value(c.all_rough);
+}
+
+void materials(ArchiveWriter& a, const std::vector<Material>& m) {
+  a.value<std::uint64_t>(m.size());
+  for (const Material& x : m) {
+    a.text(x.name);
+    for (double v : {x.density, x.youngs_modulus, x.poisson_ratio, x.friction, x.restitution, x.rolling_friction})
+      a.value(v);
+  }
+}
+
+void materials(ArchiveReader& a, std::vector<Material>& m) {
+  m.resize(a.get<std::uint64_t>());
+  for (Material& x : m) {
+    a.text(x.name);
+    for (double* v :
+         {&x.density, &x.youngs_modulus, &x.poisson_ratio, &x.friction, &x.restitution, &x.rolling_friction})
+      a.value(*v);
+  }
+}
+
+template <class Archive, class S>
+void state_fields(Archive& a, S& s) {
+  auto& p = s.particles;
+  for (auto* v : {&p.position, &p.velocity, &p.angular_velocity, &p.force, &p.torque}) a.vector(*v);
+  for (auto* v : {&p.radius, &p.mass, &p.inertia, &p.roughness}) a.vector(*v);
+  a.vector(p.material);
+  a.vector(p.id);
+  a.value(s.domain);
+  a.vector(s.walls);
+  a.value(s.cell_servo);
+  materials(a, s.materials);
+  contact_set_fields(a, s.pairs);
+  contact_set_fields(a, s.wall_pairs);
+  a.vector(s.incidence.start);
+  a.vector(s.incidence.entries);
+  a.vector(s.incidence.wall_start);
+  a.vector(s.wall_force);
+  a.value(s.time);
+  a.value(s.dt);
+  a.value(s.steps);
+}
+
+}  // namespace
+
+void save(ArchiveWriter& a, const State& s) { state_fields(a, const_cast<State&>(s)); }
+
+void load(ArchiveReader& a, State& s) {
+  state_fields(a, s);
+  s.material_pairs = PairTable(s.materials);
+}
+
 TimeStepEstimate time_step_estimate(const State& s) {
   TimeStepEstimate e{std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
   const Particles& q = s.particles;

@@ -4,6 +4,7 @@
 /// orchestrator (simulation.hpp) advances it; measurements (measure/) read it. The free functions
 /// below are the queries several layers share, each written once.
 #include "engine/boundary/domain.hpp"
+#include "engine/core/archive.hpp"
 #include "engine/contact/contact_set.hpp"
 #include "engine/contact/laws.hpp"
 #include "engine/contact/pair_mixing.hpp"
@@ -43,6 +44,11 @@ struct State {
   double dt = 0.0;               ///< time step [s]
   std::uint64_t steps = 0;
 };
+
+/// Every field of the state but the contact model and the pair table (which follow from the
+/// study and the materials), for checkpoints; load() rebuilds the pair table.
+void save(ArchiveWriter& a, const State& s);
+void load(ArchiveReader& a, State& s);
 
 /// Checks materials, particles, the cell and the walls (InputError naming the field or particle).
 void validate(const State& s);

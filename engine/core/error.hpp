@@ -19,6 +19,13 @@ class RunFailure : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A run stopped on request (a signal) at a point it can be resumed from: neither a result nor a
+/// failure. The command line maps it to exit code 3 (docs/RELIABILITY.md).
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// A number as error messages show it (6 significant digits, as `std::ostream` does by default).
 inline std::string to_text(double v) {
   std::ostringstream s;

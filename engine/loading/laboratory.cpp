@@ -60,6 +60,48 @@ void Laboratory::set_max_overlap(double fraction) {
   max_overlap_ = fraction;
 }
 
+void Laboratory::set_safe_point(std::function<void()> hook, const std::atomic<bool>* interrupt) {
+  hook_ = std::move(hook);
+  interrupt_ = interrupt;
+}
+
+void Laboratory::save(ArchiveWriter& a) const {
+  sim_->save(a);
+  a.value(height0_);
+  a.value(volume0_);
+  a.value(stage_index_);
+  a.value(loading_started_);
+  a.value(strain_reached_);
+  a.value(grid_origin_);
+  a.value(max_overlap_);
+  a.value(peak_overlap_);
+  a.value(cursor_);
+}
+
+void Laboratory::load(ArchiveReader& a) {
+  sim_->load(a);
+  a.value(height0_);
+  a.value(volume0_);
+  a.value(stage_index_);
+  a.value(loading_started_);
+  a.value(strain_reached_);
+  a.value(grid_origin_);
+  a.value(max_overlap_);
+  a.value(peak_overlap_);
+  a.value(cursor_);
+  resume_ = true;
+}
+
+bool Laboratory::resuming() {
+  const bool r = resume_;
+  resume_ = false;
+  return r;
+}
+
+void Laboratory::safe_point() {
+  if (hook_) hook_();
+}
+
 void Laboratory::reset_reference() {
   const SampleBox box = sample_box(sim_->state());
   height0_ = box.length[2];
@@ -150,6 +192,8 @@ void Laboratory::check_finite(const std::string& stage) const {
 }
 
 void Laboratory::step(const std::string& stage, StageSummary& summary) {
+  if (coarse_ && interrupt_ && interrupt_->load(std::memory_order_relaxed))
+    throw Interrupted(stage + ": interrupted between two resumable points");
   sim_->step();
   const double overlap = max_relative_overlap(sim_->state());
   summary.peak_overlap = std::max(summary.peak_overlap, overlap);
@@ -200,39 +244,46 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
     throw InputError("stages/isotropic/max_inertial_number: must be > 0 (got " + to_text(spec.max_inertial_number) +
                      ")");
   if (loading_started_) throw InputError("stages/isotropic: only the first stage may be isotropic");
-  ++stage_index_;
   Simulation& sim = *sim_;
-  if (spec.friction >= 0.0) {
-    std::vector<Material> prep = base_materials_;
-    for (std::size_t m = 0; m < prep.size(); ++m)
-      if (m != wall_material_) prep[m].friction = spec.friction;
-    sim.set_materials(prep);
+  const bool resumed = resuming();
+  if (!resumed) {
+    ++stage_index_;
+    if (spec.friction >= 0.0) {
+      std::vector<Material> prep = base_materials_;
+      for (std::size_t m = 0; m < prep.size(); ++m)
+        if (m != wall_material_) prep[m].friction = spec.friction;
+      sim.set_materials(prep);
+    }
   }
-  const StageSummary out = consolidate(spec, "isotropic");
+  const StageSummary out = consolidate(spec, "isotropic", true, resumed);
   if (spec.friction >= 0.0) sim.set_materials(base_materials_);
   reset_reference();
   if (sink) sink(record("isotropic", 0.0, 0.0));
   return out;
 }
 
-StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::string& stage) {
+StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::string& stage, bool resumable,
+                                     bool resumed) {
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
   const double size = sample_box(sim.state()).length.maxCoeff();
-  const double vmax = spec.max_wall_speed > 0.0 ? spec.max_wall_speed : 1e-4 * size / sim.time_step();
+  const double vmax = resumed                     ? cursor_.max_speed
+                      : spec.max_wall_speed > 0.0 ? spec.max_wall_speed
+                                                  : 1e-4 * size / sim.time_step();
   // The quasi-static cap: I = edot d sqrt(rho / p) <= max_inertial_number at the target pressure.
   const double inertial_scale = mean_diameter_ * std::sqrt(density_ / spec.pressure);  // I / edot [s]
   const double rate_cap = spec.max_inertial_number / inertial_scale;                   // [1/s]
   // Rate limit of each axis: the speed limit of a wall, or of a cell length, and the cap. A wall's
   // speed is set from the length before the step it moves in: (1 - cap dt) keeps |dL/dt| / L below
   // the cap for the length after it too.
-  const double wall_cap = rate_cap * (1.0 - std::min(rate_cap * sim.time_step(), 0.5));
+  const double wall_cap = resumed ? cursor_.wall_cap : rate_cap * (1.0 - std::min(rate_cap * sim.time_step(), 0.5));
   auto limit = [&](int q) {
     return walled(q) ? std::min(wall_cap, 2.0 * vmax / axis_length(q)) : std::min(rate_cap, vmax / axis_length(q));
   };
-  for (int q = 0; q < 3; ++q) servo_axis(q, spec.pressure, limit(q), spec.relaxation);
-  StageSummary out;
-  const std::uint64_t start = sim.steps_done();
+  if (!resumed)
+    for (int q = 0; q < 3; ++q) servo_axis(q, spec.pressure, limit(q), spec.relaxation);
+  StageSummary out = resumed ? cursor_.summary : StageSummary{};
+  const std::uint64_t start = resumed ? cursor_.start_steps : sim.steps_done();
   double worst = 1.0, ub = 1.0;
   bool done = false;
   while (sim.steps_done() - start < spec.max_steps) {
@@ -260,6 +311,15 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
       done = true;
       break;
     }
+    if (resumable) {
+      cursor_ = StageCursor{};
+      cursor_.stage = stage_index_;
+      cursor_.start_steps = start;
+      cursor_.summary = out;
+      cursor_.max_speed = vmax;
+      cursor_.wall_cap = wall_cap;
+      safe_point();
+    }
   }
   out.steps = sim.steps_done() - start;
   out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-12);
@@ -284,6 +344,9 @@ double default_rate(const LoadingSpec& spec, double mean_diameter, double densit
   if (spec.axial_strain_rate > 0.0) return spec.axial_strain_rate;
   return spec.max_inertial_number / (mean_diameter * std::sqrt(density / pressure));
 }
+
+// Steps of a loading leg between two points it can be resumed from.
+constexpr std::uint64_t kLegSafePointEvery = 100;
 
 // The friction coefficient of a stuck contact: mu F_n far above any tangential force [-].
 constexpr double kStickingFriction = 1e9;
@@ -315,35 +378,38 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   if (!by_stress && !(spec.final_strain > -1.0 && spec.final_strain < 1.0))
     throw InputError("stages/" + stage + "/final_strain: must be in (-1, 1) (got " + to_text(spec.final_strain) + ")");
   if (!(spec.record_every > 0.0)) throw InputError("stages/" + stage + "/record_every: must be > 0");
+  const bool resumed = resuming();
   // Strains are cumulative from the start of the first loading stage; a later stage continues.
-  if (!loading_started_) {
+  if (!resumed && !loading_started_) {
     reset_reference();
     loading_started_ = true;
     strain_reached_ = 0.0;
     grid_origin_ = 0.0;
   }
   const double start_strain = strain_reached_;
-  if (!by_stress && spec.final_strain == start_strain)
+  if (!resumed && !by_stress && spec.final_strain == start_strain)
     throw InputError("stages/" + stage + "/final_strain: equals the strain the stage starts from (" +
                      to_text(start_strain) + "); final_strain is cumulative since the first loading stage");
-  ++stage_index_;
+  if (!resumed) ++stage_index_;
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
-  const double p = std::max(sample_stress().trace() / 3.0, 1.0);
+  const double p = resumed ? 0.0 : std::max(sample_stress().trace() / 3.0, 1.0);
   const bool true_rate = !(spec.axial_strain_rate > 0.0);
-  const double rate0 = default_rate(spec, mean_diameter_, density_, p);
-  double rate = rate0, p_last = p;
+  const double rate0 = resumed ? cursor_.rate0 : default_rate(spec, mean_diameter_, density_, p);
+  double rate = resumed ? cursor_.rate : rate0, p_last = resumed ? cursor_.p_last : p;
   // dir = +1 loads (compresses), -1 unloads.
-  const double dir = by_stress ? (*spec.final_axial_stress >= axis_stress(2) ? 1.0 : -1.0)
-                               : (spec.final_strain > start_strain ? 1.0 : -1.0);
+  const double dir = resumed     ? cursor_.dir
+                     : by_stress ? (*spec.final_axial_stress >= axis_stress(2) ? 1.0 : -1.0)
+                                 : (spec.final_strain > start_strain ? 1.0 : -1.0);
   auto strain = [&] { return (height0_ - axis_length(2)) / height0_; };
-  for (int q = 0; q < 2; ++q) hold_axis(q);
+  if (!resumed)
+    for (int q = 0; q < 2; ++q) hold_axis(q);
   // Each step: the axial drive, and the lateral servo's limit (the lateral lengths may change 10x
   // as fast as the height). A strain-ended leg lands on its final strain: the step that would pass
   // it moves the axis exactly there (the length changes by -edot L dt in a step, walls or cell).
   const double final_length = height0_ * (1.0 - spec.final_strain);
   bool landing = false;
-  double edot = 0.0;  // the leg's true strain rate, compression + [1/s]
+  double edot = resumed ? cursor_.edot : 0.0;  // the leg's true strain rate, compression + [1/s]
   auto drive = [&] {
     const double length = axis_length(2);
     edot = dir * (true_rate ? rate : rate * height0_ / length);
@@ -358,8 +424,8 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
       for (int q = 0; q < 2; ++q) servo_axis(q, spec.confining, lateral / axis_length(q), spec.relaxation);
     }
   };
-  StageSummary out;
-  const std::uint64_t start = sim.steps_done();
+  StageSummary out = resumed ? cursor_.summary : StageSummary{};
+  const std::uint64_t start = resumed ? cursor_.start_steps : sim.steps_done();
   double duration = std::numeric_limits<double>::infinity();  // [s]
   if (!by_stress) {
     // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
@@ -372,7 +438,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
       throw InputError("stages/" + stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
                        " steps; raise the rate (or leave it 0 for the rate of max_inertial_number)");
   }
-  const double start_time = sim.time();
+  const double start_time = resumed ? cursor_.start_time : sim.time();
   // Grid points grid_origin_ + k record_every beyond the start in the direction of travel, then the end.
   double k = std::floor((start_strain - grid_origin_) / spec.record_every);
   auto grid = [&](double j) { return grid_origin_ + j * spec.record_every; };
@@ -382,11 +448,12 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
     ++k;
     while (grid(k) >= start_strain - 1e-12) --k;
   }
+  if (resumed) k = cursor_.grid_index;
   double next = grid(k);
   // Stress-ended legs: walls give sigma_zz every step; on a periodic axis Love-Weber every 10 steps.
   const std::uint64_t stress_every = walled(2) ? 1 : 10;
   double e = strain();
-  for (std::uint64_t s = 0;; ++s) {
+  for (std::uint64_t s = resumed ? cursor_.step : 0;; ++s) {
     // Unloading at the default rate: as the stress drops, the rate follows I = max_inertial_number
     // from the current mean stress (every 100 steps), down to kMinUnloadingRate x the start rate.
     // The stress of the next check is extrapolated from the last two (p_now^2 / p_last), so that
@@ -422,6 +489,22 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
         next = grid(k);
       }
       if (end) break;
+    }
+    if (s % kLegSafePointEvery == kLegSafePointEvery - 1) {
+      cursor_ = StageCursor{};
+      cursor_.stage = stage_index_;
+      cursor_.start_steps = start;
+      cursor_.summary = out;
+      cursor_.rate = rate;
+      cursor_.rate0 = rate0;
+      cursor_.p_last = p_last;
+      cursor_.dir = dir;
+      cursor_.edot = edot;
+      cursor_.duration = duration;
+      cursor_.start_time = start_time;
+      cursor_.grid_index = k;
+      cursor_.step = s + 1;
+      safe_point();
     }
   }
   for (int q = 0; q < 3; ++q) hold_axis(q);
@@ -477,14 +560,17 @@ StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& 
   if (!(spec.amplitude > 0.0 && spec.amplitude <= 1e-3))
     throw InputError("stages/stiffness/amplitude: must be in (0, 1e-3] (got " + to_text(spec.amplitude) + ")");
   if (!(spec.unbalanced > 0.0)) throw InputError("stages/stiffness/unbalanced: must be > 0");
-  ++stage_index_;
-  StageSummary out;
-  const std::uint64_t start = sim_->steps_done();
+  const bool resumed = resuming();
+  if (!resumed) ++stage_index_;
+  StageSummary out = resumed ? cursor_.summary : StageSummary{};
+  const std::uint64_t start = resumed ? cursor_.start_steps : sim_->steps_done();
   const double a = spec.amplitude;
-  for (const double pressure : spec.pressures) {
+  for (std::size_t point = resumed ? cursor_.point : 0; point < spec.pressures.size(); ++point) {
+    const double pressure = spec.pressures[point];
+    coarse_ = true;  // resumable only between pressures
     IsotropicSpec iso = spec.consolidation;
     iso.pressure = pressure;
-    const StageSummary c = consolidate(iso, stage);
+    const StageSummary c = consolidate(iso, stage, false, false);
     out.max_inertial_number = std::max(out.max_inertial_number, c.max_inertial_number);
     out.peak_overlap = std::max(out.peak_overlap, c.peak_overlap);
     sim_->set_local_damping(spec.local_damping);
@@ -529,6 +615,15 @@ StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& 
     r.constrained_modulus = (s[0](2, 2) - s[1](2, 2)) / (e[0][2] - e[1][2]);
     if (!spec.sliding) sim_->set_materials(base_materials_);
     if (sink) sink(r);
+    coarse_ = false;
+    if (point + 1 < spec.pressures.size()) {
+      cursor_ = StageCursor{};
+      cursor_.stage = stage_index_;
+      cursor_.start_steps = start;
+      cursor_.summary = out;
+      cursor_.point = point + 1;
+      safe_point();
+    }
   }
   out.steps = sim_->steps_done() - start;
   return out;

@@ -15,6 +15,7 @@
 #include "engine/simulation.hpp"
 
 #include <array>
+#include <atomic>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -109,6 +110,23 @@ struct StiffnessSpec {
   bool sliding = false;
 };
 
+/// Where a running stage is, at a point it can be resumed from (checkpoints): the loop state
+/// of the stage beyond what the simulation holds.
+struct StageCursor {
+  int stage = -1;                 ///< index of the stage (-1: none running)
+  std::uint64_t start_steps = 0;  ///< steps done when the stage began
+  StageSummary summary;           ///< of the stage so far
+  // isotropic
+  double max_speed = 0.0;  ///< wall or cell speed limit [m/s]
+  double wall_cap = 0.0;   ///< a wall axis' rate cap [1/s]
+  // loading legs
+  double rate = 0.0, rate0 = 0.0, p_last = 0.0, dir = 0.0, edot = 0.0;  ///< [1/s], [1/s], [Pa], [-], [1/s]
+  double duration = 0.0, start_time = 0.0, grid_index = 0.0;            ///< [s], [s], [-]
+  std::uint64_t step = 0;                                               ///< steps of the leg so far
+  // stiffness
+  std::size_t point = 0;  ///< the next pressure
+};
+
 class Laboratory {
  public:
   /// Walls use material `wall_material` (frictionless by default in the studies).
@@ -126,6 +144,19 @@ class Laboratory {
   StageSummary triaxial(const LoadingSpec& spec, const RecordSink& sink);
   StageSummary stiffness(const StiffnessSpec& spec, const RecordSink& sink);
 
+  /// Checkpoints. `hook` is called at points a stage can be resumed from (every check round of
+  /// the isotropic stage, every 100 steps of a loading leg, between the pressures of a stiffness
+  /// stage); it may save() and may throw (Interrupted) to stop. While `interrupt` is set, a stage
+  /// whose next such point is far (a stiffness stage between pressures) throws Interrupted at once.
+  void set_safe_point(std::function<void()> hook, const std::atomic<bool>* interrupt);
+  /// The laboratory and its running stage (call from the hook).
+  void save(ArchiveWriter& a) const;
+  /// Restores a save() of a laboratory built from the same input; the stage of `cursor().stage`
+  /// then continues where it was saved when it is called again (earlier stages are skipped by
+  /// the caller).
+  void load(ArchiveReader& a);
+  const StageCursor& cursor() const noexcept { return cursor_; }
+
   Simulation& simulation() noexcept { return *sim_; }
   /// The record of the current state (reference height and volume: the start of the first
   /// loading stage, or of the isotropic stage's end before it).
@@ -133,7 +164,12 @@ class Laboratory {
   double mean_diameter() const noexcept { return mean_diameter_; }
 
  private:
-  StageSummary consolidate(const IsotropicSpec& spec, const std::string& stage);
+  /// The isotropic servo to spec.pressure; `resumable`: with safe points (the isotropic stage),
+  /// `resumed`: continues cursor_.
+  StageSummary consolidate(const IsotropicSpec& spec, const std::string& stage, bool resumable, bool resumed);
+  void safe_point();
+  /// Whether this call of a stage continues a loaded cursor (and takes it).
+  bool resuming();
   void relax(const std::string& stage, double unbalanced, std::uint64_t max_steps, StageSummary& out);
   void strain_cell(const Vec3& target, std::uint64_t n, const std::string& stage, StageSummary& out);
   StageSummary axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink, bool triaxial);
@@ -157,6 +193,11 @@ class Laboratory {
   void step(const std::string& stage, StageSummary& summary);
 
   std::unique_ptr<Simulation> sim_;
+  StageCursor cursor_;
+  bool resume_ = false;         // the next stage call continues cursor_
+  bool coarse_ = false;         // the running stage's safe points are far apart
+  std::function<void()> hook_;  // checkpoints
+  const std::atomic<bool>* interrupt_ = nullptr;
   CellKind cell_;
   std::vector<Material> base_materials_;
   double mean_diameter_ = 0.0;

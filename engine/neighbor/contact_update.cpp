@@ -20,6 +20,28 @@ void ContactUpdate::initialise(const State& s, double skin) {
   max_cutoff_ = 2.0 * r_max + s.model.reach(std::sqrt(2.0) * roughness_max) + skin_;
 }
 
+void ContactUpdate::save(ArchiveWriter& a) const {
+  a.value(skin_);
+  a.value(max_cutoff_);
+  a.value(rebuilds_);
+  a.value(needs_rebuild_);
+  a.vector(position_at_build_);
+  a.value(length_at_build_);
+  a.vector(wall_at_build_);
+  a.value(max_displacement2_);
+}
+
+void ContactUpdate::load(ArchiveReader& a) {
+  a.value(skin_);
+  a.value(max_cutoff_);
+  a.value(rebuilds_);
+  a.value(needs_rebuild_);
+  a.vector(position_at_build_);
+  a.value(length_at_build_);
+  a.vector(wall_at_build_);
+  a.value(max_displacement2_);
+}
+
 bool ContactUpdate::needs_rebuild(const State& s) const {
   if (needs_rebuild_) return true;
   const double u = std::sqrt(max_displacement2_);

@@ -2,6 +2,7 @@
 /// Upkeep of the contact sets: when to rebuild the Verlet lists (the skin criterion), the rebuild
 /// itself (sphere pairs, sphere-wall pairs, history carried over, the law's per-pair terms, who
 /// touches whom), and the reordering of the particles for locality.
+#include "engine/core/archive.hpp"
 #include "engine/core/parallel.hpp"
 #include "engine/neighbor/neighbor_list.hpp"
 #include "engine/state.hpp"
@@ -35,6 +36,10 @@ class ContactUpdate {
   std::uint64_t rebuilds() const noexcept { return rebuilds_; }
 
   static constexpr std::uint64_t kReorderInterval = 16;
+
+  /// The state that decides the next rebuild (checkpoints; the neighbour list is scratch).
+  void save(ArchiveWriter& a) const;
+  void load(ArchiveReader& a);
 
  private:
   void rebuild_pairs(State& s, Parallel& parallel);

@@ -18,6 +18,8 @@
 #include "ensemble/study/reader.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <csignal>
 #include <fstream>
 #include <optional>
 #include <tuple>
@@ -29,10 +31,33 @@
 #include <cstdio>
 #include <cstring>
 
+#include <signal.h>
 #include <unistd.h>
 #include <iostream>
 
 namespace sdem::cli {
+namespace {
+
+std::atomic<bool> g_interrupt{false};
+
+extern "C" void on_interrupt(int sig) {
+  // A second signal ends the process at once; the first asks for checkpoints (a lock-free
+  // atomic: safe in a signal handler).
+  if (g_interrupt.exchange(true)) ::_exit(128 + sig);
+}
+
+// SIGTERM (Slurm's time limit, kill) and SIGINT (Ctrl-C) set the flag that makes running
+// realisations save a checkpoint and stop.
+const std::atomic<bool>* install_interrupt_handler() {
+  struct sigaction sa {};
+  sa.sa_handler = on_interrupt;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGTERM, &sa, nullptr);
+  sigaction(SIGINT, &sa, nullptr);
+  return &g_interrupt;
+}
+
+}  // namespace
 
 namespace {
 
@@ -173,7 +198,10 @@ int run(int argc, char** argv) {
   r->add_option("--threads", ens.threads, "Realisations run at once (0 = all cores)")->capture_default_str();
   r->add_option("--shard", shard_text, "K/N: run this machine's share of the realisations into its own database");
   r->add_flag("--quiet", ens.quiet, "No progress on stderr");
-  r->add_flag("--new", ens.start_new, "Replace an existing database");
+  r->add_flag("--new", ens.start_new, "Replace an existing database (and remove its checkpoints)");
+  r->add_option("--checkpoint-every", ens.checkpoint_every,
+                "Seconds between checkpoints of each running realisation (0: only on SIGTERM/SIGINT)")
+      ->capture_default_str();
   auto* rc = r->add_option("--case", run_case, "Single mode: case index of the sweep");
   auto* rr = r->add_option("--replicate", run_replicate, "Single mode: replicate index");
   r->add_option("--csv", csv_path, "Single mode: write the records to this CSV file");
@@ -308,7 +336,17 @@ int run(int argc, char** argv) {
     if (r->parsed() && rc->count() == 0 && rr->count() == 0) {
       ens.study = run_path;
       if (!shard_text.empty()) std::tie(ens.shard, ens.shards) = parse_shard(shard_text);
+      ens.interrupt = install_interrupt_handler();
       const EnsembleOutcome res = run_ensemble(ens);
+      if (res.interrupted > 0 || ens.interrupt->load()) {
+        std::fprintf(stderr,
+                     "sdem run: interrupted: %d done, %d failed, %d stopped with a checkpoint; run the same "
+                     "command again to resume\n",
+                     res.done, res.failed, res.interrupted);
+        return kExitInterrupted;
+      }
+      if (res.resumed > 0 && !ens.quiet)
+        std::fprintf(stderr, "sdem run: %d realisation(s) resumed from checkpoints\n", res.resumed);
       if (!ens.quiet)
         std::fprintf(stderr, "sdem run: %d done, %d failed, %d already there%s; %.1f s (writing %.2f s)\n", res.done,
                      res.failed, res.skipped,
@@ -411,6 +449,9 @@ int run(int argc, char** argv) {
       std::cerr << '\n';
     }
     return kExitBadInput;
+  } catch (const Interrupted& e) {
+    std::cerr << "sdem: interrupted: " << e.what() << '\n';
+    return kExitInterrupted;
   } catch (const RunFailure& e) {
     std::cerr << "sdem: run failed: " << e.what() << '\n';
     return kExitFailure;

@@ -1,5 +1,6 @@
 #pragma once
-/// The `sdem` command line. Exit codes: 0 ok, 1 runtime failure, 2 bad input (docs in README).
+/// The `sdem` command line. Exit codes: 0 ok, 1 runtime failure, 2 bad input, 3 interrupted by
+/// SIGTERM/SIGINT with checkpoints written: run again to resume (docs in README).
 
 #include <string>
 #include <utility>
@@ -9,6 +10,7 @@ namespace sdem::cli {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInterrupted = 3;
 
 int run(int argc, char** argv);
 

@@ -1,6 +1,7 @@
 #include "ensemble/run/ensemble.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/run/checkpoint.hpp"
 #include "ensemble/run/realisation.hpp"
 #include "ensemble/stats/stopping.hpp"
 #include "ensemble/store/store.hpp"
@@ -29,8 +30,9 @@ struct Job {  // trivial: TBB passes small trivial tokens by value
 
 struct Outcome {
   Job job;
-  std::unique_ptr<RealisationResult> result;  // null when failed
+  std::unique_ptr<RealisationResult> result;  // null when failed or interrupted
   std::string error;
+  bool interrupted = false;
   double seconds = 0.0;
 };
 
@@ -50,7 +52,18 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
     throw InputError(
         "--shard: this study has a stopping rule (/stopping): each case stops at the first n whose band over "
         "replicates 0..n-1 meets the target, which no shard sees; run it on one machine (more --threads)");
+  if (!(o.checkpoint_every >= 0.0))
+    throw InputError("--checkpoint-every: must be >= 0 s (0 = checkpoints only when interrupted)");
   ResultStore store(db_path, spec, cases, o.start_new);
+  CheckpointSettings checkpoints;
+  checkpoints.directory = checkpoint_directory(db_path);
+  checkpoints.every_seconds = o.checkpoint_every;
+  checkpoints.interrupt = o.interrupt;
+  checkpoints.study = to_json(spec).dump();
+  if (o.start_new) {
+    const int removed = remove_checkpoints(checkpoints.directory);
+    if (removed > 0 && !o.quiet) std::fprintf(stderr, "sdem run: --new: %d checkpoint(s) removed\n", removed);
+  }
   const auto finished = store.finished();
 
   EnsembleOutcome out;
@@ -130,16 +143,22 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   // The writer's work for one finished realisation (serial, in plan order).
   auto write_outcome = [&](const Outcome& outcome) {
     const Outcome* oc = &outcome;
+    if (oc->interrupted) {
+      ++out.interrupted;  // its checkpoint stays for the next run
+      return;
+    }
     if (spec.stopping && stopped[oc->job.case_index]) {
       ++out.discarded;  // started before its case stopped: not part of the study
       return;
     }
     const auto w0 = std::chrono::steady_clock::now();
     store.write(oc->job.case_index, oc->job.replicate, spec.seed, oc->result.get(), oc->error, oc->seconds);
+    remove_checkpoint(checkpoints, {oc->job.case_index, oc->job.replicate, spec.seed});
     out.write_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    if (oc->result)
+    if (oc->result) {
       ++out.done;
-    else {
+      out.resumed += oc->result->resumed;
+    } else {
       ++out.failed;
       if (!o.quiet)
         std::fprintf(stderr, "%scase %d replicate %d failed: %s\n", live ? "\n" : "", oc->job.case_index,
@@ -158,41 +177,45 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
   const int tokens = std::max(1, arena.max_concurrency());
   arena.execute([&] {
-    tbb::parallel_pipeline(static_cast<std::size_t>(tokens),
-                           tbb::make_filter<void, Job>(tbb::filter_mode::serial_in_order,
-                                                       [&](tbb::flow_control& fc) {
-                                                         Job job{0, 0};
-                                                         if (write_failed || !next_job(job)) fc.stop();
-                                                         return job;
-                                                       }) &
-                               tbb::make_filter<Job, std::shared_ptr<Outcome>>(
-                                   tbb::filter_mode::parallel,
-                                   [&](Job job) {
-                                     auto oc = std::make_shared<Outcome>();
-                                     oc->job = job;
-                                     const auto s0 = std::chrono::steady_clock::now();
-                                     try {
-                                       oc->result = std::make_unique<RealisationResult>(run_realisation(
-                                           cases[job.case_index].spec, spec.seed, job.case_index, job.replicate));
-                                     } catch (const std::exception& e) {
-                                       oc->error = e.what();
-                                     }
-                                     oc->seconds =
-                                         std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-                                     return oc;
-                                   }) &
-                               tbb::make_filter<std::shared_ptr<Outcome>, void>(
-                                   tbb::filter_mode::serial_in_order, [&](std::shared_ptr<Outcome> oc) {
-                                     // The writer never throws into the pipeline (a cancelled pipeline drops the
-                                     // tokens in flight): the first error stops the input, and is rethrown below.
-                                     if (write_failed) return;
-                                     try {
-                                       write_outcome(*oc);
-                                     } catch (...) {
-                                       write_error = std::current_exception();
-                                       write_failed = true;
-                                     }
-                                   }));
+    tbb::parallel_pipeline(
+        static_cast<std::size_t>(tokens),
+        tbb::make_filter<void, Job>(tbb::filter_mode::serial_in_order,
+                                    [&](tbb::flow_control& fc) {
+                                      Job job{0, 0};
+                                      if (write_failed || (o.interrupt && o.interrupt->load()) || !next_job(job))
+                                        fc.stop();
+                                      return job;
+                                    }) &
+            tbb::make_filter<Job, std::shared_ptr<Outcome>>(
+                tbb::filter_mode::parallel,
+                [&](Job job) {
+                  auto oc = std::make_shared<Outcome>();
+                  oc->job = job;
+                  const auto s0 = std::chrono::steady_clock::now();
+                  try {
+                    oc->result = std::make_unique<RealisationResult>(run_realisation(
+                        cases[job.case_index].spec, spec.seed, job.case_index, job.replicate, {}, &checkpoints));
+                  } catch (const Interrupted& e) {
+                    oc->interrupted = true;
+                  } catch (const std::exception& e) {
+                    oc->error = e.what();
+                  }
+                  oc->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+                  return oc;
+                }) &
+            tbb::make_filter<std::shared_ptr<Outcome>, void>(tbb::filter_mode::serial_in_order,
+                                                             [&](std::shared_ptr<Outcome> oc) {
+                                                               // The writer never throws into the pipeline (a cancelled
+                                                               // pipeline drops the tokens in flight): the first error
+                                                               // stops the input, and is rethrown below.
+                                                               if (write_failed) return;
+                                                               try {
+                                                                 write_outcome(*oc);
+                                                               } catch (...) {
+                                                                 write_error = std::current_exception();
+                                                                 write_failed = true;
+                                                               }
+                                                             }));
   });
   if (write_error) std::rethrow_exception(write_error);
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

@@ -2,6 +2,7 @@
 /// `sdem run`: every realisation of every case of a study, in parallel (oneTBB pipeline: plan ->
 /// realisations in parallel -> one writer in plan order), into the study's SQLite database.
 /// Resumable: finished realisations are kept, interrupted ones redone, nothing duplicated.
+#include <atomic>
 #include <string>
 
 namespace sdem {
@@ -14,6 +15,12 @@ struct EnsembleOptions {
   int shards = 1;
   bool quiet = false;
   bool start_new = false;
+  /// Wall-clock seconds between checkpoints of each running realisation; 0: only when
+  /// interrupted (docs/RELIABILITY.md, "Checkpoints") [s].
+  double checkpoint_every = 0.0;
+  /// Set (by SIGTERM/SIGINT) to stop: running realisations save a checkpoint and stop, nothing
+  /// new starts, nothing partial is committed.
+  const std::atomic<bool>* interrupt = nullptr;
 };
 
 struct EnsembleOutcome {
@@ -21,7 +28,9 @@ struct EnsembleOutcome {
   int skipped = 0;  ///< already in the database
   int done = 0;
   int failed = 0;
-  int discarded = 0;  ///< stopping rule: finished after their case had stopped, not stored
+  int discarded = 0;    ///< stopping rule: finished after their case had stopped, not stored
+  int interrupted = 0;  ///< stopped by the interrupt, checkpoint written (or none yet): resumable
+  int resumed = 0;      ///< continued from a checkpoint
   double seconds = 0.0;
   double write_seconds = 0.0;  ///< time spent writing results
 };

@@ -1,5 +1,6 @@
 #include "ensemble/run/realisation.hpp"
 
+#include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
 #include "ensemble/io/vtk.hpp"
 #include "ensemble/run/random_stream.hpp"
@@ -12,9 +13,52 @@
 #include <memory>
 
 namespace sdem {
+namespace {
+
+template <class Archive, class R>
+void record_fields(Archive& a, R& r) {
+  a.value(r.stage_index);
+  for (double* x : {&r.nominal_strain, &r.axial_strain, &r.volumetric_strain}) a.value(*x);
+  a.value(r.stress_walls);
+  a.value(r.stress_contacts);
+  a.value(r.porosity);
+  a.value(r.coordination);
+  a.value(r.cases.count);
+  a.value(r.cases.share);
+  a.value(r.cases.mean_normal_force);
+  a.value(r.cases.bin_min);
+  a.value(r.cases.bin_width);
+  a.vector(r.cases.bin_count);
+  a.vector(r.cases.bin_mean_force);
+  for (double* x : {&r.unbalanced, &r.kinetic_energy, &r.inertial_number, &r.max_overlap, &r.bulk_modulus,
+                    &r.shear_modulus, &r.constrained_modulus, &r.time})
+    a.value(*x);
+  a.value(r.step);
+}
+
+// The records and stage summaries of a realisation so far (a checkpoint's second part).
+void save_partial(ArchiveWriter& a, const RealisationResult& out) {
+  a.value<std::uint64_t>(out.records.size());
+  for (const LabRecord& r : out.records) {
+    a.text(r.stage);
+    record_fields(a, const_cast<LabRecord&>(r));
+  }
+  a.vector(out.stages);
+}
+
+void load_partial(ArchiveReader& a, RealisationResult& out) {
+  out.records.resize(a.get<std::uint64_t>());
+  for (LabRecord& r : out.records) {
+    a.text(r.stage);
+    record_fields(a, r);
+  }
+  a.vector(out.stages);
+}
+
+}  // namespace
 
 RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,
-                                  const RecordSink& on_record) {
+                                  const RecordSink& on_record, const CheckpointSettings* checkpoints) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint32_t key_case = spec.paired ? 0u : static_cast<std::uint32_t>(case_index);
   auto stream = [&](StreamId id) {
@@ -53,7 +97,50 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
                 spec.name + " case " + std::to_string(case_index) + " replicate " + std::to_string(replicate));
     }
   };
-  for (const Stage& stage : spec.stages) {
+  // Checkpoints: resume from a valid one; save at the laboratory's safe points when the time has
+  // come or a signal asks, and stop after saving on a signal.
+  std::size_t first_stage = 0;
+  double worked = 0.0;                           // wall-clock time of earlier sessions of this realisation [s]
+  auto last = std::chrono::steady_clock::now();  // of the last checkpoint
+  if (checkpoints) {
+    const CheckpointKey key{case_index, replicate, seed};
+    if (const auto payload = read_checkpoint(*checkpoints, key)) {
+      try {
+        ArchiveReader a(*payload);
+        lab.load(a);
+        load_partial(a, out);
+        a.value(worked);
+        if (!a.done() || lab.cursor().stage < 0 || lab.cursor().stage >= static_cast<int>(spec.stages.size()) ||
+            out.stages.size() != static_cast<std::size_t>(lab.cursor().stage))
+          throw std::runtime_error("inconsistent content");
+        first_stage = static_cast<std::size_t>(lab.cursor().stage);
+        out.resumed = true;
+      } catch (const std::exception& e) {
+        // A payload that passed the checksum but does not fit: start again from a fresh laboratory.
+        std::fprintf(stderr, "sdem run: warning: ignoring checkpoint %s (%s); case %d replicate %d starts again\n",
+                     checkpoint_path(*checkpoints, key).c_str(), e.what(), case_index, replicate);
+        return run_realisation(spec, seed, case_index, replicate, on_record, nullptr);
+      }
+    }
+    lab.set_safe_point(
+        [&, key] {
+          const bool stop = checkpoints->interrupt && checkpoints->interrupt->load();
+          const auto now = std::chrono::steady_clock::now();
+          const bool due = checkpoints->every_seconds > 0.0 &&
+                           std::chrono::duration<double>(now - last).count() >= checkpoints->every_seconds;
+          if (!stop && !due) return;
+          ArchiveWriter a;
+          lab.save(a);
+          save_partial(a, out);
+          a.value(worked + std::chrono::duration<double>(now - t0).count());
+          write_checkpoint(*checkpoints, key, a.bytes());
+          last = std::chrono::steady_clock::now();
+          if (stop) throw Interrupted("interrupted; checkpoint written");
+        },
+        checkpoints->interrupt);
+  }
+  for (std::size_t i = first_stage; i < spec.stages.size(); ++i) {
+    const Stage& stage = spec.stages[i];
     if (const auto* iso = std::get_if<IsotropicStage>(&stage))
       out.stages.push_back(lab.isotropic(iso->spec, sink));
     else if (const auto* oed = std::get_if<OedometerStage>(&stage))
@@ -64,7 +151,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
       out.stages.push_back(lab.triaxial(std::get<TriaxialStage>(stage).spec, sink));
   }
   out.peak_overlap = lab.peak_overlap();
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.seconds = worked + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return out;
 }
 

@@ -5,6 +5,7 @@
 /// in a paired study (the default) the case index is left out of the key, so replicate r draws
 /// the same sizes, positions and roughness factors in every case.
 #include "engine/loading/laboratory.hpp"
+#include "ensemble/run/checkpoint.hpp"
 #include "ensemble/study/study.hpp"
 
 #include <vector>
@@ -15,10 +16,15 @@ struct RealisationResult {
   std::vector<LabRecord> records;
   std::vector<StageSummary> stages;
   double peak_overlap = 0.0;  ///< largest overlap / smaller radius, every step [-]
-  double seconds = 0.0;       ///< wall-clock time [s]
+  double seconds = 0.0;       ///< wall-clock time, over every session of a resumed realisation [s]
+  bool resumed = false;       ///< continued from a checkpoint
 };
 
+/// With `checkpoints`, a valid checkpoint of this realisation is resumed (its records are
+/// identical to an uninterrupted run's, bit for bit), checkpoints are saved as the settings say,
+/// and a set interrupt flag saves one and throws Interrupted. The caller removes the checkpoint
+/// once the result is committed.
 RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,
-                                  const RecordSink& on_record = {});
+                                  const RecordSink& on_record = {}, const CheckpointSettings* checkpoints = nullptr);
 
 }  // namespace sdem

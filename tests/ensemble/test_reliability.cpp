@@ -338,3 +338,107 @@ TEST_CASE("A database written before the law's parameters moved to /contact resu
   }
   test::expect_bad_input("run " + kTiny + " --db " + db + " --quiet", "holds the results of a different study");
 }
+
+namespace {
+
+std::vector<std::string> checkpoint_files(const std::string& db) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  if (!fs::is_directory(db + ".checkpoints", ec)) return out;
+  for (const auto& f : fs::directory_iterator(db + ".checkpoints")) out.push_back(f.path().string());
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tables are an uninterrupted run's",
+          "[reliability][checkpoint]") {
+  const std::string reference = scratch("ck_reference.db");
+  REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  const std::vector<std::string> expected = table_rows(reference);
+  CHECK(checkpoint_files(reference).empty());
+  std::srand(static_cast<unsigned>(::getpid()));
+  int saved = 0;
+  for (const int sig : {SIGTERM, SIGINT, SIGTERM}) {
+    const std::string db = scratch("ck_signal_" + std::to_string(sig) + ".db");
+    const pid_t pid = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(300 + std::rand() % 2000));
+    ::kill(pid, sig);
+    const int code = wait_exit(pid);
+    INFO("signal " << sig);
+    CHECK((code == 3 || code == 0));  // 0 only if it had finished already
+    if (code == 3) saved += static_cast<int>(checkpoint_files(db).size());
+    const test::CliResult again = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 1");
+    INFO(again.out);
+    CHECK(again.code == 0);
+    CHECK(table_rows(db) == expected);
+    CHECK(checkpoint_files(db).empty());  // removed as each realisation committed
+    CHECK(integrity(db) == "ok");
+  }
+  CHECK(saved > 0);  // at least one signal landed mid-realisation
+}
+
+TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identical tables",
+          "[reliability][checkpoint]") {
+  const std::string reference = scratch("ck_kill_reference.db");
+  REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  const std::vector<std::string> expected = table_rows(reference);
+  const std::string db = scratch("ck_killed.db");
+  std::srand(static_cast<unsigned>(::getpid()) + 1u);
+  int kills = 0, code = -1;
+  while (code != 0 && kills < 40) {
+    const pid_t pid =
+        start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet", "--checkpoint-every", "0.05"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(100 + std::rand() % 500));
+    ::kill(pid, SIGKILL);
+    code = wait_exit(pid);
+    kills += code != 0;
+  }
+  CHECK(kills > 0);
+  const test::CliResult last = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --checkpoint-every 0.05");
+  INFO(last.out);
+  CHECK(last.code == 0);
+  CHECK(table_rows(db) == expected);
+  CHECK(integrity(db) == "ok");
+  CHECK(checkpoint_files(db).empty());
+}
+
+TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes checkpoints",
+          "[reliability][checkpoint]") {
+  const std::string reference = scratch("ck_damage_reference.db");
+  REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  const std::vector<std::string> expected = table_rows(reference);
+  // Checkpoints of a run stopped by SIGTERM (retried until one lands mid-realisation).
+  const std::string db = scratch("ck_damaged.db");
+  std::vector<std::string> files;
+  for (int attempt = 0; attempt < 10 && files.empty(); ++attempt) {
+    fs::remove(db);
+    const pid_t pid = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet", "--new"});
+    std::this_thread::sleep_for(std::chrono::milliseconds(400 + 150 * attempt));
+    ::kill(pid, SIGTERM);
+    wait_exit(pid);
+    files = checkpoint_files(db);
+  }
+  REQUIRE(!files.empty());
+  {  // flip one byte in the middle
+    std::fstream f(files[0], std::ios::in | std::ios::out | std::ios::binary);
+    f.seekg(static_cast<std::streamoff>(fs::file_size(files[0]) / 2));
+    char c = 0;
+    f.get(c);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(files[0]) / 2));
+    f.put(static_cast<char>(c ^ 0x5a));
+  }
+  const test::CliResult again = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2");
+  CHECK(again.code == 0);
+  CHECK_THAT(again.out, Catch::Contains("ignoring checkpoint") && Catch::Contains("checksum mismatch: damaged"));
+  CHECK(table_rows(db) == expected);
+  // A checkpoint left beside a database that then gets --new is removed with it.
+  const std::string stale = db + ".checkpoints/case0-replicate0.ckpt";
+  fs::create_directories(db + ".checkpoints");
+  std::ofstream(stale) << "stale";
+  const test::CliResult fresh = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --new");
+  CHECK(fresh.code == 0);
+  CHECK_THAT(fresh.out, Catch::Contains("1 checkpoint(s) removed"));
+  CHECK(!fs::exists(stale));
+  CHECK(table_rows(db) == expected);
+}
