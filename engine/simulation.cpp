@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <type_traits>
 
 namespace sdem {
 
@@ -87,29 +88,30 @@ void Simulation::set_materials(std::vector<Material> materials) {
   if (initialised_) fill_pair_terms(state_, *parallel_);
 }
 
+template <class Archive, class Self>
+void Simulation::fields(Archive& a, Self& self) {
+  if constexpr (std::is_same_v<Archive, ArchiveWriter>)
+    self.contacts_.save(a);
+  else
+    self.contacts_.load(a);
+  a.value(self.config_.time_step);
+  a.value(self.config_.local_damping);
+  a.value(self.initialised_);
+  a.vector(self.packed_.x);
+  a.vector(self.packed_.v);
+  a.vector(self.packed_.w);
+  a.value(self.packed_.stale);
+}
+
 void Simulation::save(ArchiveWriter& a) const {
   sdem::save(a, state_);
-  contacts_.save(a);
-  a.value(config_.time_step);
-  a.value(config_.local_damping);
-  a.value(initialised_);
-  a.vector(packed_.x);
-  a.vector(packed_.v);
-  a.vector(packed_.w);
-  a.value(packed_.stale);
+  fields(a, *this);
 }
 
 void Simulation::load(ArchiveReader& a) {
   if (!initialised_) initialise();  // sizes the scratch, then everything is overwritten
   sdem::load(a, state_);
-  contacts_.load(a);
-  a.value(config_.time_step);
-  a.value(config_.local_damping);
-  a.value(initialised_);
-  a.vector(packed_.x);
-  a.vector(packed_.v);
-  a.vector(packed_.w);
-  a.value(packed_.stale);
+  fields(a, *this);
 }
 
 void Simulation::set_strain_rate(const Vec3& rate) {

@@ -99,6 +99,8 @@ class Simulation {
   void load(ArchiveReader& a);
 
  private:
+  template <class Archive, class Self>
+  static void fields(Archive& a, Self& self);  // save() and load() after the state, one list
   void initialise();
   void evaluate_forces(bool kick);
   void update_servos();

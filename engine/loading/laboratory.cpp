@@ -65,30 +65,27 @@ void Laboratory::set_safe_point(std::function<void()> hook, const std::atomic<bo
   interrupt_ = interrupt;
 }
 
+template <class Archive, class Self>
+void Laboratory::fields(Archive& a, Self& self) {
+  a.value(self.height0_);
+  a.value(self.volume0_);
+  a.value(self.stage_index_);
+  a.value(self.loading_started_);
+  a.value(self.strain_reached_);
+  a.value(self.grid_origin_);
+  a.value(self.max_overlap_);
+  a.value(self.peak_overlap_);
+  a.value(self.cursor_);
+}
+
 void Laboratory::save(ArchiveWriter& a) const {
   sim_->save(a);
-  a.value(height0_);
-  a.value(volume0_);
-  a.value(stage_index_);
-  a.value(loading_started_);
-  a.value(strain_reached_);
-  a.value(grid_origin_);
-  a.value(max_overlap_);
-  a.value(peak_overlap_);
-  a.value(cursor_);
+  fields(a, *this);
 }
 
 void Laboratory::load(ArchiveReader& a) {
   sim_->load(a);
-  a.value(height0_);
-  a.value(volume0_);
-  a.value(stage_index_);
-  a.value(loading_started_);
-  a.value(strain_reached_);
-  a.value(grid_origin_);
-  a.value(max_overlap_);
-  a.value(peak_overlap_);
-  a.value(cursor_);
+  fields(a, *this);
   resume_ = true;
 }
 

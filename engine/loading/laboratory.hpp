@@ -168,6 +168,8 @@ class Laboratory {
   /// `resumed`: continues cursor_.
   StageSummary consolidate(const IsotropicSpec& spec, const std::string& stage, bool resumable, bool resumed);
   void safe_point();
+  template <class Archive, class Self>
+  static void fields(Archive& a, Self& self);  // save() and load() after the simulation, one list
   /// Whether this call of a stage continues a loaded cursor (and takes it).
   bool resuming();
   void relax(const std::string& stage, double unbalanced, std::uint64_t max_steps, StageSummary& out);

@@ -20,27 +20,20 @@ void ContactUpdate::initialise(const State& s, double skin) {
   max_cutoff_ = 2.0 * r_max + s.model.reach(std::sqrt(2.0) * roughness_max) + skin_;
 }
 
-void ContactUpdate::save(ArchiveWriter& a) const {
-  a.value(skin_);
-  a.value(max_cutoff_);
-  a.value(rebuilds_);
-  a.value(needs_rebuild_);
-  a.vector(position_at_build_);
-  a.value(length_at_build_);
-  a.vector(wall_at_build_);
-  a.value(max_displacement2_);
+template <class Archive, class Self>
+void ContactUpdate::fields(Archive& a, Self& self) {
+  a.value(self.skin_);
+  a.value(self.max_cutoff_);
+  a.value(self.rebuilds_);
+  a.value(self.needs_rebuild_);
+  a.vector(self.position_at_build_);
+  a.value(self.length_at_build_);
+  a.vector(self.wall_at_build_);
+  a.value(self.max_displacement2_);
 }
 
-void ContactUpdate::load(ArchiveReader& a) {
-  a.value(skin_);
-  a.value(max_cutoff_);
-  a.value(rebuilds_);
-  a.value(needs_rebuild_);
-  a.vector(position_at_build_);
-  a.value(length_at_build_);
-  a.vector(wall_at_build_);
-  a.value(max_displacement2_);
-}
+void ContactUpdate::save(ArchiveWriter& a) const { fields(a, *this); }
+void ContactUpdate::load(ArchiveReader& a) { fields(a, *this); }
 
 bool ContactUpdate::needs_rebuild(const State& s) const {
   if (needs_rebuild_) return true;

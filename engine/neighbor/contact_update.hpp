@@ -42,6 +42,8 @@ class ContactUpdate {
   void load(ArchiveReader& a);
 
  private:
+  template <class Archive, class Self>
+  static void fields(Archive& a, Self& self);  // save() and load(), one list
   void rebuild_pairs(State& s, Parallel& parallel);
   void rebuild_wall_pairs(State& s) const;
 

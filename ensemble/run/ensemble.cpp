@@ -157,7 +157,7 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
     out.write_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
     if (oc->result) {
       ++out.done;
-      out.resumed += oc->result->resumed;
+      out.resumed += oc->result->resumed_stage >= 0;
     } else {
       ++out.failed;
       if (!o.quiet)

@@ -114,7 +114,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
             out.stages.size() != static_cast<std::size_t>(lab.cursor().stage))
           throw std::runtime_error("inconsistent content");
         first_stage = static_cast<std::size_t>(lab.cursor().stage);
-        out.resumed = true;
+        out.resumed_stage = lab.cursor().stage;
       } catch (const std::exception& e) {
         // A payload that passed the checksum but does not fit: start again from a fresh laboratory.
         std::fprintf(stderr, "sdem run: warning: ignoring checkpoint %s (%s); case %d replicate %d starts again\n",

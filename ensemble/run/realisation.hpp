@@ -17,7 +17,7 @@ struct RealisationResult {
   std::vector<StageSummary> stages;
   double peak_overlap = 0.0;  ///< largest overlap / smaller radius, every step [-]
   double seconds = 0.0;       ///< wall-clock time, over every session of a resumed realisation [s]
-  bool resumed = false;       ///< continued from a checkpoint
+  int resumed_stage = -1;     ///< the stage a checkpoint was resumed in (-1: not resumed)
 };
 
 /// With `checkpoints`, a valid checkpoint of this realisation is resumed (its records are

@@ -352,7 +352,7 @@ std::vector<std::string> checkpoint_files(const std::string& db) {
 }  // namespace
 
 TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tables are an uninterrupted run's",
-          "[reliability][checkpoint]") {
+          "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_reference.db");
   REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
   const std::vector<std::string> expected = table_rows(reference);
@@ -379,7 +379,7 @@ TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tabl
 }
 
 TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identical tables",
-          "[reliability][checkpoint]") {
+          "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_kill_reference.db");
   REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
   const std::vector<std::string> expected = table_rows(reference);
@@ -404,7 +404,7 @@ TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identica
 }
 
 TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes checkpoints",
-          "[reliability][checkpoint]") {
+          "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_damage_reference.db");
   REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
   const std::vector<std::string> expected = table_rows(reference);

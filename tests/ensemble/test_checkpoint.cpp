@@ -1,0 +1,192 @@
+// Checkpoints in process: a realisation interrupted at random moments (a timer thread sets the
+// interrupt flag, as SIGTERM does) and resumed again and again ends with records bit for bit those
+// of an uninterrupted run, in every kind of stage and cell: the isotropic stage, strain- and
+// stress-ended legs that load and unload, the triaxial servo, the stiffness stage, walls,
+// periodic-lateral and fully periodic cells. And the checkpoint file's checks: another study,
+// another realisation, damage and truncation are each refused with a warning.
+#include "engine/core/error.hpp"
+#include "ensemble/run/checkpoint.hpp"
+#include "ensemble/run/realisation.hpp"
+#include "ensemble/study/reader.hpp"
+
+#include <catch2/catch.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <set>
+#include <thread>
+
+using namespace sdem;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string scratch_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("sdem_ckpt_" + std::to_string(::getpid()) + "_" + name);
+  fs::remove_all(p);
+  return p.string();
+}
+
+// Same bits, NaN included.
+bool same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+void require_same(const RealisationResult& a, const RealisationResult& b) {
+  REQUIRE(a.records.size() == b.records.size());
+  for (std::size_t i = 0; i < a.records.size(); ++i) {
+    const LabRecord &x = a.records[i], &y = b.records[i];
+    INFO("record " << i << " stage " << x.stage << " x " << x.nominal_strain);
+    CHECK(x.stage == y.stage);
+    CHECK(x.stage_index == y.stage_index);
+    CHECK(x.step == y.step);
+    for (auto f :
+         {&LabRecord::nominal_strain, &LabRecord::axial_strain, &LabRecord::volumetric_strain, &LabRecord::porosity,
+          &LabRecord::unbalanced, &LabRecord::kinetic_energy, &LabRecord::inertial_number, &LabRecord::max_overlap,
+          &LabRecord::bulk_modulus, &LabRecord::shear_modulus, &LabRecord::constrained_modulus, &LabRecord::time})
+      CHECK(same(x.*f, y.*f));
+    for (int k = 0; k < 9; ++k) {
+      CHECK(same(x.stress_contacts.data()[k], y.stress_contacts.data()[k]));
+      CHECK(same(x.stress_walls.data()[k], y.stress_walls.data()[k]));
+    }
+    CHECK(x.cases.count == y.cases.count);
+    CHECK(x.cases.bin_count == y.cases.bin_count);
+    CHECK(x.coordination.contacts == y.coordination.contacts);
+  }
+  REQUIRE(a.stages.size() == b.stages.size());
+  for (std::size_t i = 0; i < a.stages.size(); ++i) {
+    CHECK(a.stages[i].steps == b.stages[i].steps);
+    CHECK(same(a.stages[i].max_inertial_number, b.stages[i].max_inertial_number));
+    CHECK(same(a.stages[i].peak_overlap, b.stages[i].peak_overlap));
+  }
+  CHECK(same(a.peak_overlap, b.peak_overlap));
+}
+
+// Runs the realisation with checkpoints, interrupted and resumed ten times, then to its end:
+// alternately after a random wall-clock delay (5 to 30 % of `seconds`, an uninterrupted run's
+// time) and at the first safe point after the 1st to 3rd record of the session, so the stops fall
+// in every stage. Collects the stages whose records a resumed session emitted.
+RealisationResult run_interrupted(const StudySpec& spec, double seconds, const std::string& dir, int* interruptions,
+                                  std::set<int>* resumed_in) {
+  std::atomic<bool> flag{false};
+  CheckpointSettings s;
+  s.directory = dir;
+  s.interrupt = &flag;
+  s.study = "test";
+  std::mt19937 random(static_cast<unsigned>(::getpid()));
+  for (int attempt = 0;; ++attempt) {
+    flag = false;
+    const bool last = attempt == 10, by_time = attempt % 2 == 0;
+    const auto delay = std::chrono::duration<double>(seconds * (0.05 + 0.25 * (random() % 1000) / 1000.0));
+    const int stop_record = 1 + static_cast<int>(random() % 3);
+    int records = 0;
+    auto on_record = [&](const LabRecord& r) {
+      if (*interruptions > 0) resumed_in->insert(r.stage_index);
+      if (!last && !by_time && ++records == stop_record) flag = true;
+    };
+    std::atomic<bool> finished{false};
+    std::thread timer([&] {
+      const auto until = std::chrono::steady_clock::now() + delay;
+      while (by_time && !last && !finished && std::chrono::steady_clock::now() < until)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      if (by_time && !last && !finished) flag = true;
+    });
+    try {
+      RealisationResult r = run_realisation(spec, 7, 0, 0, on_record, &s);
+      finished = true;
+      timer.join();
+      CHECK(r.resumed_stage >= 0);  // the last session continued a checkpoint
+      return r;
+    } catch (const Interrupted&) {
+      finished = true;
+      timer.join();
+      ++*interruptions;
+    }
+  }
+}
+
+StudySpec study(const std::string& text) {
+  std::vector<StudyCase> cases;
+  read_study_text(text, "test", &cases);
+  return cases.at(0).spec;
+}
+
+}  // namespace
+
+TEST_CASE("A realisation interrupted at random moments and resumed gives the uninterrupted bits",
+          "[checkpoint][resume]") {
+  const std::string common = R"(
+    "seed": 7, "realisations": 1,
+    "material": {"youngs_modulus": 5e8, "friction": 0.3, "restitution": 0.5},
+    "particles": {"count": 80, "radius": {"distribution": "gaussian", "mean": 0.005, "relative_sd": 0.2}},
+    "roughness": {"relative": 0.002},
+    "contact": {"normal": "rough-gw"},)";
+  const std::vector<std::pair<std::string, std::string>> studies = {
+      {"periodic: stiffness, triaxial loading and unloading to a stress", R"({"name": "p",)" + common + R"(
+        "specimen": {"cell": "periodic", "aspect": [1, 1, 1], "solid_fraction": 0.3},
+        "stages": [
+          {"type": "isotropic", "pressure": 1e5, "max_inertial_number": 0.1},
+          {"type": "stiffness", "pressures": [1e5, 2e5, 4e5], "unbalanced": 1e-6},
+          {"type": "triaxial", "confining": 1e5, "final_strain": 0.01, "record_every": 0.002},
+          {"type": "triaxial", "confining": 1e5, "final_axial_stress": 1.2e5, "record_every": 0.002}]})"},
+      {"walls: oedometer loading and unloading to a strain", R"({"name": "w",)" + common + R"(
+        "specimen": {"cell": "walls", "aspect": [1, 1, 2], "solid_fraction": 0.3},
+        "stages": [
+          {"type": "isotropic", "pressure": 1e5, "max_inertial_number": 0.1},
+          {"type": "oedometer", "final_strain": 0.01, "record_every": 0.002},
+          {"type": "oedometer", "final_strain": 0.004, "record_every": 0.002}]})"},
+      {"periodic-lateral: triaxial", R"({"name": "l",)" + common + R"(
+        "specimen": {"cell": "periodic-lateral", "aspect": [1, 1, 2], "solid_fraction": 0.3},
+        "stages": [
+          {"type": "isotropic", "pressure": 1e5, "max_inertial_number": 0.1},
+          {"type": "triaxial", "confining": 1e5, "final_strain": 0.01, "record_every": 0.002}]})"}};
+  for (const auto& [what, text] : studies) {
+    INFO(what);
+    const StudySpec spec = study(text);
+    const auto t0 = std::chrono::steady_clock::now();
+    const RealisationResult reference = run_realisation(spec, 7, 0, 0);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const std::string dir = scratch_dir("resume");
+    int interruptions = 0;
+    std::set<int> stages;
+    const RealisationResult resumed = run_interrupted(spec, seconds, dir, &interruptions, &stages);
+    INFO(interruptions << " interruptions");
+    CHECK(interruptions >= 3);
+    CHECK(stages.size() == spec.stages.size());  // resumed sessions recorded in every stage
+    require_same(reference, resumed);
+    fs::remove_all(dir);
+  }
+}
+
+TEST_CASE("A checkpoint of another study or realisation, a damaged or a truncated one is refused", "[checkpoint]") {
+  CheckpointSettings s;
+  s.directory = scratch_dir("refused");
+  s.study = "study A";
+  const CheckpointKey key{1, 2, 3};
+  write_checkpoint(s, key, "payload bytes");
+  REQUIRE(read_checkpoint(s, key) == std::optional<std::string>("payload bytes"));
+  CheckpointSettings other = s;
+  other.study = "study B";
+  CHECK(!read_checkpoint(other, key));
+  // Another realisation's file under this one's name.
+  fs::copy_file(checkpoint_path(s, key), checkpoint_path(s, {1, 3, 3}));
+  CHECK(!read_checkpoint(s, {1, 3, 3}));
+  const std::string path = checkpoint_path(s, key);
+  const auto size = fs::file_size(path);
+  {
+    std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(size - 12));
+    f.put('#');
+  }
+  CHECK(!read_checkpoint(s, key));
+  write_checkpoint(s, key, "payload bytes");
+  fs::resize_file(path, size - 3);
+  CHECK(!read_checkpoint(s, key));
+  remove_checkpoint(s, key);
+  CHECK(!fs::exists(path));
+  CHECK(remove_checkpoints(s.directory) == 1);  // the copy
+  CHECK(!fs::exists(s.directory));
+}
