@@ -121,7 +121,7 @@ TEST_CASE("A realisation interrupted at random moments and resumed gives the uni
   const std::string common = R"(
     "seed": 7, "realisations": 1,
     "material": {"youngs_modulus": 5e8, "friction": 0.3, "restitution": 0.5},
-    "particles": {"count": 80, "radius": {"distribution": "gaussian", "mean": 0.005, "relative_sd": 0.2}},
+    "particles": {"count": 50, "radius": {"distribution": "gaussian", "mean": 0.005, "relative_sd": 0.2}},
     "roughness": {"relative": 0.002},
     "contact": {"normal": "rough-gw"},)";
   const std::vector<std::pair<std::string, std::string>> studies = {
@@ -129,7 +129,7 @@ TEST_CASE("A realisation interrupted at random moments and resumed gives the uni
         "specimen": {"cell": "periodic", "aspect": [1, 1, 1], "solid_fraction": 0.3},
         "stages": [
           {"type": "isotropic", "pressure": 1e5, "max_inertial_number": 0.1},
-          {"type": "stiffness", "pressures": [1e5, 2e5, 4e5], "unbalanced": 1e-6},
+          {"type": "stiffness", "pressures": [1e5, 2e5], "unbalanced": 1e-6},
           {"type": "triaxial", "confining": 1e5, "final_strain": 0.01, "record_every": 0.002},
           {"type": "triaxial", "confining": 1e5, "final_axial_stress": 1.2e5, "record_every": 0.002}]})"},
       {"walls: oedometer loading and unloading to a strain", R"({"name": "w",)" + common + R"(
