@@ -89,6 +89,21 @@ void Laboratory::load(ArchiveReader& a) {
   resume_ = true;
 }
 
+StageCursor Laboratory::stage_cursor(std::uint64_t start_steps, const StageSummary& summary) const {
+  StageCursor c;
+  c.stage = stage_index_;
+  c.start_steps = start_steps;
+  c.summary = summary;
+  return c;
+}
+
+std::vector<Material> Laboratory::with_friction(double friction) const {
+  std::vector<Material> m = base_materials_;
+  for (std::size_t i = 0; i < m.size(); ++i)
+    if (i != wall_material_) m[i].friction = friction;
+  return m;
+}
+
 bool Laboratory::resuming() {
   const bool r = resume_;
   resume_ = false;
@@ -246,10 +261,7 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
   if (!resumed) {
     ++stage_index_;
     if (spec.friction >= 0.0) {
-      std::vector<Material> prep = base_materials_;
-      for (std::size_t m = 0; m < prep.size(); ++m)
-        if (m != wall_material_) prep[m].friction = spec.friction;
-      sim.set_materials(prep);
+      sim.set_materials(with_friction(spec.friction));
     }
   }
   const StageSummary out = consolidate(spec, "isotropic", true, resumed);
@@ -309,10 +321,7 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
       break;
     }
     if (resumable) {
-      cursor_ = StageCursor{};
-      cursor_.stage = stage_index_;
-      cursor_.start_steps = start;
-      cursor_.summary = out;
+      cursor_ = stage_cursor(start, out);
       cursor_.max_speed = vmax;
       cursor_.wall_cap = wall_cap;
       safe_point();
@@ -488,10 +497,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
       if (end) break;
     }
     if (s % kLegSafePointEvery == kLegSafePointEvery - 1) {
-      cursor_ = StageCursor{};
-      cursor_.stage = stage_index_;
-      cursor_.start_steps = start;
-      cursor_.summary = out;
+      cursor_ = stage_cursor(start, out);
       cursor_.rate = rate;
       cursor_.rate0 = rate0;
       cursor_.p_last = p_last;
@@ -574,10 +580,7 @@ StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& 
     if (!spec.sliding) {
       // Contacts at the Coulomb limit after the consolidation would slide under a probe of any
       // amplitude (a response neither linear nor symmetric): the probes keep them stuck.
-      std::vector<Material> stuck = base_materials_;
-      for (std::size_t m = 0; m < stuck.size(); ++m)
-        if (m != wall_material_) stuck[m].friction = kStickingFriction;
-      sim_->set_materials(stuck);
+      sim_->set_materials(with_friction(kStickingFriction));
     }
     relax(stage, spec.unbalanced, spec.max_steps, out);
     LabRecord r = record(stage, pressure, 0.0);
@@ -614,10 +617,7 @@ StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& 
     if (sink) sink(r);
     coarse_ = false;
     if (point + 1 < spec.pressures.size()) {
-      cursor_ = StageCursor{};
-      cursor_.stage = stage_index_;
-      cursor_.start_steps = start;
-      cursor_.summary = out;
+      cursor_ = stage_cursor(start, out);
       cursor_.point = point + 1;
       safe_point();
     }

@@ -168,6 +168,10 @@ class Laboratory {
   /// `resumed`: continues cursor_.
   StageSummary consolidate(const IsotropicSpec& spec, const std::string& stage, bool resumable, bool resumed);
   void safe_point();
+  /// A cursor of the running stage, begun at `start_steps` with `summary` so far.
+  StageCursor stage_cursor(std::uint64_t start_steps, const StageSummary& summary) const;
+  /// The test materials with the spheres' friction replaced (the walls' kept).
+  std::vector<Material> with_friction(double friction) const;
   template <class Archive, class Self>
   static void fields(Archive& a, Self& self);  // save() and load() after the simulation, one list
   /// Whether this call of a stage continues a loaded cursor (and takes it).
