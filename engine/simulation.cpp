@@ -112,6 +112,7 @@ void Simulation::load(ArchiveReader& a) {
   if (!initialised_) initialise();  // sizes the scratch, then everything is overwritten
   sdem::load(a, state_);
   fields(a, *this);
+  packed_.invalidate_kick();
 }
 
 void Simulation::set_strain_rate(const Vec3& rate) {
@@ -158,7 +159,7 @@ void Simulation::evaluate_forces(bool kick) {
       rate[q] = s.domain.strain_rate[q];
     }
   }
-  if (!kick || packed_.stale) pack(s.particles, packed_, *parallel_);
+  if (!kick || packed_.stale) pack(s.particles, s.dt, packed_, *parallel_);
   const Particles& p = s.particles;
   const detail::PairKernel pk{packed_.x_data(),
                               packed_.v_data(),
@@ -195,7 +196,7 @@ void Simulation::evaluate_forces(bool kick) {
                                [&](std::size_t b, std::size_t e) { wk.run(normal, rolling, b, e); });
       },
       s.model.normal, s.model.rolling);
-  gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, direct, *parallel_);
+  gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, direct, packed_, *parallel_);
 }
 
 // Servo control (walls/servo.hpp): the response of the contacts summed here, the laws there.

@@ -103,6 +103,8 @@ void contact_set_fields(Archive& a, Set& c) {
   a.vector(c.tangential_stiffness);
   a.vector(c.overlap);
   a.vector(c.regime);
+  a.vector(c.effective_radius);
+  a.vector(c.effective_mass);
   a.vector(c.roughness);
   for (auto& t : c.terms) a.vector(t);
   a.value(c.all_rough);

@@ -65,8 +65,11 @@ struct ContactSet {
   std::vector<double> overlap;      ///< delta [m], negative across a gap
   std::vector<ContactCase> regime;  ///< branch of the normal law, none if out of reach
 
-  // Per-pair constants, filled at each rebuild for laws that use roughness (empty otherwise):
-  // sigma of the pair (eq. 8) and the law's own pair terms (Law::pair_terms).
+  // Per-pair constants, filled at each rebuild (sphere pairs): R* and m* for every law, so that
+  // the force loop divides less; for laws that use roughness (empty otherwise) sigma of the pair
+  // (eq. 8) and the law's own pair terms (Law::pair_terms).
+  std::vector<double> effective_radius;                  ///< R* [m]
+  std::vector<double> effective_mass;                    ///< m* [kg]
   std::vector<double> roughness;                         ///< [m]
   std::array<std::vector<double>, kMaxPairTerms> terms;  ///< units per law
   bool all_rough = false;                                ///< every pair has roughness > 0

@@ -160,8 +160,10 @@ struct PairKernel {
       for (int i = 0; i < kLanesOf<T>; ++i) prop[i] = material[ia[i]] * table->count() + material[ib[i]];
       params = gather_params<T>(*table, prop);
     }
-    NormalKinematicsT<T> kin{constant<T>(0.0), effective_radius(ra, rb), params.effective_modulus, constant<T>(0.0), {},
-                             s.all_rough};
+    // R* and m* of the pair were computed at the rebuild (the same expressions, pair_mixing.hpp).
+    NormalKinematicsT<T> kin{
+        constant<T>(0.0), load<T>(s.effective_radius.data() + k), params.effective_modulus, constant<T>(0.0), {},
+        s.all_rough};
     if constexpr (Normal::kUsesRoughness) kin.roughness = load<T>(s.roughness.data() + k);
     for (int t = 0; t < Normal::kPairTerms; ++t) kin.terms[t] = load<T>(s.terms[t].data() + k);
     const T reach = law.reach(kin.roughness);
@@ -172,7 +174,8 @@ struct PairKernel {
     const V3<T> n = d * (1.0 / vmax(dist, constant<T>(1e-300)));
     const T la = ra - 0.5 * overlap, lb = rb - 0.5 * overlap;
     const V3<T> rate{strain_rate[0] * d.x, strain_rate[1] * d.y, strain_rate[2] * d.z};
-    const ContactMotion<T> motion{n, va - vb + rate - (la * wa + lb * wb).cross(n), wa - wb, effective_mass(ma, mb)};
+    const ContactMotion<T> motion{n, va - vb + rate - (la * wa + lb * wb).cross(n), wa - wb,
+                                  load<T>(s.effective_mass.data() + k)};
     ContactHistory<T> h{load3<T>(s.tangential, k), load<T>(s.tangential_stiffness.data() + k), V3<T>::zero()};
     if constexpr (Rolling::kHasHistory) h.rolling = load3<T>(s.rolling, k);
     const Resolved<T> res = resolve<Normal, Rolling, T>(law, kin, motion, params, dt, h);

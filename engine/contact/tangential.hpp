@@ -52,6 +52,9 @@ struct MindlinTangential {
     const T f2 = f.squared_norm();
     const T s2 = spring.squared_norm();
     const auto slides = f2 > limit * limit;
+    // Most contacts of a packing stick: the sliding branch (two divisions, two square roots) is
+    // skipped when no lane slides. It would be discarded by the selects below: same bits.
+    if (!any(slides)) return f;
     const auto with_spring = (s2 > 0.0) & (kt > 0.0);
     const T scale_s = limit / vsqrt(select(s2 > 0.0, s2, one));
     const T scale_f = limit / vsqrt(select(f2 > 0.0, f2, one));

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
 
 /// Force inlining of the small templates of the force loop (GCC/Clang).
 #define SDEM_ALWAYS_INLINE __attribute__((always_inline)) inline
@@ -27,6 +30,18 @@ inline Real select(Mask m, Real a, Real b) noexcept { return m ? a : b; }
 inline Real abs(Real a) noexcept { return a < 0.0 ? -a : a; }
 inline Real max(Real a, Real b) noexcept { return a > b ? a : b; }
 inline Real min(Real a, Real b) noexcept { return a < b ? a : b; }
+/// Whether any lane of m is set: one test instruction (vptest) where AVX is available. Used only
+/// to skip work whose result every lane would discard, so the bits do not depend on it.
+inline bool any(Mask m) noexcept {
+#if defined(__AVX__)
+  const __m256i v = reinterpret_cast<__m256i>(m);
+  return !_mm256_testz_si256(v, v);
+#else
+  std::int64_t acc = 0;
+  for (int i = 0; i < kLanes; ++i) acc |= m[i];
+  return acc != 0;
+#endif
+}
 /// a[i[lane]] for every lane.
 inline Real gather(const double* a, Mask i) noexcept { return Real{a[i[0]], a[i[1]], a[i[2]], a[i[3]]}; }
 
@@ -42,6 +57,8 @@ inline simd::Real vmax(simd::Real a, simd::Real b) noexcept { return simd::max(a
 inline double vmin(double a, double b) noexcept { return a < b ? a : b; }
 inline simd::Real vmin(simd::Real a, simd::Real b) noexcept { return simd::min(a, b); }
 inline double vsqrt(double a) noexcept { return std::sqrt(a); }
+inline bool any(bool m) noexcept { return m; }
+using simd::any;
 inline simd::Real vsqrt(simd::Real a) noexcept { return simd::sqrt(a); }
 
 /// A constant of type T.

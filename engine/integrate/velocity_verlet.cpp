@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace sdem {
 
@@ -21,9 +22,22 @@ inline Vec3 local_damping(const Vec3& f, const Vec3& v, double lambda) {
   return out;
 }
 
+void compute_kick_factors(const Particles& particles, double h, PackedParticles& packed, Parallel& parallel) {
+  const std::size_t n = particles.size();
+  packed.kick_v.resize(n);
+  packed.kick_w.resize(n);
+  parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t p = begin; p < end; ++p) {
+      packed.kick_v[p] = h / particles.mass[p];
+      packed.kick_w[p] = h / particles.inertia[p];
+    }
+  });
+  packed.kick_h = h;
+}
+
 }  // namespace
 
-void pack(const Particles& particles, PackedParticles& packed, Parallel& parallel) {
+void pack(const Particles& particles, double dt, PackedParticles& packed, Parallel& parallel) {
   const std::size_t n = particles.size();
   packed.x.resize(n);
   packed.v.resize(n);
@@ -36,6 +50,7 @@ void pack(const Particles& particles, PackedParticles& packed, Parallel& paralle
       packed.w[p] = {{w.x(), w.y(), w.z(), 0.0}};
     }
   });
+  compute_kick_factors(particles, 0.5 * dt, packed, parallel);
   packed.stale = false;
 }
 
@@ -56,16 +71,18 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
     }
   }
   const Vec3 lo = domain.lo;
+  if (packed.kick_h != h || packed.kick_v.size() != particles.size())
+    compute_kick_factors(particles, h, packed, parallel);
   const double max_u2 = parallel.max_over(particles.size(), 2048, [&](std::size_t begin, std::size_t end, double acc) {
     for (std::size_t p = begin; p != end; ++p) {
       Vec3& v = particles.velocity[p];
       Vec3& w = particles.angular_velocity[p];
       if (lambda > 0.0) {
-        v += (h / particles.mass[p]) * local_damping(particles.force[p], v, lambda);
-        w += (h / particles.inertia[p]) * local_damping(particles.torque[p], w, lambda);
+        v += packed.kick_v[p] * local_damping(particles.force[p], v, lambda);
+        w += packed.kick_w[p] * local_damping(particles.torque[p], w, lambda);
       } else {
-        v += (h / particles.mass[p]) * particles.force[p];
-        w += (h / particles.inertia[p]) * particles.torque[p];
+        v += packed.kick_v[p] * particles.force[p];
+        w += packed.kick_w[p] * particles.torque[p];
       }
       Vec3& x = particles.position[p];
       x += dt * v + affine.cwiseProduct(x - lo);
@@ -88,7 +105,8 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
   return max_u2;
 }
 
-void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, Parallel& parallel) {
+void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, const PackedParticles& packed,
+                   Parallel& parallel) {
   // Gather: each particle sums its contacts in contact-index order (thread-count independent).
   Particles& particles = s.particles;
   const ContactSet& pairs = s.pairs;
@@ -96,7 +114,9 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, bool acc
   const Incidence& inc = s.incidence;
   const bool direct = accumulated;
   const Vec3 g = settings.gravity;
-  const double h = 0.5 * s.dt, lambda = settings.local_damping;
+  const double lambda = settings.local_damping;
+  if (kick && (packed.kick_h != 0.5 * s.dt || packed.kick_v.size() != particles.size()))
+    throw std::logic_error("gather_forces: kick factors not computed for this time step");
   const bool rolling = s.model.has_rolling();
   parallel.for_range(particles.size(), kGrain, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
@@ -134,11 +154,11 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, bool acc
         Vec3& v = particles.velocity[p];
         Vec3& w = particles.angular_velocity[p];
         if (lambda > 0.0) {
-          v += (h / particles.mass[p]) * local_damping(f, v, lambda);
-          w += (h / particles.inertia[p]) * local_damping(t, w, lambda);
+          v += packed.kick_v[p] * local_damping(f, v, lambda);
+          w += packed.kick_w[p] * local_damping(t, w, lambda);
         } else {
-          v += (h / particles.mass[p]) * f;
-          w += (h / particles.inertia[p]) * t;
+          v += packed.kick_v[p] * f;
+          w += packed.kick_w[p] * t;
         }
       }
     }

@@ -15,6 +15,12 @@ namespace sdem {
 struct PackedParticles {
   std::vector<detail::Quad> x, v, w;
   bool stale = true;  ///< must be refreshed before the next force loop
+  // The kicks' factors h/m [s/kg] and h/I [s/(kg m^2)] for h = dt/2 = kick_h [s]: four divisions
+  // per sphere and step fewer (same bits: the same quotients, computed when h or the order changes).
+  std::vector<double> kick_v, kick_w;
+  double kick_h = 0.0;
+  /// Forgets the factors (the particles were replaced, e.g. from a checkpoint).
+  void invalidate_kick() noexcept { kick_v.clear(), kick_w.clear(), kick_h = 0.0; }
   const double* x_data() const noexcept { return x.empty() ? nullptr : x.data()->v; }
   const double* v_data() const noexcept { return v.empty() ? nullptr : v.data()->v; }
   const double* w_data() const noexcept { return w.empty() ? nullptr : w.data()->v; }
@@ -26,8 +32,8 @@ struct VerletSettings {
   Vec3 gravity = Vec3::Zero();
 };
 
-/// Copies the particles into `packed`.
-void pack(const Particles& p, PackedParticles& packed, Parallel& parallel);
+/// Copies the particles into `packed` and computes the kick factors for the time step dt [s].
+void pack(const Particles& p, double dt, PackedParticles& packed, Parallel& parallel);
 
 /// First half kick and drift of every sphere by s.dt, the cell's affine deformation at its
 /// strain rate, wrapping into the cell, and the walls' motion. Refreshes `packed`. Returns the
@@ -36,9 +42,10 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
                   const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel);
 
 /// Net force and torque of every sphere from its contacts (in contact-index order, thread-count
-/// independent) and gravity; with `kick`, the second half kick. With `accumulated`, the pair
+/// independent) and gravity; with `kick`, the second half kick (factors from `packed`). With `accumulated`, the pair
 /// loop has already added the pair contacts (one thread) and only walls and gravity are added.
 /// Also the net force on each wall.
-void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, Parallel& parallel);
+void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, const PackedParticles& packed,
+                   Parallel& parallel);
 
 }  // namespace sdem

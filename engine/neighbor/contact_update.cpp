@@ -100,6 +100,15 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel) {
 
 void fill_pair_terms(State& s, Parallel& parallel) {
   ContactSet& c = s.pairs;
+  c.effective_radius.resize(c.size());
+  c.effective_mass.resize(c.size());
+  parallel.for_range(c.size(), 4096, [&](std::size_t begin, std::size_t end) {
+    const Particles& p = s.particles;
+    for (std::size_t k = begin; k < end; ++k) {
+      c.effective_radius[k] = effective_radius(p.radius[c.first[k]], p.radius[c.second[k]]);
+      c.effective_mass[k] = effective_mass(p.mass[c.first[k]], p.mass[c.second[k]]);
+    }
+  });
   for (auto& t : c.terms) t.clear();
   std::visit(
       [&](const auto& law) {
