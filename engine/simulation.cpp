@@ -144,10 +144,11 @@ void Simulation::evaluate_forces(bool kick) {
     packed_.stale = true;
   }
   State& s = state_;
-  // One thread: accumulate in the pair loop (no gather pass). Several: per-contact slots, then a
-  // per-sphere gather. Both add the same terms in the same order (bitwise identical).
+  // One thread: the pair loop adds the forces to the spheres itself (no gather pass). Several:
+  // per-contact slots, then a per-sphere gather. Both add the same terms in the same order
+  // (bitwise identical).
   const bool direct = parallel_->threads() == 1;
-  if (direct) {
+  if (direct && !kick) {  // in a step, the drift has zeroed them
     std::fill(s.particles.force.begin(), s.particles.force.end(), Vec3::Zero());
     std::fill(s.particles.torque.begin(), s.particles.torque.end(), Vec3::Zero());
   }

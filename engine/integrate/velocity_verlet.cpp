@@ -84,6 +84,8 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
         v += packed.kick_v[p] * particles.force[p];
         w += packed.kick_w[p] * particles.torque[p];
       }
+      particles.force[p] = Vec3::Zero();  // the pair loop adds the new forces to these
+      particles.torque[p] = Vec3::Zero();
       Vec3& x = particles.position[p];
       x += dt * v + affine.cwiseProduct(x - lo);
       Vec3 u = x - lo - scale.cwiseProduct(at_build[p] - lo);

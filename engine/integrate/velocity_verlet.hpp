@@ -36,7 +36,8 @@ struct VerletSettings {
 void pack(const Particles& p, double dt, PackedParticles& packed, Parallel& parallel);
 
 /// First half kick and drift of every sphere by s.dt, the cell's affine deformation at its
-/// strain rate, wrapping into the cell, and the walls' motion. Refreshes `packed`. Returns the
+/// strain rate, wrapping into the cell, and the walls' motion. Refreshes `packed`, and zeroes the
+/// spheres' forces and torques after using them (the one-thread pair loop adds the next ones). Returns the
 /// largest squared displacement since the positions `at_build` (cell length `length_at_build`) [m^2].
 double kick_drift(State& s, const VerletSettings& settings, const std::vector<Vec3>& at_build,
                   const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel);
