@@ -2,7 +2,7 @@
 // (mean 1.5 cm, relative deviation 0.25, truncated at +-2 sd), generated at solid fraction 0.35
 // in a 1:1:2 box (about 0.5 x 0.5 x 1.0 m, NOTES item 4), isotropic compression to 0.5 MPa in
 // the periodic-lateral cell, 1D consolidation to 20 % axial strain, records every 0.5 %.
-// Usage: bench_oedometer [sigma_r=0.005] [youngs_modulus=70e9] [threads=1]
+// Usage: bench_oedometer [sigma_r=0.005] [youngs_modulus=70e9] [threads=1] [isotropic-only=0]
 // Prints the time and steps of each stage, and the final record.
 #include "engine/loading/laboratory.hpp"
 #include "ensemble/run/random_stream.hpp"
@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   const double sigma_r = argc > 1 ? std::atof(argv[1]) : 0.005;
   const double modulus = argc > 2 ? std::atof(argv[2]) : 70e9;
   const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
+  const bool isotropic_only = argc > 4 && std::atoi(argv[4]) != 0;
   auto clock = [] { return std::chrono::steady_clock::now(); };
   auto secs = [](auto a, auto b) { return std::chrono::duration<double>(b - a).count(); };
   auto t0 = clock();
@@ -58,6 +59,8 @@ int main(int argc, char** argv) {
       "%.3f/%.3f/%.3f\n",
       secs(t0, t1), secs(t1, t2), static_cast<unsigned long long>(si.steps), lab.simulation().time_step(),
       last.porosity, last.coordination.mean, last.cases.share[0], last.cases.share[1], last.cases.share[2]);
+  std::fflush(stdout);
+  if (isotropic_only) return 0;
   LoadingSpec load;
   load.final_strain = 0.2;
   load.record_every = 0.005;

@@ -207,12 +207,10 @@ void Simulation::update_servos() {
     Wall& wall = s.walls[w];
     if (wall.control != WallControl::stress) continue;
     double k_sum = 0.0, gamma_sum = 0.0;
-    for (std::size_t k = 0; k < s.wall_pairs.size(); ++k) {
+    for (std::size_t k = 0; k < s.wall_pairs.size(); ++k) {  // k and gamma of the last force evaluation
       if (s.wall_pairs.second[k] != w || s.wall_pairs.regime[k] == ContactCase::none) continue;
-      const ContactConstants c = wall_constants(s, s.wall_pairs.first[k], static_cast<Index>(w));
-      const double stiffness = normal_response(s, c, s.wall_pairs.overlap[k]).stiffness;
-      k_sum += stiffness;
-      gamma_sum += damping_coefficient(s, c, stiffness);
+      k_sum += s.wall_pairs.stiffness[k];
+      gamma_sum += s.wall_pairs.damping[k];
     }
     wall.velocity = servo_wall_velocity(wall, wall_stress(s, w), wall_area(s, w), k_sum, gamma_sum, s.dt);
   }

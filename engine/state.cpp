@@ -102,6 +102,8 @@ void contact_set_fields(Archive& a, Set& c) {
   }
   a.vector(c.tangential_stiffness);
   a.vector(c.overlap);
+  a.vector(c.stiffness);
+  a.vector(c.damping);
   a.vector(c.regime);
   a.vector(c.effective_radius);
   a.vector(c.effective_mass);

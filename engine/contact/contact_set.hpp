@@ -63,6 +63,8 @@ struct ContactSet {
   Vec3Column moment;                ///< n x F_t [N]: torque on a body = -(lever arm) x moment
   Vec3Column rolling_torque;        ///< rolling torque on `first` [N m] (empty without rolling)
   std::vector<double> overlap;      ///< delta [m], negative across a gap
+  std::vector<double> stiffness;    ///< dF_n/d(delta) of the normal law [N/m], 0 out of reach (servos)
+  std::vector<double> damping;      ///< its viscous coefficient gamma [N s/m], 0 out of reach (servos)
   std::vector<ContactCase> regime;  ///< branch of the normal law, none if out of reach
 
   // Per-pair constants, filled at each rebuild (sphere pairs): R* and m* for every law, so that
@@ -85,6 +87,8 @@ struct ContactSet {
                            StateColumn<Vec3Column>{&ContactSet::moment, O::keeps},
                            StateColumn<Vec3Column>{&ContactSet::rolling_torque, O::flips},
                            StateColumn<std::vector<double>>{&ContactSet::overlap, O::keeps},
+                           StateColumn<std::vector<double>>{&ContactSet::stiffness, O::keeps},
+                           StateColumn<std::vector<double>>{&ContactSet::damping, O::keeps},
                            StateColumn<std::vector<ContactCase>>{&ContactSet::regime, O::keeps});
   }
   /// f(column, orientation) for every state column (rolling columns are empty without rolling).

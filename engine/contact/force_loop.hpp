@@ -188,6 +188,8 @@ struct PairKernel {
       store3<T>(s.rolling_torque, k, res.rolling_torque);
     }
     store<T>(s.overlap.data() + k, overlap);
+    store<T>(s.stiffness.data() + k, res.stiffness);
+    store<T>(s.damping.data() + k, res.damping);
     if (force_out == nullptr) {
       store3<T>(s.moment, k, moment);
     } else {
@@ -275,6 +277,8 @@ struct WallKernel {
         store3<double>(s.rolling_torque, k, res.rolling_torque);
       }
       s.overlap[k] = overlap;
+      s.stiffness[k] = res.stiffness;
+      s.damping[k] = res.damping;
       s.regime[k] = to_case(res.regime);
     }
   }

@@ -44,6 +44,7 @@ struct Resolved {
   V3<T> rolling_torque;  ///< rolling torque on the first body [N m]
   T normal_force;        ///< normal force incl. damping, >= 0 [N]
   T stiffness;           ///< dF/d(delta), 0 out of reach [N/m]
+  T damping;             ///< viscous coefficient gamma = a_d sqrt(m* k), 0 out of reach [N s/m]
   T regime;              ///< ContactCase as a number
 };
 
@@ -57,7 +58,8 @@ SDEM_ALWAYS_INLINE Resolved<T> resolve(const Normal& law, const NormalKinematics
   const V3<T>& n = m.normal;
   const T vn = m.surface_velocity.dot(n);
   const V3<T> vt = m.surface_velocity - n * vn;
-  T fn = nr.force - pp.damping_ratio * vsqrt(m.effective_mass * nr.stiffness) * vn;
+  const T gamma = pp.damping_ratio * vsqrt(m.effective_mass * nr.stiffness);
+  T fn = nr.force - gamma * vn;
   fn = select(on & (fn > 0.0), fn, zero);  // no attraction: damping cannot pull the bodies together
   h.spring = rotate_into_plane(h.spring, n);
   V3<T> ft = MindlinTangential::evaluate(h.spring, h.spring_stiffness, vt, dt, fn, nr.contact_radius,
@@ -73,7 +75,7 @@ SDEM_ALWAYS_INLINE Resolved<T> resolve(const Normal& law, const NormalKinematics
     mr = select(on, mr, V3<T>::zero());
     h.rolling = select(on, h.rolling, V3<T>::zero());
   }
-  return {n * fn + ft, ft, mr, fn, select(on, nr.stiffness, zero), nr.regime};
+  return {n * fn + ft, ft, mr, fn, select(on, nr.stiffness, zero), select(on, gamma, zero), nr.regime};
 }
 
 }  // namespace sdem::detail

@@ -61,13 +61,13 @@ CellResponse cell_axis_response(const State& st) {
   const ContactSet& c = st.pairs;
   CellResponse out{Vec3::Zero(), Vec3::Zero()};
   for (std::size_t i = 0; i < c.size(); ++i) {
-    if (c.regime[i] == ContactCase::none) continue;
-    const ContactConstants cc = pair_constants(st, c.first[i], c.second[i]);
-    const double stiffness = normal_response(st, cc, c.overlap[i]).stiffness;
+    // k and gamma as the last force evaluation computed them (the law's, not recomputed here).
+    const double stiffness = c.stiffness[i];
+    if (c.regime[i] == ContactCase::none || stiffness <= 0.0) continue;
     const Vec3 l = st.domain.minimum_image(p.position[c.first[i]] - p.position[c.second[i]]);
     const double len2 = l.squaredNorm();
-    if (len2 == 0.0 || stiffness <= 0.0) continue;
-    const double gamma = damping_coefficient(st, cc, stiffness);
+    if (len2 == 0.0) continue;
+    const double gamma = c.damping[i];
     for (int q = 0; q < 3; ++q) {
       const double w = (l[q] * l[q]) * (l[q] * l[q]) / len2;  // (n_q l_q)^2
       out.stiffness[q] += stiffness * w;

@@ -85,3 +85,53 @@ TEST_CASE("A periodic cell servo brings the lateral stress to its target", "[bou
   }
   CHECK(reached);
 }
+
+// The servos read each contact's k and gamma as the force loop stored them. They must be what
+// the law and the damping model give for that contact when evaluated on their own (the scalar
+// path of normal_response and damping_coefficient), bit for bit, for sphere pairs and walls.
+TEST_CASE("The contact response the servos read is the law's own, for pairs and walls", "[servo][laws]") {
+  for (const bool rough : {false, true}) {
+    INFO((rough ? "rough-gw" : "hertz"));
+    Domain d;
+    const double box = 0.1;
+    Material m = test::elastic_material(0.3, 0.3);
+    Particles p = test::random_gas(300, box, 0.004, 0.006, m.density, 9, d);
+    if (rough)
+      for (std::size_t i = 0; i < p.size(); ++i) p.roughness[i] = 0.005 * p.radius[i];
+    Wall servo;
+    servo.control = WallControl::stress;
+    servo.target_stress = 2e4;
+    servo.max_speed = 0.2;
+    servo.relaxation = 0.2;
+    const std::vector<Wall> walls = box_walls(Vec3::Zero(), Vec3(box, box, box), servo);
+    SimulationConfig c;
+    c.local_damping = 0.4;
+    ContactModel model;
+    if (rough) model.normal = RoughGwNormal{};
+    Simulation sim(std::move(p), d, {m}, model, c, walls);
+    sim.run(20000);
+    const State& s = sim.state();
+    std::size_t active = 0, active_walls = 0;
+    for (std::size_t k = 0; k < s.pairs.size(); ++k) {
+      if (s.pairs.regime[k] == ContactCase::none) {
+        CHECK(s.pairs.stiffness[k] == 0.0);
+        continue;
+      }
+      ++active;
+      const ContactConstants cc = pair_constants(s, s.pairs.first[k], s.pairs.second[k]);
+      const double stiffness = normal_response(s, cc, s.pairs.overlap[k]).stiffness;
+      REQUIRE(s.pairs.stiffness[k] == stiffness);
+      REQUIRE(s.pairs.damping[k] == damping_coefficient(s, cc, stiffness));
+    }
+    for (std::size_t k = 0; k < s.wall_pairs.size(); ++k) {
+      if (s.wall_pairs.regime[k] == ContactCase::none) continue;
+      ++active_walls;
+      const ContactConstants cc = wall_constants(s, s.wall_pairs.first[k], s.wall_pairs.second[k]);
+      const double stiffness = normal_response(s, cc, s.wall_pairs.overlap[k]).stiffness;
+      REQUIRE(s.wall_pairs.stiffness[k] == stiffness);
+      REQUIRE(s.wall_pairs.damping[k] == damping_coefficient(s, cc, stiffness));
+    }
+    CHECK(active > 300);  // the cloud has been compressed into a packing
+    CHECK(active_walls > 20);
+  }
+}
