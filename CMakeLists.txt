@@ -12,6 +12,9 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(SDEM_NATIVE "Optimise for this machine's CPU (-march=native)" ON)
+# The pair loop runs 8 contacts per vector where the CPU has AVX-512, 4 otherwise; ON keeps 4
+# (the portable width; the sanitizer run of scripts/run-tests uses it, so both widths are tested).
+option(SDEM_SIMD_256 "Keep the pair loop at 4 lanes (256-bit) even with AVX-512" OFF)
 option(SDEM_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(SDEM_BUILD_BENCH "Build the benchmark programs in bench/" ON)
 
@@ -29,6 +32,9 @@ target_compile_options(sdem_warnings INTERFACE -Wall -Wextra -Wpedantic
   -Wno-psabi)
 if(SDEM_NATIVE)
   target_compile_options(sdem_warnings INTERFACE -march=native)
+endif()
+if(SDEM_SIMD_256)
+  target_compile_definitions(sdem_warnings INTERFACE SDEM_SIMD_256)
 endif()
 # AddressSanitizer + UndefinedBehaviorSanitizer for the whole build (scripts/run-tests --sanitize).
 option(SDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -68,7 +74,7 @@ list(FILTER SDEM_ENSEMBLE_SOURCES EXCLUDE REGEX ".*/cli/main\\.cpp$")
 add_library(sdem_ensemble STATIC ${SDEM_ENSEMBLE_SOURCES})
 string(TOUPPER "${CMAKE_BUILD_TYPE}" SDEM_BUILD_TYPE_UPPER)
 # A checkpoint resumes only in the build that wrote it (its bits depend on compiler and flags).
-target_compile_definitions(sdem_ensemble PRIVATE SDEM_BUILD_ID="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} [${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${SDEM_BUILD_TYPE_UPPER}}] native=${SDEM_NATIVE} sanitize=${SDEM_SANITIZE}")
+target_compile_definitions(sdem_ensemble PRIVATE SDEM_BUILD_ID="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} [${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${SDEM_BUILD_TYPE_UPPER}}] native=${SDEM_NATIVE} simd256=${SDEM_SIMD_256} sanitize=${SDEM_SANITIZE}")
 target_precompile_headers(sdem_ensemble PRIVATE <nlohmann/json.hpp> <Eigen/Core> <string> <vector> <map>)
 target_include_directories(sdem_ensemble PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${RANDOM123_INCLUDE_DIR}
                                                 ${Boost_INCLUDE_DIRS})

@@ -49,7 +49,7 @@ inline void store(double* p, const T& v) noexcept {
 }
 
 // Four fields of the spheres idx[0..lanes) from 32-byte records: one load per lane and a 4x4
-// transpose (GCC vector shuffles).
+// transpose (GCC vector shuffles; with 8 lanes, two records per 512-bit vector).
 template <class T>
 SDEM_ALWAYS_INLINE void gather4(const double* base, const Index* idx, T& a, T& b, T& c, T& d) noexcept {
   if constexpr (std::is_same_v<T, double>) {
@@ -58,8 +58,28 @@ SDEM_ALWAYS_INLINE void gather4(const double* base, const Index* idx, T& a, T& b
     b = q[1];
     c = q[2];
     d = q[3];
+  } else if constexpr (simd::kLanes == 8) {
+#if defined(SDEM_SIMD_512)
+    // Records l and l + 4 in one 512-bit vector, then the 4x4 transpose within each half.
+    using M = simd::Mask;
+    auto pair = [&](int l) {
+      const double* lo = base + 4 * static_cast<std::size_t>(idx[l]);
+      const double* hi = base + 4 * static_cast<std::size_t>(idx[l + 4]);
+      return reinterpret_cast<simd::Real>(
+          _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_loadu_pd(lo)), _mm256_loadu_pd(hi), 1));
+    };
+    const simd::Real r0 = pair(0), r1 = pair(1), r2 = pair(2), r3 = pair(3);
+    const simd::Real t0 = __builtin_shuffle(r0, r1, M{0, 8, 2, 10, 4, 12, 6, 14});
+    const simd::Real t1 = __builtin_shuffle(r0, r1, M{1, 9, 3, 11, 5, 13, 7, 15});
+    const simd::Real t2 = __builtin_shuffle(r2, r3, M{0, 8, 2, 10, 4, 12, 6, 14});
+    const simd::Real t3 = __builtin_shuffle(r2, r3, M{1, 9, 3, 11, 5, 13, 7, 15});
+    a = __builtin_shuffle(t0, t2, M{0, 1, 8, 9, 4, 5, 12, 13});
+    c = __builtin_shuffle(t0, t2, M{2, 3, 10, 11, 6, 7, 14, 15});
+    b = __builtin_shuffle(t1, t3, M{0, 1, 8, 9, 4, 5, 12, 13});
+    d = __builtin_shuffle(t1, t3, M{2, 3, 10, 11, 6, 7, 14, 15});
+#endif
   } else {
-    static_assert(simd::kLanes == 4);
+    static_assert(sizeof(T) == 4 * sizeof(double));
     using M = simd::Mask;
     simd::Real r0, r1, r2, r3;
     std::memcpy(&r0, base + 4 * static_cast<std::size_t>(idx[0]), sizeof r0);

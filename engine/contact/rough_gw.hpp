@@ -116,7 +116,7 @@ struct RoughGwNormal {
   }
 
  private:
-  /// Four contacts one lane at a time through the scalar path.
+  /// The lanes one at a time through the scalar path.
   NormalResultT<simd::Real> by_lane(const NormalKinematicsT<simd::Real>& k) const noexcept {
     NormalResultT<simd::Real> out;
     for (int i = 0; i < simd::kLanes; ++i) {

@@ -16,7 +16,14 @@
 
 namespace sdem::simd {
 
+/// Lanes per vector: 8 where the build targets AVX-512 (unless SDEM_SIMD_256 is defined), 4
+/// otherwise. Lanes never mix, so the bits do not depend on the width (tests/engine/test_golden.cpp).
+#if defined(__AVX512F__) && !defined(SDEM_SIMD_256)
+#define SDEM_SIMD_512 1
+inline constexpr int kLanes = 8;
+#else
 inline constexpr int kLanes = 4;
+#endif
 using Real = double __attribute__((vector_size(kLanes * sizeof(double))));
 using Mask = std::int64_t __attribute__((vector_size(kLanes * sizeof(double))));
 
@@ -33,7 +40,10 @@ inline Real min(Real a, Real b) noexcept { return a < b ? a : b; }
 /// Whether any lane of m is set: one test instruction (vptest) where AVX is available. Used only
 /// to skip work whose result every lane would discard, so the bits do not depend on it.
 inline bool any(Mask m) noexcept {
-#if defined(__AVX__)
+#if defined(SDEM_SIMD_512)
+  const __m512i v = reinterpret_cast<__m512i>(m);
+  return _mm512_test_epi64_mask(v, v) != 0;
+#elif defined(__AVX__)
   const __m256i v = reinterpret_cast<__m256i>(m);
   return !_mm256_testz_si256(v, v);
 #else
@@ -43,7 +53,11 @@ inline bool any(Mask m) noexcept {
 #endif
 }
 /// a[i[lane]] for every lane.
-inline Real gather(const double* a, Mask i) noexcept { return Real{a[i[0]], a[i[1]], a[i[2]], a[i[3]]}; }
+inline Real gather(const double* a, Mask i) noexcept {
+  Real r;
+  for (int l = 0; l < kLanes; ++l) r[l] = a[i[l]];
+  return r;
+}
 
 }  // namespace sdem::simd
 
