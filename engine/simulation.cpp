@@ -148,6 +148,10 @@ void Simulation::evaluate_forces(bool kick) {
   // per-contact slots, then a per-sphere gather. Both add the same terms in the same order
   // (bitwise identical).
   const bool direct = parallel_->threads() == 1;
+  // The gather's moment slots: several threads only (a checkpoint may come from either).
+  s.pairs.keeps_moment = !direct;
+  if (direct && !s.pairs.moment.empty()) s.pairs.moment = {};
+  if (!direct && s.pairs.moment.size() != s.pairs.size()) s.pairs.moment.resize(s.pairs.size());
   if (direct && !kick) {  // in a step, the drift has zeroed them
     std::fill(s.particles.force.begin(), s.particles.force.end(), Vec3::Zero());
     std::fill(s.particles.torque.begin(), s.particles.torque.end(), Vec3::Zero());

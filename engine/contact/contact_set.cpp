@@ -28,19 +28,31 @@ std::size_t ContactSet::active() const noexcept {
       std::count_if(regime.begin(), regime.end(), [](ContactCase c) { return c != ContactCase::none; }));
 }
 
-void ContactSet::resize(std::size_t n, bool with_rolling) {
+void ContactSet::resize(std::size_t n, bool with_rolling, bool with_results) {
   first.resize(n);
   second.resize(n);
-  for_each_state([&](auto& column, PairOrientation) {
+  for_each_state([&](auto& column, PairOrientation, ColumnKind kind) {
     const bool rolling_column =
         static_cast<const void*>(&column) == &rolling || static_cast<const void*>(&column) == &rolling_torque;
+    if (kind == ColumnKind::result && !with_results) return;
+    if (static_cast<const void*>(&column) == &moment && !keeps_moment) return;
     column.resize(rolling_column && !with_rolling ? 0 : n);  // without rolling they stay empty
   });
 }
 
+void ContactSet::drop_results() {
+  for_each_state([](auto& column, PairOrientation, ColumnKind kind) {
+    if (kind == ColumnKind::result) column = std::decay_t<decltype(column)>{};
+  });
+  effective_radius = {};
+  effective_mass = {};
+  roughness = {};
+  for (auto& t : terms) t = {};
+}
+
 void ContactSet::clear(std::size_t k) {
-  for_each_state([k](auto& column, PairOrientation) {
-    if (column.empty()) return;
+  for_each_state([k](auto& column, PairOrientation, ColumnKind) {
+    if (column.size() <= k) return;
     using C = std::decay_t<decltype(column)>;
     if constexpr (std::is_same_v<C, Vec3Column>)
       column.set(k, Vec3::Zero());
@@ -54,8 +66,8 @@ void ContactSet::carry_from(ContactSet& old) {
   for (std::size_t k = 0; k < size(); ++k) {
     while (i < old.size() && (old.first[i] < first[k] || (old.first[i] == first[k] && old.second[i] < second[k]))) ++i;
     if (i < old.size() && old.first[i] == first[k] && old.second[i] == second[k]) {
-      for_each_state(*this, old, [&](auto& to, const auto& from, PairOrientation) {
-        if (from.empty() || to.empty()) return;
+      for_each_state(*this, old, [&](auto& to, const auto& from, PairOrientation, ColumnKind kind) {
+        if (kind != ColumnKind::history || from.empty() || to.empty()) return;
         if constexpr (std::is_same_v<std::decay_t<decltype(to)>, Vec3Column>)
           to.set(k, from[i]);
         else
@@ -72,7 +84,7 @@ void ContactSet::rekey(const std::vector<Index>& index_of, bool pairs) {
     Index b = pairs ? index_of[second[k]] : second[k];
     if (pairs && a > b) {
       std::swap(a, b);
-      for_each_state([k](auto& column, PairOrientation o) {
+      for_each_state([k](auto& column, PairOrientation o, ColumnKind) {
         if constexpr (std::is_same_v<std::decay_t<decltype(column)>, Vec3Column>) {
           if (o == PairOrientation::flips && !column.empty()) column.set(k, -column[k]);
         }
@@ -87,7 +99,7 @@ void ContactSet::rekey(const std::vector<Index>& index_of, bool pairs) {
             [&](Index i, Index j) { return first[i] < first[j] || (first[i] == first[j] && second[i] < second[j]); });
   permute(first, order);
   permute(second, order);
-  for_each_state([&](auto& column, PairOrientation) { permute(column, order); });
+  for_each_state([&](auto& column, PairOrientation, ColumnKind) { permute(column, order); });
 }
 
 }  // namespace sdem

@@ -41,11 +41,16 @@ enum class PairOrientation {
 
 struct ContactSet;
 
+/// Whether a column carries over from step to step (history) or is rewritten for every contact
+/// by each force evaluation (result).
+enum class ColumnKind { history, result };
+
 /// One declared state column of a ContactSet.
 template <class Column>
 struct StateColumn {
   Column ContactSet::*member;
   PairOrientation orientation;
+  ColumnKind kind;
 };
 
 struct ContactSet {
@@ -75,42 +80,50 @@ struct ContactSet {
   std::vector<double> roughness;                         ///< [m]
   std::array<std::vector<double>, kMaxPairTerms> terms;  ///< units per law
   bool all_rough = false;                                ///< every pair has roughness > 0
+  /// Whether `moment` is kept: the gather of several threads reads it; the one-thread pair loop
+  /// adds the torques itself and leaves the column empty (24 bytes per contact).
+  bool keeps_moment = true;
 
   /// The history and result columns with how each changes when the pair's order flips.
   static constexpr auto state_columns() {
     using O = PairOrientation;
-    return std::make_tuple(StateColumn<Vec3Column>{&ContactSet::tangential, O::flips},
-                           StateColumn<std::vector<double>>{&ContactSet::tangential_stiffness, O::keeps},
-                           StateColumn<Vec3Column>{&ContactSet::rolling, O::flips},
-                           StateColumn<Vec3Column>{&ContactSet::force, O::flips},
+    constexpr ColumnKind H = ColumnKind::history, R = ColumnKind::result;
+    return std::make_tuple(StateColumn<Vec3Column>{&ContactSet::tangential, O::flips, H},
+                           StateColumn<std::vector<double>>{&ContactSet::tangential_stiffness, O::keeps, H},
+                           StateColumn<Vec3Column>{&ContactSet::rolling, O::flips, H},
+                           StateColumn<Vec3Column>{&ContactSet::force, O::flips, R},
                            // n and F_t both flip sign: the moment n x F_t is unchanged.
-                           StateColumn<Vec3Column>{&ContactSet::moment, O::keeps},
-                           StateColumn<Vec3Column>{&ContactSet::rolling_torque, O::flips},
-                           StateColumn<std::vector<double>>{&ContactSet::overlap, O::keeps},
-                           StateColumn<std::vector<double>>{&ContactSet::stiffness, O::keeps},
-                           StateColumn<std::vector<double>>{&ContactSet::damping, O::keeps},
-                           StateColumn<std::vector<ContactCase>>{&ContactSet::regime, O::keeps});
+                           StateColumn<Vec3Column>{&ContactSet::moment, O::keeps, R},
+                           StateColumn<Vec3Column>{&ContactSet::rolling_torque, O::flips, R},
+                           StateColumn<std::vector<double>>{&ContactSet::overlap, O::keeps, R},
+                           StateColumn<std::vector<double>>{&ContactSet::stiffness, O::keeps, R},
+                           StateColumn<std::vector<double>>{&ContactSet::damping, O::keeps, R},
+                           StateColumn<std::vector<ContactCase>>{&ContactSet::regime, O::keeps, R});
   }
-  /// f(column, orientation) for every state column (rolling columns are empty without rolling).
+  /// f(column, orientation, kind) for every state column (rolling columns are empty without rolling).
   template <class F>
   void for_each_state(F&& f) {
-    std::apply([&](const auto&... c) { (f(this->*c.member, c.orientation), ...); }, state_columns());
+    std::apply([&](const auto&... c) { (f(this->*c.member, c.orientation, c.kind), ...); }, state_columns());
   }
-  /// f(column of a, column of b, orientation) for every state column.
+  /// f(column of a, column of b, orientation, kind) for every state column.
   template <class F>
   static void for_each_state(ContactSet& a, ContactSet& b, F&& f) {
-    std::apply([&](const auto&... c) { (f(a.*c.member, b.*c.member, c.orientation), ...); }, state_columns());
+    std::apply([&](const auto&... c) { (f(a.*c.member, b.*c.member, c.orientation, c.kind), ...); }, state_columns());
   }
 
   std::size_t size() const noexcept { return first.size(); }
   /// Number of contacts inside the law's reach at the last evaluation.
   std::size_t active() const noexcept;
-  /// Resizes the keys and every state column to n (rolling columns only if `with_rolling`),
-  /// leaving the per-pair constants alone.
-  void resize(std::size_t n, bool with_rolling);
+  /// Resizes the keys and the state columns to n (rolling columns only if `with_rolling`; result
+  /// columns only if `with_results`; `moment` only if keeps_moment), leaving the per-pair
+  /// constants alone.
+  void resize(std::size_t n, bool with_rolling, bool with_results = true);
+  /// Frees the result columns and the per-pair constants (a rebuild recomputes both).
+  void drop_results();
   /// Zero history and results in slot k (regime none).
   void clear(std::size_t k);
-  /// Moves the state of the pairs that are in both `old` and here (both sorted by key).
+  /// Copies the history of the pairs that are in both `old` and here (both sorted by key); the
+  /// results are left to the next force evaluation.
   void carry_from(ContactSet& old);
   /// Renumbers the bodies after the particles were reordered (old p -> index_of[p]); with
   /// `pairs`, both keys are particles and each pair is put back in first < second order (its

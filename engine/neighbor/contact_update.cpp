@@ -50,6 +50,10 @@ bool ContactUpdate::needs_rebuild(const State& s) const {
 }
 
 void ContactUpdate::rebuild(State& s, Parallel& parallel, bool reorder_particles) {
+  // Only the history and the keys of the old sets are needed from here on: the next force
+  // evaluation rewrites every result, and the per-pair constants are recomputed for the new list.
+  s.pairs.drop_results();
+  s.wall_pairs.drop_results();
   // Reorder at the first build and then every kReorderInterval builds: spheres move little
   // between builds, and the sort costs about as much as the build itself.
   if (reorder_particles && rebuilds_ % kReorderInterval == 0)
@@ -83,9 +87,12 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel) {
   neighbors_.build(s.particles.position, s.domain, max_cutoff_, [&](Index a, Index b) {
     return r[a] + r[b] + s.model.reach(combined_roughness(roughness[a], roughness[b])) + skin_;
   });
+  // The new set gets its keys and history first; its result columns only once the old set is
+  // gone (the next force evaluation writes them): the peak holds one set of results, not two.
   ContactSet fresh;
+  fresh.keeps_moment = s.pairs.keeps_moment;
   const std::size_t n = neighbors_.size();
-  fresh.resize(n, s.model.has_rolling());
+  fresh.resize(n, s.model.has_rolling(), false);
   parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
     for (std::size_t k = begin; k < end; ++k) {
       fresh.first[k] = neighbors_.first()[k];
@@ -94,7 +101,8 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel) {
     }
   });
   fresh.carry_from(s.pairs);
-  s.pairs = std::move(fresh);
+  s.pairs = std::move(fresh);  // frees the old set
+  s.pairs.resize(n, s.model.has_rolling());
   fill_pair_terms(s, parallel);
 }
 
