@@ -145,29 +145,35 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
     }
   };
 
-  // Pass 1: counts; pass 2: fill and sort each particle's partners. Both are per-particle and
-  // write disjoint slots, so the list is the same for any number of threads.
+  // One pass over fixed blocks of particles: each block lists its particles' partners (sorted per
+  // particle) in its own buffer, then the buffers are concatenated in block order. The blocks do
+  // not depend on the number of threads, so neither does the list.
+  constexpr Index kBlock = 256;
+  const Index blocks = (n + kBlock - 1) / kBlock;
+  found_.resize(blocks);
   count_.assign(n + 1, 0);
-  tbb::parallel_for(tbb::blocked_range<Index>(0, n, 256), [&](const tbb::blocked_range<Index>& r) {
-    for (Index a = r.begin(); a != r.end(); ++a) {
-      Index c = 0;
-      visit(a, [&](Index) { ++c; });
-      count_[a + 1] = c;
+  tbb::parallel_for(tbb::blocked_range<Index>(0, blocks, 1), [&](const tbb::blocked_range<Index>& r) {
+    for (Index blk = r.begin(); blk != r.end(); ++blk) {
+      std::vector<Index>& out = found_[blk];
+      out.clear();
+      const Index end = std::min<Index>(n, (blk + 1) * kBlock);
+      for (Index a = blk * kBlock; a < end; ++a) {
+        const std::size_t start = out.size();
+        visit(a, [&](Index b) { out.push_back(b); });
+        std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
+        count_[a + 1] = static_cast<Index>(out.size() - start);
+      }
     }
   });
   for (Index a = 0; a < n; ++a) count_[a + 1] += count_[a];
   const std::size_t total = count_[n];
   a_.resize(total);
   b_.resize(total);
-  tbb::parallel_for(tbb::blocked_range<Index>(0, n, 256), [&](const tbb::blocked_range<Index>& r) {
-    for (Index a = r.begin(); a != r.end(); ++a) {
-      Index pos = count_[a];
-      const Index start = pos;
-      visit(a, [&](Index b) {
-        a_[pos] = a;
-        b_[pos++] = b;
-      });
-      std::sort(b_.begin() + start, b_.begin() + pos);
+  tbb::parallel_for(tbb::blocked_range<Index>(0, blocks, 1), [&](const tbb::blocked_range<Index>& r) {
+    for (Index blk = r.begin(); blk != r.end(); ++blk) {
+      const Index end = std::min<Index>(n, (blk + 1) * kBlock);
+      std::copy(found_[blk].begin(), found_[blk].end(), b_.begin() + count_[blk * kBlock]);
+      for (Index a = blk * kBlock; a < end; ++a) std::fill(a_.begin() + count_[a], a_.begin() + count_[a + 1], a);
     }
   });
 }
