@@ -62,9 +62,11 @@ struct RoughGwNormal {
 
   /// Eq. 43 with the continuity treatment. sigma = 0: exactly the Hertz law.
   template <class T>
-  NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
-    // One evaluator per kind of source (RoughSource); four contacts at once where the arithmetic
-    // allows it, else one lane at a time through the scalar evaluator (the same bits).
+  SDEM_ALWAYS_INLINE NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
+    // One evaluator per kind of source (RoughSource); all lanes at once where the arithmetic
+    // allows it, else one lane at a time through the scalar evaluator (the same bits). Inlined
+    // into the pair loop (GCC would not at 8 lanes: its vectors then went through memory); the
+    // lane-by-lane path stays out of line.
     using Kind = RoughSource::Kind;
     switch (source_.kind) {
       case Kind::polynomials:  // table or closed-form, one mu
@@ -117,7 +119,7 @@ struct RoughGwNormal {
 
  private:
   /// The lanes one at a time through the scalar path.
-  NormalResultT<simd::Real> by_lane(const NormalKinematicsT<simd::Real>& k) const noexcept {
+  [[gnu::noinline]] NormalResultT<simd::Real> by_lane(const NormalKinematicsT<simd::Real>& k) const noexcept {
     NormalResultT<simd::Real> out;
     for (int i = 0; i < simd::kLanes; ++i) {
       const NormalResult r = evaluate(NormalKinematics{k.overlap[i],
