@@ -67,3 +67,31 @@ TEST_CASE("Results are bitwise identical for 1 and 2 threads", "[parallel][deter
   CHECK(one->walls()[1].position == two->walls()[1].position);
   CHECK(one->domain().length == two->domain().length);
 }
+
+// A saved state resumed with another thread count continues with the same bits: the one-thread
+// loop keeps no per-contact moment slots and the gather of several threads needs them, so a
+// resume must size them (engine/simulation.cpp), and the kick factors are recomputed.
+TEST_CASE("A state saved on 1 thread resumes on 2 and back with the same bits", "[parallel][determinism]") {
+  auto reference = make(1);
+  reference->run(600);
+  for (const int first : {1, 2}) {
+    const int second = 3 - first;
+    INFO("saved on " << first << " thread(s), resumed on " << second);
+    auto a = make(first);
+    a->run(300);
+    ArchiveWriter w;
+    a->save(w);
+    auto b = make(second);
+    ArchiveReader r(w.bytes());
+    b->load(r);
+    b->run(300);
+    REQUIRE(b->steps_done() == reference->steps_done());
+    CHECK(b->rebuilds() == reference->rebuilds());
+    CHECK(same_bits(b->particles().position, reference->particles().position));
+    CHECK(same_bits(b->particles().velocity, reference->particles().velocity));
+    CHECK(same_bits(b->particles().angular_velocity, reference->particles().angular_velocity));
+    CHECK(same_bits(b->particles().force, reference->particles().force));
+    CHECK(same_bits(b->particles().torque, reference->particles().torque));
+    CHECK(b->walls()[1].position == reference->walls()[1].position);
+  }
+}
