@@ -148,6 +148,16 @@ void Simulation::evaluate_forces(bool kick) {
   // per-contact slots, then a per-sphere gather. Both add the same terms in the same order
   // (bitwise identical).
   const bool direct = parallel_->threads() == 1;
+  // The servos' per-contact k and gamma: only while a servo runs (a checkpoint may come from either).
+  const bool servo =
+      std::any_of(s.walls.begin(), s.walls.end(), [](const Wall& w) { return w.control == WallControl::stress; }) ||
+      std::any_of(s.cell_servo.begin(), s.cell_servo.end(), [](const CellServo& c) { return c.active; });
+  s.pairs.keeps_response = servo;
+  if (!servo && !s.pairs.stiffness.empty()) s.pairs.stiffness = {}, s.pairs.damping = {};
+  if (servo && s.pairs.stiffness.size() != s.pairs.size()) {
+    s.pairs.stiffness.resize(s.pairs.size());
+    s.pairs.damping.resize(s.pairs.size());
+  }
   // The gather's moment slots: several threads only (a checkpoint may come from either).
   s.pairs.keeps_moment = !direct;
   if (direct && !s.pairs.moment.empty()) s.pairs.moment = {};

@@ -36,6 +36,9 @@ void ContactSet::resize(std::size_t n, bool with_rolling, bool with_results) {
         static_cast<const void*>(&column) == &rolling || static_cast<const void*>(&column) == &rolling_torque;
     if (kind == ColumnKind::result && !with_results) return;
     if (static_cast<const void*>(&column) == &moment && !keeps_moment) return;
+    const bool response_column =
+        static_cast<const void*>(&column) == &stiffness || static_cast<const void*>(&column) == &damping;
+    if (response_column && !keeps_response) return;
     column.resize(rolling_column && !with_rolling ? 0 : n);  // without rolling they stay empty
   });
 }

@@ -83,6 +83,9 @@ struct ContactSet {
   /// Whether `moment` is kept: the gather of several threads reads it; the one-thread pair loop
   /// adds the torques itself and leaves the column empty (24 bytes per contact).
   bool keeps_moment = true;
+  /// Whether `stiffness` and `damping` are kept: the servos read them; without an active servo
+  /// the loop stores neither (16 bytes per contact and step) and the columns stay empty.
+  bool keeps_response = true;
 
   /// The history and result columns with how each changes when the pair's order flips.
   static constexpr auto state_columns() {
@@ -115,8 +118,8 @@ struct ContactSet {
   /// Number of contacts inside the law's reach at the last evaluation.
   std::size_t active() const noexcept;
   /// Resizes the keys and the state columns to n (rolling columns only if `with_rolling`; result
-  /// columns only if `with_results`; `moment` only if keeps_moment), leaving the per-pair
-  /// constants alone.
+  /// columns only if `with_results`; `moment` only if keeps_moment, `stiffness` and `damping`
+  /// only if keeps_response), leaving the per-pair constants alone.
   void resize(std::size_t n, bool with_rolling, bool with_results = true);
   /// Frees the result columns and the per-pair constants (a rebuild recomputes both).
   void drop_results();

@@ -208,8 +208,10 @@ struct PairKernel {
       store3<T>(s.rolling_torque, k, res.rolling_torque);
     }
     store<T>(s.overlap.data() + k, overlap);
-    store<T>(s.stiffness.data() + k, res.stiffness);
-    store<T>(s.damping.data() + k, res.damping);
+    if (s.keeps_response) {
+      store<T>(s.stiffness.data() + k, res.stiffness);
+      store<T>(s.damping.data() + k, res.damping);
+    }
     if (force_out == nullptr) {
       store3<T>(s.moment, k, moment);
     } else {

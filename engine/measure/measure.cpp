@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <vector>
 
 namespace sdem {
@@ -60,6 +61,8 @@ CellResponse cell_axis_response(const State& st) {
   const Particles& p = st.particles;
   const ContactSet& c = st.pairs;
   CellResponse out{Vec3::Zero(), Vec3::Zero()};
+  if (c.stiffness.size() != c.size())
+    throw std::logic_error("cell_axis_response: the contacts' response is kept only while a servo runs");
   for (std::size_t i = 0; i < c.size(); ++i) {
     // k and gamma as the last force evaluation computed them (the law's, not recomputed here).
     const double stiffness = c.stiffness[i];

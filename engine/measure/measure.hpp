@@ -21,7 +21,7 @@ Mat3 boundary_stress(const State& s);
 
 /// Response of sigma_kk to an affine strain of periodic axis k: stiffness (1/V) sum k_n (n_k l_k)^2
 /// [Pa] and viscous coefficient (1/V) sum gamma_n (n_k l_k)^2 [Pa s], with the k_n and gamma_n
-/// the last force evaluation stored per contact. Used by the cell servo.
+/// the last force evaluation stored per contact (kept only while a servo runs). Used by the cell servo.
 struct CellResponse {
   Vec3 stiffness;  ///< d sigma_kk / d eps_kk [Pa]
   Vec3 damping;    ///< d sigma_kk / d (d eps_kk / dt) [Pa s]

@@ -91,6 +91,7 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel) {
   // gone (the next force evaluation writes them): the peak holds one set of results, not two.
   ContactSet fresh;
   fresh.keeps_moment = s.pairs.keeps_moment;
+  fresh.keeps_response = s.pairs.keeps_response;
   const std::size_t n = neighbors_.size();
   fresh.resize(n, s.model.has_rolling(), false);
   parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
