@@ -229,8 +229,9 @@ void Simulation::update_servos() {
     wall.velocity = servo_wall_velocity(wall, wall_stress(s, w), wall_area(s, w), k_sum, gamma_sum, s.dt);
   }
   if (std::none_of(s.cell_servo.begin(), s.cell_servo.end(), [](const CellServo& c) { return c.active; })) return;
-  const Mat3 sigma = contact_stress(s);
-  const CellResponse response = cell_axis_response(s);
+  const CellLoad load = cell_load(s);  // one pass: Love-Weber stress and the axes' response
+  const Mat3& sigma = load.stress;
+  const CellResponse& response = load.response;
   for (int q = 0; q < 3; ++q) {
     const CellServo& servo = s.cell_servo[q];
     if (!servo.active || !s.domain.periodic[q]) continue;

@@ -9,7 +9,11 @@
 
 namespace sdem {
 
-Mat3 contact_stress(const State& st) {
+namespace {
+
+// The Love-Weber stress (without the volume) and, with `response`, the cell's axis response in
+// the same pass over the contacts: one branch vector per contact, each sum in contact order.
+Mat3 stress_pass(const State& st, CellResponse* response) {
   const Particles& p = st.particles;
   const ContactSet& c = st.pairs;
   Mat3 s = Mat3::Zero();
@@ -17,6 +21,17 @@ Mat3 contact_stress(const State& st) {
     if (c.regime[k] == ContactCase::none) continue;
     const Vec3 l = st.domain.minimum_image(p.position[c.first[k]] - p.position[c.second[k]]);
     s += c.force[k] * l.transpose();
+    if (response == nullptr) continue;
+    // k and gamma as the last force evaluation computed them (the law's, not recomputed here).
+    const double stiffness = c.stiffness[k];
+    const double len2 = l.squaredNorm();
+    if (stiffness <= 0.0 || len2 == 0.0) continue;
+    const double gamma = c.damping[k];
+    for (int q = 0; q < 3; ++q) {
+      const double w = (l[q] * l[q]) * (l[q] * l[q]) / len2;  // (n_q l_q)^2
+      response->stiffness[q] += stiffness * w;
+      response->damping[q] += gamma * w;
+    }
   }
   const ContactSet& w = st.wall_pairs;
   for (std::size_t k = 0; k < w.size(); ++k) {
@@ -26,8 +41,12 @@ Mat3 contact_stress(const State& st) {
     arm[wall.axis] = wall.normal_sign * (p.radius[w.first[k]] - 0.5 * w.overlap[k]);
     s += w.force[k] * arm.transpose();
   }
-  return s / sample_box(st).volume();
+  return s;
 }
+
+}  // namespace
+
+Mat3 contact_stress(const State& st) { return stress_pass(st, nullptr) / sample_box(st).volume(); }
 
 double max_relative_overlap(const State& st) {
   const std::vector<double>& r = st.particles.radius;
@@ -57,31 +76,19 @@ Mat3 boundary_stress(const State& st) {
   return s;
 }
 
-CellResponse cell_axis_response(const State& st) {
-  const Particles& p = st.particles;
-  const ContactSet& c = st.pairs;
-  CellResponse out{Vec3::Zero(), Vec3::Zero()};
-  if (c.stiffness.size() != c.size())
-    throw std::logic_error("cell_axis_response: the contacts' response is kept only while a servo runs");
-  for (std::size_t i = 0; i < c.size(); ++i) {
-    // k and gamma as the last force evaluation computed them (the law's, not recomputed here).
-    const double stiffness = c.stiffness[i];
-    if (c.regime[i] == ContactCase::none || stiffness <= 0.0) continue;
-    const Vec3 l = st.domain.minimum_image(p.position[c.first[i]] - p.position[c.second[i]]);
-    const double len2 = l.squaredNorm();
-    if (len2 == 0.0) continue;
-    const double gamma = c.damping[i];
-    for (int q = 0; q < 3; ++q) {
-      const double w = (l[q] * l[q]) * (l[q] * l[q]) / len2;  // (n_q l_q)^2
-      out.stiffness[q] += stiffness * w;
-      out.damping[q] += gamma * w;
-    }
-  }
+CellLoad cell_load(const State& st) {
+  if (st.pairs.stiffness.size() != st.pairs.size())
+    throw std::logic_error("cell_load: the contacts' response is kept only while a servo runs");
+  CellLoad out{Mat3::Zero(), {Vec3::Zero(), Vec3::Zero()}};
+  const Mat3 s = stress_pass(st, &out.response);
   const double v = sample_box(st).volume();
-  out.stiffness /= v;
-  out.damping /= v;
+  out.stress = s / v;
+  out.response.stiffness /= v;
+  out.response.damping /= v;
   return out;
 }
+
+CellResponse cell_axis_response(const State& st) { return cell_load(st).response; }
 
 namespace {
 

@@ -28,6 +28,14 @@ struct CellResponse {
 };
 CellResponse cell_axis_response(const State& s);
 
+/// What the cell servo reads each step: contact_stress and cell_axis_response from one pass over
+/// the contacts (the same numbers as the two functions).
+struct CellLoad {
+  Mat3 stress;  ///< Love-Weber stress [Pa]
+  CellResponse response;
+};
+CellLoad cell_load(const State& s);
+
 /// Largest overlap over the smaller radius [-]: sphere pairs delta / min(R_a, R_b), wall
 /// contacts delta / R (0 when nothing overlaps). The laboratory's overlap guard.
 double max_relative_overlap(const State& s);
