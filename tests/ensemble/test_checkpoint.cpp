@@ -66,7 +66,7 @@ void require_same(const RealisationResult& a, const RealisationResult& b) {
 }
 
 // Runs the realisation with checkpoints, interrupted and resumed ten times, then to its end:
-// alternately after a random wall-clock delay (5 to 30 % of `seconds`, an uninterrupted run's
+// alternately after a random wall-clock delay (3 to 15 % of `seconds`, an uninterrupted run's
 // time) and at the first safe point after the 1st to 3rd record of the session, so the stops fall
 // in every stage. Collects the stages whose records a resumed session emitted.
 RealisationResult run_interrupted(const StudySpec& spec, double seconds, const std::string& dir, int* interruptions,
@@ -80,7 +80,9 @@ RealisationResult run_interrupted(const StudySpec& spec, double seconds, const s
   for (int attempt = 0;; ++attempt) {
     flag = false;
     const bool last = attempt == 10, by_time = attempt % 2 == 0;
-    const auto delay = std::chrono::duration<double>(seconds * (0.05 + 0.25 * (random() % 1000) / 1000.0));
+    // Short enough that a session rarely finishes what is left (a stop after records can take
+    // most of a stage with few records, e.g. the stiffness stage's two pressures).
+    const auto delay = std::chrono::duration<double>(seconds * (0.03 + 0.12 * (random() % 1000) / 1000.0));
     const int stop_record = 1 + static_cast<int>(random() % 3);
     int records = 0;
     auto on_record = [&](const LabRecord& r) {
