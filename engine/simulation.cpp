@@ -148,20 +148,12 @@ void Simulation::evaluate_forces(bool kick) {
   // per-contact slots, then a per-sphere gather. Both add the same terms in the same order
   // (bitwise identical).
   const bool direct = parallel_->threads() == 1;
-  // The servos' per-contact k and gamma: only while a servo runs (a checkpoint may come from either).
+  // The per-contact k and gamma only while a servo reads them, the moment slots only for the
+  // gather of several threads.
   const bool servo =
       std::any_of(s.walls.begin(), s.walls.end(), [](const Wall& w) { return w.control == WallControl::stress; }) ||
       std::any_of(s.cell_servo.begin(), s.cell_servo.end(), [](const CellServo& c) { return c.active; });
-  s.pairs.keeps_response = servo;
-  if (!servo && !s.pairs.stiffness.empty()) s.pairs.stiffness = {}, s.pairs.damping = {};
-  if (servo && s.pairs.stiffness.size() != s.pairs.size()) {
-    s.pairs.stiffness.resize(s.pairs.size());
-    s.pairs.damping.resize(s.pairs.size());
-  }
-  // The gather's moment slots: several threads only (a checkpoint may come from either).
-  s.pairs.keeps_moment = !direct;
-  if (direct && !s.pairs.moment.empty()) s.pairs.moment = {};
-  if (!direct && s.pairs.moment.size() != s.pairs.size()) s.pairs.moment.resize(s.pairs.size());
+  s.pairs.keep_columns(!direct, servo);
   if (direct && !kick) {  // in a step, the drift has zeroed them
     std::fill(s.particles.force.begin(), s.particles.force.end(), Vec3::Zero());
     std::fill(s.particles.torque.begin(), s.particles.torque.end(), Vec3::Zero());

@@ -43,6 +43,20 @@ void ContactSet::resize(std::size_t n, bool with_rolling, bool with_results) {
   });
 }
 
+void ContactSet::keep_columns(bool moment_slots, bool response) {
+  keeps_moment = moment_slots;
+  keeps_response = response;
+  auto fit = [n = size()](auto& column, bool kept) {
+    if (!kept)
+      column = std::decay_t<decltype(column)>{};
+    else if (column.size() != n)
+      column.resize(n);
+  };
+  fit(moment, moment_slots);
+  fit(stiffness, response);
+  fit(damping, response);
+}
+
 void ContactSet::drop_results() {
   for_each_state([](auto& column, PairOrientation, ColumnKind kind) {
     if (kind == ColumnKind::result) column = std::decay_t<decltype(column)>{};
