@@ -37,7 +37,7 @@ Laboratory make_lab(CellKind cell, std::size_t n, std::uint64_t seed) {
 
 }  // namespace
 
-TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[laboratory][isotropic]") {
+TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[laboratory][isotropic][slow]") {
   const CellKind cell = GENERATE(CellKind::walls, CellKind::periodic_lateral, CellKind::periodic);
   Laboratory lab = make_lab(cell, 400, 3);
   IsotropicSpec iso;
@@ -75,7 +75,7 @@ TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[la
   CHECK(lab.simulation().material_pairs()(0, 1).friction == 0.0);
 }
 
-TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "[laboratory][oedometer]") {
+TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "[laboratory][oedometer][slow]") {
   const CellKind cell = GENERATE(CellKind::periodic_lateral, CellKind::periodic, CellKind::walls);
   INFO("cell " << static_cast<int>(cell));
   Laboratory lab = make_lab(cell, 400, 5);

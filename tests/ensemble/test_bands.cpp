@@ -318,7 +318,7 @@ TEST_CASE("Refusals: compare cases and levels, study-wide sweeps, version-1 data
 }
 
 TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a kill, and the band meets the target",
-          "[ensemble][stats][stopping]") {
+          "[ensemble][stats][stopping][slow]") {
   json doc = tiny();
   doc["realisations"] = 2;
   doc["stopping"] = {
