@@ -71,7 +71,17 @@ set_source_files_properties(engine/gw/solver.cpp bench/bench_gw.cpp ensemble/sta
 # ---- ensemble: readers, runners, store, statistics, command line ----------------------------
 file(GLOB_RECURSE SDEM_ENSEMBLE_SOURCES CONFIGURE_DEPENDS ensemble/*.cpp)
 list(FILTER SDEM_ENSEMBLE_SOURCES EXCLUDE REGEX ".*/cli/main\\.cpp$")
-add_library(sdem_ensemble STATIC ${SDEM_ENSEMBLE_SOURCES})
+# `sdem --version` and the databases' `runs` table name the git commit the binary was built from:
+# re-read at every build (scripts/git-commit.cmake rewrites the file only when the commit changes).
+set(SDEM_COMMIT_SOURCE ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.cpp)
+set(SDEM_COMMIT_COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${SDEM_COMMIT_SOURCE}
+                        -P ${CMAKE_CURRENT_SOURCE_DIR}/scripts/git-commit.cmake)
+execute_process(COMMAND ${SDEM_COMMIT_COMMAND})
+add_custom_target(sdem_commit COMMAND ${SDEM_COMMIT_COMMAND} BYPRODUCTS ${SDEM_COMMIT_SOURCE}
+                  COMMENT "Reading the git commit for sdem --version")
+add_library(sdem_ensemble STATIC ${SDEM_ENSEMBLE_SOURCES} ${SDEM_COMMIT_SOURCE})
+add_dependencies(sdem_ensemble sdem_commit)
+set_source_files_properties(${SDEM_COMMIT_SOURCE} PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
 string(TOUPPER "${CMAKE_BUILD_TYPE}" SDEM_BUILD_TYPE_UPPER)
 # A checkpoint resumes only in the build that wrote it (its bits depend on compiler and flags).
 target_compile_definitions(sdem_ensemble PRIVATE SDEM_BUILD_ID="${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION} ${CMAKE_BUILD_TYPE} [${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${SDEM_BUILD_TYPE_UPPER}}] native=${SDEM_NATIVE} simd256=${SDEM_SIMD_256} sanitize=${SDEM_SANITIZE}")

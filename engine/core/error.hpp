@@ -5,6 +5,14 @@
 
 namespace sdem {
 
+/// The exit codes of `sdem` (and the `runs` table's exit_status): 0 ok, 1 a runtime failure
+/// (RunFailure, a failed realisation), 2 bad input (InputError), 3 interrupted by SIGTERM/SIGINT
+/// with checkpoints written (Interrupted): run again to resume.
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitFailure = 1;
+inline constexpr int kExitBadInput = 2;
+inline constexpr int kExitInterrupted = 3;
+
 /// Input the user has to fix: a bad field, a bad line, an impossible parameter. The command line
 /// maps it to exit code 2. The message names the field or line and says what is allowed.
 class InputError : public std::runtime_error {

@@ -5,7 +5,9 @@
 #include "ensemble/demo/demo.hpp"
 #include "ensemble/law/gw_commands.hpp"
 #include "ensemble/law/law_curve.hpp"
+#include "ensemble/report/report.hpp"
 #include "ensemble/run/ensemble.hpp"
+#include "ensemble/run/provenance.hpp"
 #include "ensemble/run/realisation.hpp"
 #include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/compare.hpp"
@@ -29,6 +31,7 @@
 
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include <signal.h>
@@ -90,7 +93,35 @@ void check_output_path(const std::string& path, const std::string& option) {
     throw InputError(option + ": cannot write into " + dir.string() + ": " + std::strerror(errno));
 }
 
+std::pair<int, int> shard_from_slurm() {
+  // A Slurm job array (sbatch --array=A-B): task K of N is SLURM_ARRAY_TASK_ID - MIN of COUNT.
+  // Only contiguous arrays of step 1 map onto 0..N-1 one to one.
+  const auto variable = [](const char* name) {
+    const char* v = std::getenv(name);
+    if (!v || !*v)
+      throw InputError(std::string("--shard auto: ") + name +
+                       " is not set: run it as a task of a Slurm job array (sbatch --array=0-N), or give --shard K/N");
+    const std::string t = v;
+    if (t.size() > 7 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }))
+      throw InputError(std::string("--shard auto: ") + name + " = \"" + t + "\" is not a whole number");
+    return std::stoi(t);
+  };
+  const int id = variable("SLURM_ARRAY_TASK_ID"), min = variable("SLURM_ARRAY_TASK_MIN"),
+            max = variable("SLURM_ARRAY_TASK_MAX"), count = variable("SLURM_ARRAY_TASK_COUNT"),
+            step = variable("SLURM_ARRAY_TASK_STEP");
+  if (step != 1)
+    throw InputError("--shard auto: the job array has step " + std::to_string(step) +
+                     " (SLURM_ARRAY_TASK_STEP); submit --array=0-" + std::to_string(count - 1) +
+                     " (step 1), or give --shard K/N");
+  if (count < 1 || max - min + 1 != count || id < min || id > max)
+    throw InputError("--shard auto: the job array is not one contiguous range (SLURM_ARRAY_TASK_MIN " +
+                     std::to_string(min) + ", MAX " + std::to_string(max) + ", COUNT " + std::to_string(count) +
+                     "); submit --array=0-N, or give --shard K/N");
+  return {id - min, count};
+}
+
 std::pair<int, int> parse_shard(const std::string& text) {
+  if (text == "auto") return shard_from_slurm();
   // Whole tokens only: K and N decimal, 0 <= K < N <= 1e6.
   const auto bad = [&] {
     return InputError("--shard: must be K/N with whole numbers 0 <= K < N <= 1000000, e.g. 0/4 (got \"" + text + "\")");
@@ -114,7 +145,7 @@ int run(int argc, char** argv) {
       "sdem: Monte Carlo stochastic-DEM ensembles of rough spheres.\n"
       "Exit codes: 0 ok, 1 runtime failure, 2 bad input."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", SDEM_VERSION);
+  app.set_version_flag("--version", version_line(), "The version, git commit, compiler and build flags");
 
   BenchOptions bench;
   bool bench_json = false;
@@ -196,7 +227,9 @@ int run(int argc, char** argv) {
   r->add_option("STUDY", run_path, "Study JSON file")->required();
   r->add_option("--db", ens.database, "Database (default: the study's `database`)");
   r->add_option("--threads", ens.threads, "Realisations run at once (0 = all cores)")->capture_default_str();
-  r->add_option("--shard", shard_text, "K/N: run this machine's share of the realisations into its own database");
+  r->add_option("--shard", shard_text,
+                "K/N: run this machine's share of the realisations into its own database; auto: K and N of "
+                "the Slurm job array task (SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT)");
   r->add_flag("--quiet", ens.quiet, "No progress on stderr");
   r->add_flag("--new", ens.start_new, "Replace an existing database (and remove its checkpoints)");
   r->add_option("--checkpoint-every", ens.checkpoint_every,
@@ -270,6 +303,19 @@ int run(int argc, char** argv) {
   cm->add_option("--case", cmp_cases, "Case A, then case B")->required()->expected(2);
   cm->add_option("--level", cmp_level, "Confidence level")->capture_default_str();
 
+  ReportOptions report;
+  std::string report_kind = "mean";
+  auto* rp = app.add_subcommand("report",
+                                "One self-contained HTML page of a database: study, provenance, summary, band plots "
+                                "(SVG), case shares, delta/sigma histograms, paired comparisons");
+  rp->add_option("--db", report.database, "Result database")->required();
+  rp->add_option("--out", report.out, "HTML file to write")->required();
+  rp->add_option("--quantity", report.quantities,
+                 "Band plots of these recorded quantities only (repeat the option; default: every one recorded)");
+  rp->add_option("--level", report.level, "Confidence level")->capture_default_str();
+  rp->add_option("--kind", report_kind, "mean, prediction or simultaneous")->capture_default_str();
+  rp->add_option("--threads", report.threads, "gnuplot processes at once (0 = all cores)")->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -299,7 +345,7 @@ int run(int argc, char** argv) {
       return kExitOk;
     }
     if (mg->parsed()) {
-      const MergeOutcome m = merge_databases(merge_out, merge_in);
+      const MergeOutcome m = merge_databases(merge_out, merge_in, command_line(argc, argv));
       std::printf("%s: %d realisation(s) added, %d already there\n", merge_out.c_str(), m.added, m.duplicates);
       return kExitOk;
     }
@@ -329,12 +375,20 @@ int run(int argc, char** argv) {
       std::printf("plot: %s\n", plot_out.c_str());
       return kExitOk;
     }
+    if (rp->parsed()) {
+      check_output_path(report.out, "--out");
+      report.kind = parse_band_kind(report_kind);
+      const ReportOutcome res = write_report(report);
+      std::printf("report: %s (%d plots, %d tables)\n", report.out.c_str(), res.plots, res.tables);
+      return kExitOk;
+    }
     if (su->parsed()) {
       write_summary(summary_db, summary_format, std::cout, std::cerr);
       return kExitOk;
     }
     if (r->parsed() && rc->count() == 0 && rr->count() == 0) {
       ens.study = run_path;
+      ens.command = command_line(argc, argv);
       if (!shard_text.empty()) std::tie(ens.shard, ens.shards) = parse_shard(shard_text);
       ens.interrupt = install_interrupt_handler();
       const EnsembleOutcome res = run_ensemble(ens);

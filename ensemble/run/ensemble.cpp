@@ -36,6 +36,9 @@ struct Outcome {
   double seconds = 0.0;
 };
 
+EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const std::vector<StudyCase>& cases,
+                         const std::string& db_path, ResultStore& store);
+
 }  // namespace
 
 EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
@@ -55,6 +58,41 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   if (!(o.checkpoint_every >= 0.0))
     throw InputError("--checkpoint-every: must be >= 0 s (0 = checkpoints only when interrupted)");
   ResultStore store(db_path, spec, cases, o.start_new);
+  // The run's row in `runs` (provenance): its end and exit status are written however it ends,
+  // short of a kill (then they stay NULL).
+  RunStart row;
+  row.command = o.command.empty() ? "sdem run " + o.study : o.command;
+  row.threads = o.threads > 0 ? o.threads : tbb::this_task_arena::max_concurrency();
+  if (o.shards > 1) row.shard = std::to_string(o.shard) + "/" + std::to_string(o.shards);
+  const std::int64_t run_id = store.begin_run(row);
+  const auto end_run = [&](int status) {
+    try {
+      store.end_run(run_id, status);
+    } catch (const std::exception&) {  // a full disk: the row keeps ended = NULL, the run's own error stands
+    }
+  };
+  try {
+    EnsembleOutcome out = run_plan(o, spec, cases, db_path, store);
+    end_run(out.interrupted > 0 || (o.interrupt && o.interrupt->load()) ? kExitInterrupted
+            : out.failed > 0                                            ? kExitFailure
+                                                                        : kExitOk);
+    return out;
+  } catch (const InputError&) {
+    end_run(kExitBadInput);
+    throw;
+  } catch (const Interrupted&) {
+    end_run(kExitInterrupted);
+    throw;
+  } catch (...) {
+    end_run(kExitFailure);
+    throw;
+  }
+}
+
+namespace {
+
+EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const std::vector<StudyCase>& cases,
+                         const std::string& db_path, ResultStore& store) {
   CheckpointSettings checkpoints;
   checkpoints.directory = checkpoint_directory(db_path);
   checkpoints.every_seconds = o.checkpoint_every;
@@ -149,6 +187,7 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
     }
     if (spec.stopping && stopped[oc->job.case_index]) {
       ++out.discarded;  // started before its case stopped: not part of the study
+      remove_checkpoint(checkpoints, {oc->job.case_index, oc->job.replicate, spec.seed});
       return;
     }
     const auto w0 = std::chrono::steady_clock::now();
@@ -222,5 +261,7 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   if (live || out.done + out.failed + out.discarded == 0) progress(true);
   return out;
 }
+
+}  // namespace
 
 }  // namespace sdem

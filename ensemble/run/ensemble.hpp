@@ -14,6 +14,8 @@ struct EnsembleOptions {
   int shard = 0;         ///< this machine's share K of N: realisations with (case x R + replicate) % N == K
   int shards = 1;
   bool quiet = false;
+  /// The command line, for the database's `runs` table (empty: "sdem run STUDY").
+  std::string command;
   bool start_new = false;
   /// Wall-clock seconds between checkpoints of each running realisation; 0: only when
   /// interrupted (docs/RELIABILITY.md, "Checkpoints") [s].

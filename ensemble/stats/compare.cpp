@@ -13,6 +13,46 @@
 
 namespace sdem {
 
+PairedComparison paired_differences(sql::Database& db, const std::string& quantity, int case_a, int case_b,
+                                    double level) {
+  check_level(level);
+  const auto& names = record_quantities();
+  const bool curve = std::find(names.begin(), names.end(), quantity) != names.end();
+  // (stage, x) -> case -> replicate -> value
+  std::map<std::pair<int, double>, std::map<int, std::map<int, double>>> v;
+  if (curve) {
+    for (int c : {case_a, case_b})
+      for (const CurveBlock& b : load_curves(db, quantity, c))
+        for (std::size_t j = 0; j < b.x.size(); ++j)
+          for (const auto& [r, value] : b.values[j]) v[{b.stage, b.x[j]}][c][r] = value;
+  } else {
+    sql::Statement known(db, "SELECT COUNT(*) FROM scalars WHERE name = ?");
+    known.bind(1, quantity);
+    known.step();
+    if (known.column_int(0) == 0)
+      throw InputError("--quantity: '" + quantity +
+                       "' is neither a recorded quantity nor a scalar of this database "
+                       "(docs/DATABASE.md lists them)");
+    sql::Statement q(db, "SELECT case_index, replicate, value FROM scalars WHERE name = ? AND case_index IN (?, ?)");
+    q.bind(1, quantity).bind(2, case_a).bind(3, case_b);
+    while (q.step())
+      v[{0, 0.0}][static_cast<int>(q.column_int(0))][static_cast<int>(q.column_int(1))] = q.column_double(2);
+  }
+  PairedComparison result;
+  result.curve = curve;
+  for (const auto& [key, by_case] : v) {
+    const auto a = by_case.find(case_a), b = by_case.find(case_b);
+    std::vector<double> d;
+    if (a != by_case.end() && b != by_case.end())
+      for (const auto& [r, value] : b->second) {
+        const auto it = a->second.find(r);
+        if (it != a->second.end()) d.push_back(value - it->second);
+      }
+    result.points.push_back({key.first, key.second, sample_stats(d, level)});
+  }
+  return result;
+}
+
 void write_comparison(const std::string& db_path, const std::string& quantity, int case_a, int case_b, double level,
                       std::ostream& out) {
   check_level(level);
@@ -22,39 +62,11 @@ void write_comparison(const std::string& db_path, const std::string& quantity, i
     if (!cases.count(c))
       throw InputError("--case: no case " + std::to_string(c) + " in " + db_path + " (its cases are 0 to " +
                        std::to_string(cases.empty() ? -1 : cases.rbegin()->first) + ")");
-  const auto& names = record_quantities();
-  const bool curve = std::find(names.begin(), names.end(), quantity) != names.end();
-  // (stage, x) -> case -> replicate -> value
-  std::map<std::pair<int, double>, std::map<int, std::map<int, double>>> v;
-  if (curve) {
-    for (int c : {case_a, case_b})
-      for (const CurveBlock& b : load_curves(*db, quantity, c))
-        for (std::size_t j = 0; j < b.x.size(); ++j)
-          for (const auto& [r, value] : b.values[j]) v[{b.stage, b.x[j]}][c][r] = value;
-  } else {
-    sql::Statement known(*db, "SELECT COUNT(*) FROM scalars WHERE name = ?");
-    known.bind(1, quantity);
-    known.step();
-    if (known.column_int(0) == 0)
-      throw InputError("--quantity: '" + quantity +
-                       "' is neither a recorded quantity nor a scalar of this database "
-                       "(docs/DATABASE.md lists them)");
-    sql::Statement q(*db, "SELECT case_index, replicate, value FROM scalars WHERE name = ? AND case_index IN (?, ?)");
-    q.bind(1, quantity).bind(2, case_a).bind(3, case_b);
-    while (q.step())
-      v[{0, 0.0}][static_cast<int>(q.column_int(0))][static_cast<int>(q.column_int(1))] = q.column_double(2);
-  }
-  out << (curve ? "stage,x," : "") << "n,mean_difference,sd,lower,upper\n";
-  for (const auto& [key, by_case] : v) {
-    const auto a = by_case.find(case_a), b = by_case.find(case_b);
-    std::vector<double> d;
-    if (a != by_case.end() && b != by_case.end())
-      for (const auto& [r, value] : b->second) {
-        const auto it = a->second.find(r);
-        if (it != a->second.end()) d.push_back(value - it->second);
-      }
-    const SampleStats s = sample_stats(d, level);
-    if (curve) out << key.first << ',' << csv_number(key.second) << ',';
+  const PairedComparison p = paired_differences(*db, quantity, case_a, case_b, level);
+  out << (p.curve ? "stage,x," : "") << "n,mean_difference,sd,lower,upper\n";
+  for (const PairedDifference& d : p.points) {
+    const SampleStats& s = d.stats;
+    if (p.curve) out << d.stage << ',' << csv_number(d.x) << ',';
     out << s.n << ',' << csv_number(s.mean) << ',' << csv_number(s.sd) << ',' << csv_number(s.lower) << ','
         << csv_number(s.upper) << '\n';
   }

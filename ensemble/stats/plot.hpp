@@ -5,13 +5,44 @@
 /// files in a private temporary directory; the PNG is moved into place when it is complete.
 #include "ensemble/stats/bands.hpp"
 
+#include <functional>
 #include <string>
+#include <vector>
 
 namespace sdem {
+
+/// The PNG terminal of `sdem plot`; `sdem report` draws SVG (report.hpp).
+inline constexpr const char* kPngTerminal = "pngcairo size 1000,650 noenhanced";
 
 void write_band_plot(const BandSet& bands, const std::string& out_png);
 /// The gnuplot data (one block per case with results, its stages in order) and script.
 std::string band_plot_data(const BandSet& bands);
-std::string band_plot_script(const BandSet& bands, const std::string& data_path, const std::string& png_path);
+std::string band_plot_script(const BandSet& bands, const std::string& data_path, const std::string& out_path,
+                             const std::string& terminal = kPngTerminal);
+
+/// One curve's data block: x, mean, lower, upper per line, its stages in order, each leg in its
+/// direction of travel, lone points (n = 1 beside shared ones) left out.
+std::string curve_data(const std::vector<const BandBlock*>& blocks);
+/// The unit of a recorded quantity as the axis labels print it ("Pa", "N", "J", "-").
+std::string quantity_unit(const std::string& quantity);
+
+struct PlotText {
+  std::string title, xlabel, ylabel;
+};
+struct PlotSeries {
+  std::string label;
+  int color = 1;  ///< gnuplot line colour index
+};
+/// A band plot of data blocks 0, 1, ... (curve_data joined by two blank lines), one series each:
+/// shaded band and mean line.
+std::string band_series_script(const PlotText& text, const std::vector<PlotSeries>& series, const std::string& data,
+                               const std::string& out, const std::string& terminal);
+
+/// Runs gnuplot on `data` with the script `script(data_path, out_path)` builds, in a private
+/// temporary directory, without a shell; returns the bytes of the file it wrote (out_path ends
+/// in `suffix`). RunFailure when gnuplot fails.
+std::string run_gnuplot(const std::string& data,
+                        const std::function<std::string(const std::string&, const std::string&)>& script,
+                        const std::string& suffix);
 
 }  // namespace sdem

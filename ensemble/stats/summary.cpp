@@ -90,6 +90,20 @@ void write_summary(const std::string& db_path, const std::string& format, std::o
     doc.push_back(jc);
   }
   if (format == "json") out << doc.dump(2) << '\n';
+  if (format != "table") return;
+  const std::vector<RunRecord> runs = read_runs(*db);
+  if (runs.empty()) {
+    out << "runs: none recorded (a database written before sdem kept its runs table)\n";
+    return;
+  }
+  out << "runs (the runs table):\n";
+  for (const RunRecord& r : runs) {
+    out << "  " << r.kind << ' ' << r.started << " to " << (r.ended.empty() ? std::string("?") : r.ended) << ", "
+        << describe_exit(r) << ", " << r.threads << " thread(s)" << (r.shard.empty() ? "" : ", shard " + r.shard)
+        << ", " << r.host << " (" << r.cpu << ", " << r.cores << " cores)"
+        << (r.source.empty() ? "" : ", copied from " + r.source) << '\n';
+    out << "    " << r.sdem_version << "\n    " << r.command << '\n';
+  }
 }
 
 }  // namespace sdem

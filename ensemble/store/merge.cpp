@@ -6,8 +6,12 @@
 #include "ensemble/study/reader.hpp"
 
 namespace sdem {
+namespace {
+MergeOutcome copy_shards(sql::Database& db, const std::vector<std::string>& inputs);
+}  // namespace
 
-MergeOutcome merge_databases(const std::string& out, const std::vector<std::string>& inputs) {
+MergeOutcome merge_databases(const std::string& out, const std::vector<std::string>& inputs,
+                             const std::string& command) {
   if (inputs.empty()) throw InputError("merge: give at least one input database");
   std::string spec_text;
   for (const std::string& in : inputs) {
@@ -31,6 +35,26 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
   if (!errors.empty()) throw InputError(inputs.front() + ": the stored study does not parse: " + errors.front());
   ResultStore store(out, spec, expand_cases(spec), false);  // refuses an OUT of another study
   sql::Database& db = store.database();
+  RunStart row;
+  row.kind = "merge";
+  row.command = command.empty() ? "sdem merge " + out : command;
+  const std::int64_t run_id = store.begin_run(row);
+  try {
+    const MergeOutcome result = copy_shards(db, inputs);
+    store.end_run(run_id, kExitOk);
+    return result;
+  } catch (const InputError&) {
+    store.end_run(run_id, kExitBadInput);
+    throw;
+  } catch (...) {
+    store.end_run(run_id, kExitFailure);
+    throw;
+  }
+}
+
+namespace {
+
+MergeOutcome copy_shards(sql::Database& db, const std::vector<std::string>& inputs) {
   MergeOutcome result;
   for (const std::string& in : inputs) {
     sql::Statement attach(db, "ATTACH DATABASE ? AS src");
@@ -51,11 +75,27 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
                 " s JOIN fresh f ON f.case_index = s.case_index AND f.replicate = s.replicate");
       }
       db.exec("DROP TABLE fresh");
+      // The shards' provenance; rows already here (the same shard merged twice) are kept once.
+      bool has_runs = false;
+      {
+        sql::Statement q(db, "SELECT 1 FROM src.sqlite_schema WHERE type = 'table' AND name = 'runs'");
+        has_runs = q.step();
+      }
+      if (has_runs) {
+        sql::Statement copy(db,
+                            "INSERT OR IGNORE INTO main.runs (uid, kind, sdem_version, host, cpu, cores, command, "
+                            "started, ended, threads, shard, exit_status, source) "
+                            "SELECT uid, kind, sdem_version, host, cpu, cores, command, started, ended, threads, "
+                            "shard, exit_status, COALESCE(source, ?) FROM src.runs ORDER BY run_id");
+        copy.bind(1, in).run();
+      }
       t.commit();
     }
     db.exec("DETACH DATABASE src");
   }
   return result;
 }
+
+}  // namespace
 
 }  // namespace sdem

@@ -12,6 +12,9 @@ struct MergeOutcome {
   int duplicates = 0;  ///< realisations skipped because OUT had them already
 };
 
-MergeOutcome merge_databases(const std::string& out, const std::vector<std::string>& inputs);
+/// Also copies the inputs' `runs` rows (source = the input's path) and adds a row for this merge
+/// (`command`: its command line, empty for "sdem merge OUT").
+MergeOutcome merge_databases(const std::string& out, const std::vector<std::string>& inputs,
+                             const std::string& command = "");
 
 }  // namespace sdem

@@ -1,5 +1,7 @@
 #include "ensemble/store/store.hpp"
 
+#include "ensemble/run/provenance.hpp"
+
 #include "engine/core/error.hpp"
 #include "engine/core/physics_version.hpp"
 
@@ -12,6 +14,7 @@
 #include <fstream>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <ctime>
@@ -68,6 +71,25 @@ CREATE TABLE IF NOT EXISTS histograms (
   mean_force REAL NOT NULL,    -- N
   PRIMARY KEY (case_index, replicate, record_index, bin)
 ) STRICT;
+-- One row per `sdem run` (and `sdem merge`) that wrote to this database; merge copies the
+-- shards' rows (source = the shard database). Added in schema 2 without a version change: a
+-- database written before has no rows for its earlier runs.
+CREATE TABLE IF NOT EXISTS runs (
+  run_id INTEGER PRIMARY KEY,
+  uid TEXT NOT NULL UNIQUE,    -- host, pid and start time: a merge never copies a row twice
+  kind TEXT NOT NULL CHECK (kind IN ('run', 'merge')),
+  sdem_version TEXT NOT NULL,  -- what `sdem --version` prints: version, commit, compiler, flags
+  host TEXT NOT NULL,
+  cpu TEXT NOT NULL,           -- model name
+  cores INTEGER NOT NULL,      -- hardware threads the process could use
+  command TEXT NOT NULL,       -- the command line, quoted as a shell re-runs it
+  started TEXT NOT NULL,       -- UTC, ISO 8601
+  ended TEXT,                  -- NULL: still running, or killed before it could write
+  threads INTEGER NOT NULL,    -- realisations run at once (0 for a merge)
+  shard TEXT,                  -- 'K/N', NULL when not sharded
+  exit_status INTEGER,         -- 0 ok, 1 failures, 2 bad input, 3 interrupted; NULL as ended
+  source TEXT                  -- rows copied by merge: the database they were copied from
+) STRICT;
 CREATE TABLE IF NOT EXISTS scalars (
   case_index INTEGER NOT NULL,
   replicate INTEGER NOT NULL,
@@ -98,13 +120,6 @@ CREATE VIEW scalar_stats AS
     USING (case_index, name)
   GROUP BY s.case_index, s.name;
 )SQL";
-
-std::string now_utc() {
-  std::time_t t = std::time(nullptr);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&t));
-  return buf;
-}
 
 std::string hash_text(const std::string& s) {
   // FNV-1a 64: identifies the spec; equality of the spec text itself is what is checked.
@@ -462,6 +477,83 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
       .bind(8, now_utc())
       .run();
   t.commit();
+}
+
+std::int64_t ResultStore::begin_run(const RunStart& run) {
+  const MachineInfo m = this_machine();
+  const std::string started = now_utc();
+  const auto ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch()).count();
+  const std::string uid = m.host + ":" + std::to_string(::getpid()) + ":" + std::to_string(ns);
+  sql::Statement ins(*db_,
+                     "INSERT INTO runs (uid, kind, sdem_version, host, cpu, cores, command, started, threads, shard) "
+                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+  ins.bind(1, uid)
+      .bind(2, run.kind)
+      .bind(3, version_line())
+      .bind(4, m.host)
+      .bind(5, m.cpu)
+      .bind(6, m.cores)
+      .bind(7, run.command)
+      .bind(8, started)
+      .bind(9, run.threads);
+  if (run.shard.empty())
+    ins.bind_null(10);
+  else
+    ins.bind(10, run.shard);
+  ins.run();
+  return sqlite3_last_insert_rowid(db_->handle());
+}
+
+void ResultStore::end_run(std::int64_t run_id, int exit_status) {
+  sql::Statement up(*db_, "UPDATE runs SET ended = ?, exit_status = ? WHERE run_id = ?");
+  up.bind(1, now_utc()).bind(2, exit_status).bind(3, run_id).run();
+}
+
+std::vector<RunRecord> read_runs(sql::Database& db) {
+  std::vector<RunRecord> out;
+  {
+    sql::Statement has(db, "SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = 'runs'");
+    if (!has.step()) return out;
+  }
+  sql::Statement q(db,
+                   "SELECT run_id, kind, sdem_version, host, cpu, cores, command, started, ended, threads, shard, "
+                   "exit_status, source FROM runs ORDER BY run_id");
+  while (q.step()) {
+    RunRecord r;
+    r.id = q.column_int(0);
+    r.kind = q.column_text(1);
+    r.sdem_version = q.column_text(2);
+    r.host = q.column_text(3);
+    r.cpu = q.column_text(4);
+    r.cores = static_cast<int>(q.column_int(5));
+    r.command = q.column_text(6);
+    r.started = q.column_text(7);
+    if (!q.column_is_null(8)) r.ended = q.column_text(8);
+    r.threads = static_cast<int>(q.column_int(9));
+    if (!q.column_is_null(10)) r.shard = q.column_text(10);
+    if (!q.column_is_null(11)) r.exit_status = static_cast<int>(q.column_int(11));
+    if (!q.column_is_null(12)) r.source = q.column_text(12);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::string describe_exit(const RunRecord& run) {
+  switch (run.exit_status) {
+    case -1:
+      return "no end recorded (killed, or still running)";
+    case kExitOk:
+      return "exit 0";
+    case kExitFailure:
+      return "failures (exit 1)";
+    case kExitBadInput:
+      return "bad input (exit 2)";
+    case kExitInterrupted:
+      return "interrupted, resumable (exit 3)";
+    default:
+      return "exit " + std::to_string(run.exit_status);
+  }
 }
 
 std::unique_ptr<sql::Database> open_results(const std::string& path) {
