@@ -116,7 +116,12 @@ if(SDEM_BUILD_TESTS)
   # The heavy headers once per build, not once per test file; Catch2's runner needs no optimiser.
   target_precompile_headers(sdem_tests PRIVATE <catch2/catch.hpp> <nlohmann/json.hpp> <Eigen/Core>
                                                <string> <vector> <map>)
-  set_source_files_properties(tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON COMPILE_OPTIONS -O0)
+  set_source_files_properties(tests/main.cpp PROPERTIES SKIP_PRECOMPILE_HEADERS ON SKIP_UNITY_BUILD_INCLUSION ON
+                                                     COMPILE_OPTIONS -O0)
+  # The test code itself needs no -O3 (the engine it calls is the library, built as configured):
+  # -O1 halves its compile time. With CMAKE_UNITY_BUILD (scripts/run-tests, scripts/build) test
+  # files of one batch share a translation unit: names in their anonymous namespaces must differ.
+  target_compile_options(sdem_tests PRIVATE -O1)
   target_link_libraries(sdem_tests PRIVATE sdem_ensemble Catch2::Catch2 TBB::tbb sdem_warnings)
   target_compile_definitions(sdem_tests PRIVATE SDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
                                                 SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

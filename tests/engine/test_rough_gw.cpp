@@ -17,12 +17,12 @@ using namespace sdem::test;
 
 namespace {
 
-constexpr double kR = 0.0075, kE = 2.747e9, kSigma = 2e-5;
+constexpr double kRRough = 0.0075, kERough = 2.747e9, kSigmaRough = 2e-5;
 
-NormalResult law_at(const RoughPolynomials& p, double delta, double sigma = kSigma) {
-  return RoughGwNormal::evaluate_with(p, rough_contact(delta, kR, kE, sigma));
+NormalResult law_at(const RoughPolynomials& p, double delta, double sigma = kSigmaRough) {
+  return RoughGwNormal::evaluate_with(p, rough_contact(delta, kRRough, kERough, sigma));
 }
-double hertz(double x) { return 4.0 / 3.0 * kE * std::sqrt(kR) * std::pow(x, 1.5); }
+double hertz(double x) { return 4.0 / 3.0 * kERough * std::sqrt(kRRough) * std::pow(x, 1.5); }
 
 // Two spheres under the rough-gw law with the given coefficient source (dt 1e-7 s).
 std::unique_ptr<Simulation> rough_pair_simulation(Particles p, const Material& m, const RoughGwParams& params) {
@@ -50,22 +50,22 @@ TEST_CASE("rough-gw reproduces Tables 1-3 at every mu and interpolation point", 
     for (double a : {0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0}) {
       // Case I through the law: P(delta) / P_H(delta) at delta = sigma / alpha.
       const double want = paper_p11(row, a);
-      const double got = a == 0.0 ? p.case1(0.0) : law_at(p, kSigma / a).force / hertz(kSigma / a);
+      const double got = a == 0.0 ? p.case1(0.0) : law_at(p, kSigmaRough / a).force / hertz(kSigmaRough / a);
       CHECK(got == Approx(want).epsilon(0.005));
     }
     for (double a : {0.0, 0.5, 1.0}) {
-      const double got = a == 1.0 ? p.case2(1.0) : law_at(p, a * kSigma).force / hertz(kSigma);
+      const double got = a == 1.0 ? p.case2(1.0) : law_at(p, a * kSigmaRough).force / hertz(kSigmaRough);
       CHECK(got == Approx(paper_p12(row, a)).epsilon(1e-12));
     }
     for (double a : {-2.25, -1.5, -0.75, 0.0}) {
       const double want = paper_p13(row, a);
-      const double got = law_at(p, a * kSigma).force / hertz(kSigma);
+      const double got = law_at(p, a * kSigmaRough).force / hertz(kSigmaRough);
       if (std::abs(want) < 0.01)
         CHECK(std::abs(got - want) < 2e-4);
       else
         CHECK(got == Approx(want).epsilon(0.005));
     }
-    CHECK(law_at(p, -3.0 * kSigma).force == 0.0);
+    CHECK(law_at(p, -3.0 * kSigmaRough).force == 0.0);
     CHECK(std::abs(paper_p13(row, -3.0)) < 0.006);  // what the paper gives instead of 0
   }
 }
@@ -78,7 +78,7 @@ TEST_CASE("rough-gw is continuous, non-negative and non-decreasing for mu in [1,
     double prev = -1.0;
     const int n = 8000;
     for (int i = 0; i <= n; ++i) {
-      const double delta = kSigma * (-3.5 + 7.0 * i / n);
+      const double delta = kSigmaRough * (-3.5 + 7.0 * i / n);
       const NormalResult r = law_at(p, delta);
       REQUIRE(r.force >= 0.0);
       REQUIRE(r.force >= prev);  // monotone on the grid
@@ -86,13 +86,13 @@ TEST_CASE("rough-gw is continuous, non-negative and non-decreasing for mu in [1,
     }
     // Continuity at the case boundaries: jumps vanish (relative to the local slope x 2 eps).
     for (double edge : {1.0, 0.0, -3.0}) {
-      const double eps = 1e-9 * kSigma;
-      const double lo = law_at(p, edge * kSigma - eps).force, hi = law_at(p, edge * kSigma + eps).force;
-      CHECK(std::abs(hi - lo) <= 1e-6 * hertz(kSigma));
+      const double eps = 1e-9 * kSigmaRough;
+      const double lo = law_at(p, edge * kSigmaRough - eps).force, hi = law_at(p, edge * kSigmaRough + eps).force;
+      CHECK(std::abs(hi - lo) <= 1e-6 * hertz(kSigmaRough));
     }
-    CHECK(law_at(p, -3.0 * kSigma).force == 0.0);
-    CHECK(law_at(p, -3.2 * kSigma).force == 0.0);
-    CHECK(law_at(p, -3.2 * kSigma).regime == 0.0);
+    CHECK(law_at(p, -3.0 * kSigmaRough).force == 0.0);
+    CHECK(law_at(p, -3.2 * kSigmaRough).force == 0.0);
+    CHECK(law_at(p, -3.2 * kSigmaRough).regime == 0.0);
   }
 }
 
@@ -104,10 +104,10 @@ TEST_CASE("rough-gw stiffness is the derivative of its force", "[contact][rough]
       bool corner = false;
       for (int i = 0; i < 2; ++i) corner = corner || (a >= p.flat_from[i] - 0.02 && a <= p.flat_to[i] + 0.02);
       if (corner) continue;  // envelope corners
-      const double h = 1e-6 * kSigma, d = a * kSigma;
+      const double h = 1e-6 * kSigmaRough, d = a * kSigmaRough;
       const double fd = (law_at(p, d + h).force - law_at(p, d - h).force) / (2.0 * h);
       INFO("mu " << mu << ", alpha' " << a);
-      CHECK(law_at(p, d).stiffness == Approx(fd).epsilon(1e-5).margin(1e-9 * hertz(kSigma) / kSigma));
+      CHECK(law_at(p, d).stiffness == Approx(fd).epsilon(1e-5).margin(1e-9 * hertz(kSigmaRough) / kSigmaRough));
     }
   }
 }
@@ -116,7 +116,7 @@ TEST_CASE("rough-gw with sigma = 0 is exactly Hertz, bit for bit", "[contact][ro
   const RoughPolynomials p = rough_polynomials(10.0, RoughCoefficients::table);
   const HertzNormal h;
   for (double d = -1e-4; d < 1e-3; d += 1.3e-5) {
-    const NormalKinematics k = rough_contact(d, kR, kE, 0.0);
+    const NormalKinematics k = rough_contact(d, kRRough, kERough, 0.0);
     const NormalResult a = RoughGwNormal::evaluate_with(p, k), b = h.evaluate(k);
     CHECK(a.force == b.force);
     CHECK(a.stiffness == b.stiffness);

@@ -14,7 +14,7 @@ using namespace sdem;
 
 namespace {
 
-UniformSource stream(std::uint64_t seed, StreamId id) {
+UniformSource spec_stream(std::uint64_t seed, StreamId id) {
   auto s = std::make_shared<RandomStream>(seed, 0, 0, id);
   return [s] { return s->uniform(); };
 }
@@ -51,7 +51,7 @@ TEST_CASE("Radius samples follow their distribution (KS test at 1 %)", "[setup][
   int which = 0;
   for (const SizeSpec* spec : {&gaussian, &lognormal, &uniform}) {
     INFO("distribution " << which);
-    const UniformSource u = stream(100 + which++, StreamId::sizes);
+    const UniformSource u = spec_stream(100 + which++, StreamId::sizes);
     std::vector<double> r(5000);
     for (double& x : r) x = draw_radius(*spec, u());
     CHECK(ks_statistic(r, [&](double v) { return radius_cdf(*spec, v); }) < ks_critical_1pct(r.size()));
@@ -71,7 +71,7 @@ TEST_CASE("A discrete size table is sampled in its proportions", "[setup][specim
   t.kind = SizeDistribution::table;
   t.table_radius = {0.001, 0.002, 0.004};
   t.table_fraction = {2.0, 1.0, 1.0};
-  const UniformSource u = stream(7, StreamId::sizes);
+  const UniformSource u = spec_stream(7, StreamId::sizes);
   const int n = 20000;
   int small = 0;
   for (int i = 0; i < n; ++i) small += draw_radius(t, u()) == 0.001;
@@ -86,8 +86,8 @@ TEST_CASE("Placement leaves no overlaps and gives the requested solid fraction",
   spec.solid_fraction = 0.3;
   spec.periodic = {periodic_lateral, periodic_lateral, false};
   spec.roughness.relative = 0.005;
-  const Specimen s = generate_specimen(spec, stream(1, StreamId::sizes), stream(1, StreamId::positions),
-                                       stream(1, StreamId::roughness));
+  const Specimen s = generate_specimen(spec, spec_stream(1, StreamId::sizes), spec_stream(1, StreamId::positions),
+                                       spec_stream(1, StreamId::roughness));
   const Particles& p = s.particles;
   REQUIRE(p.size() == 800);
   const Vec3 l = s.box_hi - s.box_lo;
@@ -122,8 +122,8 @@ TEST_CASE("Random streams are independent as documented", "[setup][specimen]") {
   auto make = [&](std::uint64_t s_sizes, std::uint64_t s_pos, std::uint64_t s_rough, double relative) {
     SpecimenSpec sp = spec;
     sp.roughness.relative = relative;
-    return generate_specimen(sp, stream(s_sizes, StreamId::sizes), stream(s_pos, StreamId::positions),
-                             stream(s_rough, StreamId::roughness));
+    return generate_specimen(sp, spec_stream(s_sizes, StreamId::sizes), spec_stream(s_pos, StreamId::positions),
+                             spec_stream(s_rough, StreamId::roughness));
   };
   const Specimen base = make(1, 1, 1, 0.01);
   // Another roughness level or roughness stream: the same sizes and positions (paired design).
@@ -153,13 +153,13 @@ TEST_CASE("Specimen bad input: impossible fraction, bad distributions", "[setup]
   spec.count = 400;
   spec.solid_fraction = 0.6;
   spec.max_attempts_per_sphere = 2000;
-  CHECK_THROWS_WITH(generate_specimen(spec, stream(1, StreamId::sizes), stream(1, StreamId::positions),
-                                      stream(1, StreamId::roughness)),
+  CHECK_THROWS_WITH(generate_specimen(spec, spec_stream(1, StreamId::sizes), spec_stream(1, StreamId::positions),
+                                      spec_stream(1, StreamId::roughness)),
                     Catch::StartsWith("specimen/solid_fraction: 0.6 cannot be reached by random placement") &&
                         Catch::Contains("use a looser initial fraction"));
   spec.solid_fraction = 0.8;
-  CHECK_THROWS_WITH(generate_specimen(spec, stream(1, StreamId::sizes), stream(1, StreamId::positions),
-                                      stream(1, StreamId::roughness)),
+  CHECK_THROWS_WITH(generate_specimen(spec, spec_stream(1, StreamId::sizes), spec_stream(1, StreamId::positions),
+                                      spec_stream(1, StreamId::roughness)),
                     "specimen/solid_fraction: must be in (0, 0.74) (got 0.8)");
   SizeSpec bad;
   bad.relative_sd = 0.6;  // truncation at 2 sd would reach a negative radius

@@ -28,7 +28,7 @@ using nlohmann::json;
 
 namespace {
 
-std::string temp(const std::string& name) {
+std::string bands_temp(const std::string& name) {
   const auto p = std::filesystem::temp_directory_path() / ("sdem_bands_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
@@ -40,7 +40,7 @@ json tiny() {
 }
 
 std::string write_study(const json& doc, const std::string& name) {
-  const std::string path = temp(name + ".json");
+  const std::string path = bands_temp(name + ".json");
   std::ofstream(path) << doc.dump(2);
   return path;
 }
@@ -55,7 +55,7 @@ Split run_split(const std::string& args) {
   // Per process and call: tests run in parallel.
   static int calls = 0;
   const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(++calls);
-  const std::string out = temp("stdout_" + tag + ".txt"), err = temp("stderr_" + tag + ".txt");
+  const std::string out = bands_temp("stdout_" + tag + ".txt"), err = bands_temp("stderr_" + tag + ".txt");
   const int status = std::system((std::string(SDEM_BINARY) + " " + args + " > " + out + " 2> " + err).c_str());
   std::stringstream o, e;
   o << std::ifstream(out).rdbuf();
@@ -106,7 +106,7 @@ TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig
       {"type": "oedometer", "final_strain": 0.01, "record_every": 0.005},
       {"type": "oedometer", "final_strain": 0.02, "record_every": 0.005}])");
   doc["sweep"] = json::object();
-  const std::string study = write_study(doc, "two_stages"), db = temp("two_stages.db");
+  const std::string study = write_study(doc, "two_stages"), db = bands_temp("two_stages.db");
   REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
   auto h = open_results(db);
   // The actual axial strain (from the wall positions, an independent measure) follows the
@@ -145,7 +145,7 @@ TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig
 }
 
 TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band", "[ensemble][stats][slow]") {
-  const std::string db = temp("sim.db");
+  const std::string db = bands_temp("sim.db");
   REQUIRE(test::run_sdem("run " + std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json --db " + db + " --quiet").code ==
           0);
   for (const std::string quantity : {"porosity", "axial_stress", "case_III_share"}) {
@@ -174,7 +174,7 @@ TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band"
 TEST_CASE("One realisation: intervals undefined, never zero-width", "[ensemble][stats]") {
   json doc = tiny();
   doc["realisations"] = 1;
-  const std::string study = write_study(doc, "single"), db = temp("single.db");
+  const std::string study = write_study(doc, "single"), db = bands_temp("single.db");
   REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
   const Split csv = run_split("bands --db " + db + " --quantity porosity");
   REQUIRE(csv.code == 0);
@@ -205,7 +205,7 @@ TEST_CASE("Failed realisations are counted in bands, summary and plot, and label
   json doc = tiny();
   // Case 0 cannot reach equilibrium in 100 steps: all its realisations fail; case 1 runs.
   doc["sweep"] = json::parse(R"({"/stages/0/max_steps": [100, 2000000]})");
-  const std::string study = write_study(doc, "half_failed"), db = temp("half_failed.db");
+  const std::string study = write_study(doc, "half_failed"), db = bands_temp("half_failed.db");
   REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 1);
   const Split b = run_split("bands --db " + db + " --quantity porosity --format json");
   REQUIRE(b.code == 0);
@@ -225,7 +225,7 @@ TEST_CASE("Failed realisations are counted in bands, summary and plot, and label
   CHECK_THAT(script, Catch::Contains(
                          "index 0 using 1:2 with lines lw 2 lc 2 title 'case 1 {\"/stages/0/max_steps\":2000000}'"));
   CHECK_THAT(script, !Catch::Contains("case 0"));
-  const std::string png = temp("plot.png");
+  const std::string png = bands_temp("plot.png");
   REQUIRE(test::run_sdem("plot --db " + db + " --quantity porosity --out " + png).code == 0);
   CHECK(std::filesystem::file_size(png) > 1000);
 }
@@ -238,7 +238,7 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
   std::string long_value(10000, 'a');
   long_value.replace(10, 7, ",\"q\",b");
   doc["sweep"] = {{"/vtk/directory", {long_value}}};
-  const std::string study = write_study(doc, "long"), db = temp("long.db");
+  const std::string study = write_study(doc, "long"), db = bands_temp("long.db");
   REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
   const std::string parameters = json({{"/vtk/directory", long_value}}).dump();
   const Split csv = run_split("summary --db " + db + " --format csv");
@@ -282,7 +282,7 @@ TEST_CASE("The scalar names are those a realisation stores", "[ensemble][stats]"
 }
 
 TEST_CASE("Refusals: compare cases and levels, study-wide sweeps, version-1 databases", "[ensemble][stats][input]") {
-  const std::string db = temp("refusals.db");
+  const std::string db = bands_temp("refusals.db");
   const std::string study = write_study(tiny(), "refusals");
   REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
   for (const std::string args : {"--case 0 --case 5", "--case 7 --case 1"}) {
@@ -305,7 +305,7 @@ TEST_CASE("Refusals: compare cases and levels, study-wide sweeps, version-1 data
     test::expect_bad_input("validate " + write_study(doc, "sweep_fixed"), "\"" + key + "\" cannot vary between cases");
   }
   // A version-1 database (records keyed by stage name) is refused by name and version.
-  const std::string old = temp("v1.db");
+  const std::string old = bands_temp("v1.db");
   {
     sql::Database d(old);
     d.exec(
@@ -324,7 +324,7 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
   doc["stopping"] = {
       {"quantity", "porosity_initial"}, {"kind", "mean"}, {"relative_half_width", 0.004}, {"max_realisations", 8}};
   const std::string study = write_study(doc, "stopping");
-  const std::string a = temp("stop1.db"), b = temp("stop2.db"), c = temp("stop_killed.db");
+  const std::string a = bands_temp("stop1.db"), b = bands_temp("stop2.db"), c = bands_temp("stop_killed.db");
   REQUIRE(test::run_sdem("validate " + study).code == 0);
   const test::CliResult r1 = test::run_sdem("run " + study + " --db " + a + " --threads 1");
   REQUIRE(r1.code == 0);
@@ -366,7 +366,7 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
   }
   const Split sum = run_split("summary --db " + a + " --format json");
   CHECK(json::parse(sum.out)[0]["stopping"].contains("met"));
-  test::expect_bad_input("run " + study + " --db " + temp("shard.db") + " --shard 0/2",
+  test::expect_bad_input("run " + study + " --db " + bands_temp("shard.db") + " --shard 0/2",
                          "--shard: this study has a stopping rule");
   doc["realisations"] = 1;
   test::expect_bad_input("validate " + write_study(doc, "stop_min"), "/realisations: with a stopping rule");
@@ -379,7 +379,7 @@ TEST_CASE("Stopping rule: failed replicates count towards max_realisations, not 
   doc["stopping"] = {{"quantity", "porosity"}, {"kind", "simultaneous"}, {"half_width", 1e-9}, {"max_realisations", 3}};
   // Case 0 fails every replicate (no equilibrium in 100 steps); case 1 cannot meet 1e-9.
   doc["sweep"] = json::parse(R"({"/stages/0/max_steps": [100, 2000000]})");
-  const std::string study = write_study(doc, "stop_failing"), db = temp("stop_failing.db");
+  const std::string study = write_study(doc, "stop_failing"), db = bands_temp("stop_failing.db");
   CHECK(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 1);
   auto h = open_results(db);
   for (int c : {0, 1}) {
@@ -400,7 +400,7 @@ TEST_CASE("Stopping rule: failed replicates count towards max_realisations, not 
 }
 
 TEST_CASE("sdem plan: the realisations a target needs, against a direct search", "[ensemble][stats][plan]") {
-  const std::string db = temp("plan.db");
+  const std::string db = bands_temp("plan.db");
   REQUIRE(test::run_sdem("run " + write_study(tiny(), "plan") + " --db " + db + " --quiet").code == 0);
   const Split p = run_split("plan --db " + db + " --quantity porosity_initial --half-width 1e-4 --format json");
   REQUIRE(p.code == 0);

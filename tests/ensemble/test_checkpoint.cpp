@@ -11,6 +11,14 @@
 
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+
+#include <optional>
+
+#include <sstream>
+
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstring>
@@ -191,4 +199,77 @@ TEST_CASE("A checkpoint of another study or realisation, a damaged or a truncate
   CHECK(!fs::exists(path));
   CHECK(remove_checkpoints(s.directory) == 1);  // the copy
   CHECK(!fs::exists(s.directory));
+}
+
+namespace {
+
+// FNV-1a 64 of the checkpoint's body, written here from its definition (the file's checksum).
+std::uint64_t fnv1a_64(const std::string& bytes) {
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ull;
+  return h;
+}
+
+// The file with one header byte changed and its checksum made right again, so that only the
+// header's own checks can refuse it; what read_checkpoint printed to stderr.
+std::string forge_and_read(const CheckpointSettings& s, const CheckpointKey& key, std::size_t offset,
+                           std::optional<std::string>* result) {
+  const std::string path = checkpoint_path(s, key);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream b;
+    b << in.rdbuf();
+    bytes = b.str();
+  }
+  bytes[offset] = static_cast<char>(bytes[offset] ^ 0x01);
+  std::string body = bytes.substr(0, bytes.size() - 8);
+  const std::uint64_t sum = fnv1a_64(body);
+  body.append(reinterpret_cast<const char*>(&sum), 8);  // little-endian, as the archive writes it
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << body;
+  const std::string log = (fs::path(s.directory) / "stderr.txt").string();
+  std::fflush(stderr);
+  const int saved = ::dup(2);
+  FILE* f = std::fopen(log.c_str(), "w");
+  ::dup2(::fileno(f), 2);
+  *result = read_checkpoint(s, key);
+  std::fflush(stderr);
+  ::dup2(saved, 2);
+  ::close(saved);
+  std::fclose(f);
+  std::ifstream in(log);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+TEST_CASE("A checkpoint of another format, physics identity or build is refused, naming which", "[checkpoint]") {
+  CheckpointSettings s;
+  s.directory = scratch_dir("identity");
+  s.study = "study A";
+  const CheckpointKey key{0, 1, 7};
+  // Layout: magic (8 bytes), format (u32), physics identity (int), build (u64 length, text), ...
+  const struct {
+    std::size_t offset;
+    const char* reason;
+  } cases[] = {{8, "another checkpoint format"}, {12, "another physics identity"}, {24, "written by another build"}};
+  for (const auto& c : cases) {
+    INFO(c.reason);
+    write_checkpoint(s, key, "payload bytes");
+    REQUIRE(read_checkpoint(s, key) == std::optional<std::string>("payload bytes"));
+    std::optional<std::string> got;
+    const std::string said = forge_and_read(s, key, c.offset, &got);
+    CHECK_FALSE(got);
+    CHECK_THAT(said, Catch::Contains(c.reason));
+    CHECK_THAT(said, Catch::Contains("starts again"));
+  }
+  // The same forging at a byte no check reads (inside the payload) is accepted: the checksum is right.
+  write_checkpoint(s, key, "payload bytes");
+  const std::size_t size = fs::file_size(checkpoint_path(s, key));
+  std::optional<std::string> got;
+  forge_and_read(s, key, size - 8 - 1, &got);
+  CHECK(got == std::optional<std::string>("payload byter"));
+  remove_checkpoints(s.directory);
 }

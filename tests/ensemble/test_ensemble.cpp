@@ -27,7 +27,7 @@ int run(const std::string& args, std::string* output = nullptr) {
   return r.code;
 }
 
-std::string temp(const std::string& name) {
+std::string ens_temp(const std::string& name) {
   const auto p = std::filesystem::temp_directory_path() / ("sdem_test_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
@@ -46,17 +46,17 @@ std::vector<std::string> rows(const std::string& db_path, const std::string& que
   return out;
 }
 
-const std::string kSmoke = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
+const std::string kSmokeStudy = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
 // 2 cases x 2 realisations of 60 spheres: where the test is about the numbers, not the scale.
-const std::string kTiny = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
-const std::string kTinyOther = std::string(SDEM_TEST_DATA) + "/studies/tiny-other.json";
+const std::string kTinyStudy = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
+const std::string kTinyOtherStudy = std::string(SDEM_TEST_DATA) + "/studies/tiny-other.json";
 
 }  // namespace
 
 TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][determinism][slow]") {
-  const std::string a = temp("t1.db"), b = temp("t2.db");
-  REQUIRE(run("run " + kSmoke + " --db " + a + " --threads 1 --quiet") == 0);
-  REQUIRE(run("run " + kSmoke + " --db " + b + " --threads 2 --quiet") == 0);
+  const std::string a = ens_temp("t1.db"), b = ens_temp("t2.db");
+  REQUIRE(run("run " + kSmokeStudy + " --db " + a + " --threads 1 --quiet") == 0);
+  REQUIRE(run("run " + kSmokeStudy + " --db " + b + " --threads 2 --quiet") == 0);
   const std::string records =
       "SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 "
       "FROM records ORDER BY 1, 2, 3, 6";
@@ -74,31 +74,31 @@ TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][det
 }
 
 TEST_CASE("A run killed mid-transaction resumes without loss or duplicates", "[ensemble][resume][slow]") {
-  const std::string db = temp("resume.db");
+  const std::string db = ens_temp("resume.db");
   // The third realisation's transaction is cut in the middle by the process's death (exit 9).
-  CHECK(run("run " + kSmoke + " --db " + db + " --threads 1 --quiet", nullptr) == 0);  // reference count
+  CHECK(run("run " + kSmokeStudy + " --db " + db + " --threads 1 --quiet", nullptr) == 0);  // reference count
   const auto full = rows(db, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records");
-  const std::string db3 = temp("resume3.db");
-  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + kSmoke +
+  const std::string db3 = ens_temp("resume3.db");
+  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + kSmokeStudy +
                                   " --db " + db3 + " --threads 1 --quiet > /dev/null 2>&1")
                                      .c_str());
   CHECK(WEXITSTATUS(killed) == 9);
   CHECK(rows(db3, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM realisations")[0] == "2|0|0|0|0|0|0|0|");
   std::string out;
-  CHECK(run("run " + kSmoke + " --db " + db3 + " --threads 2", &out) == 0);
+  CHECK(run("run " + kSmokeStudy + " --db " + db3 + " --threads 2", &out) == 0);
   CHECK_THAT(out, Catch::Contains("4 done, 0 failed, 2 already there"));
   CHECK(rows(db3, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM realisations")[0] == "6|0|0|0|0|0|0|0|");
   CHECK(rows(db3, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records") == full);
   // Running again does nothing.
-  CHECK(run("run " + kSmoke + " --db " + db3, &out) == 0);
+  CHECK(run("run " + kSmokeStudy + " --db " + db3, &out) == 0);
   CHECK_THAT(out, Catch::Contains("0 done, 0 failed, 6 already there"));
 }
 
 TEST_CASE("A database of another study is refused", "[ensemble][input]") {
-  const std::string db = temp("other.db");
-  REQUIRE(run("run " + kTiny + " --db " + db + " --quiet") == 0);
+  const std::string db = ens_temp("other.db");
+  REQUIRE(run("run " + kTinyStudy + " --db " + db + " --quiet") == 0);
   std::string out;
-  CHECK(run("run " + kTinyOther + " --db " + db + " --quiet", &out) == 2);
+  CHECK(run("run " + kTinyOtherStudy + " --db " + db + " --quiet", &out) == 2);
   CHECK_THAT(out, Catch::Contains("this database holds the results of a different study") &&
                       Catch::Contains("--new to replace it"));
 }
@@ -121,8 +121,8 @@ TEST_CASE("Statistics against exact values", "[stats]") {
 }
 
 TEST_CASE("The SQL views agree with sdem summary", "[ensemble][stats]") {
-  const std::string db = temp("views.db");
-  REQUIRE(run("run " + kTiny + " --db " + db + " --quiet") == 0);
+  const std::string db = ens_temp("views.db");
+  REQUIRE(run("run " + kTinyStudy + " --db " + db + " --quiet") == 0);
   std::string json;
   REQUIRE(run("summary --db " + db + " --format json", &json) == 0);
   const auto doc = nlohmann::json::parse(json);
@@ -141,8 +141,8 @@ TEST_CASE("The SQL views agree with sdem summary", "[ensemble][stats]") {
 }
 
 TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
-  const std::string db = temp("bands.db");
-  REQUIRE(run("run " + kTiny + " --db " + db + " --quiet") == 0);
+  const std::string db = ens_temp("bands.db");
+  REQUIRE(run("run " + kTinyStudy + " --db " + db + " --quiet") == 0);
   std::string csv;
   REQUIRE(run("bands --db " + db + " --quantity porosity", &csv) == 0);
   CHECK_THAT(csv, Catch::StartsWith("case,stage,x,n,mean,sd,lower,upper\n"));
@@ -183,12 +183,12 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
 }
 
 TEST_CASE("Merged shards equal a single run, and shards of another study are refused", "[ensemble][shard]") {
-  const std::string whole = temp("whole.db"), s0 = temp("s0.db"), s1 = temp("s1.db"), s2 = temp("s2.db"),
-                    merged = temp("merged.db");
-  REQUIRE(run("run " + kTiny + " --db " + whole + " --quiet") == 0);
-  REQUIRE(run("run " + kTiny + " --db " + s0 + " --shard 0/3 --quiet") == 0);
-  REQUIRE(run("run " + kTiny + " --db " + s1 + " --shard 1/3 --quiet") == 0);
-  REQUIRE(run("run " + kTiny + " --db " + s2 + " --shard 2/3 --quiet") == 0);
+  const std::string whole = ens_temp("whole.db"), s0 = ens_temp("s0.db"), s1 = ens_temp("s1.db"),
+                    s2 = ens_temp("s2.db"), merged = ens_temp("merged.db");
+  REQUIRE(run("run " + kTinyStudy + " --db " + whole + " --quiet") == 0);
+  REQUIRE(run("run " + kTinyStudy + " --db " + s0 + " --shard 0/3 --quiet") == 0);
+  REQUIRE(run("run " + kTinyStudy + " --db " + s1 + " --shard 1/3 --quiet") == 0);
+  REQUIRE(run("run " + kTinyStudy + " --db " + s2 + " --shard 2/3 --quiet") == 0);
   std::string out;
   REQUIRE(run("merge " + merged + " " + s0 + " " + s1 + " " + s2 + " " + s1, &out) == 0);  // s1 twice
   CHECK_THAT(out, Catch::Contains("4 realisation(s) added, 1 already there"));
@@ -200,15 +200,15 @@ TEST_CASE("Merged shards equal a single run, and shards of another study are ref
         std::string("SELECT case_index, replicate, status, seed, steps, 0, 0, 0 FROM realisations ORDER BY 1, 2")}) {
     CHECK(rows(merged, q) == rows(whole, q));
   }
-  const std::string other = temp("other_study.db");
-  REQUIRE(run("run " + kTinyOther + " --db " + other + " --quiet") == 0);
-  CHECK(run("merge " + temp("m2.db") + " " + s0 + " " + other, &out) == 2);
+  const std::string other = ens_temp("other_study.db");
+  REQUIRE(run("run " + kTinyOtherStudy + " --db " + other + " --quiet") == 0);
+  CHECK(run("merge " + ens_temp("m2.db") + " " + s0 + " " + other, &out) == 2);
   CHECK_THAT(out, Catch::Contains("holds the results of a different study"));
 }
 
 TEST_CASE("A failing realisation is recorded with its reason, and the rest goes on", "[ensemble][failure]") {
   // max_steps 100 cannot bring the cloud to equilibrium: every isotropic stage fails.
-  const std::string study = temp("failing.json"), db = temp("failing.db");
+  const std::string study = ens_temp("failing.json"), db = ens_temp("failing.db");
   {
     std::ofstream f(study);
     f << R"({"name": "failing", "realisations": 2, "material": {"youngs_modulus": 5e8},
@@ -224,8 +224,8 @@ TEST_CASE("A failing realisation is recorded with its reason, and the rest goes 
 }
 
 TEST_CASE("sdem compare: paired differences over the same replicates", "[ensemble][stats]") {
-  const std::string db = temp("compare.db");
-  REQUIRE(run("run " + kTiny + " --db " + db + " --quiet") == 0);
+  const std::string db = ens_temp("compare.db");
+  REQUIRE(run("run " + kTinyStudy + " --db " + db + " --quiet") == 0);
   std::string csv;
   REQUIRE(run("compare --db " + db + " --quantity final_porosity --case 0 --case 1", &csv) == 0);
   auto h = open_results(db);

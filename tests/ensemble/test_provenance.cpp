@@ -19,9 +19,9 @@ using namespace sdem;
 
 namespace {
 
-const std::string kTiny = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
+const std::string kTinyProv = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
 
-std::string temp(const std::string& name) {
+std::string prov_temp(const std::string& name) {
   const auto p = std::filesystem::temp_directory_path() / ("sdem_prov_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
@@ -81,10 +81,10 @@ TEST_CASE("sdem --version names the commit git reports, the compiler and the fla
 
 TEST_CASE("Each run and merge leaves one runs row: machine, command, threads, shard, exit status",
           "[provenance][ensemble]") {
-  const std::string s0 = temp("s0.db"), s1 = temp("s1.db"), merged = temp("merged.db");
-  const std::string cmd0 = "run " + kTiny + " --db " + s0 + " --shard 0/2 --threads 2 --quiet";
+  const std::string s0 = prov_temp("s0.db"), s1 = prov_temp("s1.db"), merged = prov_temp("merged.db");
+  const std::string cmd0 = "run " + kTinyProv + " --db " + s0 + " --shard 0/2 --threads 2 --quiet";
   REQUIRE(test::run_sdem(cmd0).code == 0);
-  REQUIRE(test::run_sdem("run " + kTiny + " --db " + s1 + " --shard 1/2 --threads 1 --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kTinyProv + " --db " + s1 + " --shard 1/2 --threads 1 --quiet").code == 0);
   // A second run of a finished shard is a run too: nothing to do, exit 0, a second row.
   REQUIRE(test::run_sdem(cmd0).code == 0);
 
@@ -133,7 +133,7 @@ TEST_CASE("Each run and merge leaves one runs row: machine, command, threads, sh
 
 TEST_CASE("A run's exit status is recorded: failures give 1", "[provenance][ensemble][failure]") {
   // max_steps 100 cannot bring the cloud to equilibrium: every realisation fails.
-  const std::string study = temp("failing.json"), db = temp("failing.db");
+  const std::string study = prov_temp("failing.json"), db = prov_temp("failing.db");
   {
     FILE* f = std::fopen(study.c_str(), "w");
     REQUIRE(f != nullptr);
@@ -185,7 +185,7 @@ TEST_CASE("sdem run --shard auto: K and N from a contiguous Slurm array of step 
     refused("is not a whole number");
   }
   // The command line exits 2, writing nothing.
-  const std::string db = temp("auto.db");
-  test::expect_bad_input("run " + kTiny + " --db " + db + " --shard auto", "SLURM_ARRAY_TASK_ID is not set");
+  const std::string db = prov_temp("auto.db");
+  test::expect_bad_input("run " + kTinyProv + " --db " + db + " --shard auto", "SLURM_ARRAY_TASK_ID is not set");
   CHECK_FALSE(std::filesystem::exists(db));
 }

@@ -44,15 +44,15 @@ std::string scratch(const std::string& name) {
   return p.string();
 }
 
-std::string slurp(const std::string& path) {
+std::string rel_slurp(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
 }
 
-const std::string kSmoke = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
-const std::string kTiny = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
+const std::string kSmokeRel = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
+const std::string kTinyRel = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
 
 // Starts sdem in the background (output discarded); its pid. `fsize`: RLIMIT_FSIZE [bytes], with
 // SIGXFSZ ignored so that writes beyond it fail with EFBIG.
@@ -130,16 +130,16 @@ TEST_CASE("Databases that are not sdem's are refused with exit 2 and left untouc
   };
   for (const Case& c : {Case{text, "not an SQLite database"}, Case{corrupt, "a damaged SQLite database"},
                         Case{foreign, "an SQLite database that is not sdem's"}, Case{dir, "is a directory"}}) {
-    const std::string before = fs::is_directory(c.db) ? std::string("dir") : slurp(c.db);
+    const std::string before = fs::is_directory(c.db) ? std::string("dir") : rel_slurp(c.db);
     for (const std::string extra : {"", " --new"}) {
-      test::expect_bad_input("run " + kTiny + " --db " + c.db + extra + " --quiet", c.message);
+      test::expect_bad_input("run " + kTinyRel + " --db " + c.db + extra + " --quiet", c.message);
       CHECK(fs::exists(c.db));
-      CHECK((fs::is_directory(c.db) ? std::string("dir") : slurp(c.db)) == before);
+      CHECK((fs::is_directory(c.db) ? std::string("dir") : rel_slurp(c.db)) == before);
       for (const char* suffix : {"-wal", "-shm", ".lock"}) CHECK_FALSE(fs::exists(c.db + suffix));
     }
     for (const std::string cmd : {"summary", "bands --quantity porosity", "plan --quantity porosity --half-width 1"})
       test::expect_bad_input(cmd + " --db " + c.db, c.db + ":");
-    CHECK((fs::is_directory(c.db) ? std::string("dir") : slurp(c.db)) == before);
+    CHECK((fs::is_directory(c.db) ? std::string("dir") : rel_slurp(c.db)) == before);
   }
   CHECK(fs::is_empty(dir));
 }
@@ -147,27 +147,28 @@ TEST_CASE("Databases that are not sdem's are refused with exit 2 and left untouc
 TEST_CASE("One writer per database: a second run, merge or --new exits 2 and changes nothing",
           "[reliability][lock][slow]") {
   const std::string db = scratch("locked.db"), reference = scratch("reference.db");
-  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
-  const pid_t first = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"});
+  REQUIRE(test::run_sdem("run " + kSmokeRel + " --db " + reference + " --threads 2 --quiet").code == 0);
+  const pid_t first = start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet"});
   // Wait until the first run holds the lock (its pid is in the lock file).
   const std::string pid = std::to_string(first);
-  for (int i = 0; i < 2000 && slurp(db + ".lock") != pid + "\n"; ++i)
+  for (int i = 0; i < 2000 && rel_slurp(db + ".lock") != pid + "\n"; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  REQUIRE(slurp(db + ".lock") == pid + "\n");
-  test::expect_bad_input("run " + kSmoke + " --db " + db + " --quiet", "database in use by pid " + pid);
-  test::expect_bad_input("run " + kSmoke + " --db " + db + " --new --quiet", "database in use by pid " + pid);
+  REQUIRE(rel_slurp(db + ".lock") == pid + "\n");
+  test::expect_bad_input("run " + kSmokeRel + " --db " + db + " --quiet", "database in use by pid " + pid);
+  test::expect_bad_input("run " + kSmokeRel + " --db " + db + " --new --quiet", "database in use by pid " + pid);
   test::expect_bad_input("merge " + db + " " + reference, "database in use by pid " + pid);
   CHECK(wait_exit(first) == 0);
   CHECK(table_rows(db) == table_rows(reference));
   // Released at exit: the next run may open it (nothing left to do).
-  CHECK_THAT(test::run_sdem("run " + kSmoke + " --db " + db).out, Catch::Contains("0 done, 0 failed, 6 already there"));
+  CHECK_THAT(test::run_sdem("run " + kSmokeRel + " --db " + db).out,
+             Catch::Contains("0 done, 0 failed, 6 already there"));
 }
 
 TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]") {
   const std::string dir = scratch("media");
   fs::create_directories(dir);
   const std::string db = dir + "/ro.db";
-  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kTinyRel + " --db " + db + " --quiet").code == 0);
   for (const char* suffix : {"-wal", "-shm"}) CHECK_FALSE(fs::exists(db + suffix));  // one self-contained file
   const std::string probe =
       "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && touch " + dir + "/x' > /dev/null 2>&1";
@@ -187,7 +188,7 @@ TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]
   // A database killed in the middle of a run is still in WAL mode, with -wal and -shm beside it:
   // readable there too (mode=ro without immutable, which would ignore the committed WAL frames).
   const std::string killed = dir + "/killed.db";
-  const pid_t pid = start_sdem({"run", kSmoke, "--db", killed, "--threads", "2", "--quiet"});
+  const pid_t pid = start_sdem({"run", kSmokeRel, "--db", killed, "--threads", "2", "--quiet"});
   for (int i = 0; i < 4000; ++i) {
     try {  // the file appears before its tables
       auto h = open_results(killed);
@@ -212,17 +213,17 @@ TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]
                           " summary --db " + killed + " --format json > " + out + "'";
   CHECK(WEXITSTATUS(std::system(wal.c_str())) == 0);
   int done = 0;
-  for (const auto& c : nlohmann::json::parse(slurp(out))) done += c["done"].get<int>() + c["failed"].get<int>();
+  for (const auto& c : nlohmann::json::parse(rel_slurp(out))) done += c["done"].get<int>() + c["failed"].get<int>();
   CHECK(std::to_string(done) == counted);
   // A writing command fails cleanly there.
   const std::string run = "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && " + SDEM_BINARY + " run " +
-                          kTiny + " --db " + db + " --quiet > /dev/null 2>&1'";
+                          kTinyRel + " --db " + db + " --quiet > /dev/null 2>&1'";
   CHECK(WEXITSTATUS(std::system(run.c_str())) == 2);
 }
 
 TEST_CASE("plot runs gnuplot without a shell: quotes, spaces and $(...) in the file name", "[reliability][plot]") {
   const std::string db = scratch("plot.db");
-  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kTinyRel + " --db " + db + " --quiet").code == 0);
   const std::string dir = scratch("plots");
   fs::create_directories(dir);
   const std::string name = dir + "/x';touch INJECTED;' $(touch INJECTED2) \"q\".png";
@@ -239,52 +240,53 @@ TEST_CASE("plot runs gnuplot without a shell: quotes, spaces and $(...) in the f
 
 TEST_CASE("Options are checked before any work: --csv, --shard", "[reliability][input]") {
   const std::string dir = scratch("csvdir");
-  const test::CliResult r = test::run_sdem("run " + kTiny + " --case 0 --replicate 0 --csv " + dir + "/missing/f.csv");
+  const test::CliResult r =
+      test::run_sdem("run " + kTinyRel + " --case 0 --replicate 0 --csv " + dir + "/missing/f.csv");
   CHECK(r.code == 2);
   CHECK_THAT(r.out, Catch::Contains("--csv: the directory " + dir + "/missing does not exist"));
   CHECK_THAT(r.out, !Catch::Contains("records:"));
   for (const std::string shard :
        {"1/2/3", "1x/2", "2/3junk", "3/3", "-1/2", "0/0", "/2", "1/", "a/b", " 1/2", "1/99999999"})
-    test::expect_bad_input("run " + kTiny + " --db " + scratch("shard.db") + " --shard '" + shard + "' --quiet",
+    test::expect_bad_input("run " + kTinyRel + " --db " + scratch("shard.db") + " --shard '" + shard + "' --quiet",
                            "--shard: must be K/N with whole numbers 0 <= K < N");
 }
 
 TEST_CASE("Another physics identity is refused on resume and merge, with both identities", "[reliability][physics]") {
   const std::string db = scratch("physics.db"), out = scratch("physics_merged.db");
-  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kTinyRel + " --db " + db + " --quiet").code == 0);
   {
     sql::Database d(db);
     d.exec("UPDATE study SET physics = 0");
   }
   std::string both = "written with physics identity 0, this build has ";  // (+= : GCC 12's -Warray-bounds)
   both += std::to_string(kPhysicsVersion);
-  test::expect_bad_input("run " + kTiny + " --db " + db + " --quiet", both);
+  test::expect_bad_input("run " + kTinyRel + " --db " + db + " --quiet", both);
   test::expect_bad_input("merge " + out + " " + db, both);
 }
 
 TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables of an uninterrupted run",
           "[reliability][kill][slow]") {
   const std::string reference = scratch("kill_reference.db"), db = scratch("killed.db");
-  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kSmokeRel + " --db " + reference + " --threads 2 --quiet").code == 0);
   std::srand(20261216);
   for (int round = 0; round < 6; ++round) {
-    const pid_t pid = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"});
+    const pid_t pid = start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet"});
     std::this_thread::sleep_for(std::chrono::milliseconds(50 + std::rand() % 700));
     ::kill(pid, SIGKILL);
     const int code = wait_exit(pid);
     CHECK((code == 128 + SIGKILL || code == 0));
     if (fs::exists(db)) CHECK(integrity(db) == "ok");
   }
-  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 2 --quiet").code == 0);
   CHECK(table_rows(db) == table_rows(reference));
 }
 
 TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume completes it",
           "[reliability][disk][slow]") {
   const std::string reference = scratch("disk_reference.db"), db = scratch("disk.db");
-  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + reference + " --threads 2 --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kSmokeRel + " --db " + reference + " --threads 2 --quiet").code == 0);
   const auto full = fs::file_size(reference);
-  const pid_t pid = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"}, full / 2);
+  const pid_t pid = start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet"}, full / 2);
   CHECK(wait_exit(pid) == 1);
   REQUIRE(fs::exists(db));
   CHECK(integrity(db) == "ok");
@@ -294,7 +296,7 @@ TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume
     q.step();
     CHECK(q.column_int(0) < 6);
   }
-  const test::CliResult resumed = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --quiet");
+  const test::CliResult resumed = test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 2 --quiet");
   INFO(resumed.out);
   REQUIRE(resumed.code == 0);
   CHECK(table_rows(db) == table_rows(reference));
@@ -306,7 +308,7 @@ TEST_CASE("A database written before the law's parameters moved to /contact resu
   // and /wall_material and wrote "coefficients" for every law. Rewrite today's stored text into
   // that form (by hand, not with sdem's upgrade), then resume and merge with today's sdem.
   const std::string db = scratch("old_form.db"), out = scratch("old_form_merged.db");
-  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kTinyRel + " --db " + db + " --quiet").code == 0);
   std::string today;
   {
     sql::Database d(db);
@@ -321,7 +323,7 @@ TEST_CASE("A database written before the law's parameters moved to /contact resu
     sql::Statement u(d, "UPDATE study SET spec = ? WHERE id = 1");
     u.bind(1, old.dump()).run();
   }
-  const auto resumed = test::run_sdem("run " + kTiny + " --db " + db);
+  const auto resumed = test::run_sdem("run " + kTinyRel + " --db " + db);
   INFO(resumed.out);
   CHECK(resumed.code == 0);
   const auto merged = test::run_sdem("merge " + out + " " + db);
@@ -336,7 +338,7 @@ TEST_CASE("A database written before the law's parameters moved to /contact resu
     sql::Statement u(d, "UPDATE study SET spec = ? WHERE id = 1");
     u.bind(1, other.dump()).run();
   }
-  test::expect_bad_input("run " + kTiny + " --db " + db + " --quiet", "holds the results of a different study");
+  test::expect_bad_input("run " + kTinyRel + " --db " + db + " --quiet", "holds the results of a different study");
 }
 
 namespace {
@@ -354,21 +356,21 @@ std::vector<std::string> checkpoint_files(const std::string& db) {
 TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tables are an uninterrupted run's",
           "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_reference.db");
-  REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  REQUIRE(wait_exit(start_sdem({"run", kSmokeRel, "--db", reference, "--threads", "2", "--quiet"})) == 0);
   const std::vector<std::string> expected = table_rows(reference);
   CHECK(checkpoint_files(reference).empty());
   std::srand(static_cast<unsigned>(::getpid()));
   int saved = 0;
   for (const int sig : {SIGTERM, SIGINT, SIGTERM}) {
     const std::string db = scratch("ck_signal_" + std::to_string(sig) + ".db");
-    const pid_t pid = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet"});
+    const pid_t pid = start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet"});
     std::this_thread::sleep_for(std::chrono::milliseconds(300 + std::rand() % 2000));
     ::kill(pid, sig);
     const int code = wait_exit(pid);
     INFO("signal " << sig);
     CHECK((code == 3 || code == 0));  // 0 only if it had finished already
     if (code == 3) saved += static_cast<int>(checkpoint_files(db).size());
-    const test::CliResult again = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 1");
+    const test::CliResult again = test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 1");
     INFO(again.out);
     CHECK(again.code == 0);
     CHECK(table_rows(db) == expected);
@@ -381,21 +383,22 @@ TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tabl
 TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identical tables",
           "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_kill_reference.db");
-  REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  REQUIRE(wait_exit(start_sdem({"run", kSmokeRel, "--db", reference, "--threads", "2", "--quiet"})) == 0);
   const std::vector<std::string> expected = table_rows(reference);
   const std::string db = scratch("ck_killed.db");
   std::srand(static_cast<unsigned>(::getpid()) + 1u);
   int kills = 0, code = -1;
   while (code != 0 && kills < 40) {
     const pid_t pid =
-        start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet", "--checkpoint-every", "0.05"});
+        start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet", "--checkpoint-every", "0.05"});
     std::this_thread::sleep_for(std::chrono::milliseconds(100 + std::rand() % 500));
     ::kill(pid, SIGKILL);
     code = wait_exit(pid);
     kills += code != 0;
   }
   CHECK(kills > 0);
-  const test::CliResult last = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --checkpoint-every 0.05");
+  const test::CliResult last =
+      test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 2 --checkpoint-every 0.05");
   INFO(last.out);
   CHECK(last.code == 0);
   CHECK(table_rows(db) == expected);
@@ -406,14 +409,14 @@ TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identica
 TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes checkpoints",
           "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_damage_reference.db");
-  REQUIRE(wait_exit(start_sdem({"run", kSmoke, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  REQUIRE(wait_exit(start_sdem({"run", kSmokeRel, "--db", reference, "--threads", "2", "--quiet"})) == 0);
   const std::vector<std::string> expected = table_rows(reference);
   // Checkpoints of a run stopped by SIGTERM (retried until one lands mid-realisation).
   const std::string db = scratch("ck_damaged.db");
   std::vector<std::string> files;
   for (int attempt = 0; attempt < 10 && files.empty(); ++attempt) {
     fs::remove(db);
-    const pid_t pid = start_sdem({"run", kSmoke, "--db", db, "--threads", "2", "--quiet", "--new"});
+    const pid_t pid = start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet", "--new"});
     std::this_thread::sleep_for(std::chrono::milliseconds(400 + 150 * attempt));
     ::kill(pid, SIGTERM);
     wait_exit(pid);
@@ -428,7 +431,7 @@ TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes che
     f.seekp(static_cast<std::streamoff>(fs::file_size(files[0]) / 2));
     f.put(static_cast<char>(c ^ 0x5a));
   }
-  const test::CliResult again = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2");
+  const test::CliResult again = test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 2");
   CHECK(again.code == 0);
   CHECK_THAT(again.out, Catch::Contains("ignoring checkpoint") && Catch::Contains("checksum mismatch: damaged"));
   CHECK(table_rows(db) == expected);
@@ -436,7 +439,7 @@ TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes che
   const std::string stale = db + ".checkpoints/case0-replicate0.ckpt";
   fs::create_directories(db + ".checkpoints");
   std::ofstream(stale) << "stale";
-  const test::CliResult fresh = test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --new");
+  const test::CliResult fresh = test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 2 --new");
   CHECK(fresh.code == 0);
   CHECK_THAT(fresh.out, Catch::Contains("1 checkpoint(s) removed"));
   CHECK(!fs::exists(stale));

@@ -28,8 +28,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kTiny = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
-const std::string kSmoke = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
+const std::string kTinyReport = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
+const std::string kSmokeReport = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("sdem_report_" + name);
@@ -144,7 +144,7 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
           "[report][ensemble]") {
   const fs::path dir = fresh_dir("tiny");
   const std::string db = (dir / "tiny.db").string(), page = (dir / "tiny.html").string();
-  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kTinyReport + " --db " + db + " --quiet").code == 0);
   const test::CliResult r = test::run_sdem("report --db " + db + " --out " + page);
   INFO(r.out);
   REQUIRE(r.code == 0);
@@ -187,7 +187,7 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
   CHECK(paired[2] == g6(diff));
   // Provenance: the run that wrote it.
   CHECK(count_of(html, "<table class=\"runs\"") == 1);
-  CHECK_THAT(html, Catch::Contains(html_escape(std::string(SDEM_BINARY) + " run " + kTiny)));
+  CHECK_THAT(html, Catch::Contains(html_escape(std::string(SDEM_BINARY) + " run " + kTinyReport)));
 
   // --quantity restricts the band plots.
   const std::string one = (dir / "one.html").string();
@@ -201,7 +201,7 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
 TEST_CASE("sdem report refuses bad input with exit 2 and writes nothing", "[report][input]") {
   const fs::path dir = fresh_dir("bad");
   const std::string db = (dir / "tiny.db").string(), page = (dir / "page.html").string();
-  REQUIRE(test::run_sdem("run " + kTiny + " --db " + db + " --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kTinyReport + " --db " + db + " --quiet").code == 0);
   test::expect_bad_input("report --db " + db + " --out " + page + " --quantity porosityy", "porosityy");
   test::expect_bad_input("report --db " + (dir / "missing.db").string() + " --out " + page, "no such database");
   test::expect_bad_input("report --db " + db + " --out " + (dir / "no" / "page.html").string(), "does not exist");
@@ -222,7 +222,7 @@ TEST_CASE("The smoke study's report in a headless browser: tables, drawn plots, 
   }
   const fs::path dir = fresh_dir("browser");
   const std::string db = (dir / "smoke.db").string(), page = (dir / "report.html").string();
-  REQUIRE(test::run_sdem("run " + kSmoke + " --db " + db + " --threads 2 --quiet").code == 0);
+  REQUIRE(test::run_sdem("run " + kSmokeReport + " --db " + db + " --threads 2 --quiet").code == 0);
   REQUIRE(test::run_sdem("report --db " + db + " --out " + page).code == 0);
   std::ofstream(dir / "probe.html") << kProbe;
   // Headless, no GPU, no sandbox (CI runs as root); the crash reporter and first-run UI off.

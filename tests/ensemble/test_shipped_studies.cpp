@@ -23,7 +23,7 @@ json load(const std::filesystem::path& p) {
   return json::parse(in);
 }
 
-std::string temp(const std::string& name) {
+std::string studies_temp(const std::string& name) {
   const auto p = std::filesystem::temp_directory_path() / ("sdem_shipped_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
@@ -38,7 +38,7 @@ std::string reduced(const std::string& name, int count, const std::string& db) {
   doc.erase("stopping");
   doc["database"] = db;
   for (json& stage : doc["stages"]) stage["max_inertial_number"] = 1e-2;
-  const std::string path = temp(name + ".json");
+  const std::string path = studies_temp(name + ".json");
   std::ofstream(path) << doc.dump(2);
   return path;
 }
@@ -67,7 +67,7 @@ TEST_CASE("The paper's and the element-test studies, reduced, run every case to 
                                                                {"modulus-sweep", 300}}));
   INFO(name);
   const json shipped = load(studies() / (name + ".json"));
-  const std::string path = temp(name + ".db");
+  const std::string path = studies_temp(name + ".db");
   const std::string study = reduced(name, count, path);
   const test::CliResult r = test::run_sdem("run " + study + " --quiet");
   INFO(r.out);

@@ -15,7 +15,7 @@
 using namespace sdem;
 
 namespace {
-std::string slurp(const std::filesystem::path& p) {
+std::string study_slurp(const std::filesystem::path& p) {
   std::ifstream in(p);
   std::stringstream s;
   s << in.rdbuf();
@@ -35,7 +35,7 @@ TEST_CASE("Every invalid study fixture gives its exact error", "[study][input]")
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".json") continue;
     ++fixtures;
-    const std::string expected = slurp(std::filesystem::path(entry.path()).replace_extension(".txt"));
+    const std::string expected = study_slurp(std::filesystem::path(entry.path()).replace_extension(".txt"));
     INFO(entry.path().filename().string());
     try {
       read_study_file(entry.path().string());
