@@ -164,7 +164,7 @@ TEST_CASE("One writer per database: a second run, merge or --new exits 2 and cha
              Catch::Contains("0 done, 0 failed, 6 already there"));
 }
 
-TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]") {
+TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly][slow]") {
   const std::string dir = scratch("media");
   fs::create_directories(dir);
   const std::string db = dir + "/ro.db";
@@ -373,6 +373,15 @@ TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tabl
     const test::CliResult again = test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 1");
     INFO(again.out);
     CHECK(again.code == 0);
+    {  // provenance: the interrupted run says so, the resume ended well
+      auto h = open_results(db);
+      const std::vector<RunRecord> runs = read_runs(*h);
+      REQUIRE(runs.size() == 2);
+      CHECK(runs[0].exit_status == code);
+      CHECK_FALSE(runs[0].ended.empty());
+      CHECK(runs[1].exit_status == 0);
+      CHECK(runs[1].threads == 1);
+    }
     CHECK(table_rows(db) == expected);
     CHECK(checkpoint_files(db).empty());  // removed as each realisation committed
     CHECK(integrity(db) == "ok");
@@ -401,6 +410,18 @@ TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identica
       test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 2 --checkpoint-every 0.05");
   INFO(last.out);
   CHECK(last.code == 0);
+  {  // provenance: a killed run keeps its row with no end (unless it was killed before writing one)
+    auto h = open_results(db);
+    const std::vector<RunRecord> runs = read_runs(*h);
+    REQUIRE(!runs.empty());
+    CHECK(static_cast<int>(runs.size()) <= kills + 1 + (code == 0 ? 1 : 0));
+    for (std::size_t i = 0; i + 1 < runs.size(); ++i) {
+      CHECK((runs[i].exit_status == -1 || runs[i].exit_status == 0));  // 0: it had finished before the kill
+      if (runs[i].exit_status == -1) CHECK(runs[i].ended.empty());
+    }
+    CHECK(runs.back().exit_status == 0);
+    CHECK(describe_exit(RunRecord{}) == "no end recorded (killed, or still running)");
+  }
   CHECK(table_rows(db) == expected);
   CHECK(integrity(db) == "ok");
   CHECK(checkpoint_files(db).empty());
