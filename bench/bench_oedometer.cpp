@@ -3,17 +3,21 @@
 // in a 1:1:2 box (about 0.5 x 0.5 x 1.0 m, NOTES item 4), isotropic compression to 0.5 MPa in
 // the periodic-lateral cell, 1D consolidation to 20 % axial strain, records every 0.5 %.
 // Usage: bench_oedometer [sigma_r=0.005] [youngs_modulus=70e9] [threads=1] [isotropic-only=0]
-// Prints the time and steps of each stage, and the final record.
+// Prints the time and steps of each stage, and the final record. The overlap guard is the shipped
+// study's (simulation/max_overlap 0.75).
 #include "engine/loading/laboratory.hpp"
 #include "ensemble/run/random_stream.hpp"
 
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <exception>
 
 using namespace sdem;
 
-int main(int argc, char** argv) {
+namespace {
+
+int run(int argc, char** argv) {
   const double sigma_r = argc > 1 ? std::atof(argv[1]) : 0.005;
   const double modulus = argc > 2 ? std::atof(argv[2]) : 70e9;
   const int threads = argc > 3 ? std::atoi(argv[3]) : 1;
@@ -48,6 +52,9 @@ int main(int argc, char** argv) {
   SimulationConfig config;
   config.threads = threads;
   Laboratory lab(std::move(s), CellKind::periodic_lateral, {m, wall}, 1, model, config);
+  // As studies/paper-oedometer.json: 20 % strain of unbreakable spheres takes the largest overlap
+  // to about 0.5 of the smaller radius (docs/PHYSICS.md, "Overlaps and the guard").
+  lab.set_max_overlap(0.75);
   auto t1 = clock();
   IsotropicSpec iso;
   iso.pressure = 5e5;
@@ -76,4 +83,16 @@ int main(int argc, char** argv) {
       secs(t2, t3), static_cast<unsigned long long>(so.steps), records, so.max_inertial_number,
       last.stress_contacts(2, 2), last.porosity, last.cases.share[0], last.cases.share[1], last.cases.share[2]);
   std::printf("total %.1f s\n", secs(t0, t3));
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run(argc, argv);
+  } catch (const std::exception& e) {  // a failed run (the overlap guard, say): its message, exit 1
+    std::fprintf(stderr, "bench_oedometer: %s\n", e.what());
+    return 1;
+  }
 }

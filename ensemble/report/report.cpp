@@ -426,6 +426,10 @@ ReportOutcome write_report(const ReportOptions& o) {
       << "</code>: " << jc.at("done").get<int>() << " done, " << jc.at("failed").get<int>() << " failed</h3>\n";
     if (jc.contains("stopping"))
       h << "<p class=\"muted\">Stopping rule: " << html_escape(jc["stopping"].dump()) << "</p>\n";
+    if (jc.at("scalars").empty()) {
+      h << "<p>No realisation of this case is done.</p>\n";
+      continue;
+    }
     page.table_open("summary", {"scalar", "n", "mean", "sd", std::to_string(level_percent) + " % CI of the mean"},
                     " data-case=\"" + std::to_string(c) + "\"");
     for (const std::string& s : scalar_names()) {
@@ -443,6 +447,7 @@ ReportOutcome write_report(const ReportOptions& o) {
   h << "<section id=\"bands\">\n<h2>Bands along strain</h2>\n<p>Each plot: per case the mean and its " << band_name
     << " along the axial strain since the first loading stage, all cases overlaid; the stages are joined into one "
        "curve, each leg drawn in its direction of travel.</p>\n";
+  if (band_job.empty()) h << "<p>No recorded quantities: no realisation of this database is done.</p>\n";
   for (const Family& f : families()) {
     bool any = false;
     for (const std::string& q : f.quantities)
@@ -479,22 +484,28 @@ ReportOutcome write_report(const ReportOptions& o) {
         if (b == first) continue;
         h << "<h3>Case " << b << " <code>" << html_escape(info.parameters) << "</code> &minus; case " << first
           << "</h3>\n";
-        page.table_open("paired", {"scalar", "n", "mean difference", "sd", std::to_string(level_percent) + " % CI"},
-                        " data-case=\"" + std::to_string(b) + "\"");
+        std::vector<std::vector<std::string>> rows;
         for (const std::string& s : scalar_names()) {
           sql::Statement known(*db, "SELECT COUNT(*) FROM scalars WHERE name = ?");
           known.bind(1, s);
           known.step();
           if (known.column_int(0) == 0) continue;
           const PairedComparison p = paired_differences(*db, s, first, b, o.level);
-          if (p.points.empty()) continue;
+          if (p.points.empty() || p.points.front().stats.n == 0) continue;
           const SampleStats& st = p.points.front().stats;
           const bool defined = st.n >= 2 && !std::isnan(st.lower);
           const bool excludes = defined && (st.lower > 0.0 || st.upper < 0.0);
           const std::string ci = defined ? "[" + number(st.lower) + ", " + number(st.upper) + "]" : "undefined";
-          page.row({html_escape(s), std::to_string(st.n), number(st.mean), number(st.sd),
-                    excludes ? "<span class=\"excludes\">" + ci + "</span>" : ci});
+          rows.push_back({html_escape(s), std::to_string(st.n), number(st.mean), number(st.sd),
+                          excludes ? "<span class=\"excludes\">" + ci + "</span>" : ci});
         }
+        if (rows.empty()) {
+          h << "<p>No replicate is done in both cases.</p>\n";
+          continue;
+        }
+        page.table_open("paired", {"scalar", "n", "mean difference", "sd", std::to_string(level_percent) + " % CI"},
+                        " data-case=\"" + std::to_string(b) + "\"");
+        for (const auto& r : rows) page.row(r);
         page.table_close();
       }
     }

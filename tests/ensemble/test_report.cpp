@@ -198,6 +198,33 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
   CHECK(count_of(h1, "data-quantity=\"mean_stress\"") == 1);
 }
 
+TEST_CASE("sdem report of a study whose every realisation failed: the reasons, no plots, no empty tables",
+          "[report][failure]") {
+  const fs::path dir = fresh_dir("failing");
+  const std::string study = (dir / "failing.json").string(), db = (dir / "failing.db").string(),
+                    page = (dir / "failing.html").string();
+  // max_steps 100 cannot bring the cloud to equilibrium: every isotropic stage fails.
+  std::ofstream(study) << R"({"name": "failing", "realisations": 2, "material": {"youngs_modulus": 5e8},
+      "particles": {"count": 40, "radius": {"mean": 0.005, "relative_sd": 0.1}},
+      "stages": [{"type": "isotropic", "pressure": 1e5, "max_steps": 100}],
+      "sweep": {"/material/friction": [0.1, 0.3]}})";
+  REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 1);
+  const test::CliResult r = test::run_sdem("report --db " + db + " --out " + page);
+  INFO(r.out);
+  REQUIRE(r.code == 0);
+  const std::string html = read_text(page);
+  CHECK(count_of(html, "<figure") == 0);
+  CHECK(count_of(html, "No recorded quantities") == 1);
+  CHECK(count_of(html, "<table class=\"summary\"") == 0);
+  CHECK(count_of(html, "<table class=\"paired\"") == 0);
+  CHECK(count_of(html, "No realisation of this case is done.") == 2);
+  // Every failure with its reason, as the database has them.
+  const int failed = static_cast<int>(sql_number(db, "SELECT COUNT(*) FROM realisations WHERE status = 'failed'"));
+  CHECK(failed == 4);
+  CHECK(count_of(html, "isotropic: not in equilibrium after 100 steps") == static_cast<std::size_t>(failed));
+  CHECK_THAT(html, Catch::Contains("failures (exit 1)"));  // the run's row
+}
+
 TEST_CASE("sdem report refuses bad input with exit 2 and writes nothing", "[report][input]") {
   const fs::path dir = fresh_dir("bad");
   const std::string db = (dir / "tiny.db").string(), page = (dir / "page.html").string();
