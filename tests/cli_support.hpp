@@ -14,8 +14,8 @@ struct CliResult {
   std::string out;
 };
 
-inline CliResult run_sdem(const std::string& args) {
-  const std::string cmd = std::string(SDEM_BINARY) + " " + args + " 2>&1";
+/// A shell command: its exit code and standard output.
+inline CliResult run_shell(const std::string& cmd) {
   FILE* pipe = popen(cmd.c_str(), "r");
   REQUIRE(pipe != nullptr);
   std::string out;
@@ -23,6 +23,11 @@ inline CliResult run_sdem(const std::string& args) {
   while (std::fgets(buf.data(), buf.size(), pipe)) out += buf.data();
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+/// The sdem binary with `args`: exit code and output (stderr merged into stdout).
+inline CliResult run_sdem(const std::string& args) {
+  return run_shell(std::string(SDEM_BINARY) + " " + args + " 2>&1");
 }
 
 /// The command must exit 2 (bad input) with a message containing `message`.

@@ -34,6 +34,20 @@ class Interrupted : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// The exit code of the exception being handled (call it inside a catch block): InputError 2,
+/// Interrupted 3, anything else 1.
+inline int exit_code_of_current_exception() noexcept {
+  try {
+    throw;
+  } catch (const InputError&) {
+    return kExitBadInput;
+  } catch (const Interrupted&) {
+    return kExitInterrupted;
+  } catch (...) {
+    return kExitFailure;
+  }
+}
+
 /// A number as error messages show it (6 significant digits, as `std::ostream` does by default).
 inline std::string to_text(double v) {
   std::ostringstream s;

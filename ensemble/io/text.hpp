@@ -16,5 +16,8 @@ std::string csv_field(const std::string& text);
 std::string csv_number(double value);
 /// A JSON number, or null when it is not finite.
 nlohmann::json json_number(double value);
+/// Writes `bytes` to `path` whole or not at all: into `path.part`, then renamed into place; the
+/// part file is removed on failure (RunFailure naming the file and the OS error).
+void write_file_whole(const std::string& path, const std::string& bytes);
 
 }  // namespace sdem

@@ -202,14 +202,23 @@ ReportOutcome write_report(const ReportOptions& o) {
   write_summary(o.database, "json", summary_json, summary_warnings, o.level);
   const nlohmann::json summary = nlohmann::json::parse(summary_json.str());
   const std::vector<RunRecord> runs = read_runs(*db);
+  std::set<std::string> stored_scalars;  // the scalars any case has, from the summary
+  for (const nlohmann::json& jc : summary)
+    for (const auto& item : jc.at("scalars").items()) stored_scalars.insert(item.key());
   const int level_percent = static_cast<int>(std::lround(100.0 * o.level));
   const std::string band_name = std::to_string(level_percent) + " % " + to_string(o.kind) + " band";
 
   // ---- the plots, drawn in parallel -------------------------------------------------------
   std::vector<PlotJob> jobs;
   std::map<std::string, std::size_t> band_job;  // quantity -> job
+  std::map<std::string, BandSet> band_sets;     // each quantity's bands, computed once
+  const auto bands_of = [&](const std::string& q) -> const BandSet& {
+    auto it = band_sets.find(q);
+    if (it == band_sets.end()) it = band_sets.emplace(q, compute_bands(o.database, q, o.level, o.kind)).first;
+    return it->second;
+  };
   for (const std::string& q : plotted) {
-    const BandSet bands = compute_bands(o.database, q, o.level, o.kind);
+    const BandSet& bands = bands_of(q);
     PlotJob j;
     j.anchor = "band-" + q;
     j.quantity = q;
@@ -218,8 +227,8 @@ ReportOutcome write_report(const ReportOptions& o) {
                 "] along the axial strain since the first loading stage; per case the mean " + "line and its " +
                 band_name + " (docs/STATISTICS.md).";
     j.data = band_plot_data(bands);
-    j.script = [bands](const std::string& data, const std::string& out) {
-      return band_plot_script(bands, data, out, kSvgTerminal);
+    j.script = [b = &bands](const std::string& data, const std::string& out) {  // band_sets outlives the jobs
+      return band_plot_script(*b, data, out, kSvgTerminal);
     };
     band_job[q] = jobs.size();
     jobs.push_back(std::move(j));
@@ -231,14 +240,14 @@ ReportOutcome write_report(const ReportOptions& o) {
     return std::find(present.begin(), present.end(), q) != present.end();
   });
   if (have_shares) {
-    std::vector<BandSet> sets;
-    for (const std::string& q : shares) sets.push_back(compute_bands(o.database, q, o.level, o.kind));
+    std::vector<const BandSet*> sets;
+    for (const std::string& q : shares) sets.push_back(&bands_of(q));
     for (const auto& [c, info] : cases) {
       std::string data;
       std::vector<PlotSeries> series;
       for (std::size_t k = 0; k < shares.size(); ++k) {
         std::vector<const BandBlock*> blocks;
-        for (const BandBlock& b : sets[k].blocks)
+        for (const BandBlock& b : sets[k]->blocks)
           if (b.case_index == c) blocks.push_back(&b);
         if (blocks.empty()) continue;
         if (!data.empty()) data += "\n\n";
@@ -486,10 +495,7 @@ ReportOutcome write_report(const ReportOptions& o) {
           << "</h3>\n";
         std::vector<std::vector<std::string>> rows;
         for (const std::string& s : scalar_names()) {
-          sql::Statement known(*db, "SELECT COUNT(*) FROM scalars WHERE name = ?");
-          known.bind(1, s);
-          known.step();
-          if (known.column_int(0) == 0) continue;
+          if (!stored_scalars.count(s)) continue;
           const PairedComparison p = paired_differences(*db, s, first, b, o.level);
           if (p.points.empty() || p.points.front().stats.n == 0) continue;
           const SampleStats& st = p.points.front().stats;
@@ -515,24 +521,7 @@ ReportOutcome write_report(const ReportOptions& o) {
     << "resources. The numbers come from the database; docs/STATISTICS.md says how the intervals and bands are "
        "made.</footer>\n</body>\n</html>\n";
 
-  // Whole or nothing.
-  const std::string part = o.out + ".part";
-  {
-    std::ofstream f(part, std::ios::binary);
-    f << h.str();
-    f.flush();
-    if (!f) {
-      const std::string why = std::strerror(errno);
-      f.close();
-      std::remove(part.c_str());
-      throw RunFailure(part + ": writing failed: " + why);
-    }
-  }
-  if (std::rename(part.c_str(), o.out.c_str()) != 0) {
-    const std::string why = std::strerror(errno);
-    std::remove(part.c_str());
-    throw RunFailure(o.out + ": cannot move the finished page into place: " + why);
-  }
+  write_file_whole(o.out, h.str());  // whole or nothing
   return {static_cast<int>(jobs.size()), page.tables};
 }
 

@@ -77,14 +77,8 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
             : out.failed > 0                                            ? kExitFailure
                                                                         : kExitOk);
     return out;
-  } catch (const InputError&) {
-    end_run(kExitBadInput);
-    throw;
-  } catch (const Interrupted&) {
-    end_run(kExitInterrupted);
-    throw;
   } catch (...) {
-    end_run(kExitFailure);
+    end_run(exit_code_of_current_exception());
     throw;
   }
 }

@@ -2,6 +2,7 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/io/process.hpp"
+#include "ensemble/io/text.hpp"
 #include "ensemble/stats/stats.hpp"
 
 #include <unistd.h>
@@ -145,12 +146,7 @@ void write_band_plot(const BandSet& bands, const std::string& out_png) {
   const std::string png = run_gnuplot(
       band_plot_data(bands),
       [&](const std::string& data, const std::string& out) { return band_plot_script(bands, data, out); }, ".png");
-  {
-    std::ofstream f(out_png + ".part", std::ios::binary);
-    f << png;
-    if (!f.flush()) throw RunFailure(out_png + ".part: writing failed");
-  }
-  std::filesystem::rename(out_png + ".part", out_png);
+  write_file_whole(out_png, png);
 }
 
 }  // namespace sdem

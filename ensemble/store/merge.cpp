@@ -43,11 +43,8 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
     const MergeOutcome result = copy_shards(db, inputs);
     store.end_run(run_id, kExitOk);
     return result;
-  } catch (const InputError&) {
-    store.end_run(run_id, kExitBadInput);
-    throw;
   } catch (...) {
-    store.end_run(run_id, kExitFailure);
+    store.end_run(run_id, exit_code_of_current_exception());
     throw;
   }
 }

@@ -29,12 +29,9 @@ std::string prov_temp(const std::string& name) {
 
 // The first line a shell command prints (trailing newline removed).
 std::string shell_line(const std::string& command) {
-  FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  char buf[4096] = {0};
-  std::string out = std::fgets(buf, sizeof buf, pipe) ? buf : "";
-  pclose(pipe);
-  while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
+  std::string out = test::run_shell(command).out;
+  out = out.substr(0, out.find('\n'));
+  while (!out.empty() && out.back() == '\r') out.pop_back();
   return out;
 }
 

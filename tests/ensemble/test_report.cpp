@@ -95,15 +95,7 @@ std::string find_program(const std::vector<std::string>& names) {
 }
 
 // Runs a shell command; its stdout and stderr.
-std::string shell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  std::string out;
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, pipe)) out += buf;
-  pclose(pipe);
-  return out;
-}
+std::string shell(const std::string& command) { return test::run_shell(command + " 2>&1").out; }
 
 // The page under test inside a same-origin frame; the script reports what the browser built and
 // laid out (file access between local files is allowed by the flag the test passes).
