@@ -154,10 +154,6 @@ void Simulation::evaluate_forces(bool kick) {
       std::any_of(s.walls.begin(), s.walls.end(), [](const Wall& w) { return w.control == WallControl::stress; }) ||
       std::any_of(s.cell_servo.begin(), s.cell_servo.end(), [](const CellServo& c) { return c.active; });
   s.pairs.keep_columns(!direct, servo);
-  if (direct && !kick) {  // in a step, the drift has zeroed them
-    std::fill(s.particles.force.begin(), s.particles.force.end(), Vec3::Zero());
-    std::fill(s.particles.torque.begin(), s.particles.torque.end(), Vec3::Zero());
-  }
   Vec3 length = Vec3::Zero(), inv_length = Vec3::Zero(), rate = Vec3::Zero();
   for (int q = 0; q < 3; ++q) {
     if (s.domain.periodic[q]) {
@@ -166,7 +162,9 @@ void Simulation::evaluate_forces(bool kick) {
       rate[q] = s.domain.strain_rate[q];
     }
   }
-  if (!kick || packed_.stale) pack(s.particles, s.dt, packed_, *parallel_);
+  // pack() also zeroes the one-thread accumulators (the gather zeroes them after reading).
+  if (!kick || packed_.stale || packed_.force.size() != s.particles.size())
+    pack(s.particles, s.dt, packed_, *parallel_);
   const Particles& p = s.particles;
   const detail::PairKernel pk{packed_.x_data(),
                               packed_.v_data(),
@@ -178,8 +176,8 @@ void Simulation::evaluate_forces(bool kick) {
                               &s.material_pairs,
                               s.dt,
                               &s.pairs,
-                              direct ? s.particles.force.data() : nullptr,
-                              direct ? s.particles.torque.data() : nullptr};
+                              direct ? packed_.force.data() : nullptr,
+                              direct ? packed_.torque.data() : nullptr};
   const detail::WallKernel wk{p.position.data(),
                               p.velocity.data(),
                               p.angular_velocity.data(),

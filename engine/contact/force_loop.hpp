@@ -95,6 +95,42 @@ SDEM_ALWAYS_INLINE void gather4(const double* base, const Index* idx, T& a, T& b
   }
 }
 
+// The inverse of gather4: the records (a[i], b[i], c[i], 0) of the lanes i.
+template <class T>
+SDEM_ALWAYS_INLINE void scatter4(const T& a, const T& b, const T& c, simd::Record* out) noexcept {
+  if constexpr (std::is_same_v<T, double>) {
+    out[0] = simd::Record{a, b, c, 0.0};
+  } else if constexpr (simd::kLanes == 8) {
+#if defined(SDEM_SIMD_512)
+    using M = simd::Mask;
+    const T d = constant<T>(0.0);
+    const T t0 = __builtin_shuffle(a, b, M{0, 8, 2, 10, 4, 12, 6, 14});
+    const T t1 = __builtin_shuffle(a, b, M{1, 9, 3, 11, 5, 13, 7, 15});
+    const T t2 = __builtin_shuffle(c, d, M{0, 8, 2, 10, 4, 12, 6, 14});
+    const T t3 = __builtin_shuffle(c, d, M{1, 9, 3, 11, 5, 13, 7, 15});
+    // Records l (low half) and l + 4 (high half) of each vector.
+    const T r[4] = {__builtin_shuffle(t0, t2, M{0, 1, 8, 9, 4, 5, 12, 13}),
+                    __builtin_shuffle(t1, t3, M{0, 1, 8, 9, 4, 5, 12, 13}),
+                    __builtin_shuffle(t0, t2, M{2, 3, 10, 11, 6, 7, 14, 15}),
+                    __builtin_shuffle(t1, t3, M{2, 3, 10, 11, 6, 7, 14, 15})};
+    for (int l = 0; l < 4; ++l) {
+      out[l] = __builtin_shufflevector(r[l], r[l], 0, 1, 2, 3);
+      out[l + 4] = __builtin_shufflevector(r[l], r[l], 4, 5, 6, 7);
+    }
+#endif
+  } else {
+    static_assert(sizeof(T) == 4 * sizeof(double));
+    using M = simd::Mask;
+    const T d = constant<T>(0.0);
+    const T t0 = __builtin_shuffle(a, b, M{0, 4, 2, 6}), t1 = __builtin_shuffle(a, b, M{1, 5, 3, 7});
+    const T t2 = __builtin_shuffle(c, d, M{0, 4, 2, 6}), t3 = __builtin_shuffle(c, d, M{1, 5, 3, 7});
+    out[0] = __builtin_shuffle(t0, t2, M{0, 1, 4, 5});
+    out[2] = __builtin_shuffle(t0, t2, M{2, 3, 6, 7});
+    out[1] = __builtin_shuffle(t1, t3, M{0, 1, 4, 5});
+    out[3] = __builtin_shuffle(t1, t3, M{2, 3, 6, 7});
+  }
+}
+
 template <class T>
 inline V3<T> load3(const Vec3Column& c, std::size_t k) noexcept {
   return {load<T>(c.x.data() + k), load<T>(c.y.data() + k), load<T>(c.z.data() + k)};
@@ -148,10 +184,11 @@ struct PairKernel {
   const PairTable* table;
   double dt;
   ContactSet* c;
-  // Direct accumulation (one thread): forces and torques are added to the spheres here, in
-  // contact order, which is the order of the gather: the same additions, the same bits.
-  Vec3* force_out;
-  Vec3* torque_out;
+  // Direct accumulation (one thread): forces and torques are added to the spheres' records
+  // (x, y, z, 0) here, in contact order, which is the order of the gather: the same additions,
+  // the same bits.
+  simd::Record* force_out;
+  simd::Record* torque_out;
 
   // Contacts k .. k + lanes - 1.
   template <class T, class Normal, class Rolling>
@@ -215,24 +252,26 @@ struct PairKernel {
     if (force_out == nullptr) {
       store3<T>(s.moment, k, moment);
     } else {
+      // Direct accumulation, vectorised per sphere: the lanes' (x, y, z, 0) records by the
+      // transpose of gather4, then one 32-byte add per sphere and quantity. The same additions
+      // in the same order as the scalar adds (and the gather) of each component: the same bits.
+      simd::Record rf[simd::kLanes], rma[simd::kLanes], rmb[simd::kLanes];
+      const V3<T> ma = la * moment, mb = lb * moment;
+      scatter4<T>(res.force.x, res.force.y, res.force.z, rf);
+      scatter4<T>(ma.x, ma.y, ma.z, rma);
+      scatter4<T>(mb.x, mb.y, mb.z, rmb);
+      simd::Record rr[Rolling::kHasHistory ? simd::kLanes : 1];
+      if constexpr (Rolling::kHasHistory)
+        scatter4<T>(res.rolling_torque.x, res.rolling_torque.y, res.rolling_torque.z, rr);
       for (int i = 0; i < kLanesOf<T>; ++i) {
-        auto lane = [i](const T& v) {
-          if constexpr (std::is_same_v<T, double>)
-            return v;
-          else
-            return v[i];
-        };
-        const Vec3 f(lane(res.force.x), lane(res.force.y), lane(res.force.z));
-        const Vec3 m(lane(moment.x), lane(moment.y), lane(moment.z));
         const Index a = ia[i], b = ib[i];
-        force_out[a] += f;
-        torque_out[a] -= lane(la) * m;
-        force_out[b] -= f;
-        torque_out[b] -= lane(lb) * m;
+        force_out[a] += rf[i];
+        torque_out[a] -= rma[i];
+        force_out[b] -= rf[i];
+        torque_out[b] -= rmb[i];
         if constexpr (Rolling::kHasHistory) {
-          const Vec3 mr(lane(res.rolling_torque.x), lane(res.rolling_torque.y), lane(res.rolling_torque.z));
-          torque_out[a] += mr;
-          torque_out[b] -= mr;
+          torque_out[a] += rr[i];
+          torque_out[b] -= rr[i];
         }
       }
     }

@@ -26,6 +26,10 @@ inline constexpr int kLanes = 4;
 #endif
 using Real = double __attribute__((vector_size(kLanes * sizeof(double))));
 using Mask = std::int64_t __attribute__((vector_size(kLanes * sizeof(double))));
+/// One sphere's 32-byte record of four doubles (x, y, z, 0): a force or torque accumulator of the
+/// one-thread pair loop, added to with one vector load, add and store.
+using Record = double __attribute__((vector_size(4 * sizeof(double))));
+using RecordMask = std::int64_t __attribute__((vector_size(4 * sizeof(double))));
 
 inline Real splat(double x) noexcept { return Real{} + x; }
 inline Real sqrt(Real a) noexcept {

@@ -42,6 +42,8 @@ void pack(const Particles& particles, double dt, PackedParticles& packed, Parall
   packed.x.resize(n);
   packed.v.resize(n);
   packed.w.resize(n);
+  packed.force.assign(n, simd::Record{});
+  packed.torque.assign(n, simd::Record{});
   parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
       const Vec3 &x = particles.position[p], &v = particles.velocity[p], &w = particles.angular_velocity[p];
@@ -84,8 +86,6 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
         v += packed.kick_v[p] * particles.force[p];
         w += packed.kick_w[p] * particles.torque[p];
       }
-      particles.force[p] = Vec3::Zero();  // the pair loop adds the new forces to these
-      particles.torque[p] = Vec3::Zero();
       Vec3& x = particles.position[p];
       x += dt * v + affine.cwiseProduct(x - lo);
       Vec3 u = x - lo - scale.cwiseProduct(at_build[p] - lo);
@@ -107,7 +107,7 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
   return max_u2;
 }
 
-void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, const PackedParticles& packed,
+void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, PackedParticles& packed,
                    Parallel& parallel) {
   // Gather: each particle sums its contacts in contact-index order (thread-count independent).
   Particles& particles = s.particles;
@@ -124,8 +124,12 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, bool acc
     for (std::size_t p = begin; p < end; ++p) {
       Vec3 f = Vec3::Zero(), t = Vec3::Zero();
       if (direct) {
-        f = particles.force[p];
-        t = particles.torque[p];
+        simd::Record& fp = packed.force[p];
+        simd::Record& tp = packed.torque[p];
+        f = Vec3(fp[0], fp[1], fp[2]);
+        t = Vec3(tp[0], tp[1], tp[2]);
+        fp = simd::Record{};
+        tp = simd::Record{};
       }
       for (Index e = direct ? inc.start[p + 1] : inc.start[p]; e < inc.start[p + 1]; ++e) {
         const Index entry = inc.entries[e];

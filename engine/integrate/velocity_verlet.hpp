@@ -14,6 +14,9 @@ namespace sdem {
 /// The pair loop's copy of the particle data (detail::Quad records), kept current by the drift.
 struct PackedParticles {
   std::vector<detail::Quad> x, v, w;
+  /// The one-thread pair loop's force [N] and torque [N m] accumulators, (x, y, z, 0) per sphere:
+  /// zero before each force loop (pack zeroes them, the gather reads and zeroes them).
+  std::vector<simd::Record> force, torque;
   bool stale = true;  ///< must be refreshed before the next force loop
   // The kicks' factors h/m [s/kg] and h/I [s/(kg m^2)] for h = dt/2 = kick_h [s]: four divisions
   // per sphere and step fewer (same bits: the same quotients, computed when h or the order changes).
@@ -36,17 +39,17 @@ struct VerletSettings {
 void pack(const Particles& p, double dt, PackedParticles& packed, Parallel& parallel);
 
 /// First half kick and drift of every sphere by s.dt, the cell's affine deformation at its
-/// strain rate, wrapping into the cell, and the walls' motion. Refreshes `packed`, and zeroes the
-/// spheres' forces and torques after using them (the one-thread pair loop adds the next ones). Returns the
+/// strain rate, wrapping into the cell, and the walls' motion. Refreshes `packed`. Returns the
 /// largest squared displacement since the positions `at_build` (cell length `length_at_build`) [m^2].
 double kick_drift(State& s, const VerletSettings& settings, const std::vector<Vec3>& at_build,
                   const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel);
 
 /// Net force and torque of every sphere from its contacts (in contact-index order, thread-count
 /// independent) and gravity; with `kick`, the second half kick (factors from `packed`). With `accumulated`, the pair
-/// loop has already added the pair contacts (one thread) and only walls and gravity are added.
+/// loop has already added the pair contacts into packed.force and packed.torque (one thread), which are read and
+/// zeroed, and only walls and gravity are added.
 /// Also the net force on each wall.
-void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, const PackedParticles& packed,
+void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, PackedParticles& packed,
                    Parallel& parallel);
 
 }  // namespace sdem

@@ -154,9 +154,13 @@ TEST_CASE("One writer per database: a second run, merge or --new exits 2 and cha
   for (int i = 0; i < 2000 && rel_slurp(db + ".lock") != pid + "\n"; ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   REQUIRE(rel_slurp(db + ".lock") == pid + "\n");
+  // Frozen while it holds the lock, so that it cannot finish (and release it) during the checks,
+  // however fast the machine.
+  REQUIRE(::kill(first, SIGSTOP) == 0);
   test::expect_bad_input("run " + kSmokeRel + " --db " + db + " --quiet", "database in use by pid " + pid);
   test::expect_bad_input("run " + kSmokeRel + " --db " + db + " --new --quiet", "database in use by pid " + pid);
   test::expect_bad_input("merge " + db + " " + reference, "database in use by pid " + pid);
+  REQUIRE(::kill(first, SIGCONT) == 0);
   CHECK(wait_exit(first) == 0);
   CHECK(table_rows(db) == table_rows(reference));
   // Released at exit: the next run may open it (nothing left to do).
