@@ -108,9 +108,19 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   }
 
   const double max_cut2 = max_cutoff * max_cutoff;
+  // The minimum image with 1/L instead of a division per axis: nearbyint(d / L) and
+  // nearbyint(d * (1/L)) can differ only where d / L is within rounding of +-1/2, i.e. |d| ~ L/2,
+  // beyond the cutoff (checked above: L >= 2 cutoff) either way; elsewhere both give the same
+  // integer and the same d - L k. So the same pairs are listed. L = 1/L = 0 on other axes.
+  double period[3], inv_period[3];
+  for (int k = 0; k < 3; ++k) {
+    period[k] = domain.periodic[k] ? domain.length[k] : 0.0;
+    inv_period[k] = domain.periodic[k] ? 1.0 / domain.length[k] : 0.0;
+  }
   // Visits every b > a within the cutoff; calls emit(b). Candidate order within a is sorted later.
   auto visit = [&](Index a, auto&& emit) {
     const Vec3& xa = x[a];
+    const double ax = xa.x(), ay = xa.y(), az = xa.z();
     const int ca[3] = {g.axis_cell(xa, 0), g.axis_cell(xa, 1), g.axis_cell(xa, 2)};
     for (int oz = 0; oz < g.offset_count[2]; ++oz) {
       int cz = ca[2] + g.offsets[2][oz];
@@ -131,11 +141,18 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
           else if (cx < 0 || cx >= g.n[0])
             continue;
           const std::size_t c = (static_cast<std::size_t>(cz) * g.n[1] + cy) * g.n[0] + cx;
-          for (Index s = cell_start_[c]; s < cell_start_[c + 1]; ++s) {
-            const Index b = cell_items_[s];
-            if (b <= a) continue;
-            const Vec3 d = domain.minimum_image(xa - x[b]);
-            const double r2 = d.squaredNorm();
+          // A cell lists its particles in index order: start after a.
+          const Index* first = cell_items_.data() + cell_start_[c];
+          const Index* last = cell_items_.data() + cell_start_[c + 1];
+          if (first == last || last[-1] <= a) continue;
+          for (const Index* it = std::upper_bound(first, last, a); it != last; ++it) {
+            const Index b = *it;
+            const Vec3& xb = x[b];
+            double dx = ax - xb.x(), dy = ay - xb.y(), dz = az - xb.z();
+            dx -= period[0] * std::nearbyint(dx * inv_period[0]);
+            dy -= period[1] * std::nearbyint(dy * inv_period[1]);
+            dz -= period[2] * std::nearbyint(dz * inv_period[2]);
+            const double r2 = dx * dx + dy * dy + dz * dz;
             if (r2 >= max_cut2) continue;
             const double cut = cutoff(a, b);
             if (r2 < cut * cut) emit(b);
