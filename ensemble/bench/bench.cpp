@@ -4,10 +4,15 @@
 #include "engine/measure/measure.hpp"
 #include "engine/simulation.hpp"
 #include "ensemble/io/packing.hpp"
+#include "ensemble/io/text.hpp"
+#include "ensemble/run/provenance.hpp"
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <numeric>
 
 namespace sdem {
 
@@ -34,6 +39,7 @@ BenchResult run_bench(const BenchOptions& o) {
   if (o.steps == 0) throw InputError("--steps: must be > 0");
   if (o.threads < 1) throw InputError("--threads: must be >= 1");
   if (!(o.sigma_r >= 0.0)) throw InputError("--sigma-r: must be >= 0");
+  if (!(o.local_damping >= 0.0 && o.local_damping < 1.0)) throw InputError("--local-damping: must be in [0, 1)");
   const Packing pk = read_packing_file(o.packing);
   if (!pk.has_box)
     throw InputError(o.packing +
@@ -59,6 +65,7 @@ BenchResult run_bench(const BenchOptions& o) {
   config.time_step = o.time_step;
   config.skin = o.skin;
   config.threads = o.threads;
+  config.local_damping = o.local_damping;
 
   Simulation sim(std::move(particles), domain, {m}, bench_model(o), config);
   sim.compute_forces();
@@ -82,6 +89,29 @@ BenchResult run_bench(const BenchOptions& o) {
   r.rebuilds = sim.rebuilds() - rebuilds_before;
   r.kinetic_energy_end = kinetic_energy(sim.state());
   r.peak_rss_mb = peak_rss_mb();
+  if (!o.write_packing.empty()) {
+    // The final state, in id order, with what made it (velocities kept; no contact history).
+    const Particles& p = sim.particles();
+    std::vector<std::size_t> order(p.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+    Packing out;
+    out.box = pk.box;
+    out.has_box = out.has_velocity = true;
+    for (std::size_t i : order) {
+      out.id.push_back(p.id[i]);
+      out.position.push_back(p.position[i]);
+      out.radius.push_back(p.radius[i]);
+      out.velocity.push_back(p.velocity[i]);
+    }
+    char what[640];
+    std::snprintf(what, sizeof what,
+                  "%s after %llu steps of `sdem bench` (%s): law %s, sigma_r %g, mu %g, dt %g s, local damping %g; "
+                  "N=%zu periodic, contacts %zu in reach, kinetic energy %.6g J; no contact history",
+                  o.packing.c_str(), static_cast<unsigned long long>(o.steps), version_line().c_str(), o.law.c_str(),
+                  o.sigma_r, o.mu, o.time_step, o.local_damping, p.size(), r.contacts_end, r.kinetic_energy_end);
+    write_file_whole(o.write_packing, format_packing(out, what));
+  }
   return r;
 }
 
@@ -103,6 +133,7 @@ nlohmann::json to_json(const BenchResult& r) {
           {"rebuilds", r.rebuilds},
           {"kinetic_energy_start", r.kinetic_energy_start},
           {"kinetic_energy_end", r.kinetic_energy_end},
+          {"local_damping", r.options.local_damping},
           {"peak_rss_mb", r.peak_rss_mb}};
 }
 

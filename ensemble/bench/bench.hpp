@@ -17,6 +17,8 @@ struct BenchOptions {
   double sigma_r = 0.0;       ///< relative roughness sigma_i / r_i [-] (rough-gw)
   double mu = 10.0;           ///< mu of eq. 18 [-] (rough-gw)
   std::string coefficients = "table";
+  double local_damping = 0.0;  ///< Cundall's local damping [-] (0: the peers' scenario)
+  std::string write_packing;   ///< if set, the final state is written there as a packing file
 };
 
 struct BenchResult {

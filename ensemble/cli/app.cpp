@@ -160,6 +160,10 @@ int run(int argc, char** argv) {
       ->capture_default_str();
   b->add_option("--sigma-r", bench.sigma_r, "Relative roughness sigma_i / r_i [-]")->capture_default_str();
   b->add_option("--mu", bench.mu, "Roughness parameter mu of eq. 18 [-]")->capture_default_str();
+  b->add_option("--local-damping", bench.local_damping, "Cundall's local damping in [0, 1) (0: the peers' scenario)")
+      ->capture_default_str();
+  b->add_option("--write-packing", bench.write_packing,
+                "Write the final state there as a packing file (to settle a packing for another law)");
   b->add_flag("--json", bench_json, "Print one JSON object instead of text");
 
   DemoOptions demo;

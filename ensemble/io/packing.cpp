@@ -3,8 +3,10 @@
 #include "engine/core/error.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <stdexcept>
 #include <unordered_set>
 
 namespace sdem {
@@ -78,6 +80,24 @@ Packing read_packing_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw InputError(path + ": cannot open the packing file");
   return read_packing(in, path);
+}
+
+std::string format_packing(const Packing& packing, const std::string& comment) {
+  if (comment.find('\n') != std::string::npos) throw std::logic_error("format_packing: a one-line comment");
+  std::string out = "# " + comment + "\n";
+  char line[512];
+  const auto& b = packing.box;
+  std::snprintf(line, sizeof line, "# box %.17g %.17g %.17g %.17g %.17g %.17g (m)\n", b[0], b[1], b[2], b[3], b[4],
+                b[5]);
+  out += line;
+  out += "# columns: id x y z radius vx vy vz (SI units, m and m/s)\n";
+  for (std::size_t i = 0; i < packing.id.size(); ++i) {
+    const Vec3 &x = packing.position[i], &v = packing.velocity[i];
+    std::snprintf(line, sizeof line, "%u %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                  static_cast<unsigned>(packing.id[i]), x.x(), x.y(), x.z(), packing.radius[i], v.x(), v.y(), v.z());
+    out += line;
+  }
+  return out;
 }
 
 Domain periodic_cell(const Packing& packing) {

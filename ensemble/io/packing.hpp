@@ -26,6 +26,10 @@ struct Packing {
 Packing read_packing(std::istream& in, const std::string& name);
 Packing read_packing_file(const std::string& path);
 
+/// The packing as text that read_packing reads back to the same doubles (17 significant digits):
+/// `comment` (one line, without '#') first, then the box line, then `id x y z radius vx vy vz`.
+std::string format_packing(const Packing& packing, const std::string& comment);
+
 /// The packing's box as a cell periodic in x, y and z (the packing must have a box).
 Domain periodic_cell(const Packing& packing);
 

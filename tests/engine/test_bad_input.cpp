@@ -6,6 +6,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <stdexcept>
+
 #include <sstream>
 
 using namespace sdem;
@@ -37,6 +40,26 @@ TEST_CASE("Packing reader: a bad line names the file and line", "[input][packing
   const Packing ok = parse(head + "1 0.1 0.2 0.3 0.01\n2 0.5 0.2 0.3 0.02\n");
   CHECK(ok.radius.size() == 2);
   CHECK(ok.has_box);
+}
+
+TEST_CASE("Packing writer: read_packing reads back the same doubles", "[input][packing]") {
+  Packing pk;
+  pk.box = {-0.5, 1.0 / 3.0, 0.0, 0.2, 1e-3, std::nextafter(2.0, 3.0)};
+  pk.has_box = pk.has_velocity = true;
+  pk.id = {7, 3};
+  pk.position = {Vec3(0.1, 1.0 / 7.0, std::nextafter(0.2, 0.0)), Vec3(-0.25, 1e-300, 0.3)};
+  pk.radius = {0.0101, 2.0 / 3.0 * 1e-2};
+  pk.velocity = {Vec3(-1.0 / 9.0, 0.0, 5e-17), Vec3(1e10, -2.5, 1.0 / 11.0)};
+  const Packing back = parse(format_packing(pk, "made by a test"));
+  CHECK(back.box == pk.box);
+  CHECK(back.has_velocity);
+  CHECK(back.id == pk.id);
+  CHECK(back.radius == pk.radius);
+  for (std::size_t i = 0; i < 2; ++i) {
+    CHECK(back.position[i] == pk.position[i]);
+    CHECK(back.velocity[i] == pk.velocity[i]);
+  }
+  CHECK_THROWS_AS(format_packing(pk, "two\nlines"), std::logic_error);
 }
 
 TEST_CASE("Engine input: materials, particles and the time step are checked", "[input][simulation]") {

@@ -1,14 +1,17 @@
 // The command line: exit codes (0 ok, 1 runtime failure, 2 bad input), messages, and the
 // `sdem law` CSV against the law evaluated directly.
 #include "engine//contact/rough_gw.hpp"
+#include "ensemble/io/packing.hpp"
 #include "tests/cli_support.hpp"
 #include "tests/support.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
+#include <unistd.h>
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 #include <string>
 
@@ -80,4 +83,30 @@ TEST_CASE("sdem bench --json reports the documented keys", "[cli][bench]") {
     INFO(key);
     CHECK_THAT(r.out, Catch::Contains(key));
   }
+}
+
+TEST_CASE("sdem bench --write-packing: the final state as a packing, --local-damping slows it", "[cli][bench]") {
+  // Two overlapping spheres of equal mass push each other apart: momentum stays zero, so the
+  // written velocities are exactly opposite, and the gap between the centres grows.
+  const std::string stem =
+      (std::filesystem::temp_directory_path() / ("sdem_cli_" + std::to_string(::getpid()) + "_bench")).string();
+  const std::string out = stem + "_written.txt", damped = stem + "_damped.txt";
+  const std::string cmd = "bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 200 --dt 1e-6 --write-packing ";
+  REQUIRE(run_sdem(cmd + out).code == 0);
+  REQUIRE(run_sdem(cmd + damped + " --local-damping 0.9").code == 0);
+  const sdem::Packing in = sdem::read_packing_file(SDEM_TEST_DATA "/two_spheres.txt");
+  const sdem::Packing a = sdem::read_packing_file(out), b = sdem::read_packing_file(damped);
+  CHECK(a.box == in.box);
+  CHECK(a.id == in.id);
+  CHECK(a.radius == in.radius);
+  REQUIRE(a.has_velocity);
+  CHECK(a.velocity[0].x() < 0.0);
+  CHECK(a.velocity[0] == -a.velocity[1]);
+  CHECK((a.position[1] - a.position[0]).norm() > (in.position[1] - in.position[0]).norm());
+  CHECK(b.velocity[0] == -b.velocity[1]);
+  CHECK(b.velocity[0].norm() < a.velocity[0].norm());
+  sdem::test::expect_bad_input("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --local-damping 1.5",
+                               "--local-damping: must be in [0, 1)");
+  std::filesystem::remove(out);
+  std::filesystem::remove(damped);
 }
