@@ -19,7 +19,8 @@ inline RoughGwNormal rough_law(double mu, RoughCoefficients source = RoughCoeffi
 /// One rough-gw contact as the law sees it: overlap [m], R* [m], E* [Pa], sigma [m], with the
 /// law's pair terms.
 inline NormalKinematics rough_contact(double overlap, double reff, double estar, double sigma) {
-  return {overlap, reff, estar, sigma, RoughGwNormal::pair_terms(PairGeometry{sigma, reff, estar}), sigma > 0.0};
+  return {overlap,    reff, estar, 0.5 / estar, sigma, RoughGwNormal::pair_terms(PairGeometry{sigma, reff, estar}),
+          sigma > 0.0};
 }
 
 inline Material elastic_material(double restitution = 1.0, double friction = 0.0) {

@@ -142,15 +142,19 @@ inline void store3(Vec3Column& c, std::size_t k, const V3<T>& v) noexcept {
   store<T>(c.z.data() + k, v.z);
 }
 
+// One field of the pair properties prop[lane] (indices into the table).
 template <class T>
-inline PairParams<T> gather_params(const PairTable& table, const Index* prop) noexcept {
+inline T gather_field(const PairTable& table, const Index* prop, const double PairProperties::*member) noexcept {
   const double* base = &table[0].effective_modulus;
   constexpr int stride = sizeof(PairProperties) / sizeof(double);
   static_assert(sizeof(PairProperties) % sizeof(double) == 0);
-  auto field = [&](const double PairProperties::*member) {
-    const int offset = static_cast<int>(&(table[0].*member) - base);
-    return gather<T>(base, prop, stride, offset);
-  };
+  const int offset = static_cast<int>(&(table[0].*member) - base);
+  return gather<T>(base, prop, stride, offset);
+}
+
+template <class T>
+inline PairParams<T> gather_params(const PairTable& table, const Index* prop) noexcept {
+  auto field = [&](const double PairProperties::*member) { return gather_field<T>(table, prop, member); };
   return {field(&PairProperties::effective_modulus), field(&PairProperties::effective_shear_modulus),
           field(&PairProperties::friction), field(&PairProperties::damping_ratio),
           field(&PairProperties::rolling_friction)};
@@ -208,19 +212,26 @@ struct PairKernel {
                   minimum_image(xa.y - xb.y, length[1], inv_length[1]),
                   minimum_image(xa.z - xb.z, length[2], inv_length[2])};
     PairParams<T> params;
+    T half_compliance;
     if (table->count() == 1) {
       const PairProperties& pp = (*table)[0];
       params = {constant<T>(pp.effective_modulus), constant<T>(pp.effective_shear_modulus), constant<T>(pp.friction),
                 constant<T>(pp.damping_ratio), constant<T>(pp.rolling_friction)};
+      half_compliance = constant<T>(pp.half_compliance);
     } else {
       Index prop[simd::kLanes];
       for (int i = 0; i < kLanesOf<T>; ++i) prop[i] = material[ia[i]] * table->count() + material[ib[i]];
       params = gather_params<T>(*table, prop);
+      half_compliance = gather_field<T>(*table, prop, &PairProperties::half_compliance);
     }
     // R* and m* of the pair were computed at the rebuild (the same expressions, pair_mixing.hpp).
-    NormalKinematicsT<T> kin{
-        constant<T>(0.0), load<T>(s.effective_radius.data() + k), params.effective_modulus, constant<T>(0.0), {},
-        s.all_rough};
+    NormalKinematicsT<T> kin{constant<T>(0.0),
+                             load<T>(s.effective_radius.data() + k),
+                             params.effective_modulus,
+                             half_compliance,
+                             constant<T>(0.0),
+                             {},
+                             s.all_rough};
     if constexpr (Normal::kUsesRoughness) kin.roughness = load<T>(s.roughness.data() + k);
     for (int t = 0; t < Normal::kPairTerms; ++t) kin.terms[t] = load<T>(s.terms[t].data() + k);
     const T reach = law.reach(kin.roughness);

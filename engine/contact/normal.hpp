@@ -38,6 +38,7 @@ struct NormalKinematicsT {
   T overlap;            ///< delta = r_a + r_b - |x_a - x_b| [m]; negative for a gap
   T effective_radius;   ///< R* [m]
   T effective_modulus;  ///< E* [Pa]
+  T half_compliance;    ///< 1 / (2 E*) [1/Pa], computed once per material pair (no division per contact)
   T roughness;          ///< sigma of the pair, eq. 8 [m]
   /// The law's own per-pair terms (Law::pair_terms), which depend only on the pair.
   std::array<T, kMaxPairTerms> terms{};
@@ -90,7 +91,8 @@ concept NormalLawType = std::copy_constructible<L> && std::constructible_from<L,
 /// loop: the command line, tests, servos and measurements).
 template <class Law>
 inline NormalKinematics kinematics(const Law& law, const PairGeometry& g, double overlap) {
-  return {overlap, g.effective_radius, g.effective_modulus, g.roughness, law.pair_terms(g), g.roughness > 0.0};
+  return {overlap,     g.effective_radius, g.effective_modulus, 0.5 / g.effective_modulus,
+          g.roughness, law.pair_terms(g),  g.roughness > 0.0};
 }
 
 }  // namespace sdem

@@ -17,6 +17,7 @@ PairProperties combine(const Material& a, const Material& b) {
   p.rolling_friction = std::min(a.rolling_friction, b.rolling_friction);
   p.restitution = std::sqrt(a.restitution * b.restitution);
   p.damping_ratio = damping_ratio_from_restitution(p.restitution);
+  p.half_compliance = 0.5 / p.effective_modulus;
   return p;
 }
 

@@ -36,6 +36,7 @@ struct PairProperties {
   double rolling_friction = 0.0;         ///< rolling resistance [-]: min of the two
   double restitution = 1.0;              ///< e [-]: geometric mean of the two
   double damping_ratio = 0.0;            ///< a_d of gamma = a_d sqrt(m* k) [-], from e
+  double half_compliance = 0.0;          ///< 1 / (2 E*) [1/Pa]
 };
 
 /// Effective properties of a pair of materials.

@@ -18,7 +18,7 @@ NormalResult RoughGwNormal::evaluate_gw(const NormalKinematics& k) const noexcep
   const double dph = k.terms[kSigmaStiffness];
   const double stiffness = dph * v.slope;
   const double regime = ap >= 1.0 ? 1.0 : (ap > 0.0 ? 2.0 : 3.0);
-  return {dph * sigma * v.force, stiffness, stiffness * (0.5 / k.effective_modulus), regime};
+  return {dph * sigma * v.force, stiffness, stiffness * k.half_compliance, regime};
 }
 
 void RoughGwNormal::check_pair(const PairGeometry& g) const {

@@ -114,7 +114,7 @@ struct RoughGwNormal {
     const T stiffness = select(in_reach, k.terms[kSigmaStiffness] * slope, zero);
     const T regime = select(ap >= 1.0, constant<T>(1.0), select(ap > 0.0, constant<T>(2.0), constant<T>(3.0)));
     return {select(in_reach, k.terms[kSigmaStiffness] * k.roughness * f, zero), stiffness,
-            stiffness * (0.5 / k.effective_modulus), select(in_reach, regime, zero)};
+            stiffness * k.half_compliance, select(in_reach, regime, zero)};
   }
 
  private:
@@ -125,6 +125,7 @@ struct RoughGwNormal {
       const NormalResult r = evaluate(NormalKinematics{k.overlap[i],
                                                        k.effective_radius[i],
                                                        k.effective_modulus[i],
+                                                       k.half_compliance[i],
                                                        k.roughness[i],
                                                        {k.terms[0][i], k.terms[1][i]},
                                                        k.all_rough});
@@ -209,7 +210,7 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const T out_stiff = select(rough, stiff, hertz.stiffness);
   // Radius of the Hertz contact with the same normal stiffness (k = 2 E* a): Mindlin's k_t = 8 G* a
   // then keeps the Hertz ratio k_t / k_n = 4 G* / E*, which also holds asperity by asperity.
-  const T a_rough = out_stiff * (0.5 / k.effective_modulus);
+  const T a_rough = out_stiff * k.half_compliance;  // k.half_compliance = 0.5 / E*
   return {out_force, out_stiff, select(rough, a_rough, hertz.contact_radius),
           select(rough, regime_rough, hertz.regime)};
 }

@@ -104,6 +104,7 @@ TEST_CASE("The law's vector path gives the scalar path's bits with gw-solver", "
         k.overlap[i] = ap * sigma;
         k.effective_radius[i] = reff;
         k.effective_modulus[i] = estar;
+        k.half_compliance[i] = 0.5 / estar;
         k.roughness[i] = sigma;
         const auto terms = RoughGwNormal::pair_terms(PairGeometry{sigma, reff, estar});
         k.terms[0][i] = terms[0];

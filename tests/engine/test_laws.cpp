@@ -124,7 +124,8 @@ TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's sc
   for (bool mixed : {false, true}) {  // mixed: one smooth lane among rough ones
     for (double base = -3.4; base < 8.0; base += 0.173) {
       NormalKinematics lane[simd::kLanes];
-      double o[simd::kLanes], r[simd::kLanes], e[simd::kLanes], sg[simd::kLanes], t0[simd::kLanes], t1[simd::kLanes];
+      double o[simd::kLanes], r[simd::kLanes], e[simd::kLanes], hc[simd::kLanes], sg[simd::kLanes], t0[simd::kLanes],
+          t1[simd::kLanes];
       for (int i = 0; i < simd::kLanes; ++i) {
         const double sigma = mixed && i == 2 ? 0.0 : kSigma * (1.0 + 0.3 * i);
         const double reff = kReff * (1.0 + 0.1 * i);
@@ -132,6 +133,7 @@ TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's sc
         o[i] = lane[i].overlap;
         r[i] = reff;
         e[i] = kE;
+        hc[i] = lane[i].half_compliance;
         sg[i] = sigma;
         t0[i] = lane[i].terms[0];
         t1[i] = lane[i].terms[1];
@@ -141,7 +143,7 @@ TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's sc
         std::memcpy(&v, x, sizeof v);
         return v;
       };
-      const NormalKinematicsT<simd::Real> k{vec(o), vec(r), vec(e), vec(sg), {vec(t0), vec(t1)}, !mixed};
+      const NormalKinematicsT<simd::Real> k{vec(o), vec(r), vec(e), vec(hc), vec(sg), {vec(t0), vec(t1)}, !mixed};
       const NormalResultT<simd::Real> v = law.evaluate(k);
       for (int i = 0; i < simd::kLanes; ++i) {
         const NormalResult s = law.evaluate(lane[i]);
