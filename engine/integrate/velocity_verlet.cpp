@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace sdem {
@@ -9,6 +10,46 @@ namespace sdem {
 namespace {
 
 constexpr std::size_t kGrain = 512;
+
+using simd::Record;
+
+// A sphere's vector as a record (x, y, z, 0), and back.
+// (Element by element: a 24-byte memcpy into a 32-byte vector goes through the stack, and the
+// wide load after narrow stores stalls.)
+inline Record record(const Vec3& a) noexcept { return Record{a[0], a[1], a[2], 0.0}; }
+inline void store(Vec3& a, const Record& r) noexcept {
+  a[0] = r[0];
+  a[1] = r[1];
+  a[2] = r[2];
+}
+
+// floor and nearbyint (the current rounding mode), lane by lane: exact operations, the same results.
+inline Record round_down(Record a) noexcept {
+#if defined(__AVX__)
+  return reinterpret_cast<Record>(
+      _mm256_round_pd(reinterpret_cast<__m256d>(a), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+#else
+  for (int i = 0; i < 4; ++i) a[i] = std::floor(a[i]);
+  return a;
+#endif
+}
+inline Record round_nearest(Record a) noexcept {
+#if defined(__AVX__)
+  return reinterpret_cast<Record>(
+      _mm256_round_pd(reinterpret_cast<__m256d>(a), _MM_FROUND_CUR_DIRECTION | _MM_FROUND_NO_EXC));
+#else
+  for (int i = 0; i < 4; ++i) a[i] = std::nearbyint(a[i]);
+  return a;
+#endif
+}
+
+// Cundall's local damping on records: the same selects as the Vec3 form below, lane by lane.
+inline Record local_damping(const Record& f, const Record& v, double lambda) noexcept {
+  const Record magnitude =
+      reinterpret_cast<Record>(reinterpret_cast<simd::RecordMask>(f) & simd::RecordMask{} + 0x7fffffffffffffff);
+  const Record t = lambda * magnitude;
+  return v > 0.0 ? f - t : (v < 0.0 ? f + t : f);
+}
 
 // Cundall's local damping: each component of F reduced by lambda |F_q| against the velocity.
 inline Vec3 local_damping(const Vec3& f, const Vec3& v, double lambda) {
@@ -75,30 +116,45 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
   const Vec3 lo = domain.lo;
   if (packed.kick_h != h || packed.kick_v.size() != particles.size())
     compute_kick_factors(particles, h, packed, parallel);
+  // Four lanes per sphere (x, y, z, 0): every component gets the same IEEE operations as the
+  // scalar form (x += dt v + affine (x - lo), then wrap and the displacement's minimum image), so
+  // the same bits, in one vector operation instead of three.
+  using R = simd::Record;
+  const R lo4 = record(lo), affine4 = record(affine), scale4 = record(scale), length4 = record(length),
+          inv4 = record(inv);
   const double max_u2 = parallel.max_over(particles.size(), 2048, [&](std::size_t begin, std::size_t end, double acc) {
+    Vec3* const vel = particles.velocity.data();
+    Vec3* const spin = particles.angular_velocity.data();
+    Vec3* const pos = particles.position.data();
+    const Vec3* const force = particles.force.data();
+    const Vec3* const torque = particles.torque.data();
+    const Vec3* const built = at_build.data();
     for (std::size_t p = begin; p != end; ++p) {
-      Vec3& v = particles.velocity[p];
-      Vec3& w = particles.angular_velocity[p];
+      R v = record(vel[p]), w = record(spin[p]);
+      const R f = record(force[p]), t = record(torque[p]);
       if (lambda > 0.0) {
-        v += packed.kick_v[p] * local_damping(particles.force[p], v, lambda);
-        w += packed.kick_w[p] * local_damping(particles.torque[p], w, lambda);
+        v += packed.kick_v[p] * local_damping(f, v, lambda);
+        w += packed.kick_w[p] * local_damping(t, w, lambda);
       } else {
-        v += packed.kick_v[p] * particles.force[p];
-        w += packed.kick_w[p] * particles.torque[p];
+        v += packed.kick_v[p] * f;
+        w += packed.kick_w[p] * t;
       }
-      Vec3& x = particles.position[p];
-      x += dt * v + affine.cwiseProduct(x - lo);
-      Vec3 u = x - lo - scale.cwiseProduct(at_build[p] - lo);
-      for (int q = 0; q < 3; ++q) {
-        // wrap into [lo, lo + L) and take the minimum image of the displacement
-        const double f = std::floor((x[q] - lo[q]) * inv[q]);
-        x[q] -= length[q] * f;
-        u[q] -= length[q] * std::nearbyint(u[q] * inv[q]);
-      }
-      acc = std::max(acc, u.squaredNorm());
-      packed.x[p] = {{x.x(), x.y(), x.z(), particles.radius[p]}};
-      packed.v[p] = {{v.x(), v.y(), v.z(), particles.mass[p]}};
-      packed.w[p] = {{w.x(), w.y(), w.z(), 0.0}};
+      R x = record(pos[p]);
+      x += dt * v + affine4 * (x - lo4);
+      R u = x - lo4 - scale4 * (record(built[p]) - lo4);
+      // wrap into [lo, lo + L) and take the minimum image of the displacement
+      x -= length4 * round_down((x - lo4) * inv4);
+      u -= length4 * round_nearest(u * inv4);
+      acc = std::max(acc, u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+      store(vel[p], v);
+      store(spin[p], w);
+      store(pos[p], x);
+      R qx = x, qv = v;
+      qx[3] = particles.radius[p];
+      qv[3] = particles.mass[p];
+      std::memcpy(packed.x[p].v, &qx, sizeof qx);
+      std::memcpy(packed.v[p].v, &qv, sizeof qv);
+      std::memcpy(packed.w[p].v, &w, sizeof w);
     }
     return acc;
   });
@@ -120,16 +176,17 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, bool acc
   if (kick && (packed.kick_h != 0.5 * s.dt || packed.kick_v.size() != particles.size()))
     throw std::logic_error("gather_forces: kick factors not computed for this time step");
   const bool rolling = s.model.has_rolling();
+  // Records (x, y, z, 0), as in kick_drift: the same operations per component, one vector each.
+  auto column = [](const Vec3Column& c, std::size_t k) { return Record{c.x[k], c.y[k], c.z[k], 0.0}; };
+  const Record g4 = record(g);
   parallel.for_range(particles.size(), kGrain, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
-      Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+      Record f{}, t{};
       if (direct) {
-        simd::Record& fp = packed.force[p];
-        simd::Record& tp = packed.torque[p];
-        f = Vec3(fp[0], fp[1], fp[2]);
-        t = Vec3(tp[0], tp[1], tp[2]);
-        fp = simd::Record{};
-        tp = simd::Record{};
+        f = packed.force[p];
+        t = packed.torque[p];
+        packed.force[p] = Record{};
+        packed.torque[p] = Record{};
       }
       for (Index e = direct ? inc.start[p + 1] : inc.start[p]; e < inc.start[p + 1]; ++e) {
         const Index entry = inc.entries[e];
@@ -138,27 +195,26 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, bool acc
         // the centre to the middle of the overlap, r - delta / 2.
         const double arm = particles.radius[p] - 0.5 * pairs.overlap[k];
         if (entry & 1u) {
-          f -= pairs.force[k];
-          t -= arm * pairs.moment[k];
-          if (rolling) t -= pairs.rolling_torque[k];
+          f -= column(pairs.force, k);
+          t -= arm * column(pairs.moment, k);
+          if (rolling) t -= column(pairs.rolling_torque, k);
         } else {
-          f += pairs.force[k];
-          t -= arm * pairs.moment[k];
-          if (rolling) t += pairs.rolling_torque[k];
+          f += column(pairs.force, k);
+          t -= arm * column(pairs.moment, k);
+          if (rolling) t += column(pairs.rolling_torque, k);
         }
       }
       for (Index k = inc.wall_start[p]; k < inc.wall_start[p + 1]; ++k) {
         const double arm = particles.radius[p] - 0.5 * wall_pairs.overlap[k];
-        f += wall_pairs.force[k];
-        t -= arm * wall_pairs.moment[k];
-        if (rolling) t += wall_pairs.rolling_torque[k];
+        f += column(wall_pairs.force, k);
+        t -= arm * column(wall_pairs.moment, k);
+        if (rolling) t += column(wall_pairs.rolling_torque, k);
       }
-      f += particles.mass[p] * g;
-      particles.force[p] = f;
-      particles.torque[p] = t;
+      f += particles.mass[p] * g4;
+      store(particles.force[p], f);
+      store(particles.torque[p], t);
       if (kick) {  // second half of the velocity-Verlet kick, fused with the gather
-        Vec3& v = particles.velocity[p];
-        Vec3& w = particles.angular_velocity[p];
+        Record v = record(particles.velocity[p]), w = record(particles.angular_velocity[p]);
         if (lambda > 0.0) {
           v += packed.kick_v[p] * local_damping(f, v, lambda);
           w += packed.kick_w[p] * local_damping(t, w, lambda);
@@ -166,6 +222,8 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, bool acc
           v += packed.kick_v[p] * f;
           w += packed.kick_w[p] * t;
         }
+        store(particles.velocity[p], v);
+        store(particles.angular_velocity[p], w);
       }
     }
   });
