@@ -113,6 +113,7 @@ void Simulation::load(ArchiveReader& a) {
   sdem::load(a, state_);
   fields(a, *this);
   packed_.invalidate_kick();
+  shared_ = SharedSpheres{};  // planned again for the loaded contacts
 }
 
 void Simulation::set_strain_rate(const Vec3& rate) {
@@ -144,16 +145,18 @@ void Simulation::evaluate_forces(bool kick) {
     packed_.stale = true;
   }
   State& s = state_;
-  // One thread: the pair loop adds the forces to the spheres itself (no gather pass). Several:
-  // per-contact slots, then a per-sphere gather. Both add the same terms in the same order
-  // (bitwise identical).
-  const bool direct = parallel_->threads() == 1;
-  // The per-contact k and gamma only while a servo reads them, the moment slots only for the
-  // gather of several threads.
+  // The pair loop adds the forces to the spheres itself, one range of contacts per thread; the
+  // spheres shared by two ranges are summed afterwards (SharedSpheres): the same terms in the
+  // same order for any number of threads (bitwise identical).
+  const int threads = parallel_->threads();
+  const bool ranged = threads > 1 && s.pairs.size() >= 64 * static_cast<std::size_t>(threads);
+  if (ranged && !shared_.current(contacts_.rebuilds(), s.pairs.size(), threads))
+    plan_shared(s, threads, contacts_.rebuilds(), shared_);
+  // The per-contact k and gamma only while a servo reads them.
   const bool servo =
       std::any_of(s.walls.begin(), s.walls.end(), [](const Wall& w) { return w.control == WallControl::stress; }) ||
       std::any_of(s.cell_servo.begin(), s.cell_servo.end(), [](const CellServo& c) { return c.active; });
-  s.pairs.keep_columns(!direct, servo);
+  s.pairs.keep_columns(false, servo);
   Vec3 length = Vec3::Zero(), inv_length = Vec3::Zero(), rate = Vec3::Zero();
   for (int q = 0; q < 3; ++q) {
     if (s.domain.periodic[q]) {
@@ -176,8 +179,11 @@ void Simulation::evaluate_forces(bool kick) {
                               &s.material_pairs,
                               s.dt,
                               &s.pairs,
-                              direct ? packed_.force.data() : nullptr,
-                              direct ? packed_.torque.data() : nullptr};
+                              packed_.force.data(),
+                              packed_.torque.data(),
+                              ranged ? shared_.side.data() : nullptr,
+                              ranged ? shared_.slot_of.data() : nullptr,
+                              ranged ? shared_.records.data() : nullptr};
   const detail::WallKernel wk{p.position.data(),
                               p.velocity.data(),
                               p.angular_velocity.data(),
@@ -191,17 +197,20 @@ void Simulation::evaluate_forces(bool kick) {
                               &s.wall_pairs};
   std::visit(
       [&](const auto& normal, const auto& rolling) {
-        if (direct)
+        if (!ranged) {
           pk.run(normal, rolling, 0, s.pairs.size());
-        else
-          parallel_->for_range(s.pairs.size(), kGrain,
-                               [&](std::size_t b, std::size_t e) { pk.run(normal, rolling, b, e); });
+        } else {
+          parallel_->for_range(static_cast<std::size_t>(threads), 1, [&](std::size_t b, std::size_t e) {
+            for (std::size_t r = b; r < e; ++r) pk.run(normal, rolling, shared_.cut[r], shared_.cut[r + 1]);
+          });
+        }
         if (s.wall_pairs.size() > 0)
           parallel_->for_range(s.wall_pairs.size(), kGrain,
                                [&](std::size_t b, std::size_t e) { wk.run(normal, rolling, b, e); });
       },
       s.model.normal, s.model.rolling);
-  gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, direct, packed_, *parallel_);
+  if (ranged) sum_shared(s, shared_, packed_, *parallel_);
+  gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, packed_, *parallel_);
 }
 
 // Servo control (walls/servo.hpp): the response of the contacts summed here, the laws there.

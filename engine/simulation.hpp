@@ -3,7 +3,7 @@
 ///   step() = kick/drift -> contact upkeep (rebuild when the skin is used up) -> force loops ->
 ///            gather and second kick -> servos
 /// Results do not depend on the number of threads, bit for bit: every parallel loop writes
-/// disjoint slots and per-particle sums run in a fixed order. No contact law is named here: the
+/// disjoint slots, and every sphere's sums run in contact order (SharedSpheres). No contact law is named here: the
 /// laws are chosen by the ContactModel (contact/laws.hpp) and dispatched once per force loop.
 #include "engine/core/parallel.hpp"
 #include "engine/integrate/velocity_verlet.hpp"
@@ -109,6 +109,7 @@ class Simulation {
   SimulationConfig config_;
   ContactUpdate contacts_;
   PackedParticles packed_;
+  SharedSpheres shared_;  ///< the pair ranges of several threads
   std::unique_ptr<Parallel> parallel_;
   bool initialised_ = false;
 };

@@ -80,8 +80,8 @@ struct ContactSet {
   std::vector<double> roughness;                         ///< [m]
   std::array<std::vector<double>, kMaxPairTerms> terms;  ///< units per law
   bool all_rough = false;                                ///< every pair has roughness > 0
-  /// Whether `moment` is kept: the gather of several threads reads it; the one-thread pair loop
-  /// adds the torques itself and leaves the column empty (24 bytes per contact).
+  /// Whether `moment` is kept: the wall contacts' gather reads it; the pair loop adds the sphere
+  /// pairs' torques to the spheres itself and leaves their column empty (24 bytes per contact).
   bool keeps_moment = true;
   /// Whether `stiffness` and `damping` are kept: the servos read them; without an active servo
   /// the loop stores neither (16 bytes per contact and step) and the columns stay empty.
@@ -123,7 +123,7 @@ struct ContactSet {
   void resize(std::size_t n, bool with_rolling, bool with_results = true);
   /// Sets keeps_moment and keeps_response and sizes those columns to match: size() when kept,
   /// empty otherwise (a checkpoint may come from a run that kept other ones).
-  void keep_columns(bool moment_slots, bool response);
+  void keep_columns(bool keep_moment, bool response);
   /// Frees the result columns and the per-pair constants (a rebuild recomputes both).
   void drop_results();
   /// Zero history and results in slot k (regime none).

@@ -9,6 +9,7 @@
 #include "engine/core/types.hpp"
 #include "engine/walls/wall.hpp"
 
+#include <cstdint>
 #include <cstring>
 #include <type_traits>
 
@@ -176,6 +177,13 @@ struct alignas(32) Quad {
   double v[4];
 };
 
+/// What a contact adds to its spheres, kept for the spheres shared by two threads' ranges
+/// (integrate/velocity_verlet.hpp, SharedSpheres): force on the first sphere, la x moment and
+/// lb x moment (the torques' terms), rolling torque, as (x, y, z, 0) records.
+struct alignas(32) ContactRecord {
+  simd::Record force, moment_first, moment_second, rolling;
+};
+
 /// Sphere-sphere contacts [begin, end) of one ContactSet.
 struct PairKernel {
   const double* qx;  // Quad records as doubles, stride 4: (x, y, z, r), (v, m), (w, 0)
@@ -188,14 +196,19 @@ struct PairKernel {
   const PairTable* table;
   double dt;
   ContactSet* c;
-  // Direct accumulation (one thread): forces and torques are added to the spheres' records
-  // (x, y, z, 0) here, in contact order, which is the order of the gather: the same additions,
-  // the same bits.
+  // Direct accumulation: forces and torques are added to the spheres' records (x, y, z, 0) here,
+  // in contact order. With several threads, each runs its own range of contacts; a sphere with
+  // contacts in two ranges (shared_side bit 0: the first sphere, bit 1: the second) gets its
+  // terms from the contact's record instead, summed in contact order afterwards: the same
+  // additions in the same order for any number of threads, the same bits.
   simd::Record* force_out;
   simd::Record* torque_out;
+  const std::uint8_t* shared_side = nullptr;  ///< per contact; null: nothing shared (one range)
+  const Index* slot_of = nullptr;             ///< per contact with a shared sphere: its record
+  ContactRecord* records = nullptr;
 
-  // Contacts k .. k + lanes - 1.
-  template <class T, class Normal, class Rolling>
+  // Contacts k .. k + lanes - 1; Shared: some spheres are shared (several ranges).
+  template <class T, class Normal, class Rolling, bool Shared>
   void lanes(const Normal& law, std::size_t k) const noexcept {
     ContactSet& s = *c;
     const Index* ia = s.first.data() + k;
@@ -260,12 +273,10 @@ struct PairKernel {
       store<T>(s.stiffness.data() + k, res.stiffness);
       store<T>(s.damping.data() + k, res.damping);
     }
-    if (force_out == nullptr) {
-      store3<T>(s.moment, k, moment);
-    } else {
+    {
       // Direct accumulation, vectorised per sphere: the lanes' (x, y, z, 0) records by the
       // transpose of gather4, then one 32-byte add per sphere and quantity. The same additions
-      // in the same order as the scalar adds (and the gather) of each component: the same bits.
+      // in the same order as scalar adds of each component: the same bits.
       simd::Record rf[simd::kLanes], rma[simd::kLanes], rmb[simd::kLanes];
       const V3<T> ma = la * moment, mb = lb * moment;
       scatter4<T>(res.force.x, res.force.y, res.force.z, rf);
@@ -276,13 +287,23 @@ struct PairKernel {
         scatter4<T>(res.rolling_torque.x, res.rolling_torque.y, res.rolling_torque.z, rr);
       for (int i = 0; i < kLanesOf<T>; ++i) {
         const Index a = ia[i], b = ib[i];
-        force_out[a] += rf[i];
-        torque_out[a] -= rma[i];
-        force_out[b] -= rf[i];
-        torque_out[b] -= rmb[i];
-        if constexpr (Rolling::kHasHistory) {
-          torque_out[a] += rr[i];
-          torque_out[b] -= rr[i];
+        const unsigned shared = Shared ? shared_side[k + i] : 0u;
+        if (shared != 0u) {
+          ContactRecord& r = records[slot_of[k + i]];
+          r.force = rf[i];
+          r.moment_first = rma[i];
+          r.moment_second = rmb[i];
+          if constexpr (Rolling::kHasHistory) r.rolling = rr[i];
+        }
+        if (!(shared & 1u)) {
+          force_out[a] += rf[i];
+          torque_out[a] -= rma[i];
+          if constexpr (Rolling::kHasHistory) torque_out[a] += rr[i];
+        }
+        if (!(shared & 2u)) {
+          force_out[b] -= rf[i];
+          torque_out[b] -= rmb[i];
+          if constexpr (Rolling::kHasHistory) torque_out[b] -= rr[i];
         }
       }
     }
@@ -297,8 +318,13 @@ struct PairKernel {
   template <class Normal, class Rolling>
   void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
     std::size_t k = begin;
-    for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling>(law, k);
-    for (; k < end; ++k) lanes<double, Normal, Rolling>(law, k);
+    if (shared_side == nullptr) {
+      for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, false>(law, k);
+      for (; k < end; ++k) lanes<double, Normal, Rolling, false>(law, k);
+    } else {
+      for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, true>(law, k);
+      for (; k < end; ++k) lanes<double, Normal, Rolling, true>(law, k);
+    }
   }
 };
 

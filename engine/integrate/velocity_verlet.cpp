@@ -46,7 +46,7 @@ inline Record round_nearest(Record a) noexcept {
 // Cundall's local damping on records: the same selects as the Vec3 form below, lane by lane.
 inline Record local_damping(const Record& f, const Record& v, double lambda) noexcept {
   const Record magnitude =
-      reinterpret_cast<Record>(reinterpret_cast<simd::RecordMask>(f) & simd::RecordMask{} + 0x7fffffffffffffff);
+      reinterpret_cast<Record>(reinterpret_cast<simd::RecordMask>(f) & (simd::RecordMask{} + 0x7fffffffffffffff));
   const Record t = lambda * magnitude;
   return v > 0.0 ? f - t : (v < 0.0 ? f + t : f);
 }
@@ -163,14 +163,70 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
   return max_u2;
 }
 
-void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, PackedParticles& packed,
-                   Parallel& parallel) {
-  // Gather: each particle sums its contacts in contact-index order (thread-count independent).
+void plan_shared(const State& s, int ranges, std::uint64_t rebuilds, SharedSpheres& shared) {
+  const std::size_t n = s.pairs.size();
+  const std::size_t lanes = static_cast<std::size_t>(simd::kLanes);
+  shared.cut.assign(static_cast<std::size_t>(ranges) + 1, n);
+  for (int r = 0; r < ranges; ++r)
+    shared.cut[r] = std::min(n, n * static_cast<std::size_t>(r) / static_cast<std::size_t>(ranges) / lanes * lanes);
+  auto range_of = [&](std::size_t k) {
+    return std::upper_bound(shared.cut.begin() + 1, shared.cut.end() - 1, k) - shared.cut.begin();
+  };
+  const Incidence& inc = s.incidence;
+  const std::size_t spheres = s.particles.size();
+  std::vector<std::uint8_t> is_shared(spheres, 0);
+  shared.spheres.clear();
+  for (std::size_t p = 0; p < spheres; ++p) {
+    if (inc.start[p] == inc.start[p + 1]) continue;
+    const std::size_t k_first = inc.entries[inc.start[p]] >> 1, k_last = inc.entries[inc.start[p + 1] - 1] >> 1;
+    if (range_of(k_first) != range_of(k_last)) {
+      is_shared[p] = 1;
+      shared.spheres.push_back(static_cast<Index>(p));
+    }
+  }
+  shared.side.resize(n);
+  shared.slot_of.assign(n, 0);
+  Index slots = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    shared.side[k] = static_cast<std::uint8_t>(is_shared[s.pairs.first[k]] | (is_shared[s.pairs.second[k]] << 1));
+    if (shared.side[k] != 0) shared.slot_of[k] = slots++;
+  }
+  shared.records.resize(slots);
+  shared.rebuild = rebuilds;
+  shared.contacts = n;
+  shared.ranges = ranges;
+}
+
+void sum_shared(const State& s, const SharedSpheres& shared, PackedParticles& packed, Parallel& parallel) {
+  const Incidence& inc = s.incidence;
+  const bool rolling = s.model.has_rolling();
+  parallel.for_range(shared.spheres.size(), 256, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const Index p = shared.spheres[i];
+      Record f{}, t{};  // as the accumulators start, then the same terms in the same order
+      for (Index e = inc.start[p]; e < inc.start[p + 1]; ++e) {
+        const Index entry = inc.entries[e];
+        const detail::ContactRecord& r = shared.records[shared.slot_of[entry >> 1]];
+        if (entry & 1u) {
+          f -= r.force;
+          t -= r.moment_second;
+          if (rolling) t -= r.rolling;
+        } else {
+          f += r.force;
+          t -= r.moment_first;
+          if (rolling) t += r.rolling;
+        }
+      }
+      packed.force[p] = f;
+      packed.torque[p] = t;
+    }
+  });
+}
+
+void gather_forces(State& s, const VerletSettings& settings, bool kick, PackedParticles& packed, Parallel& parallel) {
   Particles& particles = s.particles;
-  const ContactSet& pairs = s.pairs;
   const ContactSet& wall_pairs = s.wall_pairs;
   const Incidence& inc = s.incidence;
-  const bool direct = accumulated;
   const Vec3 g = settings.gravity;
   const double lambda = settings.local_damping;
   if (kick && (packed.kick_h != 0.5 * s.dt || packed.kick_v.size() != particles.size()))
@@ -181,29 +237,9 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, bool acc
   const Record g4 = record(g);
   parallel.for_range(particles.size(), kGrain, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
-      Record f{}, t{};
-      if (direct) {
-        f = packed.force[p];
-        t = packed.torque[p];
-        packed.force[p] = Record{};
-        packed.torque[p] = Record{};
-      }
-      for (Index e = direct ? inc.start[p + 1] : inc.start[p]; e < inc.start[p + 1]; ++e) {
-        const Index entry = inc.entries[e];
-        const Index k = entry >> 1;
-        // Torque = -(lever arm) moment (+ rolling torque): the lever arm is the distance from
-        // the centre to the middle of the overlap, r - delta / 2.
-        const double arm = particles.radius[p] - 0.5 * pairs.overlap[k];
-        if (entry & 1u) {
-          f -= column(pairs.force, k);
-          t -= arm * column(pairs.moment, k);
-          if (rolling) t -= column(pairs.rolling_torque, k);
-        } else {
-          f += column(pairs.force, k);
-          t -= arm * column(pairs.moment, k);
-          if (rolling) t += column(pairs.rolling_torque, k);
-        }
-      }
+      Record f = packed.force[p], t = packed.torque[p];
+      packed.force[p] = Record{};
+      packed.torque[p] = Record{};
       for (Index k = inc.wall_start[p]; k < inc.wall_start[p + 1]; ++k) {
         const double arm = particles.radius[p] - 0.5 * wall_pairs.overlap[k];
         f += column(wall_pairs.force, k);

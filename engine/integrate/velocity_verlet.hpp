@@ -7,6 +7,7 @@
 #include "engine/core/parallel.hpp"
 #include "engine/state.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace sdem {
@@ -29,6 +30,33 @@ struct PackedParticles {
   const double* w_data() const noexcept { return w.empty() ? nullptr : w.data()->v; }
 };
 
+/// The direct accumulation with several threads: the sphere pairs cut into one contiguous range
+/// per thread (at multiples of simd::kLanes). A sphere whose contacts all lie in one range is
+/// added to by that range's thread alone, in contact order; a sphere with contacts in two ranges
+/// (near the cut, a few per cent of them) is *shared*: its contacts leave their terms in
+/// ContactRecords, and sum_shared adds them in contact order afterwards. So every sphere gets the
+/// same additions in the same order as on one thread.
+struct SharedSpheres {
+  std::vector<std::size_t> cut;    ///< range r: contacts [cut[r], cut[r + 1])
+  std::vector<std::uint8_t> side;  ///< per contact: bit 0 first sphere shared, bit 1 second
+  std::vector<Index> slot_of;      ///< per contact with a shared sphere: its record
+  std::vector<Index> spheres;      ///< the shared spheres
+  std::vector<detail::ContactRecord> records;
+  // What the plan was made for.
+  std::uint64_t rebuild = ~std::uint64_t{0};
+  std::size_t contacts = 0;
+  int ranges = 0;
+  bool current(std::uint64_t rebuilds, std::size_t pairs, int threads) const noexcept {
+    return rebuild == rebuilds && contacts == pairs && ranges == threads;
+  }
+};
+
+/// Cuts the pairs of `s` into `ranges` ranges and finds the shared spheres (from s.incidence).
+void plan_shared(const State& s, int ranges, std::uint64_t rebuilds, SharedSpheres& shared);
+
+/// Adds the shared spheres' contact terms into packed.force and packed.torque, in contact order.
+void sum_shared(const State& s, const SharedSpheres& shared, PackedParticles& packed, Parallel& parallel);
+
 /// Cundall's local damping [-] and the body acceleration [m/s^2] of the integrator.
 struct VerletSettings {
   double local_damping = 0.0;
@@ -44,12 +72,9 @@ void pack(const Particles& p, double dt, PackedParticles& packed, Parallel& para
 double kick_drift(State& s, const VerletSettings& settings, const std::vector<Vec3>& at_build,
                   const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel);
 
-/// Net force and torque of every sphere from its contacts (in contact-index order, thread-count
-/// independent) and gravity; with `kick`, the second half kick (factors from `packed`). With `accumulated`, the pair
-/// loop has already added the pair contacts into packed.force and packed.torque (one thread), which are read and
-/// zeroed, and only walls and gravity are added.
-/// Also the net force on each wall.
-void gather_forces(State& s, const VerletSettings& settings, bool kick, bool accumulated, PackedParticles& packed,
-                   Parallel& parallel);
+/// Net force and torque of every sphere: the pair contacts' sums that the pair loop left in
+/// packed.force and packed.torque (read and zeroed here), the wall contacts (in contact order) and
+/// gravity; with `kick`, the second half kick (factors from `packed`). Also the net force on each wall.
+void gather_forces(State& s, const VerletSettings& settings, bool kick, PackedParticles& packed, Parallel& parallel);
 
 }  // namespace sdem

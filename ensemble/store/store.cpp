@@ -280,17 +280,37 @@ std::vector<std::pair<std::string, double>> realisation_scalars(const Realisatio
   return out;
 }
 
+namespace {
+
+// The refusal of a database whose lock file `fd` another process holds (closes fd).
+[[noreturn]] void refuse_in_use(const std::string& db_path, int fd) {
+  char buf[32] = {0};
+  const ssize_t got = ::pread(fd, buf, sizeof buf - 1, 0);
+  ::close(fd);
+  const std::string pid = got > 0 ? std::string(buf, static_cast<std::size_t>(got)) : std::string("?");
+  throw InputError(db_path + ": database in use by pid " + pid.substr(0, pid.find('\n')) +
+                   " (another sdem run or merge); wait for it to finish, or give another --db");
+}
+
+// Refuses at once, before SQLite is asked anything, a database whose lock another sdem holds: its
+// writer may be inside a transaction, and a read would wait for SQLite's busy timeout and then
+// fail with "database is locked". Creates nothing (a missing lock file: nobody holds it).
+void refuse_if_in_use(const std::string& db_path) {
+  const int fd = ::open((db_path + ".lock").c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return;
+  if (::flock(fd, LOCK_SH | LOCK_NB) != 0) refuse_in_use(db_path, fd);
+  ::close(fd);  // free now; DatabaseLock takes it for real next
+}
+
+}  // namespace
+
 DatabaseLock::DatabaseLock(const std::string& db_path) : path_(db_path + ".lock") {
   fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw InputError(path_ + ": cannot create the lock file: " + std::strerror(errno));
   if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-    char buf[32] = {0};
-    const ssize_t got = ::pread(fd_, buf, sizeof buf - 1, 0);
-    ::close(fd_);
+    const int fd = fd_;
     fd_ = -1;
-    const std::string pid = got > 0 ? std::string(buf, static_cast<std::size_t>(got)) : std::string("?");
-    throw InputError(db_path + ": database in use by pid " + pid.substr(0, pid.find('\n')) +
-                     " (another sdem run or merge); wait for it to finish, or give another --db");
+    refuse_in_use(db_path, fd);
   }
   const std::string pid = std::to_string(::getpid()) + "\n";
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, pid.data(), pid.size(), 0) != static_cast<ssize_t>(pid.size())) {
@@ -346,6 +366,10 @@ DatabaseFacts inspect_database(const std::string& path) {
   } catch (const InputError&) {
     throw;
   } catch (const std::exception& e) {
+    // SQLITE_BUSY after the busy timeout: another program holds a write lock (an sdem writer is
+    // refused before this, by its lock file).
+    if (std::string(e.what()).find("database is locked") != std::string::npos)
+      throw InputError(path + ": locked by another program (SQLite: database is locked); try again when it is done");
     throw InputError(path + ": a damaged SQLite database (" + e.what() + "); give another --db");
   }
   f.sdem = f.has_study && f.version >= 1;
@@ -366,7 +390,8 @@ void refuse_unless_sdem(const std::string& path, const DatabaseFacts& f, const c
 
 ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const std::vector<StudyCase>& cases,
                          bool start_new)
-    : lock_((refuse_unless_sdem(path, inspect_database(path), start_new ? "not deleted" : "not changed"), path)) {
+    : lock_((refuse_if_in_use(path),
+             refuse_unless_sdem(path, inspect_database(path), start_new ? "not deleted" : "not changed"), path)) {
   // Everything is checked read-only before anything is written or deleted: once before the lock
   // file is made (a foreign file gets no lock file beside it), then again under the lock.
   const DatabaseFacts facts = inspect_database(path);

@@ -1,10 +1,13 @@
-// Bitwise-identical state after 1,000 steps with 1 and with 2 threads: periodic lateral axes,
-// servo walls top and bottom, friction, damping, rolling resistance, neighbour rebuilds.
+// Bitwise-identical state after 1,000 steps with 1, 2 and 3 threads: periodic lateral axes,
+// servo walls top and bottom, friction, damping, rolling resistance, neighbour rebuilds. And the
+// plan that makes it so (SharedSpheres) against its definition.
+#include "engine/integrate/velocity_verlet.hpp"
 #include "tests/support.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <cstring>
+#include <set>
 
 using namespace sdem;
 
@@ -51,26 +54,72 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 
 TEST_CASE("Results are bitwise identical for 1 and 2 threads", "[parallel][determinism]") {
   auto one = make(1);
-  auto two = make(2);
   one->run(1000);
-  two->run(1000);
   REQUIRE(one->rebuilds() > 2);
   REQUIRE(one->pair_contacts().active() > 100);
-  const Particles& a = one->particles();
-  const Particles& b = two->particles();
-  CHECK(same_bits(a.id, b.id));
-  CHECK(same_bits(a.position, b.position));
-  CHECK(same_bits(a.velocity, b.velocity));
-  CHECK(same_bits(a.angular_velocity, b.angular_velocity));
-  CHECK(same_bits(a.force, b.force));
-  CHECK(same_bits(a.torque, b.torque));
-  CHECK(one->walls()[1].position == two->walls()[1].position);
-  CHECK(one->domain().length == two->domain().length);
+  for (const int threads : {2, 3}) {  // 3 threads on 2 cores: three ranges, spheres shared by more than two
+    INFO(threads << " threads");
+    auto two = make(threads);
+    two->run(1000);
+    const Particles& a = one->particles();
+    const Particles& b = two->particles();
+    CHECK(same_bits(a.id, b.id));
+    CHECK(same_bits(a.position, b.position));
+    CHECK(same_bits(a.velocity, b.velocity));
+    CHECK(same_bits(a.angular_velocity, b.angular_velocity));
+    CHECK(same_bits(a.force, b.force));
+    CHECK(same_bits(a.torque, b.torque));
+    CHECK(one->walls()[1].position == two->walls()[1].position);
+    CHECK(one->domain().length == two->domain().length);
+  }
 }
 
-// A saved state resumed with another thread count continues with the same bits: the one-thread
-// loop keeps no per-contact moment slots and the gather of several threads needs them, so a
-// resume must size them (engine/simulation.cpp), and the kick factors are recomputed.
+TEST_CASE("The ranges of several threads: a sphere is shared exactly when its contacts lie in two ranges",
+          "[parallel][determinism]") {
+  auto sim = make(2);
+  sim->run(50);
+  const State& s = sim->state();
+  const ContactSet& c = s.pairs;
+  REQUIRE(c.size() > 500);
+  for (const int ranges : {2, 3, 5}) {
+    INFO(ranges << " ranges");
+    SharedSpheres plan;
+    plan_shared(s, ranges, sim->rebuilds(), plan);
+    REQUIRE(plan.cut.size() == static_cast<std::size_t>(ranges) + 1);
+    CHECK(plan.cut.front() == 0);
+    CHECK(plan.cut.back() == c.size());
+    for (int r = 0; r < ranges; ++r) {
+      CHECK(plan.cut[r] <= plan.cut[r + 1]);
+      if (r > 0) CHECK(plan.cut[r] % simd::kLanes == 0);  // no vector straddles two ranges
+    }
+    // From the pair list alone (not the incidence the plan reads): the ranges each sphere is in.
+    std::vector<std::set<int>> in(s.particles.size());
+    for (int r = 0; r < ranges; ++r) {
+      for (std::size_t k = plan.cut[r]; k < plan.cut[r + 1]; ++k) {
+        in[c.first[k]].insert(r);
+        in[c.second[k]].insert(r);
+      }
+    }
+    std::vector<Index> expected;
+    for (std::size_t p = 0; p < in.size(); ++p) {
+      if (in[p].size() > 1) expected.push_back(static_cast<Index>(p));
+    }
+    CHECK(plan.spheres == expected);
+    CHECK(!expected.empty());
+    CHECK(expected.size() < s.particles.size() / 2);
+    std::set<Index> slots;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      const unsigned side = (in[c.first[k]].size() > 1 ? 1u : 0u) | (in[c.second[k]].size() > 1 ? 2u : 0u);
+      CHECK(plan.side[k] == side);
+      if (side != 0) slots.insert(plan.slot_of[k]);
+    }
+    CHECK(slots.size() == plan.records.size());  // one record per contact with a shared sphere
+  }
+}
+
+// A saved state resumed with another thread count continues with the same bits: the ranges of
+// several threads are planned again for the loaded contacts (engine/simulation.cpp), and the
+// kick factors are recomputed.
 TEST_CASE("A state saved on 1 thread resumes on 2 and back with the same bits", "[parallel][determinism]") {
   auto reference = make(1);
   reference->run(600);
