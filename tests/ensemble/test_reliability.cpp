@@ -168,6 +168,20 @@ TEST_CASE("One writer per database: a second run, merge or --new exits 2 and cha
              Catch::Contains("0 done, 0 failed, 6 already there"));
 }
 
+TEST_CASE("A database another program holds locked is named as such, not as damaged", "[reliability][lock][slow]") {
+  const std::string db = scratch("held.db");
+  REQUIRE(test::run_sdem("run " + kTinyRel + " --db " + db + " --quiet").code == 0);
+  {
+    // Another program (here this test, through SQLite) holds the write lock of the finished,
+    // rollback-journal database: readers get SQLITE_BUSY after sdem's 10 s busy timeout.
+    sql::Database other(db);
+    other.exec("BEGIN EXCLUSIVE");
+    test::expect_bad_input("summary --db " + db, db + ": locked by another program (SQLite: database is locked)");
+    other.exec("ROLLBACK");
+  }
+  CHECK(test::run_sdem("summary --db " + db).code == 0);  // and readable once it is let go
+}
+
 TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly][slow]") {
   const std::string dir = scratch("media");
   fs::create_directories(dir);
