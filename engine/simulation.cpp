@@ -149,6 +149,7 @@ void Simulation::evaluate_forces(bool kick) {
   // spheres shared by two ranges are summed afterwards (SharedSpheres): the same terms in the
   // same order for any number of threads (bitwise identical).
   const int threads = parallel_->threads();
+  // (A few dozen pairs per thread are not worth the split: one range, no shared spheres.)
   const bool ranged = threads > 1 && s.pairs.size() >= 64 * static_cast<std::size_t>(threads);
   if (ranged && !shared_.current(contacts_.rebuilds(), s.pairs.size(), threads))
     plan_shared(s, threads, contacts_.rebuilds(), shared_);
@@ -156,7 +157,7 @@ void Simulation::evaluate_forces(bool kick) {
   const bool servo =
       std::any_of(s.walls.begin(), s.walls.end(), [](const Wall& w) { return w.control == WallControl::stress; }) ||
       std::any_of(s.cell_servo.begin(), s.cell_servo.end(), [](const CellServo& c) { return c.active; });
-  s.pairs.keep_columns(false, servo);
+  s.pairs.keep_columns(servo);
   Vec3 length = Vec3::Zero(), inv_length = Vec3::Zero(), rate = Vec3::Zero();
   for (int q = 0; q < 3; ++q) {
     if (s.domain.periodic[q]) {
@@ -165,7 +166,7 @@ void Simulation::evaluate_forces(bool kick) {
       rate[q] = s.domain.strain_rate[q];
     }
   }
-  // pack() also zeroes the one-thread accumulators (the gather zeroes them after reading).
+  // pack() also zeroes the accumulators (the gather zeroes them after reading).
   if (!kick || packed_.stale || packed_.force.size() != s.particles.size())
     pack(s.particles, s.dt, packed_, *parallel_);
   const Particles& p = s.particles;

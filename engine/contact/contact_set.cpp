@@ -43,8 +43,8 @@ void ContactSet::resize(std::size_t n, bool with_rolling, bool with_results) {
   });
 }
 
-void ContactSet::keep_columns(bool keep_moment, bool response) {
-  keeps_moment = keep_moment;
+void ContactSet::keep_columns(bool response) {
+  keeps_moment = false;
   keeps_response = response;
   auto fit = [n = size()](auto& column, bool kept) {
     if (!kept)
@@ -52,7 +52,7 @@ void ContactSet::keep_columns(bool keep_moment, bool response) {
     else if (column.size() != n)
       column.resize(n);
   };
-  fit(moment, keep_moment);
+  fit(moment, false);
   fit(stiffness, response);
   fit(damping, response);
 }

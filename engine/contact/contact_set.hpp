@@ -121,9 +121,10 @@ struct ContactSet {
   /// columns only if `with_results`; `moment` only if keeps_moment, `stiffness` and `damping`
   /// only if keeps_response), leaving the per-pair constants alone.
   void resize(std::size_t n, bool with_rolling, bool with_results = true);
-  /// Sets keeps_moment and keeps_response and sizes those columns to match: size() when kept,
-  /// empty otherwise (a checkpoint may come from a run that kept other ones).
-  void keep_columns(bool keep_moment, bool response);
+  /// For the sphere pairs: no `moment` column (the pair loop adds their torques to the spheres),
+  /// and `stiffness` and `damping` sized when `response`, else empty (a checkpoint may come from a
+  /// run that kept other ones).
+  void keep_columns(bool response);
   /// Frees the result columns and the per-pair constants (a rebuild recomputes both).
   void drop_results();
   /// Zero history and results in slot k (regime none).

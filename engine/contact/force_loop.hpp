@@ -273,38 +273,36 @@ struct PairKernel {
       store<T>(s.stiffness.data() + k, res.stiffness);
       store<T>(s.damping.data() + k, res.damping);
     }
-    {
-      // Direct accumulation, vectorised per sphere: the lanes' (x, y, z, 0) records by the
-      // transpose of gather4, then one 32-byte add per sphere and quantity. The same additions
-      // in the same order as scalar adds of each component: the same bits.
-      simd::Record rf[simd::kLanes], rma[simd::kLanes], rmb[simd::kLanes];
-      const V3<T> ma = la * moment, mb = lb * moment;
-      scatter4<T>(res.force.x, res.force.y, res.force.z, rf);
-      scatter4<T>(ma.x, ma.y, ma.z, rma);
-      scatter4<T>(mb.x, mb.y, mb.z, rmb);
-      simd::Record rr[Rolling::kHasHistory ? simd::kLanes : 1];
-      if constexpr (Rolling::kHasHistory)
-        scatter4<T>(res.rolling_torque.x, res.rolling_torque.y, res.rolling_torque.z, rr);
-      for (int i = 0; i < kLanesOf<T>; ++i) {
-        const Index a = ia[i], b = ib[i];
-        const unsigned shared = Shared ? shared_side[k + i] : 0u;
-        if (shared != 0u) {
-          ContactRecord& r = records[slot_of[k + i]];
-          r.force = rf[i];
-          r.moment_first = rma[i];
-          r.moment_second = rmb[i];
-          if constexpr (Rolling::kHasHistory) r.rolling = rr[i];
-        }
-        if (!(shared & 1u)) {
-          force_out[a] += rf[i];
-          torque_out[a] -= rma[i];
-          if constexpr (Rolling::kHasHistory) torque_out[a] += rr[i];
-        }
-        if (!(shared & 2u)) {
-          force_out[b] -= rf[i];
-          torque_out[b] -= rmb[i];
-          if constexpr (Rolling::kHasHistory) torque_out[b] -= rr[i];
-        }
+    // Direct accumulation, vectorised per sphere: the lanes' (x, y, z, 0) records by the
+    // transpose of gather4, then one 32-byte add per sphere and quantity. The same additions
+    // in the same order as scalar adds of each component: the same bits.
+    simd::Record rf[simd::kLanes], rma[simd::kLanes], rmb[simd::kLanes];
+    const V3<T> torque_a = la * moment, torque_b = lb * moment;  // the torques are minus these
+    scatter4<T>(res.force.x, res.force.y, res.force.z, rf);
+    scatter4<T>(torque_a.x, torque_a.y, torque_a.z, rma);
+    scatter4<T>(torque_b.x, torque_b.y, torque_b.z, rmb);
+    simd::Record rr[Rolling::kHasHistory ? simd::kLanes : 1];
+    if constexpr (Rolling::kHasHistory)
+      scatter4<T>(res.rolling_torque.x, res.rolling_torque.y, res.rolling_torque.z, rr);
+    for (int i = 0; i < kLanesOf<T>; ++i) {
+      const Index a = ia[i], b = ib[i];
+      const unsigned shared = Shared ? shared_side[k + i] : 0u;
+      if (shared != 0u) {
+        ContactRecord& r = records[slot_of[k + i]];
+        r.force = rf[i];
+        r.moment_first = rma[i];
+        r.moment_second = rmb[i];
+        if constexpr (Rolling::kHasHistory) r.rolling = rr[i];
+      }
+      if (!(shared & 1u)) {
+        force_out[a] += rf[i];
+        torque_out[a] -= rma[i];
+        if constexpr (Rolling::kHasHistory) torque_out[a] += rr[i];
+      }
+      if (!(shared & 2u)) {
+        force_out[b] -= rf[i];
+        torque_out[b] -= rmb[i];
+        if constexpr (Rolling::kHasHistory) torque_out[b] -= rr[i];
       }
     }
     for (int i = 0; i < kLanesOf<T>; ++i) {

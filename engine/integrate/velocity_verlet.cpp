@@ -23,44 +23,26 @@ inline void store(Vec3& a, const Record& r) noexcept {
   a[2] = r[2];
 }
 
-// floor and nearbyint (the current rounding mode), lane by lane: exact operations, the same results.
-inline Record round_down(Record a) noexcept {
+// floor or nearbyint (the current rounding mode), lane by lane: exact operations, the same
+// results as std::floor and std::nearbyint.
+enum class Rounding { down, nearest };
+template <Rounding kMode>
+inline Record round_lanes(Record a) noexcept {
 #if defined(__AVX__)
-  return reinterpret_cast<Record>(
-      _mm256_round_pd(reinterpret_cast<__m256d>(a), _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+  constexpr int mode = (kMode == Rounding::down ? _MM_FROUND_TO_NEG_INF : _MM_FROUND_CUR_DIRECTION) | _MM_FROUND_NO_EXC;
+  return reinterpret_cast<Record>(_mm256_round_pd(reinterpret_cast<__m256d>(a), mode));
 #else
-  for (int i = 0; i < 4; ++i) a[i] = std::floor(a[i]);
-  return a;
-#endif
-}
-inline Record round_nearest(Record a) noexcept {
-#if defined(__AVX__)
-  return reinterpret_cast<Record>(
-      _mm256_round_pd(reinterpret_cast<__m256d>(a), _MM_FROUND_CUR_DIRECTION | _MM_FROUND_NO_EXC));
-#else
-  for (int i = 0; i < 4; ++i) a[i] = std::nearbyint(a[i]);
+  for (int i = 0; i < 4; ++i) a[i] = kMode == Rounding::down ? std::floor(a[i]) : std::nearbyint(a[i]);
   return a;
 #endif
 }
 
-// Cundall's local damping on records: the same selects as the Vec3 form below, lane by lane.
+// Cundall's local damping: each component of F reduced by lambda |F_q| against the velocity.
 inline Record local_damping(const Record& f, const Record& v, double lambda) noexcept {
   const Record magnitude =
       reinterpret_cast<Record>(reinterpret_cast<simd::RecordMask>(f) & (simd::RecordMask{} + 0x7fffffffffffffff));
   const Record t = lambda * magnitude;
   return v > 0.0 ? f - t : (v < 0.0 ? f + t : f);
-}
-
-// Cundall's local damping: each component of F reduced by lambda |F_q| against the velocity.
-inline Vec3 local_damping(const Vec3& f, const Vec3& v, double lambda) {
-  Vec3 out = f;
-  for (int q = 0; q < 3; ++q) {
-    if (v[q] > 0.0)
-      out[q] -= lambda * std::abs(f[q]);
-    else if (v[q] < 0.0)
-      out[q] += lambda * std::abs(f[q]);
-  }
-  return out;
 }
 
 void compute_kick_factors(const Particles& particles, double h, PackedParticles& packed, Parallel& parallel) {
@@ -143,8 +125,8 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
       x += dt * v + affine4 * (x - lo4);
       R u = x - lo4 - scale4 * (record(built[p]) - lo4);
       // wrap into [lo, lo + L) and take the minimum image of the displacement
-      x -= length4 * round_down((x - lo4) * inv4);
-      u -= length4 * round_nearest(u * inv4);
+      x -= length4 * round_lanes<Rounding::down>((x - lo4) * inv4);
+      u -= length4 * round_lanes<Rounding::nearest>(u * inv4);
       acc = std::max(acc, u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
       store(vel[p], v);
       store(spin[p], w);

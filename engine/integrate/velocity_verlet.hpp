@@ -15,8 +15,8 @@ namespace sdem {
 /// The pair loop's copy of the particle data (detail::Quad records), kept current by the drift.
 struct PackedParticles {
   std::vector<detail::Quad> x, v, w;
-  /// The one-thread pair loop's force [N] and torque [N m] accumulators, (x, y, z, 0) per sphere:
-  /// zero before each force loop (pack zeroes them, the gather reads and zeroes them).
+  /// The pair loop's force [N] and torque [N m] accumulators, (x, y, z, 0) per sphere: zero before
+  /// each force loop (pack zeroes them, the gather reads and zeroes them).
   std::vector<simd::Record> force, torque;
   bool stale = true;  ///< must be refreshed before the next force loop
   // The kicks' factors h/m [s/kg] and h/I [s/(kg m^2)] for h = dt/2 = kick_h [s]: four divisions
