@@ -151,8 +151,7 @@ void Simulation::evaluate_forces(bool kick) {
   const int threads = parallel_->threads();
   // (A few dozen pairs per thread are not worth the split: one range, no shared spheres.)
   const bool ranged = threads > 1 && s.pairs.size() >= 64 * static_cast<std::size_t>(threads);
-  if (ranged && !shared_.current(contacts_.rebuilds(), s.pairs.size(), threads))
-    plan_shared(s, threads, contacts_.rebuilds(), shared_);
+  if (ranged) plan_ranges();
   // The per-contact k and gamma only while a servo reads them.
   const bool servo =
       std::any_of(s.walls.begin(), s.walls.end(), [](const Wall& w) { return w.control == WallControl::stress; }) ||
@@ -201,17 +200,41 @@ void Simulation::evaluate_forces(bool kick) {
         if (!ranged) {
           pk.run(normal, rolling, 0, s.pairs.size());
         } else {
-          parallel_->for_range(static_cast<std::size_t>(threads), 1, [&](std::size_t b, std::size_t e) {
-            for (std::size_t r = b; r < e; ++r) pk.run(normal, rolling, shared_.cut[r], shared_.cut[r + 1]);
-          });
+          // Range t on thread t, timed: the ranges follow the threads' speeds (plan_ranges).
+          parallel_->for_cuts(shared_.cut.data(),
+                              [&](int, std::size_t b, std::size_t e) { pk.run(normal, rolling, b, e); });
         }
         if (s.wall_pairs.size() > 0)
           parallel_->for_range(s.wall_pairs.size(), kGrain,
                                [&](std::size_t b, std::size_t e) { wk.run(normal, rolling, b, e); });
       },
       s.model.normal, s.model.rolling);
-  if (ranged) sum_shared(s, shared_, packed_, *parallel_);
-  gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, packed_, *parallel_);
+  gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, ranged ? &shared_ : nullptr, packed_,
+                *parallel_);
+  // Each thread's busy time in this step's kick, pairs and gather (the kick and the gather take
+  // the spheres the thread's pairs start with) sets the next ranges.
+  if (ranged) parallel_->balance(Parallel::Loop::pairs, shared_.cut.data());
+}
+
+void Simulation::plan_ranges() {
+  const std::size_t n = state_.pairs.size(), lanes = static_cast<std::size_t>(simd::kLanes);
+  const std::size_t threads = static_cast<std::size_t>(parallel_->threads());
+  const bool current = shared_.current(contacts_.rebuilds(), n, threads);
+  // The cuts follow the pair loop's shares (Parallel::for_cuts). A new plan costs about a step:
+  // an existing one is kept for at least 32 steps, and then until a cut is more than 1/64 of a
+  // range from where the shares put it. (Where the cuts are changes the time, not the results.)
+  if (current && state_.steps < planned_at_ + 32) return;
+  std::vector<std::size_t> cut(threads + 1);
+  bool moved = !current;
+  for (std::size_t t = 0; t <= threads; ++t) {
+    cut[t] = parallel_->part_begin(Parallel::Loop::pairs, n, lanes, static_cast<int>(t));
+    if (current)
+      moved |= (cut[t] > shared_.cut[t] ? cut[t] - shared_.cut[t] : shared_.cut[t] - cut[t]) * 64 * threads > n;
+  }
+  if (!moved) return;
+  plan_shared(state_, std::move(cut), contacts_.rebuilds(), shared_);
+  planned_at_ = state_.steps;
+  parallel_->forget_busy();  // this step's kick ran on the old parts
 }
 
 // Servo control (walls/servo.hpp): the response of the contacts summed here, the laws there.
@@ -243,8 +266,8 @@ void Simulation::update_servos() {
 void Simulation::step() {
   if (!initialised_) initialise();
   contacts_.note_displacement(kick_drift(state_, VerletSettings{config_.local_damping, config_.gravity},
-                                         contacts_.position_at_build(), contacts_.length_at_build(), packed_,
-                                         *parallel_));
+                                         contacts_.position_at_build(), contacts_.length_at_build(),
+                                         shared_.cut.empty() ? nullptr : &shared_, packed_, *parallel_));
   evaluate_forces(true);
   update_servos();
   state_.time += state_.dt;

@@ -104,12 +104,14 @@ class Simulation {
   void initialise();
   void evaluate_forces(bool kick);
   void update_servos();
+  void plan_ranges();  // the pair ranges of several threads at the threads' shares
 
   State state_;
   SimulationConfig config_;
   ContactUpdate contacts_;
   PackedParticles packed_;
-  SharedSpheres shared_;  ///< the pair ranges of several threads
+  SharedSpheres shared_;          ///< the pair ranges of several threads
+  std::uint64_t planned_at_ = 0;  ///< the step at which shared_ was planned
   std::unique_ptr<Parallel> parallel_;
   bool initialised_ = false;
 };

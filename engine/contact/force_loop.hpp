@@ -198,13 +198,14 @@ struct PairKernel {
   ContactSet* c;
   // Direct accumulation: forces and torques are added to the spheres' records (x, y, z, 0) here,
   // in contact order. With several threads, each runs its own range of contacts; a sphere with
-  // contacts in two ranges (shared_side bit 0: the first sphere, bit 1: the second) gets its
-  // terms from the contact's record instead, summed in contact order afterwards: the same
-  // additions in the same order for any number of threads, the same bits.
+  // contacts in two ranges gets the terms of its contacts in the later range (shared_side bit 0:
+  // the first sphere's, bit 1: the second's) from the contacts' records instead, added in
+  // contact order afterwards: the same additions in the same order for any number of threads,
+  // the same bits (integrate/velocity_verlet.hpp, SharedSpheres).
   simd::Record* force_out;
   simd::Record* torque_out;
   const std::uint8_t* shared_side = nullptr;  ///< per contact; null: nothing shared (one range)
-  const Index* slot_of = nullptr;             ///< per contact with a shared sphere: its record
+  const Index* slot_of = nullptr;             ///< per contact with a side bit: its record
   ContactRecord* records = nullptr;
 
   // Contacts k .. k + lanes - 1; Shared: some spheres are shared (several ranges).

@@ -9,7 +9,9 @@ namespace sdem {
 
 namespace {
 
-constexpr std::size_t kGrain = 512;
+// The per-sphere passes' parts start at multiples of 64 spheres (no cache line of the arrays
+// written by two threads).
+constexpr std::size_t kAlign = 64;
 
 using simd::Record;
 
@@ -43,6 +45,20 @@ inline Record local_damping(const Record& f, const Record& v, double lambda) noe
       reinterpret_cast<Record>(reinterpret_cast<simd::RecordMask>(f) & (simd::RecordMask{} + 0x7fffffffffffffff));
   const Record t = lambda * magnitude;
   return v > 0.0 ? f - t : (v < 0.0 ? f + t : f);
+}
+
+// The maximum of body(begin, end) over the parts of the n spheres: the ranges' parts if they
+// are planned for these spheres, else the loop's own shares.
+template <class F>
+double for_spheres(Parallel& parallel, Parallel::Loop loop, std::size_t n, const SharedSpheres* ranges, F&& body) {
+  std::vector<double>& result = parallel.part_results();
+  auto part = [&](int t, std::size_t begin, std::size_t end) { result[t] = body(begin, end); };
+  if (ranges != nullptr && ranges->sphere_cut.size() == static_cast<std::size_t>(parallel.threads()) + 1 &&
+      ranges->sphere_cut.back() == n)
+    parallel.for_cuts(ranges->sphere_cut.data(), part);
+  else
+    parallel.for_parts(loop, n, kAlign, part);
+  return *std::max_element(result.begin(), result.end());
 }
 
 void compute_kick_factors(const Particles& particles, double h, PackedParticles& packed, Parallel& parallel) {
@@ -80,7 +96,8 @@ void pack(const Particles& particles, double dt, PackedParticles& packed, Parall
 }
 
 double kick_drift(State& s, const VerletSettings& settings, const std::vector<Vec3>& at_build,
-                  const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel) {
+                  const Vec3& length_at_build, const SharedSpheres* ranges, PackedParticles& packed,
+                  Parallel& parallel) {
   Particles& particles = s.particles;
   Domain& domain = s.domain;
   const double dt = s.dt, h = 0.5 * s.dt;
@@ -104,108 +121,107 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
   using R = simd::Record;
   const R lo4 = record(lo), affine4 = record(affine), scale4 = record(scale), length4 = record(length),
           inv4 = record(inv);
-  const double max_u2 = parallel.max_over(particles.size(), 2048, [&](std::size_t begin, std::size_t end, double acc) {
-    Vec3* const vel = particles.velocity.data();
-    Vec3* const spin = particles.angular_velocity.data();
-    Vec3* const pos = particles.position.data();
-    const Vec3* const force = particles.force.data();
-    const Vec3* const torque = particles.torque.data();
-    const Vec3* const built = at_build.data();
-    for (std::size_t p = begin; p != end; ++p) {
-      R v = record(vel[p]), w = record(spin[p]);
-      const R f = record(force[p]), t = record(torque[p]);
-      if (lambda > 0.0) {
-        v += packed.kick_v[p] * local_damping(f, v, lambda);
-        w += packed.kick_w[p] * local_damping(t, w, lambda);
-      } else {
-        v += packed.kick_v[p] * f;
-        w += packed.kick_w[p] * t;
-      }
-      R x = record(pos[p]);
-      x += dt * v + affine4 * (x - lo4);
-      R u = x - lo4 - scale4 * (record(built[p]) - lo4);
-      // wrap into [lo, lo + L) and take the minimum image of the displacement
-      x -= length4 * round_lanes<Rounding::down>((x - lo4) * inv4);
-      u -= length4 * round_lanes<Rounding::nearest>(u * inv4);
-      acc = std::max(acc, u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-      store(vel[p], v);
-      store(spin[p], w);
-      store(pos[p], x);
-      R qx = x, qv = v;
-      qx[3] = particles.radius[p];
-      qv[3] = particles.mass[p];
-      std::memcpy(packed.x[p].v, &qx, sizeof qx);
-      std::memcpy(packed.v[p].v, &qv, sizeof qv);
-      std::memcpy(packed.w[p].v, &w, sizeof w);
-    }
-    return acc;
-  });
+  const double max_u2 =
+      for_spheres(parallel, Parallel::Loop::kick, particles.size(), ranges, [&](std::size_t begin, std::size_t end) {
+        double acc = 0.0;
+        Vec3* const vel = particles.velocity.data();
+        Vec3* const spin = particles.angular_velocity.data();
+        Vec3* const pos = particles.position.data();
+        const Vec3* const force = particles.force.data();
+        const Vec3* const torque = particles.torque.data();
+        const Vec3* const built = at_build.data();
+        for (std::size_t p = begin; p != end; ++p) {
+          R v = record(vel[p]), w = record(spin[p]);
+          const R f = record(force[p]), t = record(torque[p]);
+          if (lambda > 0.0) {
+            v += packed.kick_v[p] * local_damping(f, v, lambda);
+            w += packed.kick_w[p] * local_damping(t, w, lambda);
+          } else {
+            v += packed.kick_v[p] * f;
+            w += packed.kick_w[p] * t;
+          }
+          R x = record(pos[p]);
+          x += dt * v + affine4 * (x - lo4);
+          R u = x - lo4 - scale4 * (record(built[p]) - lo4);
+          // wrap into [lo, lo + L) and take the minimum image of the displacement
+          x -= length4 * round_lanes<Rounding::down>((x - lo4) * inv4);
+          u -= length4 * round_lanes<Rounding::nearest>(u * inv4);
+          acc = std::max(acc, u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+          store(vel[p], v);
+          store(spin[p], w);
+          store(pos[p], x);
+          R qx = x, qv = v;
+          qx[3] = particles.radius[p];
+          qv[3] = particles.mass[p];
+          std::memcpy(packed.x[p].v, &qx, sizeof qx);
+          std::memcpy(packed.v[p].v, &qv, sizeof qv);
+          std::memcpy(packed.w[p].v, &w, sizeof w);
+        }
+        return acc;
+      });
   packed.stale = false;
   for (Wall& w : s.walls) w.position += w.velocity * dt;
   return max_u2;
 }
 
-void plan_shared(const State& s, int ranges, std::uint64_t rebuilds, SharedSpheres& shared) {
+void plan_shared(const State& s, std::vector<std::size_t> cut, std::uint64_t rebuilds, SharedSpheres& shared) {
   const std::size_t n = s.pairs.size();
-  const std::size_t lanes = static_cast<std::size_t>(simd::kLanes);
-  shared.cut.assign(static_cast<std::size_t>(ranges) + 1, n);
-  for (int r = 0; r < ranges; ++r)
-    shared.cut[r] = std::min(n, n * static_cast<std::size_t>(r) / static_cast<std::size_t>(ranges) / lanes * lanes);
-  auto range_of = [&](std::size_t k) {
-    return std::upper_bound(shared.cut.begin() + 1, shared.cut.end() - 1, k) - shared.cut.begin();
+  if (cut.size() < 2 || cut.front() != 0 || cut.back() != n || !std::is_sorted(cut.begin(), cut.end()))
+    throw std::logic_error("plan_shared: the cuts must rise from 0 to the number of pairs");
+  shared.cut = std::move(cut);
+  auto range_of = [&](std::size_t k) {  // r with cut[r] <= k < cut[r + 1]
+    return std::upper_bound(shared.cut.begin() + 1, shared.cut.end() - 1, k) - shared.cut.begin() - 1;
   };
   const Incidence& inc = s.incidence;
   const std::size_t spheres = s.particles.size();
-  std::vector<std::uint8_t> is_shared(spheres, 0);
+  shared.is_shared.assign(spheres, 0);
   shared.spheres.clear();
+  // A sphere's contacts in its first range are added directly by that range's thread: in
+  // contact order they come first, so they make the same partial sum as on one thread. Only its
+  // contacts in later ranges leave records, added to that sum in contact order by the gather.
+  std::vector<std::uint8_t> first_range(spheres, 0);
   for (std::size_t p = 0; p < spheres; ++p) {
     if (inc.start[p] == inc.start[p + 1]) continue;
     const std::size_t k_first = inc.entries[inc.start[p]] >> 1, k_last = inc.entries[inc.start[p + 1] - 1] >> 1;
+    first_range[p] = static_cast<std::uint8_t>(std::min<std::ptrdiff_t>(range_of(k_first), 255));
     if (range_of(k_first) != range_of(k_last)) {
-      is_shared[p] = 1;
+      shared.is_shared[p] = 1;
       shared.spheres.push_back(static_cast<Index>(p));
     }
   }
   shared.side.resize(n);
   shared.slot_of.assign(n, 0);
   Index slots = 0;
+  std::size_t r = 0;  // the range of contact k
   for (std::size_t k = 0; k < n; ++k) {
-    shared.side[k] = static_cast<std::uint8_t>(is_shared[s.pairs.first[k]] | (is_shared[s.pairs.second[k]] << 1));
+    while (k >= shared.cut[r + 1]) ++r;
+    const Index a = s.pairs.first[k], b = s.pairs.second[k];
+    const bool later_a = shared.is_shared[a] && r != first_range[a],
+               later_b = shared.is_shared[b] && r != first_range[b];
+    shared.side[k] = static_cast<std::uint8_t>((later_a ? 1u : 0u) | (later_b ? 2u : 0u));
     if (shared.side[k] != 0) shared.slot_of[k] = slots++;
   }
   shared.records.resize(slots);
+  shared.sphere_cut.assign(shared.cut.size(), spheres);
+  shared.sphere_cut.front() = 0;
+  for (std::size_t r = 1; r + 1 < shared.cut.size(); ++r) {
+    const std::size_t p = shared.cut[r] < n ? s.pairs.first[shared.cut[r]] / kAlign * kAlign : spheres;
+    shared.sphere_cut[r] = std::max(shared.sphere_cut[r - 1], std::min<std::size_t>(p, spheres));
+  }
   shared.rebuild = rebuilds;
   shared.contacts = n;
-  shared.ranges = ranges;
 }
 
-void sum_shared(const State& s, const SharedSpheres& shared, PackedParticles& packed, Parallel& parallel) {
-  const Incidence& inc = s.incidence;
-  const bool rolling = s.model.has_rolling();
-  parallel.for_range(shared.spheres.size(), 256, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const Index p = shared.spheres[i];
-      Record f{}, t{};  // as the accumulators start, then the same terms in the same order
-      for (Index e = inc.start[p]; e < inc.start[p + 1]; ++e) {
-        const Index entry = inc.entries[e];
-        const detail::ContactRecord& r = shared.records[shared.slot_of[entry >> 1]];
-        if (entry & 1u) {
-          f -= r.force;
-          t -= r.moment_second;
-          if (rolling) t -= r.rolling;
-        } else {
-          f += r.force;
-          t -= r.moment_first;
-          if (rolling) t += r.rolling;
-        }
-      }
-      packed.force[p] = f;
-      packed.torque[p] = t;
-    }
-  });
+void plan_shared(const State& s, int ranges, std::uint64_t rebuilds, SharedSpheres& shared) {
+  const std::size_t n = s.pairs.size(), lanes = static_cast<std::size_t>(simd::kLanes);
+  std::vector<std::size_t> cut(static_cast<std::size_t>(ranges) + 1, n);
+  for (int r = 0; r < ranges; ++r)
+    cut[r] = std::min(n, n * static_cast<std::size_t>(r) / static_cast<std::size_t>(ranges) / lanes * lanes);
+  plan_shared(s, std::move(cut), rebuilds, shared);
 }
 
-void gather_forces(State& s, const VerletSettings& settings, bool kick, PackedParticles& packed, Parallel& parallel) {
+void gather_forces(State& s, const VerletSettings& settings, bool kick, const SharedSpheres* shared,
+                   PackedParticles& packed, Parallel& parallel) {
   Particles& particles = s.particles;
   const ContactSet& wall_pairs = s.wall_pairs;
   const Incidence& inc = s.incidence;
@@ -217,9 +233,28 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, PackedPa
   // Records (x, y, z, 0), as in kick_drift: the same operations per component, one vector each.
   auto column = [](const Vec3Column& c, std::size_t k) { return Record{c.x[k], c.y[k], c.z[k], 0.0}; };
   const Record g4 = record(g);
-  parallel.for_range(particles.size(), kGrain, [&](std::size_t begin, std::size_t end) {
+  const std::uint8_t* is_shared = shared != nullptr ? shared->is_shared.data() : nullptr;
+  for_spheres(parallel, Parallel::Loop::gather, particles.size(), shared, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
       Record f = packed.force[p], t = packed.torque[p];
+      if (is_shared != nullptr && is_shared[p] != 0) {
+        // A shared sphere: the partial sum of its first range's contacts, then the later
+        // ranges' terms from their records, in contact order: the same sum as on one thread.
+        for (Index e = inc.start[p]; e < inc.start[p + 1]; ++e) {
+          const Index entry = inc.entries[e];
+          if (((shared->side[entry >> 1] >> (entry & 1u)) & 1u) == 0) continue;  // added directly
+          const detail::ContactRecord& r = shared->records[shared->slot_of[entry >> 1]];
+          if (entry & 1u) {
+            f -= r.force;
+            t -= r.moment_second;
+            if (rolling) t -= r.rolling;
+          } else {
+            f += r.force;
+            t -= r.moment_first;
+            if (rolling) t += r.rolling;
+          }
+        }
+      }
       packed.force[p] = Record{};
       packed.torque[p] = Record{};
       for (Index k = inc.wall_start[p]; k < inc.wall_start[p + 1]; ++k) {
@@ -244,6 +279,7 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, PackedPa
         store(particles.angular_velocity[p], w);
       }
     }
+    return 0.0;
   });
 
   s.wall_force.assign(s.walls.size(), Vec3::Zero());

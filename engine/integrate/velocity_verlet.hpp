@@ -31,31 +31,39 @@ struct PackedParticles {
 };
 
 /// The direct accumulation with several threads: the sphere pairs cut into one contiguous range
-/// per thread (at multiples of simd::kLanes). A sphere whose contacts all lie in one range is
-/// added to by that range's thread alone, in contact order; a sphere with contacts in two ranges
-/// (near the cut, a few per cent of them) is *shared*: its contacts leave their terms in
-/// ContactRecords, and sum_shared adds them in contact order afterwards. So every sphere gets the
-/// same additions in the same order as on one thread.
+/// per thread (at multiples of simd::kLanes; where is up to the caller: the threads' shares). A
+/// sphere whose contacts all lie in one range is added to by that range's thread alone, in
+/// contact order. A sphere with contacts in two ranges (near a cut, about a tenth of them) is
+/// *shared*: its first range's thread adds that range's contacts directly (in contact order they
+/// come first: the same partial sum as on one thread), its contacts in later ranges leave their
+/// terms in ContactRecords, and the gather adds them to the partial sum in contact order. So
+/// every sphere gets the same additions in the same order as on one thread, wherever the cuts are.
 struct SharedSpheres {
   std::vector<std::size_t> cut;    ///< range r: contacts [cut[r], cut[r + 1])
-  std::vector<std::uint8_t> side;  ///< per contact: bit 0 first sphere shared, bit 1 second
-  std::vector<Index> slot_of;      ///< per contact with a shared sphere: its record
+  std::vector<std::uint8_t> side;  ///< per contact: bit 0 the first sphere's terms to the record, bit 1 the second's
+  std::vector<Index> slot_of;      ///< per contact with a side bit: its record
   std::vector<Index> spheres;      ///< the shared spheres
+  std::vector<std::uint8_t> is_shared;  ///< per sphere: 1 if shared
+  /// The spheres of range r, [sphere_cut[r], sphere_cut[r + 1]): from the first sphere of its first
+  /// pair (the pairs are sorted by their first sphere), at multiples of 64. The per-sphere passes
+  /// run these parts on the same threads as the ranges, so that a sphere's data stays in the
+  /// cache of the core that uses it (only the spheres on the ranges' borders move between cores).
+  std::vector<std::size_t> sphere_cut;
   std::vector<detail::ContactRecord> records;
   // What the plan was made for.
   std::uint64_t rebuild = ~std::uint64_t{0};
   std::size_t contacts = 0;
-  int ranges = 0;
-  bool current(std::uint64_t rebuilds, std::size_t pairs, int threads) const noexcept {
-    return rebuild == rebuilds && contacts == pairs && ranges == threads;
+  bool current(std::uint64_t rebuilds, std::size_t pairs, std::size_t ranges) const noexcept {
+    return rebuild == rebuilds && contacts == pairs && cut.size() == ranges + 1;
   }
 };
 
-/// Cuts the pairs of `s` into `ranges` ranges and finds the shared spheres (from s.incidence).
-void plan_shared(const State& s, int ranges, std::uint64_t rebuilds, SharedSpheres& shared);
+/// Cuts the pairs of `s` at `cut` (cut.front() == 0, cut.back() == s.pairs.size(), inner cuts
+/// multiples of simd::kLanes, not decreasing) and finds the shared spheres (from s.incidence).
+void plan_shared(const State& s, std::vector<std::size_t> cut, std::uint64_t rebuilds, SharedSpheres& shared);
 
-/// Adds the shared spheres' contact terms into packed.force and packed.torque, in contact order.
-void sum_shared(const State& s, const SharedSpheres& shared, PackedParticles& packed, Parallel& parallel);
+/// The same with `ranges` equal ranges.
+void plan_shared(const State& s, int ranges, std::uint64_t rebuilds, SharedSpheres& shared);
 
 /// Cundall's local damping [-] and the body acceleration [m/s^2] of the integrator.
 struct VerletSettings {
@@ -69,12 +77,17 @@ void pack(const Particles& p, double dt, PackedParticles& packed, Parallel& para
 /// First half kick and drift of every sphere by s.dt, the cell's affine deformation at its
 /// strain rate, wrapping into the cell, and the walls' motion. Refreshes `packed`. Returns the
 /// largest squared displacement since the positions `at_build` (cell length `length_at_build`) [m^2].
+/// With `ranges` (null: none), the spheres are cut as its ranges' (SharedSpheres::sphere_cut).
 double kick_drift(State& s, const VerletSettings& settings, const std::vector<Vec3>& at_build,
-                  const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel);
+                  const Vec3& length_at_build, const SharedSpheres* ranges, PackedParticles& packed,
+                  Parallel& parallel);
 
 /// Net force and torque of every sphere: the pair contacts' sums that the pair loop left in
-/// packed.force and packed.torque (read and zeroed here), the wall contacts (in contact order) and
-/// gravity; with `kick`, the second half kick (factors from `packed`). Also the net force on each wall.
-void gather_forces(State& s, const VerletSettings& settings, bool kick, PackedParticles& packed, Parallel& parallel);
+/// packed.force and packed.torque (read and zeroed here) or, for the spheres `shared` by two
+/// ranges (null: none), their contacts' records summed in contact order; then the wall contacts
+/// (in contact order) and gravity; with `kick`, the second half kick (factors from `packed`).
+/// Also the net force on each wall.
+void gather_forces(State& s, const VerletSettings& settings, bool kick, const SharedSpheres* shared,
+                   PackedParticles& packed, Parallel& parallel);
 
 }  // namespace sdem

@@ -1,11 +1,14 @@
 // Bitwise-identical state after 1,000 steps with 1, 2 and 3 threads: periodic lateral axes,
 // servo walls top and bottom, friction, damping, rolling resistance, neighbour rebuilds. And the
-// plan that makes it so (SharedSpheres) against its definition.
+// plan that makes it so (SharedSpheres) against its definition, at any cuts, and the threads'
+// shares that place the cuts.
 #include "engine/integrate/velocity_verlet.hpp"
 #include "tests/support.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <chrono>
 #include <cstring>
 #include <set>
 
@@ -81,10 +84,23 @@ TEST_CASE("The ranges of several threads: a sphere is shared exactly when its co
   const State& s = sim->state();
   const ContactSet& c = s.pairs;
   REQUIRE(c.size() > 500);
+  const std::size_t lanes = static_cast<std::size_t>(simd::kLanes);
+  // Equal ranges, and cuts as the threads' shares may put them: skewed, and one range empty.
+  std::vector<std::vector<std::size_t>> cuts;
   for (const int ranges : {2, 3, 5}) {
-    INFO(ranges << " ranges");
+    std::vector<std::size_t> cut(static_cast<std::size_t>(ranges) + 1, c.size());
+    for (int r = 0; r < ranges; ++r) cut[r] = c.size() * r / ranges / lanes * lanes;
+    cuts.push_back(cut);
+  }
+  cuts.push_back({0, c.size() / 10 / lanes * lanes, c.size()});
+  cuts.push_back({0, c.size() * 9 / 10 / lanes * lanes, c.size()});
+  cuts.push_back({0, 0, c.size() / 2 / lanes * lanes, c.size()});
+  for (const std::vector<std::size_t>& cut : cuts) {
+    const int ranges = static_cast<int>(cut.size()) - 1;
+    INFO(ranges << " ranges, the first cut at " << cut[1] << " of " << c.size());
     SharedSpheres plan;
-    plan_shared(s, ranges, sim->rebuilds(), plan);
+    plan_shared(s, cut, sim->rebuilds(), plan);
+    CHECK(plan.cut == cut);
     REQUIRE(plan.cut.size() == static_cast<std::size_t>(ranges) + 1);
     CHECK(plan.cut.front() == 0);
     CHECK(plan.cut.back() == c.size());
@@ -107,14 +123,65 @@ TEST_CASE("The ranges of several threads: a sphere is shared exactly when its co
     CHECK(plan.spheres == expected);
     CHECK(!expected.empty());
     CHECK(expected.size() < s.particles.size() / 2);
+    // A shared sphere's terms go to the record in the ranges after its first one (there they
+    // follow, in contact order, the partial sum its first range adds directly).
     std::set<Index> slots;
-    for (std::size_t k = 0; k < c.size(); ++k) {
-      const unsigned side = (in[c.first[k]].size() > 1 ? 1u : 0u) | (in[c.second[k]].size() > 1 ? 2u : 0u);
-      CHECK(plan.side[k] == side);
-      if (side != 0) slots.insert(plan.slot_of[k]);
+    for (int r = 0; r < ranges; ++r) {
+      for (std::size_t k = plan.cut[r]; k < plan.cut[r + 1]; ++k) {
+        auto later = [&](Index p) { return in[p].size() > 1 && r != *in[p].begin(); };
+        const unsigned side = (later(c.first[k]) ? 1u : 0u) | (later(c.second[k]) ? 2u : 0u);
+        CHECK(plan.side[k] == side);
+        if (side != 0) slots.insert(plan.slot_of[k]);
+      }
     }
-    CHECK(slots.size() == plan.records.size());  // one record per contact with a shared sphere
+    CHECK(slots.size() == plan.records.size());  // one record per contact with a side bit
+    // The spheres' parts: from the first sphere of each range's first pair, at multiples of 64.
+    REQUIRE(plan.sphere_cut.size() == cut.size());
+    CHECK(plan.sphere_cut.front() == 0);
+    CHECK(plan.sphere_cut.back() == s.particles.size());
+    for (int r = 1; r < ranges; ++r) {
+      const std::size_t expected_cut = cut[r] < c.size() ? c.first[cut[r]] / 64 * 64 : s.particles.size();
+      CHECK(plan.sphere_cut[r] == std::max(plan.sphere_cut[r - 1], expected_cut));
+    }
   }
+  SharedSpheres equal;  // the overload for equal ranges
+  plan_shared(s, 3, sim->rebuilds(), equal);
+  CHECK(equal.cut == cuts[1]);
+}
+
+// Results with cuts wherever the threads' speeds put them: the shares follow the measured speed
+// of each part. Here the parts' work is a wait of a known time per item (part 1 twice as slow
+// per item as part 0), so that the machine's speed does not matter: the shares must settle at
+// 2/3 and 1/3.
+TEST_CASE("The threads' shares of a loop follow the parts' speeds", "[parallel]") {
+  Parallel parallel(2);
+  REQUIRE(parallel.threads() == 2);
+  const std::size_t n = 600;
+  auto wait = [](double seconds) {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    while (std::chrono::steady_clock::now() < until) {}
+  };
+  CHECK(parallel.part_begin(Parallel::Loop::kick, n, 1, 1) == n / 2);  // equal at first
+  for (int call = 0; call < 150; ++call) {
+    parallel.for_parts(Parallel::Loop::kick, n, 1, [&](int t, std::size_t begin, std::size_t end) {
+      wait(static_cast<double>(end - begin) * (t == 0 ? 0.1e-6 : 0.2e-6));
+    });
+  }
+  const double share = static_cast<double>(parallel.part_begin(Parallel::Loop::kick, n, 1, 1)) / n;
+  CHECK(share == Approx(2.0 / 3.0).margin(0.06));
+  CHECK(parallel.part_begin(Parallel::Loop::kick, n, 1, 2) == n);
+  // The other loops keep their own shares; cuts at multiples of `align`.
+  CHECK(parallel.part_begin(Parallel::Loop::gather, n, 1, 1) == n / 2);
+  CHECK(parallel.part_begin(Parallel::Loop::kick, n, 64, 1) % 64 == 0);
+  // balance: the busy time of several loops, against the items of one cut.
+  const std::size_t cut[3] = {0, 300, 600};
+  for (int call = 0; call < 150; ++call) {
+    parallel.for_cuts(cut, [&](int t, std::size_t, std::size_t) { wait(t == 0 ? 30e-6 : 10e-6); });
+    parallel.for_cuts(cut, [&](int t, std::size_t, std::size_t) { wait(t == 0 ? 30e-6 : 10e-6); });
+    parallel.balance(Parallel::Loop::pairs, cut);
+  }
+  const double pair_share = static_cast<double>(parallel.part_begin(Parallel::Loop::pairs, n, 1, 1)) / n;
+  CHECK(pair_share == Approx(0.25).margin(0.06));  // speeds 300/60 and 300/20 items per us
 }
 
 // A saved state resumed with another thread count continues with the same bits: the ranges of
