@@ -61,6 +61,19 @@ double for_spheres(Parallel& parallel, Parallel::Loop loop, std::size_t n, const
   return *std::max_element(result.begin(), result.end());
 }
 
+// Half a kick of velocity v and spin w by force f and torque t: the factors h/m and h/I, with
+// local damping lambda.
+inline void half_kick(Record& v, Record& w, const Record& f, const Record& t, double kick_v, double kick_w,
+                      double lambda) noexcept {
+  if (lambda > 0.0) {
+    v += kick_v * local_damping(f, v, lambda);
+    w += kick_w * local_damping(t, w, lambda);
+  } else {
+    v += kick_v * f;
+    w += kick_w * t;
+  }
+}
+
 void compute_kick_factors(const Particles& particles, double h, PackedParticles& packed, Parallel& parallel) {
   const std::size_t n = particles.size();
   packed.kick_v.resize(n);
@@ -133,13 +146,7 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
         for (std::size_t p = begin; p != end; ++p) {
           R v = record(vel[p]), w = record(spin[p]);
           const R f = record(force[p]), t = record(torque[p]);
-          if (lambda > 0.0) {
-            v += packed.kick_v[p] * local_damping(f, v, lambda);
-            w += packed.kick_w[p] * local_damping(t, w, lambda);
-          } else {
-            v += packed.kick_v[p] * f;
-            w += packed.kick_w[p] * t;
-          }
+          half_kick(v, w, f, t, packed.kick_v[p], packed.kick_w[p], lambda);
           R x = record(pos[p]);
           x += dt * v + affine4 * (x - lo4);
           R u = x - lo4 - scale4 * (record(built[p]) - lo4);
@@ -268,13 +275,7 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, const Sh
       store(particles.torque[p], t);
       if (kick) {  // second half of the velocity-Verlet kick, fused with the gather
         Record v = record(particles.velocity[p]), w = record(particles.angular_velocity[p]);
-        if (lambda > 0.0) {
-          v += packed.kick_v[p] * local_damping(f, v, lambda);
-          w += packed.kick_w[p] * local_damping(t, w, lambda);
-        } else {
-          v += packed.kick_v[p] * f;
-          w += packed.kick_w[p] * t;
-        }
+        half_kick(v, w, f, t, packed.kick_v[p], packed.kick_w[p], lambda);
         store(particles.velocity[p], v);
         store(particles.angular_velocity[p], w);
       }
