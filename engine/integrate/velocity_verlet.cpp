@@ -182,24 +182,19 @@ void plan_shared(const State& s, std::vector<std::size_t> cut, std::uint64_t reb
   const Incidence& inc = s.incidence;
   const std::size_t spheres = s.particles.size();
   shared.is_shared.assign(spheres, 0);
-  shared.spheres.clear();
   // A sphere's contacts in its first range are added directly by that range's thread: in
   // contact order they come first, so they make the same partial sum as on one thread. Only its
   // contacts in later ranges leave records, added to that sum in contact order by the gather.
-  std::vector<std::uint8_t> first_range(spheres, 0);
+  std::vector<std::ptrdiff_t> first_range(spheres, 0);
   for (std::size_t p = 0; p < spheres; ++p) {
     if (inc.start[p] == inc.start[p + 1]) continue;
-    const std::size_t k_first = inc.entries[inc.start[p]] >> 1, k_last = inc.entries[inc.start[p + 1] - 1] >> 1;
-    first_range[p] = static_cast<std::uint8_t>(std::min<std::ptrdiff_t>(range_of(k_first), 255));
-    if (range_of(k_first) != range_of(k_last)) {
-      shared.is_shared[p] = 1;
-      shared.spheres.push_back(static_cast<Index>(p));
-    }
+    first_range[p] = range_of(inc.entries[inc.start[p]] >> 1);
+    shared.is_shared[p] = first_range[p] != range_of(inc.entries[inc.start[p + 1] - 1] >> 1);
   }
   shared.side.resize(n);
   shared.slot_of.assign(n, 0);
   Index slots = 0;
-  std::size_t r = 0;  // the range of contact k
+  std::ptrdiff_t r = 0;  // the range of contact k
   for (std::size_t k = 0; k < n; ++k) {
     while (k >= shared.cut[r + 1]) ++r;
     const Index a = s.pairs.first[k], b = s.pairs.second[k];

@@ -42,7 +42,6 @@ struct SharedSpheres {
   std::vector<std::size_t> cut;    ///< range r: contacts [cut[r], cut[r + 1])
   std::vector<std::uint8_t> side;  ///< per contact: bit 0 the first sphere's terms to the record, bit 1 the second's
   std::vector<Index> slot_of;      ///< per contact with a side bit: its record
-  std::vector<Index> spheres;      ///< the shared spheres
   std::vector<std::uint8_t> is_shared;  ///< per sphere: 1 if shared
   /// The spheres of range r, [sphere_cut[r], sphere_cut[r + 1]): from the first sphere of its first
   /// pair (the pairs are sorted by their first sphere), at multiples of 64. The per-sphere passes

@@ -120,7 +120,11 @@ TEST_CASE("The ranges of several threads: a sphere is shared exactly when its co
     for (std::size_t p = 0; p < in.size(); ++p) {
       if (in[p].size() > 1) expected.push_back(static_cast<Index>(p));
     }
-    CHECK(plan.spheres == expected);
+    std::vector<Index> planned;
+    for (std::size_t p = 0; p < plan.is_shared.size(); ++p) {
+      if (plan.is_shared[p] != 0) planned.push_back(static_cast<Index>(p));
+    }
+    CHECK(planned == expected);
     CHECK(!expected.empty());
     CHECK(expected.size() < s.particles.size() / 2);
     // A shared sphere's terms go to the record in the ranges after its first one (there they
