@@ -27,6 +27,33 @@ std::string uri_path(const std::string& path) {
   return out;
 }
 
+// A writer killed inside a rollback-journal transaction leaves a hot journal beside the file: the
+// file may hold half of that transaction, and only a connection that can write may roll it back
+// (a read-only one fails with SQLITE_READONLY_ROLLBACK). sdem's stores run in WAL mode, but when a
+// store closes, the switch back to a rollback journal writes the header through one, so a kill at
+// that moment leaves one. SQLite rolls a hot journal back on the first read of a read-write
+// connection, under its locks, and only when no live writer holds it; the file then holds its last
+// committed state, with every finished result. A read-only open lets it do that first.
+void roll_back_hot_journal(const std::string& path, bool dir_writable) {
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(path + "-journal", ec);
+  if (ec || size == 0 || !std::filesystem::exists(path)) return;
+  if (!dir_writable || ::access(path.c_str(), W_OK) != 0)
+    throw InputError(path + ": a writer was killed inside a transaction (" + path +
+                     "-journal remains) and the file cannot be written here, so that transaction cannot be "
+                     "rolled back; open it once where it can be written (sdem run on the same study resumes it)");
+  sqlite3* db = nullptr;
+  int rc = sqlite3_open_v2(path.c_str(), &db, SQLITE_OPEN_READWRITE, nullptr);
+  if (rc == SQLITE_OK) {
+    sqlite3_busy_timeout(db, 10000);
+    rc = sqlite3_exec(db, "SELECT count(*) FROM sqlite_schema", nullptr, nullptr, nullptr);
+  }
+  const std::string msg = db ? sqlite3_errmsg(db) : "out of memory";
+  sqlite3_close(db);
+  if (rc != SQLITE_OK && rc != SQLITE_NOTADB)  // a file that is not a database is named as such by the caller
+    throw RunFailure(path + ": rolling back the transaction a killed writer left (" + path + "-journal): " + msg);
+}
+
 }  // namespace
 
 Database::Database(const std::string& path, OpenMode mode) : path_(path) {
@@ -36,6 +63,7 @@ Database::Database(const std::string& path, OpenMode mode) : path_(path) {
     flags = SQLITE_OPEN_READONLY | SQLITE_OPEN_URI;
     const std::filesystem::path dir = std::filesystem::absolute(path).parent_path();
     const bool dir_writable = ::access(dir.c_str(), W_OK) == 0;
+    roll_back_hot_journal(path, dir_writable);
     const bool wal = std::filesystem::exists(path + "-wal");
     name = "file:" + uri_path(std::filesystem::absolute(path).string()) + "?mode=ro" +
            (!dir_writable && !wal ? "&immutable=1" : "");

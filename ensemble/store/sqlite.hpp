@@ -12,6 +12,8 @@ namespace sdem::sql {
 /// How a database is opened: read-write (created if missing), or read-only through a URI
 /// (`mode=ro`; also `immutable=1` when the file's directory is not writable and there is no
 /// -wal file: then SQLite cannot make its -shm file, and with no WAL nothing committed is missed).
+/// A read-only open first lets SQLite roll back the hot journal a killed writer left, if there is
+/// one (only a connection that may write can), and names the case when the file is read-only.
 enum class OpenMode { read_write, read_only };
 
 class Database {

@@ -398,7 +398,7 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const s
   refuse_unless_sdem(path, facts, start_new ? "not deleted" : "not changed");
   const std::string text = to_json(spec).dump();
   if (start_new) {
-    for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + std::string(suffix));
+    for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(path + std::string(suffix));
   } else if (facts.sdem) {
     if (facts.version != kSchemaVersion)
       throw InputError(path + ": schema version " + std::to_string(facts.version) +

@@ -69,7 +69,7 @@ class ResultStore {
   /// Opens `path` (created if missing) under its lock. Refused (InputError, nothing written):
   /// a directory, a file that is not SQLite or is damaged, an SQLite database that is not
   /// sdem's, another schema version or physics identity, another study's database (unless
-  /// `start_new`, which deletes an sdem database and its -wal/-shm first, never anything else).
+  /// `start_new`, which deletes an sdem database and its -wal/-shm/-journal first, never anything else).
   ResultStore(const std::string& path, const StudySpec& spec, const std::vector<StudyCase>& cases, bool start_new);
 
   /// Realisations already in the database (done or failed): (case, replicate).

@@ -40,7 +40,7 @@ std::string scratch(const std::string& name) {
   const fs::path p = dir / name;
   std::error_code ec;
   fs::remove_all(p, ec);
-  for (const char* s : {"-wal", "-shm", ".lock"}) fs::remove(p.string() + s, ec);
+  for (const char* s : {"-wal", "-shm", "-journal", ".lock"}) fs::remove(p.string() + s, ec);
   return p.string();
 }
 
@@ -297,6 +297,49 @@ TEST_CASE("SIGKILL at random moments of a 2-thread run, then resume: the tables 
   }
   REQUIRE(test::run_sdem("run " + kSmokeRel + " --db " + db + " --threads 2 --quiet").code == 0);
   CHECK(table_rows(db) == table_rows(reference));
+}
+
+TEST_CASE("A writer killed inside a rollback-journal transaction: readers and a resume get every finished result",
+          "[reliability][kill]") {
+  // The state a SIGKILL leaves inside such a transaction (sdem's own is the switch back from WAL
+  // when a store closes), made exactly: copies of the file and its journal taken while a writer
+  // holds an open transaction whose pages have spilled into the file.
+  const std::string db = scratch("journal.db");
+  REQUIRE(test::run_sdem("run " + kTinyRel + " --db " + db + " --quiet").code == 0);
+  const std::vector<std::string> expected = table_rows(db);
+  const std::string committed = rel_slurp(db);
+  const std::string crashed = scratch("crashed.db"), crashed_ro = scratch("crashed_ro");
+  fs::create_directories(crashed_ro);
+  {
+    sql::Database w(db);
+    w.exec("PRAGMA cache_size = 1; BEGIN; UPDATE records SET value = -value; DELETE FROM realisations;");
+    for (const std::string& to : {crashed, crashed_ro + "/c.db"}) {
+      fs::copy_file(db, to);
+      fs::copy_file(db + "-journal", to + "-journal");
+    }
+    w.exec("ROLLBACK");
+  }
+  REQUIRE(rel_slurp(crashed) != committed);  // half a transaction is in the file
+  REQUIRE(fs::file_size(crashed + "-journal") > 0);
+  // A read-only command rolls it back and reads the committed results.
+  const test::CliResult summary = test::run_sdem("summary --db " + crashed + " --format json");
+  CHECK(summary.code == 0);
+  CHECK_THAT(summary.out, !Catch::Contains("damaged"));
+  CHECK_FALSE(fs::exists(crashed + "-journal"));
+  CHECK(rel_slurp(crashed) == committed);
+  CHECK(table_rows(crashed) == expected);
+  CHECK(integrity(crashed) == "ok");
+  CHECK(test::run_sdem("run " + kTinyRel + " --db " + crashed + " --quiet").code == 0);
+  CHECK(table_rows(crashed) == expected);
+  // Where the file cannot be written, the reader says why and what to do, and touches nothing.
+  const std::string ro = "unshare -m sh -c 'mount --bind -o ro " + crashed_ro + " " + crashed_ro + " && " +
+                         SDEM_BINARY + " summary --db " + crashed_ro + "/c.db > " + crashed_ro + ".out 2>&1'";
+  CHECK(WEXITSTATUS(std::system(ro.c_str())) == 2);
+  CHECK_THAT(rel_slurp(crashed_ro + ".out"), Catch::Contains("a writer was killed inside a transaction") &&
+                                                 Catch::Contains("sdem run on the same study resumes it"));
+  CHECK(fs::exists(crashed_ro + "/c.db-journal"));
+  CHECK(test::run_sdem("run " + kTinyRel + " --db " + crashed_ro + "/c.db --quiet").code == 0);
+  CHECK(table_rows(crashed_ro + "/c.db") == expected);
 }
 
 TEST_CASE("A full disk (RLIMIT_FSIZE): exit 1, an intact database, then a resume completes it",
