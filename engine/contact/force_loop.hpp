@@ -214,14 +214,12 @@ struct PairKernel {
     ContactSet& s = *c;
     const Index* ia = s.first.data() + k;
     const Index* ib = s.second.data() + k;
+    // The positions, the normal law, then the motion: the law's arithmetic (the rough law's is
+    // long) runs while few other vectors are live, so that they are not spilled around it.
     V3<T> xa, xb, va, vb, wa, wb;
     T ra, rb, ma, mb, unused;
     gather4<T>(qx, ia, xa.x, xa.y, xa.z, ra);
     gather4<T>(qx, ib, xb.x, xb.y, xb.z, rb);
-    gather4<T>(qv, ia, va.x, va.y, va.z, ma);
-    gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
-    gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
-    gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
     const V3<T> d{minimum_image(xa.x - xb.x, length[0], inv_length[0]),
                   minimum_image(xa.y - xb.y, length[1], inv_length[1]),
                   minimum_image(xa.z - xb.z, length[2], inv_length[2])};
@@ -253,6 +251,11 @@ struct PairKernel {
     const T overlap = ra + rb - dist;
     // Out of reach: hand the law a gap beyond its reach, so that it returns regime none.
     kin.overlap = select(overlap > -reach, overlap, -reach - 1.0);
+    const NormalResultT<T> normal = law.evaluate(kin);
+    gather4<T>(qv, ia, va.x, va.y, va.z, ma);
+    gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
+    gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
+    gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
     const V3<T> n = d * (1.0 / vmax(dist, constant<T>(1e-300)));
     const T la = ra - 0.5 * overlap, lb = rb - 0.5 * overlap;
     const V3<T> rate{strain_rate[0] * d.x, strain_rate[1] * d.y, strain_rate[2] * d.z};
@@ -260,7 +263,7 @@ struct PairKernel {
                                   load<T>(s.effective_mass.data() + k)};
     ContactHistory<T> h{load3<T>(s.tangential, k), load<T>(s.tangential_stiffness.data() + k), V3<T>::zero()};
     if constexpr (Rolling::kHasHistory) h.rolling = load3<T>(s.rolling, k);
-    const Resolved<T> res = resolve<Normal, Rolling, T>(law, kin, motion, params, dt, h);
+    const Resolved<T> res = resolve_with<Rolling, T>(normal, kin, motion, params, dt, h);
     store3<T>(s.tangential, k, h.spring);
     store<T>(s.tangential_stiffness.data() + k, h.spring_stiffness);
     store3<T>(s.force, k, res.force);
@@ -315,7 +318,16 @@ struct PairKernel {
   }
 
   template <class Normal, class Rolling>
-  void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+  void run(const Normal& law, const Rolling& rolling, std::size_t begin, std::size_t end) const {
+    // A law may hand the loop a view of itself for the case at hand (RoughGwNormal::for_pair_loop).
+    if constexpr (requires { law.for_pair_loop(true, [](const auto&) {}); })
+      law.for_pair_loop(c->all_rough, [&](const auto& view) { run_law(view, rolling, begin, end); });
+    else
+      run_law(law, rolling, begin, end);
+  }
+
+  template <class Normal, class Rolling>
+  void run_law(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
     std::size_t k = begin;
     if (shared_side == nullptr) {
       for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, false>(law, k);

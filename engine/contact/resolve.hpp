@@ -49,10 +49,12 @@ struct Resolved {
 };
 
 /// Branch-free: a contact outside the law's reach (regime none) yields zeros and resets its history.
-template <class Normal, class Rolling, class T>
-SDEM_ALWAYS_INLINE Resolved<T> resolve(const Normal& law, const NormalKinematicsT<T>& kin, const ContactMotion<T>& m,
-                                       const PairParams<T>& pp, double dt, ContactHistory<T>& h) noexcept {
-  const NormalResultT<T> nr = law.evaluate(kin);
+/// `nr` is the normal law's answer for `kin` (the pair loop evaluates the law before it loads the
+/// motion, so that fewer vectors are live across the law's arithmetic).
+template <class Rolling, class T>
+SDEM_ALWAYS_INLINE Resolved<T> resolve_with(const NormalResultT<T>& nr, const NormalKinematicsT<T>& kin,
+                                            const ContactMotion<T>& m, const PairParams<T>& pp, double dt,
+                                            ContactHistory<T>& h) noexcept {
   const T zero = constant<T>(0.0);
   const auto on = nr.regime > 0.5;
   const V3<T>& n = m.normal;
@@ -76,6 +78,13 @@ SDEM_ALWAYS_INLINE Resolved<T> resolve(const Normal& law, const NormalKinematics
     h.rolling = select(on, h.rolling, V3<T>::zero());
   }
   return {n * fn + ft, ft, mr, fn, select(on, nr.stiffness, zero), select(on, gamma, zero), nr.regime};
+}
+
+/// The same, evaluating the normal law first.
+template <class Normal, class Rolling, class T>
+SDEM_ALWAYS_INLINE Resolved<T> resolve(const Normal& law, const NormalKinematicsT<T>& kin, const ContactMotion<T>& m,
+                                       const PairParams<T>& pp, double dt, ContactHistory<T>& h) noexcept {
+  return resolve_with<Rolling, T>(law.evaluate(kin), kin, m, pp, dt, h);
 }
 
 }  // namespace sdem::detail

@@ -90,6 +90,21 @@ struct RoughGwNormal {
     __builtin_unreachable();  // every Kind is handled above
   }
 
+  /// Calls f with the law as the pair loop should run it: for one mu (the polynomials, or the
+  /// gw-solver curve when every pair is rough) a view whose `evaluate` has no switch on the
+  /// source, else this law. The other sources' lane-by-lane paths are calls, and around a call
+  /// on any path GCC kept many of the loop's vectors in memory on every path (measured: 156
+  /// against 27 stack accesses per vector). The same arithmetic, the same bits.
+  template <class F>
+  void for_pair_loop(bool all_rough, F&& f) const {
+    if (source_.kind == RoughSource::Kind::polynomials)
+      f(FixedPolynomials{&*source_.fixed});
+    else if (source_.kind == RoughSource::Kind::gw_curve && all_rough)
+      f(RoughCurve{this});
+    else
+      f(*this);
+  }
+
   /// Eq. 43 for a contact whose mu comes from eq. 18: the nearest precomputed polynomials.
   NormalResult evaluate_grid(const NormalKinematics& k) const noexcept {
     return evaluate_with(source_.polynomials_for(pair_mu(k.roughness, k.effective_radius)), k);
@@ -104,7 +119,8 @@ struct RoughGwNormal {
 
   /// The same for four rough contacts and one mu: the table's interpolation in vector form (the
   /// scalar path runs the same template, so the same bits).
-  NormalResultT<simd::Real> evaluate_gw_vector(const NormalKinematicsT<simd::Real>& k) const noexcept {
+  SDEM_ALWAYS_INLINE NormalResultT<simd::Real> evaluate_gw_vector(
+      const NormalKinematicsT<simd::Real>& k) const noexcept {
     using T = simd::Real;
     const T ap = k.overlap * k.terms[kInvRoughness];
     T f, slope;
@@ -136,6 +152,36 @@ struct RoughGwNormal {
     }
     return out;
   }
+
+  // The views of for_pair_loop: what the pair loop needs of a law (NormalLawType's reach,
+  // evaluate, kUsesRoughness, kPairTerms).
+  struct View {
+    static constexpr bool kUsesRoughness = true;
+    static constexpr int kPairTerms = RoughGwNormal::kPairTerms;
+    template <class T>
+    T reach(const T& roughness) const noexcept {
+      return kReachSigmas * roughness;
+    }
+  };
+  struct FixedPolynomials : View {  // table or closed-form, one mu
+    const RoughPolynomials* polynomials;
+    explicit FixedPolynomials(const RoughPolynomials* p) : polynomials(p) {}
+    template <class T>
+    SDEM_ALWAYS_INLINE NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
+      return evaluate_with(*polynomials, k);
+    }
+  };
+  struct RoughCurve : View {  // gw-solver, one mu, every pair rough
+    const RoughGwNormal* law;
+    explicit RoughCurve(const RoughGwNormal* l) : law(l) {}
+    template <class T>
+    SDEM_ALWAYS_INLINE NormalResultT<T> evaluate(const NormalKinematicsT<T>& k) const noexcept {
+      if constexpr (std::is_same_v<T, double>)
+        return law->evaluate_gw(k);
+      else
+        return law->evaluate_gw_vector(k);
+    }
+  };
 
   Params params_;
   RoughSource source_;
@@ -171,8 +217,10 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const auto case1 = delta >= s;
   const T d1 = select(case1, delta, s);
   const T alpha = s / d1;
-  const T p11 = 1.0 + alpha * (c.c1 + alpha * (c.c2 + alpha * (c.c3 + c.case1_jump)));
-  const T dp11 = c.c1 + alpha * (2.0 * c.c2 + alpha * 3.0 * (c.c3 + c.case1_jump));
+  // (c3_jump = c3 + case1_jump, two_c2 = 2 c2 and the other scalar terms below are computed once
+  // per set of polynomials: the same values as written out here, without per-vector work.)
+  const T p11 = 1.0 + alpha * (c.c1 + alpha * (c.c2 + alpha * c.c3_jump));
+  const T dp11 = c.c1 + alpha * (c.two_c2 + alpha * 3.0 * c.c3_jump);
   const T a1 = vsqrt(r * d1);  // sqrt(R* delta)
   const T force1 = e43 * d1 * a1 * p11;
   // dP/d(delta) = 4/3 E* sqrt(R* delta) (3/2 P11* - alpha dP11*/d alpha)
@@ -188,13 +236,16 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   static_assert(kFloorPower == 16, "u15 and u16 below are the powers kFloorPower - 1 and kFloorPower");
   const T u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u, u16 = u8 * u8;
   const T p13_raw = c.e0 + ap * (c.e1 + ap * (c.e2 + ap * (c.e3 + ap * c.e4)));
-  const T dp13_raw = c.e1 + ap * (2.0 * c.e2 + ap * (3.0 * c.e3 + ap * 4.0 * c.e4));
+  const T dp13_raw = c.e1 + ap * (c.two_e2 + ap * (c.three_e3 + ap * 4.0 * c.e4));
   const T p13_corr = p13_raw - c.case3_floor * u16;
-  const T dp13_corr = dp13_raw + c.case3_floor * kFloorPower / kGapSigmas * u15;
-  const auto flat0 = (ap >= c.flat_from[0]) & (ap <= c.flat_to[0]);
-  const auto flat1 = (ap >= c.flat_from[1]) & (ap <= c.flat_to[1]);
-  const T p13 = select(flat0, constant<T>(c.flat_value[0]), select(flat1, constant<T>(c.flat_value[1]), p13_corr));
-  const T dp13 = select(flat0 | flat1, zero, dp13_corr);
+  const T dp13_corr = dp13_raw + c.floor_slope * u15;  // floor_slope = case3_floor kFloorPower / kGapSigmas
+  T p13 = p13_corr, dp13 = dp13_corr;
+  if (c.flats > 0) {  // the same for every contact of the law: no dips, no selects
+    const auto flat0 = (ap >= c.flat_from[0]) & (ap <= c.flat_to[0]);
+    const auto flat1 = (ap >= c.flat_from[1]) & (ap <= c.flat_to[1]);
+    p13 = select(flat0, constant<T>(c.flat_value[0]), select(flat1, constant<T>(c.flat_value[1]), p13_corr));
+    dp13 = select(flat0 | flat1, zero, dp13_corr);
+  }
   const auto in_reach = ap > -kGapSigmas;
 
   T force = select(touching, ph_sigma * p12, ph_sigma * p13);

@@ -188,6 +188,12 @@ RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const st
     best = p.corrected_case3(hi);
     best_at = hi;
   }
+  p.flats = dips;
+  p.c3_jump = p.c3 + p.case1_jump;
+  p.two_c2 = 2.0 * p.c2;
+  p.two_e2 = 2.0 * p.e2;
+  p.three_e3 = 3.0 * p.e3;
+  p.floor_slope = p.case3_floor * kFloorPower / kGapSigmas;
   return p;
 }
 
