@@ -145,7 +145,8 @@ inline void store3(Vec3Column& c, std::size_t k, const V3<T>& v) noexcept {
 
 // One field of the pair properties prop[lane] (indices into the table).
 template <class T>
-inline T gather_field(const PairTable& table, const Index* prop, const double PairProperties::*member) noexcept {
+SDEM_ALWAYS_INLINE T gather_field(const PairTable& table, const Index* prop,
+                                  const double PairProperties::*member) noexcept {
   const double* base = &table[0].effective_modulus;
   constexpr int stride = sizeof(PairProperties) / sizeof(double);
   static_assert(sizeof(PairProperties) % sizeof(double) == 0);
@@ -154,7 +155,7 @@ inline T gather_field(const PairTable& table, const Index* prop, const double Pa
 }
 
 template <class T>
-inline PairParams<T> gather_params(const PairTable& table, const Index* prop) noexcept {
+SDEM_ALWAYS_INLINE PairParams<T> gather_params(const PairTable& table, const Index* prop) noexcept {
   auto field = [&](const double PairProperties::*member) { return gather_field<T>(table, prop, member); };
   return {field(&PairProperties::effective_modulus), field(&PairProperties::effective_shear_modulus),
           field(&PairProperties::friction), field(&PairProperties::damping_ratio),
@@ -214,12 +215,21 @@ struct PairKernel {
     ContactSet& s = *c;
     const Index* ia = s.first.data() + k;
     const Index* ib = s.second.data() + k;
-    // The positions, the normal law, then the motion: the law's arithmetic (the rough law's is
-    // long) runs while few other vectors are live, so that they are not spilled around it.
+    // One range (one thread): the positions, the normal law, then the motion, so that the law's
+    // arithmetic (the rough law's is long) runs while few other vectors are live and nothing is
+    // spilled around it. Several ranges: all six records first, as their loads of spheres the
+    // other thread moved come from its core's cache and their latency then overlaps the law
+    // (law first measured 0.98 of this at two threads, and 1.08-1.10 on one thread).
     V3<T> xa, xb, va, vb, wa, wb;
     T ra, rb, ma, mb, unused;
     gather4<T>(qx, ia, xa.x, xa.y, xa.z, ra);
     gather4<T>(qx, ib, xb.x, xb.y, xb.z, rb);
+    if constexpr (Shared) {
+      gather4<T>(qv, ia, va.x, va.y, va.z, ma);
+      gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
+      gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
+      gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
+    }
     const V3<T> d{minimum_image(xa.x - xb.x, length[0], inv_length[0]),
                   minimum_image(xa.y - xb.y, length[1], inv_length[1]),
                   minimum_image(xa.z - xb.z, length[2], inv_length[2])};
@@ -252,10 +262,12 @@ struct PairKernel {
     // Out of reach: hand the law a gap beyond its reach, so that it returns regime none.
     kin.overlap = select(overlap > -reach, overlap, -reach - 1.0);
     const NormalResultT<T> normal = law.evaluate(kin);
-    gather4<T>(qv, ia, va.x, va.y, va.z, ma);
-    gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
-    gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
-    gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
+    if constexpr (!Shared) {
+      gather4<T>(qv, ia, va.x, va.y, va.z, ma);
+      gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
+      gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
+      gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
+    }
     const V3<T> n = d * (1.0 / vmax(dist, constant<T>(1e-300)));
     const T la = ra - 0.5 * overlap, lb = rb - 0.5 * overlap;
     const V3<T> rate{strain_rate[0] * d.x, strain_rate[1] * d.y, strain_rate[2] * d.z};
