@@ -145,6 +145,17 @@ TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's sc
       };
       const NormalKinematicsT<simd::Real> k{vec(o), vec(r), vec(e), vec(hc), vec(sg), {vec(t0), vec(t1)}, !mixed};
       const NormalResultT<simd::Real> v = law.evaluate(k);
+      // The pair loop runs the law through the view it hands out (RoughGwNormal::for_pair_loop):
+      // the same bits, for vectors and for single contacts.
+      NormalResultT<simd::Real> w = v;
+      NormalResult w1[simd::kLanes];
+      for (int i = 0; i < simd::kLanes; ++i) w1[i] = law.evaluate(lane[i]);
+      if constexpr (requires { law.for_pair_loop(true, [](const auto&) {}); }) {
+        law.for_pair_loop(!mixed, [&](const auto& view) {
+          w = view.evaluate(k);
+          for (int i = 0; i < simd::kLanes; ++i) w1[i] = view.evaluate(lane[i]);
+        });
+      }
       for (int i = 0; i < simd::kLanes; ++i) {
         const NormalResult s = law.evaluate(lane[i]);
         INFO(TestType::kLabel << ": lane " << i << ", overlap " << lane[i].overlap);
@@ -152,6 +163,13 @@ TEMPLATE_LIST_TEST_CASE("Every law: four contacts at once give each contact's sc
         CHECK(std::memcmp(&s.stiffness, &v.stiffness[i], sizeof(double)) == 0);
         CHECK(std::memcmp(&s.contact_radius, &v.contact_radius[i], sizeof(double)) == 0);
         CHECK(s.regime == v.regime[i]);
+        CHECK(std::memcmp(&s.force, &w.force[i], sizeof(double)) == 0);
+        CHECK(std::memcmp(&s.stiffness, &w.stiffness[i], sizeof(double)) == 0);
+        CHECK(std::memcmp(&s.contact_radius, &w.contact_radius[i], sizeof(double)) == 0);
+        CHECK(s.regime == w.regime[i]);
+        CHECK(std::memcmp(&s.force, &w1[i].force, sizeof(double)) == 0);
+        CHECK(std::memcmp(&s.stiffness, &w1[i].stiffness, sizeof(double)) == 0);
+        CHECK(s.regime == w1[i].regime);
       }
     }
   }
