@@ -93,8 +93,9 @@ struct RoughGwNormal {
   /// Calls f with the law as the pair loop should run it: for one mu (the polynomials, or the
   /// gw-solver curve when every pair is rough) a view whose `evaluate` has no switch on the
   /// source, else this law. The other sources' lane-by-lane paths are calls, and around a call
-  /// on any path GCC kept many of the loop's vectors in memory on every path (measured: 156
-  /// against 27 stack accesses per vector). The same arithmetic, the same bits.
+  /// on any path GCC kept many of the loop's vectors in memory on every path (221 stack accesses
+  /// per vector of the 8-lane kernel before, 21 after: docs/PERFORMANCE.md). The same
+  /// arithmetic, the same bits.
   template <class F>
   void for_pair_loop(bool all_rough, F&& f) const {
     if (source_.kind == RoughSource::Kind::polynomials)
