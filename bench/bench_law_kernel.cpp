@@ -3,9 +3,10 @@
 //
 // 1. Hertz and rough-gw `evaluate` at simd::kLanes lanes on kinematics that stay in L1 (256
 //    vectors, repeated): ns per contact of the law itself, without gathers, history or scatter.
-//    The laws are branch-free at the vector width, so the cost does not depend on the values;
-//    the overlaps still follow the settled rough packing's mix of cases (45 % case I, 22 % II,
-//    11 % III, 22 % out of reach) so that nothing is denormal or degenerate.
+//    The overlaps follow the settled rough packing's mix of cases (45 % case I, 22 % II, 11 %
+//    III, 22 % out of reach), once mixed at random in every vector and once ordered by case as
+//    the pair list holds them (contact_update.hpp, case_order): the rough law skips the
+//    arithmetic of the cases none of a vector's lanes is in.
 // 2. Throughput of this core for the operations the law is made of, at the same vector width:
 //    independent multiplies, adds, divisions and square roots (8 chains each).
 // Usage: bench_law_kernel [repeats=20000]
@@ -79,17 +80,26 @@ int main(int argc, char** argv) {
   const sdem::HertzNormal hertz;
   std::mt19937_64 rng(7);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
-  std::vector<sdem::NormalKinematicsT<Real>> rough_k(kVectors), hertz_k(kVectors);
+  std::vector<sdem::NormalKinematicsT<Real>> rough_k(kVectors), hertz_k(kVectors), sorted_k(kVectors);
+  std::vector<double> gaps(kVectors * sdem::simd::kLanes);
+  for (double& ap : gaps) {
+    const double c = u01(rng);
+    ap = c < 0.45   ? 1.0 + 20.0 * u01(rng)   // case I
+         : c < 0.67 ? u01(rng)                // case II
+         : c < 0.78 ? -3.0 * u01(rng)         // case III
+                    : -3.0 - 1.0 - u01(rng);  // out of reach (as the force loop hands it)
+  }
+  // The same contacts ordered by case (I, then II and III, then out of reach), as the pair list
+  // holds them within its blocks.
+  std::vector<double> sorted_gaps = gaps;
+  auto case_of = [](double ap) { return ap >= 1.0 ? 0 : ap > -3.0 ? 1 : 2; };
+  std::stable_sort(sorted_gaps.begin(), sorted_gaps.end(), [&](double a, double b) { return case_of(a) < case_of(b); });
   for (int v = 0; v < kVectors; ++v) {
     for (int i = 0; i < sdem::simd::kLanes; ++i) {
-      const double c = u01(rng);
-      const double ap = c < 0.45 ? 1.0 + 20.0 * u01(rng)        // case I
-                        : c < 0.67 ? u01(rng)                   // case II
-                        : c < 0.78 ? -3.0 * u01(rng)            // case III
-                                   : -3.0 - 1.0 - u01(rng);     // out of reach (as the force loop hands it)
+      const double ap = gaps[v * sdem::simd::kLanes + i];
       const sdem::NormalKinematics r = sdem::kinematics(rough, g, ap * sigma);
-      const sdem::NormalKinematics h = sdem::kinematics(hertz, {0.0, g.effective_radius, g.effective_modulus},
-                                                        ap > 0.0 ? ap * sigma : -1e-9);
+      const sdem::NormalKinematics h =
+          sdem::kinematics(hertz, {0.0, g.effective_radius, g.effective_modulus}, ap > 0.0 ? ap * sigma : -1e-9);
       auto put = [&](sdem::NormalKinematicsT<Real>& to, const sdem::NormalKinematics& from) {
         to.overlap[i] = from.overlap;
         to.effective_radius[i] = from.effective_radius;
@@ -101,25 +111,31 @@ int main(int argc, char** argv) {
       };
       put(rough_k[v], r);
       put(hertz_k[v], h);
+      put(sorted_k[v], sdem::kinematics(rough, g, sorted_gaps[v * sdem::simd::kLanes + i] * sigma));
     }
   }
-  std::vector<double> th, tr, tmul, tadd, tdiv, tsqrt;
+  std::vector<double> th, tr, ts, tmul, tadd, tdiv, tsqrt;
   const long ops = 2000000;
   const Real m = sdem::constant<Real>(0.999999), d = sdem::constant<Real>(1.000001);
   for (int round = 0; round < 7; ++round) {
     th.push_back(law_ns_per_contact(hertz, hertz_k, repeats));
     // As the pair loop runs it (RoughGwNormal::for_pair_loop: the view for one set of polynomials).
-    rough.for_pair_loop(true, [&](const auto& view) { tr.push_back(law_ns_per_contact(view, rough_k, repeats)); });
+    rough.for_pair_loop(true, [&](const auto& view) {
+      tr.push_back(law_ns_per_contact(view, rough_k, repeats));
+      ts.push_back(law_ns_per_contact(view, sorted_k, repeats));
+    });
     tmul.push_back(op_ns([&](const Real& x) { return x * m; }, ops));
     tadd.push_back(op_ns([&](const Real& x) { return x + m; }, ops));
     tdiv.push_back(op_ns([&](const Real& x) { return x / d; }, ops / 4));
     tsqrt.push_back(op_ns([&](const Real& x) { return sdem::vsqrt(x); }, ops / 4));
-    std::printf("round %d: hertz %.2f, rough-gw %.2f ns per contact; mul %.3f, add %.3f, div %.3f, sqrt %.3f ns per vector\n",
-                round + 1, th.back(), tr.back(), tmul.back(), tadd.back(), tdiv.back(), tsqrt.back());
+    std::printf(
+        "round %d: hertz %.2f, rough-gw %.2f, ordered by case %.2f ns per contact; mul %.3f, add %.3f, div %.3f, sqrt "
+        "%.3f ns per vector\n",
+        round + 1, th.back(), tr.back(), ts.back(), tmul.back(), tadd.back(), tdiv.back(), tsqrt.back());
   }
   std::printf("lanes %d\n", sdem::simd::kLanes);
-  std::printf("median ns per contact: hertz %.2f, rough-gw %.2f, difference %.2f\n", median(th), median(tr),
-              median(tr) - median(th));
+  std::printf("median ns per contact: hertz %.2f, rough-gw %.2f (ordered by case %.2f), difference %.2f\n", median(th),
+              median(tr), median(ts), median(tr) - median(th));
   std::printf("median ns per vector operation: mul %.3f, add %.3f, div %.3f, sqrt %.3f\n", median(tmul), median(tadd),
               median(tdiv), median(tsqrt));
 }

@@ -36,7 +36,7 @@ Simulation::Simulation(Particles particles, Domain domain, std::vector<Material>
 void Simulation::initialise() {
   contacts_.initialise(state_, config_.skin);
   initialised_ = true;
-  contacts_.rebuild(state_, *parallel_, config_.reorder);
+  contacts_.rebuild(state_, *parallel_, config_.reorder, config_.order_pairs_by_case);
   packed_.stale = true;
   evaluate_forces(false);
   if (config_.time_step > 0.0)
@@ -141,7 +141,7 @@ void Simulation::compute_forces() {
 
 void Simulation::evaluate_forces(bool kick) {
   if (contacts_.needs_rebuild(state_)) {
-    contacts_.rebuild(state_, *parallel_, config_.reorder);
+    contacts_.rebuild(state_, *parallel_, config_.reorder, config_.order_pairs_by_case);
     packed_.stale = true;
   }
   State& s = state_;

@@ -29,6 +29,11 @@ struct SimulationConfig {
   double local_damping = 0.0;     ///< Cundall's non-viscous damping coefficient in [0, 1) [-]
   int threads = 1;                ///< worker threads inside this run; 0 = all cores
   bool reorder = true;            ///< sort particles by cell at each neighbour rebuild (locality)
+  /// Order the sphere pairs by the law's case within blocks at each rebuild (case_order): the
+  /// force loop then skips whole vectors out of reach and the rough law the cases no lane is in.
+  /// Each contact's results are the same either way; the spheres' sums differ in round-off
+  /// (their order). false: key order, for tests and benchmarks.
+  bool order_pairs_by_case = true;
 };
 
 class Simulation {

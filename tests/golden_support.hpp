@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <cstring>
 #include <fstream>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <vector>
@@ -67,6 +68,7 @@ struct Setup {
   double local_damping = 0.0;
   Vec3 gravity = Vec3::Zero();
   std::uint64_t steps = 150;
+  bool order_pairs_by_case = true;  ///< SimulationConfig::order_pairs_by_case (false: key order)
 };
 
 inline std::vector<Setup> setups() {
@@ -103,7 +105,8 @@ struct FinalState {
   std::vector<double> sample;  ///< state of the first 64 spheres by id, energy, contacts, rebuilds
 };
 
-inline FinalState run(const Setup& s) {
+/// The simulation of a set-up, before its first step.
+inline std::unique_ptr<Simulation> make_simulation(const Setup& s) {
   const Packing pk = read_packing_file(std::string(SDEM_SOURCE_DIR) + "/bench/data/agitated_5225.txt");
   Material m;
   m.density = 2650.0;
@@ -133,6 +136,7 @@ inline FinalState run(const Setup& s) {
   config.threads = s.threads;
   config.local_damping = s.local_damping;
   config.gravity = s.gravity;
+  config.order_pairs_by_case = s.order_pairs_by_case;
   NormalLawParams law = default_law_params(s.law, "law");
   if (auto* rough = std::get_if<RoughGwParams>(&law)) {
     rough->mu = s.mu;
@@ -140,8 +144,15 @@ inline FinalState run(const Setup& s) {
     rough->asperity_radius = s.asperity_radius;
     rough->coefficients = parse_rough_coefficients(s.coefficients, "coefficients");
   }
-  Simulation sim(std::move(particles), domain, materials, make_contact_model(law, s.rolling), config);
-  sim.set_strain_rate(Vec3(-0.5, 0.2, 0.3));  // a deforming cell: the affine terms and the rate term
+  auto sim =
+      std::make_unique<Simulation>(std::move(particles), domain, materials, make_contact_model(law, s.rolling), config);
+  sim->set_strain_rate(Vec3(-0.5, 0.2, 0.3));  // a deforming cell: the affine terms and the rate term
+  return sim;
+}
+
+inline FinalState run(const Setup& s) {
+  const std::unique_ptr<Simulation> run = make_simulation(s);
+  Simulation& sim = *run;
   sim.run(s.steps);
 
   const Particles& p = sim.particles();

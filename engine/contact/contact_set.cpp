@@ -7,18 +7,31 @@ namespace sdem {
 
 namespace {
 
+// Scratch columns, one per element type: a permutation swaps each column with the scratch of
+// its type, so that permuting a whole set allocates one buffer per type, not one per column
+// (each freed buffer of that size would otherwise stay in the heap: peak memory).
+struct Scratch {
+  std::vector<double> reals;
+  std::vector<Index> indices;
+  std::vector<ContactCase> cases;
+  auto& of(const std::vector<double>&) { return reals; }
+  auto& of(const std::vector<Index>&) { return indices; }
+  auto& of(const std::vector<ContactCase>&) { return cases; }
+};
+
 template <class T>
-void permute(std::vector<T>& v, const std::vector<Index>& order) {
+void permute(std::vector<T>& v, const std::vector<Index>& order, Scratch& scratch) {
   if (v.empty()) return;
-  std::vector<T> out(order.size());
+  std::vector<T>& out = scratch.of(v);
+  out.resize(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
-  v = std::move(out);
+  v.swap(out);
 }
 
-void permute(Vec3Column& c, const std::vector<Index>& order) {
-  permute(c.x, order);
-  permute(c.y, order);
-  permute(c.z, order);
+void permute(Vec3Column& c, const std::vector<Index>& order, Scratch& scratch) {
+  permute(c.x, order, scratch);
+  permute(c.y, order, scratch);
+  permute(c.z, order, scratch);
 }
 
 }  // namespace
@@ -78,20 +91,62 @@ void ContactSet::clear(std::size_t k) {
   });
 }
 
+namespace {
+
+// The slots of `set` in key order. Sphere pairs are sorted by key except within the blocks that
+// case_order permuted, where they form a few ascending runs: those are merged block by block
+// (linear in the size). Any other order is sorted outright (the result is the same).
+std::vector<Index> key_order(const ContactSet& set, std::size_t block) {
+  const std::size_t n = set.size();
+  auto less = [&](Index i, Index j) {
+    return set.first[i] < set.first[j] || (set.first[i] == set.first[j] && set.second[i] < set.second[j]);
+  };
+  std::vector<Index> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<Index>(k);
+  for (std::size_t begin = 0; begin < n; begin += block) {
+    const std::size_t end = std::min(n, begin + block);
+    std::size_t run = begin;  // the start of the current run; [begin, run) is merged
+    for (std::size_t k = begin + 1; k <= end; ++k) {
+      if (k < end && !less(order[k], order[k - 1])) continue;
+      std::inplace_merge(order.begin() + static_cast<std::ptrdiff_t>(begin),
+                         order.begin() + static_cast<std::ptrdiff_t>(run),
+                         order.begin() + static_cast<std::ptrdiff_t>(k), less);
+      run = k;
+    }
+  }
+  if (!std::is_sorted(order.begin(), order.end(), less)) std::stable_sort(order.begin(), order.end(), less);
+  return order;
+}
+
+}  // namespace
+
 void ContactSet::carry_from(ContactSet& old) {
-  std::size_t i = 0;
-  for (std::size_t k = 0; k < size(); ++k) {
-    while (i < old.size() && (old.first[i] < first[k] || (old.first[i] == first[k] && old.second[i] < second[k]))) ++i;
-    if (i < old.size() && old.first[i] == first[k] && old.second[i] == second[k]) {
-      for_each_state(*this, old, [&](auto& to, const auto& from, PairOrientation, ColumnKind kind) {
-        if (kind != ColumnKind::history || from.empty() || to.empty()) return;
-        if constexpr (std::is_same_v<std::decay_t<decltype(to)>, Vec3Column>)
-          to.set(k, from[i]);
+  const std::vector<Index> to = key_order(*this, kCaseBlock), from = key_order(old, kCaseBlock);
+  auto less = [](const ContactSet& x, Index i, const ContactSet& y, Index j) {
+    return x.first[i] < y.first[j] || (x.first[i] == y.first[j] && x.second[i] < y.second[j]);
+  };
+  std::size_t j = 0;  // position in `from`
+  for (const Index k : to) {
+    while (j < from.size() && less(old, from[j], *this, k)) ++j;
+    if (j == from.size()) break;
+    const Index i = from[j];
+    if (old.first[i] == first[k] && old.second[i] == second[k]) {
+      for_each_state(*this, old, [&](auto& col_to, const auto& col_from, PairOrientation, ColumnKind kind) {
+        if (kind != ColumnKind::history || col_from.empty() || col_to.empty()) return;
+        if constexpr (std::is_same_v<std::decay_t<decltype(col_to)>, Vec3Column>)
+          col_to.set(k, col_from[i]);
         else
-          to[k] = from[i];
+          col_to[k] = col_from[i];
       });
     }
   }
+}
+
+void ContactSet::permute_by(const std::vector<Index>& order) {
+  Scratch scratch;
+  permute(first, order, scratch);
+  permute(second, order, scratch);
+  for_each_state([&](auto& column, PairOrientation, ColumnKind) { permute(column, order, scratch); });
 }
 
 void ContactSet::rekey(const std::vector<Index>& index_of, bool pairs) {
@@ -114,9 +169,7 @@ void ContactSet::rekey(const std::vector<Index>& index_of, bool pairs) {
   for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<Index>(k);
   std::sort(order.begin(), order.end(),
             [&](Index i, Index j) { return first[i] < first[j] || (first[i] == first[j] && second[i] < second[j]); });
-  permute(first, order);
-  permute(second, order);
-  for_each_state([&](auto& column, PairOrientation, ColumnKind) { permute(column, order); });
+  permute_by(order);
 }
 
 }  // namespace sdem

@@ -41,6 +41,10 @@ enum class PairOrientation {
 
 struct ContactSet;
 
+/// The sphere pairs are ordered by the law's case within blocks of this many contacts at each
+/// rebuild (a multiple of every vector width; contact_update.hpp, case_order).
+inline constexpr std::size_t kCaseBlock = 256;
+
 /// Whether a column carries over from step to step (history) or is rewritten for every contact
 /// by each force evaluation (result).
 enum class ColumnKind { history, result };
@@ -129,9 +133,12 @@ struct ContactSet {
   void drop_results();
   /// Zero history and results in slot k (regime none).
   void clear(std::size_t k);
-  /// Copies the history of the pairs that are in both `old` and here (both sorted by key); the
+  /// Copies the history of the pairs that are in both `old` and here, matched by key; either set
+  /// may be in any order (the pair list is ordered by case within blocks, case_order). The
   /// results are left to the next force evaluation.
   void carry_from(ContactSet& old);
+  /// Puts contact order[i] at slot i: the keys and every state column.
+  void permute_by(const std::vector<Index>& order);
   /// Renumbers the bodies after the particles were reordered (old p -> index_of[p]); with
   /// `pairs`, both keys are particles and each pair is put back in first < second order (its
   /// flipping columns change sign). Sorts the set by key again.

@@ -259,8 +259,12 @@ struct PairKernel {
     const T reach = law.reach(kin.roughness);
     const T dist = vsqrt(d.squared_norm());
     const T overlap = ra + rb - dist;
+    const auto reached = overlap > -reach;
+    // No lane within the law's reach (the pair list puts such pairs together, case_order):
+    // the results every lane would get, without computing them.
+    if (!any(reached)) return out_of_reach<T, Rolling, Shared>(k, overlap);
     // Out of reach: hand the law a gap beyond its reach, so that it returns regime none.
-    kin.overlap = select(overlap > -reach, overlap, -reach - 1.0);
+    kin.overlap = select(reached, overlap, -reach - 1.0);
     const NormalResultT<T> normal = law.evaluate(kin);
     if constexpr (!Shared) {
       gather4<T>(qv, ia, va.x, va.y, va.z, ma);
@@ -326,6 +330,36 @@ struct PairKernel {
         s.regime[k] = to_case(res.regime);
       else
         s.regime[k + i] = to_case(res.regime[i]);
+    }
+  }
+
+  // Contacts k .. k + lanes - 1, none within the law's reach: what resolve_with gives such a
+  // contact (regime none, no force, the history reset) is stored, and nothing is added to the
+  // spheres. Their terms are zeros, and adding a zero leaves a sum's bits as they are: the
+  // accumulators start at +0 and a sum of doubles is -0 only when every term is -0, so none
+  // is ever -0. The same bits as the full path.
+  template <class T, class Rolling, bool Shared>
+  SDEM_ALWAYS_INLINE void out_of_reach(std::size_t k, const T& overlap) const noexcept {
+    ContactSet& s = *c;
+    const T zero = constant<T>(0.0);
+    const V3<T> none = V3<T>::zero();
+    store3<T>(s.tangential, k, none);
+    store<T>(s.tangential_stiffness.data() + k, zero);
+    store3<T>(s.force, k, none);
+    if constexpr (Rolling::kHasHistory) {
+      store3<T>(s.rolling, k, none);
+      store3<T>(s.rolling_torque, k, none);
+    }
+    store<T>(s.overlap.data() + k, overlap);
+    if (s.keeps_response) {
+      store<T>(s.stiffness.data() + k, zero);
+      store<T>(s.damping.data() + k, zero);
+    }
+    for (int i = 0; i < kLanesOf<T>; ++i) {
+      if constexpr (Shared) {
+        if (shared_side[k + i] != 0u) records[slot_of[k + i]] = ContactRecord{};
+      }
+      s.regime[k + i] = ContactCase::none;
     }
   }
 

@@ -216,43 +216,49 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const T inv_s = k.terms[kInvRoughness], dph = k.terms[kSigmaStiffness];
   // Case I, delta >= sigma: P = P_H(delta) P11*(alpha), alpha = sigma / delta (eq. 38).
   const auto case1 = delta >= s;
-  const T d1 = select(case1, delta, s);
-  const T alpha = s / d1;
-  // (c3_jump = c3 + case1_jump, two_c2 = 2 c2 and the other scalar terms below are computed once
-  // per set of polynomials: the same values as written out here, without per-vector work.)
-  const T p11 = 1.0 + alpha * (c.c1 + alpha * (c.c2 + alpha * c.c3_jump));
-  const T dp11 = c.c1 + alpha * (c.two_c2 + alpha * 3.0 * c.c3_jump);
-  const T a1 = vsqrt(r * d1);  // sqrt(R* delta)
-  const T force1 = e43 * d1 * a1 * p11;
-  // dP/d(delta) = 4/3 E* sqrt(R* delta) (3/2 P11* - alpha dP11*/d alpha)
-  const T stiff1 = e43 * a1 * (1.5 * p11 - alpha * dp11);
-
-  // Cases II and III: P = P_H(sigma) P1j*(alpha'), alpha' = delta / sigma (eqs. 41, 42);
-  // dP/d(delta) = 4/3 E* sqrt(R* sigma) dP1j*/d alpha'.
-  const T ap = delta * inv_s;
-  const T ph_sigma = dph * s;
-  const T p12 = c.d0 + ap * (c.d1 + ap * c.d2);
-  const T dp12 = c.d1 + 2.0 * ap * c.d2;
-  const T u = ap * (-1.0 / kGapSigmas);  // (alpha' / -3), 1 at alpha' = -3
-  static_assert(kFloorPower == 16, "u15 and u16 below are the powers kFloorPower - 1 and kFloorPower");
-  const T u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u, u16 = u8 * u8;
-  const T p13_raw = c.e0 + ap * (c.e1 + ap * (c.e2 + ap * (c.e3 + ap * c.e4)));
-  const T dp13_raw = c.e1 + ap * (c.two_e2 + ap * (c.three_e3 + ap * 4.0 * c.e4));
-  const T p13_corr = p13_raw - c.case3_floor * u16;
-  const T dp13_corr = dp13_raw + c.floor_slope * u15;  // floor_slope = case3_floor kFloorPower / kGapSigmas
-  T p13 = p13_corr, dp13 = dp13_corr;
-  if (c.flats > 0) {  // the same for every contact of the law: no dips, no selects
-    const auto flat0 = (ap >= c.flat_from[0]) & (ap <= c.flat_to[0]);
-    const auto flat1 = (ap >= c.flat_from[1]) & (ap <= c.flat_to[1]);
-    p13 = select(flat0, constant<T>(c.flat_value[0]), select(flat1, constant<T>(c.flat_value[1]), p13_corr));
-    dp13 = select(flat0 | flat1, zero, dp13_corr);
+  const auto in_reach = delta * inv_s > -kGapSigmas;
+  // Each case's arithmetic runs only when some lane is in it: the skipped values are ones no
+  // select below would take, so the bits are the same whichever lanes a vector holds (the pair
+  // list is ordered by case within blocks at each rebuild, so that most vectors hold one case).
+  T force = zero, stiff = zero;
+  if (any(in_reach & (delta < s))) {  // some lane in case II or III
+    // Cases II and III: P = P_H(sigma) P1j*(alpha'), alpha' = delta / sigma (eqs. 41, 42);
+    // dP/d(delta) = 4/3 E* sqrt(R* sigma) dP1j*/d alpha'.
+    const T ap = delta * inv_s;
+    const T ph_sigma = dph * s;
+    const T p12 = c.d0 + ap * (c.d1 + ap * c.d2);
+    const T dp12 = c.d1 + 2.0 * ap * c.d2;
+    const T u = ap * (-1.0 / kGapSigmas);  // (alpha' / -3), 1 at alpha' = -3
+    static_assert(kFloorPower == 16, "u15 and u16 below are the powers kFloorPower - 1 and kFloorPower");
+    const T u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u, u16 = u8 * u8;
+    const T p13_raw = c.e0 + ap * (c.e1 + ap * (c.e2 + ap * (c.e3 + ap * c.e4)));
+    const T dp13_raw = c.e1 + ap * (c.two_e2 + ap * (c.three_e3 + ap * 4.0 * c.e4));
+    const T p13_corr = p13_raw - c.case3_floor * u16;
+    const T dp13_corr = dp13_raw + c.floor_slope * u15;  // floor_slope = case3_floor kFloorPower / kGapSigmas
+    T p13 = p13_corr, dp13 = dp13_corr;
+    if (c.flats > 0) {  // the same for every contact of the law: no dips, no selects
+      const auto flat0 = (ap >= c.flat_from[0]) & (ap <= c.flat_to[0]);
+      const auto flat1 = (ap >= c.flat_from[1]) & (ap <= c.flat_to[1]);
+      p13 = select(flat0, constant<T>(c.flat_value[0]), select(flat1, constant<T>(c.flat_value[1]), p13_corr));
+      dp13 = select(flat0 | flat1, zero, dp13_corr);
+    }
+    force = select(touching, ph_sigma * p12, ph_sigma * p13);
+    stiff = select(touching, dph * dp12, dph * dp13);
   }
-  const auto in_reach = ap > -kGapSigmas;
-
-  T force = select(touching, ph_sigma * p12, ph_sigma * p13);
-  T stiff = select(touching, dph * dp12, dph * dp13);
-  force = select(case1, force1, force);
-  stiff = select(case1, stiff1, stiff);
+  if (any(case1)) {
+    const T d1 = select(case1, delta, s);
+    const T alpha = s / d1;
+    // (c3_jump = c3 + case1_jump, two_c2 = 2 c2 and the other scalar terms here are computed
+    // once per set of polynomials: the same values as written out here, without per-vector work.)
+    const T p11 = 1.0 + alpha * (c.c1 + alpha * (c.c2 + alpha * c.c3_jump));
+    const T dp11 = c.c1 + alpha * (c.two_c2 + alpha * 3.0 * c.c3_jump);
+    const T a1 = vsqrt(r * d1);  // sqrt(R* delta)
+    const T force1 = e43 * d1 * a1 * p11;
+    // dP/d(delta) = 4/3 E* sqrt(R* delta) (3/2 P11* - alpha dP11*/d alpha)
+    const T stiff1 = e43 * a1 * (1.5 * p11 - alpha * dp11);
+    force = select(case1, force1, force);
+    stiff = select(case1, stiff1, stiff);
+  }
   force = select(in_reach, vmax(force, zero), zero);
   stiff = select(in_reach, vmax(stiff, zero), zero);
   const T regime_rough =

@@ -11,7 +11,9 @@ namespace sdem {
 /// stage's compression rate capped by max_inertial_number (1e-3), loading legs land on their final
 /// strain, the overlap guard counts wall contacts too (issue 12). 4: the automatic time step counts
 /// the tangential-rotational and rolling modes and follows the contacts every kTimeStepCheckEvery
-/// steps (issue 13).
-inline constexpr int kPhysicsVersion = 4;
+/// steps (issue 13). 5: the sphere pairs are ordered by the law's case within blocks at each
+/// rebuild (issue 15): each contact's results are the same bits, each sphere's sum of them runs in
+/// another order (round-off; tests/engine/test_case_order.cpp).
+inline constexpr int kPhysicsVersion = 5;
 
 }  // namespace sdem

@@ -49,7 +49,7 @@ bool ContactUpdate::needs_rebuild(const State& s) const {
   return false;
 }
 
-void ContactUpdate::rebuild(State& s, Parallel& parallel, bool reorder_particles) {
+void ContactUpdate::rebuild(State& s, Parallel& parallel, bool reorder_particles, bool by_case) {
   // Only the history and the keys of the old sets are needed from here on: the next force
   // evaluation rewrites every result, and the per-pair constants are recomputed for the new list.
   s.pairs.drop_results();
@@ -58,7 +58,7 @@ void ContactUpdate::rebuild(State& s, Parallel& parallel, bool reorder_particles
   // between builds, and the sort costs about as much as the build itself.
   if (reorder_particles && rebuilds_ % kReorderInterval == 0)
     reorder(s, spatial_order(s.particles.position, s.domain, max_cutoff_));
-  rebuild_pairs(s, parallel);
+  rebuild_pairs(s, parallel, by_case);
   rebuild_wall_pairs(s);
   build_incidence(s);
   position_at_build_ = s.particles.position;
@@ -81,7 +81,7 @@ void reorder(State& s, const std::vector<Index>& order) {
   s.wall_pairs.rekey(index_of, false);
 }
 
-void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel) {
+void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel, bool by_case) {
   const auto& r = s.particles.radius;
   const auto& roughness = s.particles.roughness;
   neighbors_.build(s.particles.position, s.domain, max_cutoff_, [&](Index a, Index b) {
@@ -94,17 +94,51 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel) {
   fresh.keeps_response = s.pairs.keeps_response;
   const std::size_t n = neighbors_.size();
   fresh.resize(n, s.model.has_rolling(), false);
-  parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t k = begin; k < end; ++k) {
-      fresh.first[k] = neighbors_.first()[k];
-      fresh.second[k] = neighbors_.second()[k];
-      fresh.clear(k);
-    }
-  });
+  {  // The keys in case order (only the keys: the history is carried into its slots by key).
+    const std::vector<Index> order =
+        by_case ? case_order(s, neighbors_.first(), neighbors_.second()) : std::vector<Index>{};
+    parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) {
+        const std::size_t from = order.empty() ? k : order[k];
+        fresh.first[k] = neighbors_.first()[from];
+        fresh.second[k] = neighbors_.second()[from];
+        fresh.clear(k);
+      }
+    });
+  }
   fresh.carry_from(s.pairs);
   s.pairs = std::move(fresh);  // frees the old set
   s.pairs.resize(n, s.model.has_rolling());
   fill_pair_terms(s, parallel);
+}
+
+std::vector<Index> case_order(const State& s, const std::vector<Index>& first, const std::vector<Index>& second) {
+  const Particles& p = s.particles;
+  const std::size_t n = first.size();
+  // 0: case I (delta >= sigma), 1: cases II and III, 2: out of the law's reach. A smooth pair
+  // (sigma = 0, reach 0) is 0 when touching, else 2.
+  std::vector<std::uint8_t> case_of(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Index a = first[k], b = second[k];
+    const double sigma = combined_roughness(p.roughness[a], p.roughness[b]);
+    const double overlap = p.radius[a] + p.radius[b] - s.domain.minimum_image(p.position[a] - p.position[b]).norm();
+    case_of[k] = overlap >= sigma ? 0 : overlap > -s.model.reach(sigma) ? 1 : 2;
+  }
+  std::vector<Index> order(n);
+  bool identity = true;
+  for (std::size_t begin = 0; begin < n; begin += kCaseBlock) {
+    const std::size_t end = std::min(n, begin + kCaseBlock);
+    std::size_t slot = begin;
+    for (std::uint8_t c = 0; c < 3; ++c) {
+      for (std::size_t k = begin; k < end; ++k) {
+        if (case_of[k] != c) continue;
+        identity = identity && slot == k;
+        order[slot++] = static_cast<Index>(k);
+      }
+    }
+  }
+  if (identity) order.clear();
+  return order;
 }
 
 void fill_pair_terms(State& s, Parallel& parallel) {

@@ -20,8 +20,8 @@ class ContactUpdate {
   /// Whether a sphere, a wall or the cell may have moved by more than the skin allows.
   bool needs_rebuild(const State& s) const;
   /// Rebuilds the contact sets; with `reorder`, sorts the particles by cell first (every
-  /// kReorderInterval rebuilds).
-  void rebuild(State& s, Parallel& parallel, bool reorder);
+  /// kReorderInterval rebuilds); with `by_case`, orders the sphere pairs by case (case_order).
+  void rebuild(State& s, Parallel& parallel, bool reorder, bool by_case = true);
   /// Forces a rebuild at the next check (spheres were moved from outside).
   void invalidate() noexcept { needs_rebuild_ = true; }
 
@@ -44,7 +44,7 @@ class ContactUpdate {
  private:
   template <class Archive, class Self>
   static void fields(Archive& a, Self& self);  // save() and load(), one list
-  void rebuild_pairs(State& s, Parallel& parallel);
+  void rebuild_pairs(State& s, Parallel& parallel, bool by_case);
   void rebuild_wall_pairs(State& s) const;
 
   NeighborList neighbors_;
@@ -60,6 +60,15 @@ class ContactUpdate {
 
 /// Renumbers the particles (order[new] = old) and re-keys both contact sets.
 void reorder(State& s, const std::vector<Index>& order);
+
+/// The order of the sphere pairs (first, second), sorted by key, in the pair list: by the law's
+/// case within blocks of kCaseBlock contacts (case I, then cases II and III, then out of reach,
+/// each in key order), from the positions at the rebuild. order[slot] is the pair's index; empty
+/// when that is the key order. A vector of contacts then mostly holds one case: the force loop
+/// skips the vectors out of reach and the rough law the cases none of its lanes is in
+/// (docs/PERFORMANCE.md, issue 15, fifth part). The order of each sphere's sum changes with it,
+/// not its terms.
+std::vector<Index> case_order(const State& s, const std::vector<Index>& first, const std::vector<Index>& second);
 
 /// Fills the law's per-pair constants of s.pairs (sigma, eq. 8, and Law::pair_terms), and checks
 /// each rough pair with the law (InputError).

@@ -140,12 +140,19 @@ TEST_CASE("golden: the smoke study's records are the recorded bits", "[golden]")
   std::filesystem::remove_all(dir);
 }
 
+// bench.json: the pairs in key order (SimulationConfig::order_pairs_by_case = false), the bits
+// recorded before the pair list was ordered by case: the force loop's skip of vectors out of
+// reach and the rough law's skip of cases no lane is in change no bit. bench-case-order.json: the
+// same set-ups as they run by default.
 TEST_CASE("golden: the benchmark packing's final state under five engine set-ups", "[golden][slow]") {
-  std::map<std::string, Values> series;
-  for (const sdem::test::golden::Setup& s : sdem::test::golden::setups()) {
-    const sdem::test::golden::FinalState f = sdem::test::golden::run(s);
-    series[s.name + "/state-hash"] = f.hash;
-    series[s.name + "/sample"] = f.sample;
+  for (const bool by_case : {false, true}) {
+    std::map<std::string, Values> series;
+    for (sdem::test::golden::Setup s : sdem::test::golden::setups()) {
+      s.order_pairs_by_case = by_case;
+      const sdem::test::golden::FinalState f = sdem::test::golden::run(s);
+      series[s.name + "/state-hash"] = f.hash;
+      series[s.name + "/sample"] = f.sample;
+    }
+    check_or_record(by_case ? "bench-case-order.json" : "bench.json", series);
   }
-  check_or_record("bench.json", series);
 }
