@@ -7,31 +7,18 @@ namespace sdem {
 
 namespace {
 
-// Scratch columns, one per element type: a permutation swaps each column with the scratch of
-// its type, so that permuting a whole set allocates one buffer per type, not one per column
-// (each freed buffer of that size would otherwise stay in the heap: peak memory).
-struct Scratch {
-  std::vector<double> reals;
-  std::vector<Index> indices;
-  std::vector<ContactCase> cases;
-  auto& of(const std::vector<double>&) { return reals; }
-  auto& of(const std::vector<Index>&) { return indices; }
-  auto& of(const std::vector<ContactCase>&) { return cases; }
-};
-
 template <class T>
-void permute(std::vector<T>& v, const std::vector<Index>& order, Scratch& scratch) {
+void permute(std::vector<T>& v, const std::vector<Index>& order) {
   if (v.empty()) return;
-  std::vector<T>& out = scratch.of(v);
-  out.resize(order.size());
+  std::vector<T> out(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
-  v.swap(out);
+  v = std::move(out);
 }
 
-void permute(Vec3Column& c, const std::vector<Index>& order, Scratch& scratch) {
-  permute(c.x, order, scratch);
-  permute(c.y, order, scratch);
-  permute(c.z, order, scratch);
+void permute(Vec3Column& c, const std::vector<Index>& order) {
+  permute(c.x, order);
+  permute(c.y, order);
+  permute(c.z, order);
 }
 
 }  // namespace
@@ -142,13 +129,6 @@ void ContactSet::carry_from(ContactSet& old) {
   }
 }
 
-void ContactSet::permute_by(const std::vector<Index>& order) {
-  Scratch scratch;
-  permute(first, order, scratch);
-  permute(second, order, scratch);
-  for_each_state([&](auto& column, PairOrientation, ColumnKind) { permute(column, order, scratch); });
-}
-
 void ContactSet::rekey(const std::vector<Index>& index_of, bool pairs) {
   const std::size_t n = size();
   for (std::size_t k = 0; k < n; ++k) {
@@ -169,7 +149,9 @@ void ContactSet::rekey(const std::vector<Index>& index_of, bool pairs) {
   for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<Index>(k);
   std::sort(order.begin(), order.end(),
             [&](Index i, Index j) { return first[i] < first[j] || (first[i] == first[j] && second[i] < second[j]); });
-  permute_by(order);
+  permute(first, order);
+  permute(second, order);
+  for_each_state([&](auto& column, PairOrientation, ColumnKind) { permute(column, order); });
 }
 
 }  // namespace sdem

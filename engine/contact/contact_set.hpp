@@ -137,8 +137,6 @@ struct ContactSet {
   /// may be in any order (the pair list is ordered by case within blocks, case_order). The
   /// results are left to the next force evaluation.
   void carry_from(ContactSet& old);
-  /// Puts contact order[i] at slot i: the keys and every state column.
-  void permute_by(const std::vector<Index>& order);
   /// Renumbers the bodies after the particles were reordered (old p -> index_of[p]); with
   /// `pairs`, both keys are particles and each pair is put back in first < second order (its
   /// flipping columns change sign). Sorts the set by key again.

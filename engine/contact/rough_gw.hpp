@@ -216,7 +216,8 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const T inv_s = k.terms[kInvRoughness], dph = k.terms[kSigmaStiffness];
   // Case I, delta >= sigma: P = P_H(delta) P11*(alpha), alpha = sigma / delta (eq. 38).
   const auto case1 = delta >= s;
-  const auto in_reach = delta * inv_s > -kGapSigmas;
+  const T ap = delta * inv_s;  // alpha' = delta / sigma
+  const auto in_reach = ap > -kGapSigmas;
   // Each case's arithmetic runs only when some lane is in it: the skipped values are ones no
   // select below would take, so the bits are the same whichever lanes a vector holds (the pair
   // list is ordered by case within blocks at each rebuild, so that most vectors hold one case).
@@ -224,7 +225,6 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   if (any(in_reach & (delta < s))) {  // some lane in case II or III
     // Cases II and III: P = P_H(sigma) P1j*(alpha'), alpha' = delta / sigma (eqs. 41, 42);
     // dP/d(delta) = 4/3 E* sqrt(R* sigma) dP1j*/d alpha'.
-    const T ap = delta * inv_s;
     const T ph_sigma = dph * s;
     const T p12 = c.d0 + ap * (c.d1 + ap * c.d2);
     const T dp12 = c.d1 + 2.0 * ap * c.d2;
