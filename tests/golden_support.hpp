@@ -151,8 +151,8 @@ inline std::unique_ptr<Simulation> make_simulation(const Setup& s) {
 }
 
 inline FinalState run(const Setup& s) {
-  const std::unique_ptr<Simulation> run = make_simulation(s);
-  Simulation& sim = *run;
+  const std::unique_ptr<Simulation> owned = make_simulation(s);
+  Simulation& sim = *owned;
   sim.run(s.steps);
 
   const Particles& p = sim.particles();
