@@ -211,7 +211,7 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
     any_smooth = !k.all_rough;  // known from the pair list
   if (any_smooth) hertz = HertzNormal::evaluate(k);
 
-  const T s = select(rough, sigma, one);  // avoids 0/0 in smooth lanes
+  const T s = any_smooth ? select(rough, sigma, one) : sigma;  // avoids 0/0 in smooth lanes
   // Pair terms (pair_terms): 1 / sigma and 4/3 E* sqrt(R* sigma).
   const T inv_s = k.terms[kInvRoughness], dph = k.terms[kSigmaStiffness];
   // Case I, delta >= sigma: P = P_H(delta) P11*(alpha), alpha = sigma / delta (eq. 38).
@@ -222,19 +222,28 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   // select below would take, so the bits are the same whichever lanes a vector holds (the pair
   // list is ordered by case within blocks at each rebuild, so that most vectors hold one case).
   T force = zero, stiff = zero;
-  if (any(in_reach & (delta < s))) {  // some lane in case II or III
-    // Cases II and III: P = P_H(sigma) P1j*(alpha'), alpha' = delta / sigma (eqs. 41, 42);
-    // dP/d(delta) = 4/3 E* sqrt(R* sigma) dP1j*/d alpha'.
-    const T ph_sigma = dph * s;
-    const T p12 = c.d0 + ap * (c.d1 + ap * c.d2);
-    const T dp12 = c.d1 + 2.0 * ap * c.d2;
+  const T ph_sigma = dph * s;
+  if (any(touching & (delta < s))) {  // some lane in case II
+    // Case II: P = P_H(sigma) P12*(alpha'), alpha' = delta / sigma (eq. 41);
+    // dP/d(delta) = 4/3 E* sqrt(R* sigma) dP12*/d alpha'. Horner form, one fused multiply-add
+    // per step where the build has FMA (fmadd).
+    const T d0 = constant<T>(c.d0), d1 = constant<T>(c.d1), d2 = constant<T>(c.d2);
+    force = ph_sigma * fmadd(ap, fmadd(ap, d2, d1), d0);
+    stiff = dph * fmadd(2.0 * ap, d2, d1);
+  }
+  if (any(in_reach & !touching)) {  // some lane in case III
+    // Case III: P = P_H(sigma) P13*(alpha') (eq. 42), with the floor and the monotone envelope.
+    const T e0 = constant<T>(c.e0), e1 = constant<T>(c.e1), e2 = constant<T>(c.e2), e3 = constant<T>(c.e3),
+            e4 = constant<T>(c.e4);
+    const T two_e2 = constant<T>(c.two_e2), three_e3 = constant<T>(c.three_e3), four_e4 = constant<T>(4.0 * c.e4);
     const T u = ap * (-1.0 / kGapSigmas);  // (alpha' / -3), 1 at alpha' = -3
     static_assert(kFloorPower == 16, "u15 and u16 below are the powers kFloorPower - 1 and kFloorPower");
     const T u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u, u16 = u8 * u8;
-    const T p13_raw = c.e0 + ap * (c.e1 + ap * (c.e2 + ap * (c.e3 + ap * c.e4)));
-    const T dp13_raw = c.e1 + ap * (c.two_e2 + ap * (c.three_e3 + ap * 4.0 * c.e4));
-    const T p13_corr = p13_raw - c.case3_floor * u16;
-    const T dp13_corr = dp13_raw + c.floor_slope * u15;  // floor_slope = case3_floor kFloorPower / kGapSigmas
+    const T p13_raw = fmadd(ap, fmadd(ap, fmadd(ap, fmadd(ap, e4, e3), e2), e1), e0);
+    const T dp13_raw = fmadd(ap, fmadd(ap, fmadd(ap, four_e4, three_e3), two_e2), e1);
+    const T p13_corr = fmadd(constant<T>(-c.case3_floor), u16, p13_raw);
+    // floor_slope = case3_floor kFloorPower / kGapSigmas
+    const T dp13_corr = fmadd(constant<T>(c.floor_slope), u15, dp13_raw);
     T p13 = p13_corr, dp13 = dp13_corr;
     if (c.flats > 0) {  // the same for every contact of the law: no dips, no selects
       const auto flat0 = (ap >= c.flat_from[0]) & (ap <= c.flat_to[0]);
@@ -242,20 +251,22 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
       p13 = select(flat0, constant<T>(c.flat_value[0]), select(flat1, constant<T>(c.flat_value[1]), p13_corr));
       dp13 = select(flat0 | flat1, zero, dp13_corr);
     }
-    force = select(touching, ph_sigma * p12, ph_sigma * p13);
-    stiff = select(touching, dph * dp12, dph * dp13);
+    force = select(touching, force, ph_sigma * p13);
+    stiff = select(touching, stiff, dph * dp13);
   }
   if (any(case1)) {
     const T d1 = select(case1, delta, s);
     const T alpha = s / d1;
+    const T c1 = constant<T>(c.c1), c2 = constant<T>(c.c2), c3_jump = constant<T>(c.c3_jump),
+            two_c2 = constant<T>(c.two_c2), three_c3_jump = constant<T>(3.0 * c.c3_jump);
     // (c3_jump = c3 + case1_jump, two_c2 = 2 c2 and the other scalar terms here are computed
     // once per set of polynomials: the same values as written out here, without per-vector work.)
-    const T p11 = 1.0 + alpha * (c.c1 + alpha * (c.c2 + alpha * c.c3_jump));
-    const T dp11 = c.c1 + alpha * (c.two_c2 + alpha * 3.0 * c.c3_jump);
+    const T p11 = fmadd(alpha, fmadd(alpha, fmadd(alpha, c3_jump, c2), c1), one);
+    const T dp11 = fmadd(alpha, fmadd(alpha, three_c3_jump, two_c2), c1);
     const T a1 = vsqrt(r * d1);  // sqrt(R* delta)
     const T force1 = e43 * d1 * a1 * p11;
     // dP/d(delta) = 4/3 E* sqrt(R* delta) (3/2 P11* - alpha dP11*/d alpha)
-    const T stiff1 = e43 * a1 * (1.5 * p11 - alpha * dp11);
+    const T stiff1 = e43 * a1 * fmadd(-alpha, dp11, 1.5 * p11);
     force = select(case1, force1, force);
     stiff = select(case1, stiff1, stiff);
   }
@@ -264,11 +275,13 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   const T regime_rough =
       select(in_reach, select(case1, one, select(touching, constant<T>(2.0), constant<T>(3.0))), zero);
 
-  const T out_force = select(rough, force, hertz.force);
-  const T out_stiff = select(rough, stiff, hertz.stiffness);
   // Radius of the Hertz contact with the same normal stiffness (k = 2 E* a): Mindlin's k_t = 8 G* a
   // then keeps the Hertz ratio k_t / k_n = 4 G* / E*, which also holds asperity by asperity.
-  const T a_rough = out_stiff * k.half_compliance;  // k.half_compliance = 0.5 / E*
+  // k.half_compliance = 0.5 / E*. Every lane rough: the selects below would take these.
+  if (!any_smooth) return {force, stiff, stiff * k.half_compliance, regime_rough};
+  const T out_force = select(rough, force, hertz.force);
+  const T out_stiff = select(rough, stiff, hertz.stiffness);
+  const T a_rough = out_stiff * k.half_compliance;
   return {out_force, out_stiff, select(rough, a_rough, hertz.contact_radius),
           select(rough, regime_rough, hertz.regime)};
 }

@@ -2,8 +2,8 @@
 /// A minimal SIMD layer for the force loops (GCC/Clang vector extensions). Contact laws are
 /// written once, as templates on the number type T: double for single contacts (the `sdem law`
 /// command, tests, walls) and simd::Real for kLanes contacts at once in the pair loop. Only
-/// IEEE-exact operations are used (+, -, *, /, sqrt, comparisons, selects) and FMA contraction
-/// is off, so a contact gets the same bits whichever path computes it.
+/// IEEE-exact operations are used (+, -, *, /, sqrt, comparisons, selects, and fmadd where a law
+/// writes it) and FMA contraction is off, so a contact gets the same bits whichever path computes it.
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
@@ -56,6 +56,20 @@ inline bool any(Mask m) noexcept {
   return acc != 0;
 #endif
 }
+/// a * b + c rounded once where the build targets FMA (__FMA__), else a * b then + c: the same
+/// bits for one contact and for a vector of them within a build (the scalar overload below
+/// follows the same rule). Used only where a law writes it explicitly.
+inline Real fmadd(Real a, Real b, Real c) noexcept {
+#if defined(__FMA__) && defined(SDEM_SIMD_512)
+  return reinterpret_cast<Real>(_mm512_fmadd_pd(reinterpret_cast<__m512d>(a), reinterpret_cast<__m512d>(b),
+                                                reinterpret_cast<__m512d>(c)));
+#elif defined(__FMA__)
+  return reinterpret_cast<Real>(_mm256_fmadd_pd(reinterpret_cast<__m256d>(a), reinterpret_cast<__m256d>(b),
+                                                reinterpret_cast<__m256d>(c)));
+#else
+  return a * b + c;
+#endif
+}
 /// a[i[lane]] for every lane.
 inline Real gather(const double* a, Mask i) noexcept {
   Real r;
@@ -75,6 +89,15 @@ inline simd::Real vmax(simd::Real a, simd::Real b) noexcept { return simd::max(a
 inline double vmin(double a, double b) noexcept { return a < b ? a : b; }
 inline simd::Real vmin(simd::Real a, simd::Real b) noexcept { return simd::min(a, b); }
 inline double vsqrt(double a) noexcept { return std::sqrt(a); }
+/// a * b + c: rounded once with FMA (one instruction, __FMA__), else twice (simd::fmadd).
+inline double fmadd(double a, double b, double c) noexcept {
+#if defined(__FMA__)
+  return __builtin_fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+using simd::fmadd;
 inline bool any(bool m) noexcept { return m; }
 using simd::any;
 inline simd::Real vsqrt(simd::Real a) noexcept { return simd::sqrt(a); }

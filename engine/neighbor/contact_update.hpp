@@ -62,7 +62,7 @@ class ContactUpdate {
 void reorder(State& s, const std::vector<Index>& order);
 
 /// The order of the sphere pairs (first, second), sorted by key, in the pair list: by the law's
-/// case within blocks of kCaseBlock contacts (case I, then cases II and III, then out of reach,
+/// case within blocks of kCaseBlock contacts (case I, case II, case III, then out of reach,
 /// each in key order), from the positions at the rebuild. order[slot] is the pair's index; empty
 /// when that is the key order. A vector of contacts then mostly holds one case: the force loop
 /// skips the vectors out of reach and the rough law the cases none of its lanes is in

@@ -58,7 +58,8 @@ void shuffle_blocks(std::vector<Key>& keys, std::size_t block, std::mt19937_64& 
 }
 
 // The case of a pair as case_order defines it, from the definition (not its code): 0 when the
-// overlap is at least sigma, 2 beyond the law's reach (3 sigma; Hertz: not touching), else 1.
+// overlap is at least sigma (case I), 1 when it is positive but less (case II), 2 for a gap
+// within the law's reach (case III, 3 sigma), 3 beyond it (Hertz: not touching).
 int case_from_definition(const Simulation& sim, Index a, Index b) {
   const Particles& p = sim.particles();
   const double sigma = std::sqrt(p.roughness[a] * p.roughness[a] + p.roughness[b] * p.roughness[b]);  // eq. 8
@@ -69,7 +70,9 @@ int case_from_definition(const Simulation& sim, Index a, Index b) {
   }
   const double overlap = p.radius[a] + p.radius[b] - d.norm();
   const double reach = sim.model().uses_roughness() ? 3.0 * sigma : 0.0;
-  return overlap >= sigma ? 0 : overlap > -reach ? 1 : 2;
+  if (overlap >= sigma) return 0;
+  if (overlap > 0.0) return 1;
+  return overlap > -reach ? 2 : 3;
 }
 
 template <class T>
@@ -152,11 +155,11 @@ TEST_CASE("The pair list is ordered by case within blocks, as the positions at t
       }
     }
     for (std::size_t v = 0; v + 8 <= keys.size(); v += 8) {
-      int cases[3] = {0, 0, 0};
+      int cases[4] = {0, 0, 0, 0};
       for (std::size_t k = v; k < v + 8; ++k) ++cases[case_from_definition(*sim, keys[k].first, keys[k].second)];
-      vectors_out += cases[2] == 8 ? 1 : 0;
+      vectors_out += cases[3] == 8 ? 1 : 0;
       vectors_case1 += cases[0] == 8 ? 1 : 0;
-      vectors_mixed += (cases[0] != 8 && cases[1] != 8 && cases[2] != 8) ? 1 : 0;
+      vectors_mixed += (cases[0] != 8 && cases[1] != 8 && cases[2] != 8 && cases[3] != 8) ? 1 : 0;
     }
     CHECK(misplaced == 0);
     CHECK(out_of_order == 0);
