@@ -14,8 +14,8 @@ namespace sdem {
 /// steps (issue 13). 5: the sphere pairs are ordered by the law's case within blocks at each
 /// rebuild (issue 15): each contact's results are the same bits, each sphere's sum of them runs in
 /// another order (round-off; tests/engine/test_case_order.cpp). 6: the rough law's polynomials in
-/// Horner form with fused multiply-adds where the build has FMA (one rounding per step instead of
-/// two), cases II and III ordered apart (issue 15, sixth part).
+/// Horner form with fused multiply-adds (one rounding per step instead of two, in every build),
+/// cases II and III ordered apart (issue 15, sixth part).
 inline constexpr int kPhysicsVersion = 6;
 
 }  // namespace sdem

@@ -56,9 +56,9 @@ inline bool any(Mask m) noexcept {
   return acc != 0;
 #endif
 }
-/// a * b + c rounded once where the build targets FMA (__FMA__), else a * b then + c: the same
-/// bits for one contact and for a vector of them within a build (the scalar overload below
-/// follows the same rule). Used only where a law writes it explicitly.
+/// a * b + c rounded once (fused multiply-add): one instruction where the build targets FMA
+/// (__FMA__), else the C library's correctly rounded fma per lane (slower, the same bits). So a
+/// law that writes it gets the same bits in every build, as with the other operations here.
 inline Real fmadd(Real a, Real b, Real c) noexcept {
 #if defined(__FMA__) && defined(SDEM_SIMD_512)
   return reinterpret_cast<Real>(_mm512_fmadd_pd(reinterpret_cast<__m512d>(a), reinterpret_cast<__m512d>(b),
@@ -67,7 +67,9 @@ inline Real fmadd(Real a, Real b, Real c) noexcept {
   return reinterpret_cast<Real>(_mm256_fmadd_pd(reinterpret_cast<__m256d>(a), reinterpret_cast<__m256d>(b),
                                                 reinterpret_cast<__m256d>(c)));
 #else
-  return a * b + c;
+  Real r;
+  for (int i = 0; i < kLanes; ++i) r[i] = std::fma(a[i], b[i], c[i]);
+  return r;
 #endif
 }
 /// a[i[lane]] for every lane.
@@ -89,14 +91,8 @@ inline simd::Real vmax(simd::Real a, simd::Real b) noexcept { return simd::max(a
 inline double vmin(double a, double b) noexcept { return a < b ? a : b; }
 inline simd::Real vmin(simd::Real a, simd::Real b) noexcept { return simd::min(a, b); }
 inline double vsqrt(double a) noexcept { return std::sqrt(a); }
-/// a * b + c: rounded once with FMA (one instruction, __FMA__), else twice (simd::fmadd).
-inline double fmadd(double a, double b, double c) noexcept {
-#if defined(__FMA__)
-  return __builtin_fma(a, b, c);
-#else
-  return a * b + c;
-#endif
-}
+/// a * b + c rounded once (simd::fmadd): one instruction with FMA, else the C library's fma.
+inline double fmadd(double a, double b, double c) noexcept { return std::fma(a, b, c); }
 using simd::fmadd;
 inline bool any(bool m) noexcept { return m; }
 using simd::any;
