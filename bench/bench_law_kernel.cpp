@@ -89,10 +89,10 @@ int main(int argc, char** argv) {
          : c < 0.78 ? -3.0 * u01(rng)         // case III
                     : -3.0 - 1.0 - u01(rng);  // out of reach (as the force loop hands it)
   }
-  // The same contacts ordered by case (I, then II and III, then out of reach), as the pair list
-  // holds them within its blocks.
+  // The same contacts ordered by case (I, II, III, then out of reach), as the pair list holds
+  // them within its blocks.
   std::vector<double> sorted_gaps = gaps;
-  auto case_of = [](double ap) { return ap >= 1.0 ? 0 : ap > -3.0 ? 1 : 2; };
+  auto case_of = [](double ap) { return ap >= 1.0 ? 0 : ap > 0.0 ? 1 : ap > -3.0 ? 2 : 3; };
   std::stable_sort(sorted_gaps.begin(), sorted_gaps.end(), [&](double a, double b) { return case_of(a) < case_of(b); });
   for (int v = 0; v < kVectors; ++v) {
     for (int i = 0; i < sdem::simd::kLanes; ++i) {
