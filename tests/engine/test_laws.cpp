@@ -216,3 +216,24 @@ TEMPLATE_LIST_TEST_CASE("Every law in the engine: equal and opposite forces whic
   const Vec3 p0 = pa.mass[a0] * pa.velocity[a0] + pa.mass[a1] * pa.velocity[a1];
   CHECK((momentum(a->state()) - p0).norm() <= 1e-15 * p0.norm());
 }
+
+TEST_CASE("fmadd rounds once, in every build and at every width", "[simd][contact]") {
+  // a b = 1 - 2^-60 exactly; rounded to a double it is 1, so a multiply then an add gives 0 and
+  // only a fused multiply-add gives -2^-60 (the rough law's polynomials rely on one rounding per
+  // step for the same bits in the native and the portable build).
+  const double a = 1.0 + std::ldexp(1.0, -30), b = 1.0 - std::ldexp(1.0, -30), c = -1.0;
+  const double exact = -std::ldexp(1.0, -60);
+  volatile double va = a;  // not folded at compile time
+  CHECK(fmadd(static_cast<double>(va), b, c) == exact);
+  const simd::Real v = fmadd(simd::splat(va), simd::splat(b), simd::splat(c));
+  for (int i = 0; i < simd::kLanes; ++i) CHECK(v[i] == exact);
+  // Lanes stay apart: a different product per lane.
+  simd::Real x, y, z;
+  for (int i = 0; i < simd::kLanes; ++i) {
+    x[i] = va + i;
+    y[i] = 3.0 - i;
+    z[i] = 0.25 * i;
+  }
+  const simd::Real w = fmadd(x, y, z);
+  for (int i = 0; i < simd::kLanes; ++i) CHECK(w[i] == std::fma(x[i], y[i], z[i]));
+}
