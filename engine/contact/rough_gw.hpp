@@ -226,7 +226,7 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
   if (any(touching & (delta < s))) {  // some lane in case II
     // Case II: P = P_H(sigma) P12*(alpha'), alpha' = delta / sigma (eq. 41);
     // dP/d(delta) = 4/3 E* sqrt(R* sigma) dP12*/d alpha'. Horner form, one fused multiply-add
-    // per step where the build has FMA (fmadd).
+    // (fmadd) per step, here and in cases I and III.
     const T d0 = constant<T>(c.d0), d1 = constant<T>(c.d1), d2 = constant<T>(c.d2);
     force = ph_sigma * fmadd(ap, fmadd(ap, d2, d1), d0);
     stiff = dph * fmadd(2.0 * ap, d2, d1);
@@ -235,13 +235,13 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
     // Case III: P = P_H(sigma) P13*(alpha') (eq. 42), with the floor and the monotone envelope.
     const T e0 = constant<T>(c.e0), e1 = constant<T>(c.e1), e2 = constant<T>(c.e2), e3 = constant<T>(c.e3),
             e4 = constant<T>(c.e4);
-    const T two_e2 = constant<T>(c.two_e2), three_e3 = constant<T>(c.three_e3), four_e4 = constant<T>(4.0 * c.e4);
+    const T two_e2 = constant<T>(c.two_e2), three_e3 = constant<T>(c.three_e3), four_e4 = constant<T>(c.four_e4);
     const T u = ap * (-1.0 / kGapSigmas);  // (alpha' / -3), 1 at alpha' = -3
     static_assert(kFloorPower == 16, "u15 and u16 below are the powers kFloorPower - 1 and kFloorPower");
     const T u2 = u * u, u4 = u2 * u2, u8 = u4 * u4, u15 = u8 * u4 * u2 * u, u16 = u8 * u8;
     const T p13_raw = fmadd(ap, fmadd(ap, fmadd(ap, fmadd(ap, e4, e3), e2), e1), e0);
     const T dp13_raw = fmadd(ap, fmadd(ap, fmadd(ap, four_e4, three_e3), two_e2), e1);
-    const T p13_corr = fmadd(constant<T>(-c.case3_floor), u16, p13_raw);
+    const T p13_corr = fmadd(constant<T>(c.minus_floor), u16, p13_raw);
     // floor_slope = case3_floor kFloorPower / kGapSigmas
     const T dp13_corr = fmadd(constant<T>(c.floor_slope), u15, dp13_raw);
     T p13 = p13_corr, dp13 = dp13_corr;
@@ -258,9 +258,9 @@ SDEM_ALWAYS_INLINE NormalResultT<T> RoughGwNormal::evaluate_with(const RoughPoly
     const T d1 = select(case1, delta, s);
     const T alpha = s / d1;
     const T c1 = constant<T>(c.c1), c2 = constant<T>(c.c2), c3_jump = constant<T>(c.c3_jump),
-            two_c2 = constant<T>(c.two_c2), three_c3_jump = constant<T>(3.0 * c.c3_jump);
+            two_c2 = constant<T>(c.two_c2), three_c3_jump = constant<T>(c.three_c3_jump);
     // (c3_jump = c3 + case1_jump, two_c2 = 2 c2 and the other scalar terms here are computed
-    // once per set of polynomials: the same values as written out here, without per-vector work.)
+    // once per set of polynomials, RoughPolynomials: no per-vector work.)
     const T p11 = fmadd(alpha, fmadd(alpha, fmadd(alpha, c3_jump, c2), c1), one);
     const T dp11 = fmadd(alpha, fmadd(alpha, three_c3_jump, two_c2), c1);
     const T a1 = vsqrt(r * d1);  // sqrt(R* delta)

@@ -194,6 +194,9 @@ RoughPolynomials rough_polynomials(double mu, RoughCoefficients source, const st
   p.two_e2 = 2.0 * p.e2;
   p.three_e3 = 3.0 * p.e3;
   p.floor_slope = p.case3_floor * kFloorPower / kGapSigmas;
+  p.three_c3_jump = 3.0 * p.c3_jump;
+  p.four_e4 = 4.0 * p.e4;
+  p.minus_floor = -p.case3_floor;
   return p;
 }
 

@@ -54,9 +54,9 @@ struct RoughPolynomials {
   double flat_value[2];
   int flats;  ///< how many of the intervals are not empty (0, 1 or 2; the first ones)
   // Scalar terms of the force loop's evaluation, computed once here instead of per vector (the
-  // same expressions, the same bits): c3 + case1_jump, 2 c2, 2 e2, 3 e3, and the floor's slope
-  // factor case3_floor kFloorPower / kGapSigmas.
-  double c3_jump, two_c2, two_e2, three_e3, floor_slope;
+  // same expressions, the same bits): c3 + case1_jump, 2 c2, 2 e2, 3 e3, the floor's slope
+  // factor case3_floor kFloorPower / kGapSigmas, 3 c3_jump, 4 e4 and -case3_floor.
+  double c3_jump, two_c2, two_e2, three_e3, floor_slope, three_c3_jump, four_e4, minus_floor;
 
   /// The paper's polynomials as printed, without the continuity treatment (for tests).
   double raw_case1(double alpha) const noexcept;
