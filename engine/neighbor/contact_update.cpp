@@ -115,21 +115,24 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel, bool by_case) {
 std::vector<Index> case_order(const State& s, const std::vector<Index>& first, const std::vector<Index>& second) {
   const Particles& p = s.particles;
   const std::size_t n = first.size();
-  // 0: case I (delta >= sigma), 1: case II (0 < delta < sigma), 2: case III (a gap within the
-  // law's reach), 3: out of reach. A smooth pair (sigma = 0, reach 0) is 0 when touching, else 3.
-  std::vector<std::uint8_t> case_of(n);
+  // The law's case of each pair at these positions (a smooth pair, sigma = 0 and reach 0, is
+  // case I when touching, else none), then per block: I, II, III, none.
+  std::vector<ContactCase> case_of(n);
   for (std::size_t k = 0; k < n; ++k) {
     const Index a = first[k], b = second[k];
     const double sigma = combined_roughness(p.roughness[a], p.roughness[b]);
     const double overlap = p.radius[a] + p.radius[b] - s.domain.minimum_image(p.position[a] - p.position[b]).norm();
-    case_of[k] = overlap >= sigma ? 0 : overlap > 0.0 ? 1 : overlap > -s.model.reach(sigma) ? 2 : 3;
+    case_of[k] = overlap >= sigma                 ? ContactCase::I
+                 : overlap > 0.0                  ? ContactCase::II
+                 : overlap > -s.model.reach(sigma) ? ContactCase::III
+                                                  : ContactCase::none;
   }
   std::vector<Index> order(n);
   bool identity = true;
   for (std::size_t begin = 0; begin < n; begin += kCaseBlock) {
     const std::size_t end = std::min(n, begin + kCaseBlock);
     std::size_t slot = begin;
-    for (std::uint8_t c = 0; c < 4; ++c) {
+    for (const ContactCase c : {ContactCase::I, ContactCase::II, ContactCase::III, ContactCase::none}) {
       for (std::size_t k = begin; k < end; ++k) {
         if (case_of[k] != c) continue;
         identity = identity && slot == k;

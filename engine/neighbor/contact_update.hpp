@@ -21,7 +21,7 @@ class ContactUpdate {
   bool needs_rebuild(const State& s) const;
   /// Rebuilds the contact sets; with `reorder`, sorts the particles by cell first (every
   /// kReorderInterval rebuilds); with `by_case`, orders the sphere pairs by case (case_order).
-  void rebuild(State& s, Parallel& parallel, bool reorder, bool by_case = true);
+  void rebuild(State& s, Parallel& parallel, bool reorder, bool by_case);
   /// Forces a rebuild at the next check (spheres were moved from outside).
   void invalidate() noexcept { needs_rebuild_ = true; }
 
