@@ -200,9 +200,11 @@ void Simulation::evaluate_forces(bool kick) {
         if (!ranged) {
           pk.run(normal, rolling, 0, s.pairs.size());
         } else {
-          // Range t on thread t, timed: the ranges follow the threads' speeds (plan_ranges).
+          // Range t on thread t, timed: the ranges follow the threads' speeds in the pair loop
+          // (plan_ranges).
           parallel_->for_cuts(shared_.cut.data(),
                               [&](int, std::size_t b, std::size_t e) { pk.run(normal, rolling, b, e); });
+          parallel_->observe(Parallel::Loop::pairs, shared_.cut.data());
         }
         if (s.wall_pairs.size() > 0)
           parallel_->for_range(s.wall_pairs.size(), kGrain,
@@ -211,9 +213,6 @@ void Simulation::evaluate_forces(bool kick) {
       s.model.normal, s.model.rolling);
   gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, ranged ? &shared_ : nullptr, packed_,
                 *parallel_);
-  // Each thread's busy time in this step's kick, pairs and gather (the kick and the gather take
-  // the spheres the thread's pairs start with) sets the next ranges.
-  if (ranged) parallel_->balance(Parallel::Loop::pairs, shared_.cut.data());
 }
 
 void Simulation::plan_ranges() {
@@ -234,7 +233,6 @@ void Simulation::plan_ranges() {
   if (!moved) return;
   plan_shared(state_, std::move(cut), contacts_.rebuilds(), shared_);
   planned_at_ = state_.steps;
-  parallel_->forget_busy();  // this step's kick ran on the old parts
 }
 
 // Servo control (walls/servo.hpp): the response of the contacts summed here, the laws there.
@@ -266,8 +264,8 @@ void Simulation::update_servos() {
 void Simulation::step() {
   if (!initialised_) initialise();
   contacts_.note_displacement(kick_drift(state_, VerletSettings{config_.local_damping, config_.gravity},
-                                         contacts_.position_at_build(), contacts_.length_at_build(),
-                                         shared_.cut.empty() ? nullptr : &shared_, packed_, *parallel_));
+                                         contacts_.position_at_build(), contacts_.length_at_build(), packed_,
+                                         *parallel_));
   evaluate_forces(true);
   update_servos();
   state_.time += state_.dt;

@@ -1,12 +1,11 @@
 #pragma once
-/// The worker threads of one run: a oneTBB arena of a fixed size, static-partitioned parallel
-/// loops over [0, n), and self-balancing loops cut into one part per thread. Loops over
-/// particles or contacts write disjoint slots, so the results do not depend on the number of
-/// threads or on where the parts are cut.
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-#include <tbb/parallel_reduce.h>
-#include <tbb/task_arena.h>
+/// The worker threads of one run: loops over [0, n) cut into one part per thread, equal or
+/// self-balancing (each loop its own shares), run by a team of threads that stays awake between
+/// the loops of a step (Team). Loops over particles or contacts write disjoint slots, so
+/// the results do not depend on the number of threads or on where the parts are cut.
+#include "engine/core/team.hpp"
+
+#include <tbb/info.h>
 
 #include <algorithm>
 #include <array>
@@ -24,23 +23,28 @@ class Parallel {
 
   /// threads <= 0: all cores.
   explicit Parallel(int threads)
-      : arena_(threads > 0 ? threads : tbb::task_arena::automatic), threads_(std::max(1, arena_.max_concurrency())) {
+      : threads_(threads > 0 ? threads : std::max(1, tbb::info::default_concurrency())), team_(threads_) {
     for (Shares& s : shares_) s = Shares(threads_);
     part_result_.assign(static_cast<std::size_t>(threads_), 0.0);
     last_.assign(static_cast<std::size_t>(threads_), 0.0);
-    busy_.assign(static_cast<std::size_t>(threads_), 0.0);
   }
 
   int threads() const noexcept { return threads_; }
 
-  /// body(begin, end) over blocks of [0, n) of at least `grain` items.
+  /// body(begin, end) over one part per thread of [0, n), each of at least `grain` items (fewer
+  /// parts when n is small).
   template <class F>
   void for_range(std::size_t n, std::size_t grain, F&& body) {
-    arena_.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<std::size_t>(0, n, grain),
-          [&](const tbb::blocked_range<std::size_t>& r) { body(r.begin(), r.end()); }, tbb::static_partitioner());
-    });
+    const std::size_t parts = std::clamp<std::size_t>(n / std::max<std::size_t>(grain, 1), 1, threads_);
+    if (parts == 1) {
+      if (n > 0) body(std::size_t{0}, n);
+      return;
+    }
+    auto part = [&](int t) {
+      const std::size_t u = static_cast<std::size_t>(t);
+      if (u < parts) body(n * u / parts, n * (u + 1) / parts);
+    };
+    team_.run(part);
   }
 
   /// The start of part t of [0, n) cut by the shares of `loop` (part t about share t of n; the
@@ -49,10 +53,10 @@ class Parallel {
     return shares_[static_cast<int>(loop)].begin(n, align, t);
   }
 
-  /// body(t, cut[t], cut[t + 1]) for t < threads(), one task per part, timed (busy time per
-  /// part, for balance). With the static partitioner part t runs on the same arena slot in every
-  /// call, so measured speeds follow the threads: on a machine whose cores run at different
-  /// speeds (a VM's vCPUs often do), the faster one can be given the larger part.
+  /// body(t, cut[t], cut[t + 1]) for t < threads(), part t on the team's thread t, timed (for
+  /// balance). Part t runs on the same thread in every call (unless that thread is held up:
+  /// Team), so measured speeds follow the threads: on a machine whose cores run at different speeds (a VM's vCPUs
+  /// often do), the faster one can be given the larger part.
   /// One thread: body(0, cut[0], cut[1]) directly.
   template <class F>
   void for_cuts(const std::size_t* cut, F&& body) {
@@ -60,20 +64,13 @@ class Parallel {
       body(0, cut[0], cut[1]);
       return;
     }
-    arena_.execute([&] {
-      tbb::parallel_for(
-          tbb::blocked_range<int>(0, threads_, 1),
-          [&](const tbb::blocked_range<int>& r) {
-            for (int t = r.begin(); t != r.end(); ++t) {
-              const auto start = std::chrono::steady_clock::now();
-              body(t, cut[t], cut[t + 1]);
-              const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-              last_[t] = s;
-              busy_[t] += s;
-            }
-          },
-          tbb::static_partitioner());
-    });
+    auto part = [&](int t) {
+      const auto start = std::chrono::steady_clock::now();
+      body(t, cut[t], cut[t + 1]);
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      last_[t] = s;
+    };
+    team_.run(part);
   }
 
   /// for_cuts over [0, n) cut by the shares of `loop` (part_begin), which then follow the parts'
@@ -86,15 +83,11 @@ class Parallel {
     if (threads_ > 1) shares_[static_cast<int>(loop)].observe(cut_.data(), last_.data());
   }
 
-  /// The shares of `loop` follow the speeds of parts cut at `cut` that kept the threads busy for
-  /// their busy time since the last balance or forget_busy (every for_cuts since: the parts of
-  /// several loops, each thread's items in proportion, e.g. a step's pairs and the spheres they
-  /// start with).
-  void balance(Loop loop, const std::size_t* cut) {
-    if (threads_ > 1) shares_[static_cast<int>(loop)].observe(cut, busy_.data());
-    forget_busy();
+  /// The shares of `loop` follow the speeds of the parts of the last for_cuts, cut at `cut` (for
+  /// loops whose cuts the caller keeps, e.g. the pair ranges, planned at these shares).
+  void observe(Loop loop, const std::size_t* cut) {
+    if (threads_ > 1) shares_[static_cast<int>(loop)].observe(cut, last_.data());
   }
-  void forget_busy() noexcept { std::fill(busy_.begin(), busy_.end(), 0.0); }
 
   /// One value per part for the loops' results (sized threads()).
   std::vector<double>& part_results() noexcept { return part_result_; }
@@ -134,13 +127,12 @@ class Parallel {
     std::vector<double> speed;  // running mean of each part's items per second [1/s]
   };
 
-  tbb::task_arena arena_;
   int threads_;
+  Team team_;
   std::array<Shares, kLoops> shares_;
   std::vector<std::size_t> cut_;
   std::vector<double> part_result_;
   std::vector<double> last_;  // each part's time in the last for_cuts [s]
-  std::vector<double> busy_;  // and summed since the last balance [s]
 };
 
 }  // namespace sdem

@@ -47,17 +47,13 @@ inline Record local_damping(const Record& f, const Record& v, double lambda) noe
   return v > 0.0 ? f - t : (v < 0.0 ? f + t : f);
 }
 
-// The maximum of body(begin, end) over the parts of the n spheres: the ranges' parts if they
-// are planned for these spheres, else the loop's own shares.
+// The maximum of body(begin, end) over the parts of the n spheres, cut by the loop's own shares:
+// each per-sphere pass is balanced on its own time (a pass balanced only with the pair loop's
+// cuts left one thread waiting at each of its ends; docs/PERFORMANCE.md, "Issue 15, seventh part").
 template <class F>
-double for_spheres(Parallel& parallel, Parallel::Loop loop, std::size_t n, const SharedSpheres* ranges, F&& body) {
+double for_spheres(Parallel& parallel, Parallel::Loop loop, std::size_t n, F&& body) {
   std::vector<double>& result = parallel.part_results();
-  auto part = [&](int t, std::size_t begin, std::size_t end) { result[t] = body(begin, end); };
-  if (ranges != nullptr && ranges->sphere_cut.size() == static_cast<std::size_t>(parallel.threads()) + 1 &&
-      ranges->sphere_cut.back() == n)
-    parallel.for_cuts(ranges->sphere_cut.data(), part);
-  else
-    parallel.for_parts(loop, n, kAlign, part);
+  parallel.for_parts(loop, n, kAlign, [&](int t, std::size_t begin, std::size_t end) { result[t] = body(begin, end); });
   return *std::max_element(result.begin(), result.end());
 }
 
@@ -109,8 +105,7 @@ void pack(const Particles& particles, double dt, PackedParticles& packed, Parall
 }
 
 double kick_drift(State& s, const VerletSettings& settings, const std::vector<Vec3>& at_build,
-                  const Vec3& length_at_build, const SharedSpheres* ranges, PackedParticles& packed,
-                  Parallel& parallel) {
+                  const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel) {
   Particles& particles = s.particles;
   Domain& domain = s.domain;
   const double dt = s.dt, h = 0.5 * s.dt;
@@ -135,7 +130,7 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
   const R lo4 = record(lo), affine4 = record(affine), scale4 = record(scale), length4 = record(length),
           inv4 = record(inv);
   const double max_u2 =
-      for_spheres(parallel, Parallel::Loop::kick, particles.size(), ranges, [&](std::size_t begin, std::size_t end) {
+      for_spheres(parallel, Parallel::Loop::kick, particles.size(), [&](std::size_t begin, std::size_t end) {
         double acc = 0.0;
         Vec3* const vel = particles.velocity.data();
         Vec3* const spin = particles.angular_velocity.data();
@@ -204,12 +199,6 @@ void plan_shared(const State& s, std::vector<std::size_t> cut, std::uint64_t reb
     if (shared.side[k] != 0) shared.slot_of[k] = slots++;
   }
   shared.records.resize(slots);
-  shared.sphere_cut.assign(shared.cut.size(), spheres);
-  shared.sphere_cut.front() = 0;
-  for (std::size_t r = 1; r + 1 < shared.cut.size(); ++r) {
-    const std::size_t p = shared.cut[r] < n ? s.pairs.first[shared.cut[r]] / kAlign * kAlign : spheres;
-    shared.sphere_cut[r] = std::max(shared.sphere_cut[r - 1], std::min<std::size_t>(p, spheres));
-  }
   shared.rebuild = rebuilds;
   shared.contacts = n;
 }
@@ -236,7 +225,7 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, const Sh
   auto column = [](const Vec3Column& c, std::size_t k) { return Record{c.x[k], c.y[k], c.z[k], 0.0}; };
   const Record g4 = record(g);
   const std::uint8_t* is_shared = shared != nullptr ? shared->is_shared.data() : nullptr;
-  for_spheres(parallel, Parallel::Loop::gather, particles.size(), shared, [&](std::size_t begin, std::size_t end) {
+  for_spheres(parallel, Parallel::Loop::gather, particles.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
       Record f = packed.force[p], t = packed.torque[p];
       if (is_shared != nullptr && is_shared[p] != 0) {

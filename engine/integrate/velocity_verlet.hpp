@@ -43,11 +43,6 @@ struct SharedSpheres {
   std::vector<std::uint8_t> side;  ///< per contact: bit 0 the first sphere's terms to the record, bit 1 the second's
   std::vector<Index> slot_of;      ///< per contact with a side bit: its record
   std::vector<std::uint8_t> is_shared;  ///< per sphere: 1 if shared
-  /// The spheres of range r, [sphere_cut[r], sphere_cut[r + 1]): from the first sphere of its first
-  /// pair (the pairs are sorted by their first sphere), at multiples of 64. The per-sphere passes
-  /// run these parts on the same threads as the ranges, so that a sphere's data stays in the
-  /// cache of the core that uses it (only the spheres on the ranges' borders move between cores).
-  std::vector<std::size_t> sphere_cut;
   std::vector<detail::ContactRecord> records;
   // What the plan was made for.
   std::uint64_t rebuild = ~std::uint64_t{0};
@@ -76,10 +71,9 @@ void pack(const Particles& p, double dt, PackedParticles& packed, Parallel& para
 /// First half kick and drift of every sphere by s.dt, the cell's affine deformation at its
 /// strain rate, wrapping into the cell, and the walls' motion. Refreshes `packed`. Returns the
 /// largest squared displacement since the positions `at_build` (cell length `length_at_build`) [m^2].
-/// With `ranges` (null: none), the spheres are cut as its ranges' (SharedSpheres::sphere_cut).
+/// The spheres are cut by the kick loop's own shares (Parallel::for_parts).
 double kick_drift(State& s, const VerletSettings& settings, const std::vector<Vec3>& at_build,
-                  const Vec3& length_at_build, const SharedSpheres* ranges, PackedParticles& packed,
-                  Parallel& parallel);
+                  const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel);
 
 /// Net force and torque of every sphere: the pair contacts' sums that the pair loop left in
 /// packed.force and packed.torque (read and zeroed here) or, for the spheres `shared` by two

@@ -139,14 +139,6 @@ TEST_CASE("The ranges of several threads: a sphere is shared exactly when its co
       }
     }
     CHECK(slots.size() == plan.records.size());  // one record per contact with a side bit
-    // The spheres' parts: from the first sphere of each range's first pair, at multiples of 64.
-    REQUIRE(plan.sphere_cut.size() == cut.size());
-    CHECK(plan.sphere_cut.front() == 0);
-    CHECK(plan.sphere_cut.back() == s.particles.size());
-    for (int r = 1; r < ranges; ++r) {
-      const std::size_t expected_cut = cut[r] < c.size() ? c.first[cut[r]] / 64 * 64 : s.particles.size();
-      CHECK(plan.sphere_cut[r] == std::max(plan.sphere_cut[r - 1], expected_cut));
-    }
   }
   SharedSpheres equal;  // the overload for equal ranges
   plan_shared(s, 3, sim->rebuilds(), equal);
@@ -177,12 +169,11 @@ TEST_CASE("The threads' shares of a loop follow the parts' speeds", "[parallel]"
   // The other loops keep their own shares; cuts at multiples of `align`.
   CHECK(parallel.part_begin(Parallel::Loop::gather, n, 1, 1) == n / 2);
   CHECK(parallel.part_begin(Parallel::Loop::kick, n, 64, 1) % 64 == 0);
-  // balance: the busy time of several loops, against the items of one cut.
+  // observe: the caller's own cuts (the pair ranges), timed by for_cuts.
   const std::size_t cut[3] = {0, 300, 600};
   for (int call = 0; call < 150; ++call) {
     parallel.for_cuts(cut, [&](int t, std::size_t, std::size_t) { wait(t == 0 ? 30e-6 : 10e-6); });
-    parallel.for_cuts(cut, [&](int t, std::size_t, std::size_t) { wait(t == 0 ? 30e-6 : 10e-6); });
-    parallel.balance(Parallel::Loop::pairs, cut);
+    parallel.observe(Parallel::Loop::pairs, cut);
   }
   const double pair_share = static_cast<double>(parallel.part_begin(Parallel::Loop::pairs, n, 1, 1)) / n;
   CHECK(pair_share == Approx(0.25).margin(0.06));  // speeds 300/60 and 300/20 items per us
