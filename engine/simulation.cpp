@@ -166,7 +166,7 @@ void Simulation::evaluate_forces(bool kick) {
     }
   }
   // pack() also zeroes the accumulators (the gather zeroes them after reading).
-  if (!kick || packed_.stale || packed_.force.size() != s.particles.size())
+  if (!kick || packed_.stale || packed_.sums.size() != s.particles.size())
     pack(s.particles, s.dt, packed_, *parallel_);
   const Particles& p = s.particles;
   const detail::PairKernel pk{packed_.x_data(),
@@ -179,8 +179,7 @@ void Simulation::evaluate_forces(bool kick) {
                               &s.material_pairs,
                               s.dt,
                               &s.pairs,
-                              packed_.force.data(),
-                              packed_.torque.data(),
+                              packed_.sums.data(),
                               ranged ? shared_.side.data() : nullptr,
                               ranged ? shared_.slot_of.data() : nullptr,
                               ranged ? shared_.records.data() : nullptr};

@@ -185,6 +185,12 @@ struct alignas(32) ContactRecord {
   simd::Record force, moment_first, moment_second, rolling;
 };
 
+/// The pair loop's sums for one sphere, force [N] and torque [N m] as (x, y, z, 0): one cache
+/// line per sphere, so that two threads adding to neighbouring spheres never write the same line.
+struct alignas(64) SphereSums {
+  simd::Record force{}, torque{};
+};
+
 /// Sphere-sphere contacts [begin, end) of one ContactSet.
 struct PairKernel {
   const double* qx;  // Quad records as doubles, stride 4: (x, y, z, r), (v, m), (w, 0)
@@ -203,8 +209,7 @@ struct PairKernel {
   // the first sphere's, bit 1: the second's) from the contacts' records instead, added in
   // contact order afterwards: the same additions in the same order for any number of threads,
   // the same bits (integrate/velocity_verlet.hpp, SharedSpheres).
-  simd::Record* force_out;
-  simd::Record* torque_out;
+  SphereSums* sums;
   const std::uint8_t* shared_side = nullptr;  ///< per contact; null: nothing shared (one range)
   const Index* slot_of = nullptr;             ///< per contact with a side bit: its record
   ContactRecord* records = nullptr;
@@ -215,21 +220,15 @@ struct PairKernel {
     ContactSet& s = *c;
     const Index* ia = s.first.data() + k;
     const Index* ib = s.second.data() + k;
-    // One range (one thread): the positions, the normal law, then the motion, so that the law's
-    // arithmetic (the rough law's is long) runs while few other vectors are live and nothing is
-    // spilled around it. Several ranges: all six records first, as their loads of spheres the
-    // other thread moved come from its core's cache and their latency then overlaps the law
-    // (law first measured 0.98 of this at two threads, and 1.08-1.10 on one thread).
+    // The positions, the normal law, then the motion, so that the law's arithmetic (the rough
+    // law's is long) runs while few other vectors are live and nothing is spilled around it: on
+    // one thread 1.08-1.10 of loading all six records first, at two threads 1.04 when the two
+    // cores are close (a cache line's round trip 115 ns) and 0.98 when they are far (470 ns;
+    // docs/PERFORMANCE.md, "Issue 15, seventh part").
     V3<T> xa, xb, va, vb, wa, wb;
     T ra, rb, ma, mb, unused;
     gather4<T>(qx, ia, xa.x, xa.y, xa.z, ra);
     gather4<T>(qx, ib, xb.x, xb.y, xb.z, rb);
-    if constexpr (Shared) {
-      gather4<T>(qv, ia, va.x, va.y, va.z, ma);
-      gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
-      gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
-      gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
-    }
     const V3<T> d{minimum_image(xa.x - xb.x, length[0], inv_length[0]),
                   minimum_image(xa.y - xb.y, length[1], inv_length[1]),
                   minimum_image(xa.z - xb.z, length[2], inv_length[2])};
@@ -266,12 +265,10 @@ struct PairKernel {
     // Out of reach: hand the law a gap beyond its reach, so that it returns regime none.
     kin.overlap = select(reached, overlap, -reach - 1.0);
     const NormalResultT<T> normal = law.evaluate(kin);
-    if constexpr (!Shared) {
-      gather4<T>(qv, ia, va.x, va.y, va.z, ma);
-      gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
-      gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
-      gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
-    }
+    gather4<T>(qv, ia, va.x, va.y, va.z, ma);
+    gather4<T>(qv, ib, vb.x, vb.y, vb.z, mb);
+    gather4<T>(qw, ia, wa.x, wa.y, wa.z, unused);
+    gather4<T>(qw, ib, wb.x, wb.y, wb.z, unused);
     const V3<T> n = d * (1.0 / vmax(dist, constant<T>(1e-300)));
     const T la = ra - 0.5 * overlap, lb = rb - 0.5 * overlap;
     const V3<T> rate{strain_rate[0] * d.x, strain_rate[1] * d.y, strain_rate[2] * d.z};
@@ -315,14 +312,14 @@ struct PairKernel {
         if constexpr (Rolling::kHasHistory) r.rolling = rr[i];
       }
       if (!(shared & 1u)) {
-        force_out[a] += rf[i];
-        torque_out[a] -= rma[i];
-        if constexpr (Rolling::kHasHistory) torque_out[a] += rr[i];
+        sums[a].force += rf[i];
+        sums[a].torque -= rma[i];
+        if constexpr (Rolling::kHasHistory) sums[a].torque += rr[i];
       }
       if (!(shared & 2u)) {
-        force_out[b] -= rf[i];
-        torque_out[b] -= rmb[i];
-        if constexpr (Rolling::kHasHistory) torque_out[b] -= rr[i];
+        sums[b].force -= rf[i];
+        sums[b].torque -= rmb[i];
+        if constexpr (Rolling::kHasHistory) sums[b].torque -= rr[i];
       }
     }
     for (int i = 0; i < kLanesOf<T>; ++i) {

@@ -90,8 +90,7 @@ void pack(const Particles& particles, double dt, PackedParticles& packed, Parall
   packed.x.resize(n);
   packed.v.resize(n);
   packed.w.resize(n);
-  packed.force.assign(n, simd::Record{});
-  packed.torque.assign(n, simd::Record{});
+  packed.sums.assign(n, detail::SphereSums{});
   parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
       const Vec3 &x = particles.position[p], &v = particles.velocity[p], &w = particles.angular_velocity[p];
@@ -227,7 +226,7 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, const Sh
   const std::uint8_t* is_shared = shared != nullptr ? shared->is_shared.data() : nullptr;
   for_spheres(parallel, Parallel::Loop::gather, particles.size(), [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
-      Record f = packed.force[p], t = packed.torque[p];
+      Record f = packed.sums[p].force, t = packed.sums[p].torque;
       if (is_shared != nullptr && is_shared[p] != 0) {
         // A shared sphere: the partial sum of its first range's contacts, then the later
         // ranges' terms from their records, in contact order: the same sum as on one thread.
@@ -246,8 +245,7 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, const Sh
           }
         }
       }
-      packed.force[p] = Record{};
-      packed.torque[p] = Record{};
+      packed.sums[p] = detail::SphereSums{};
       for (Index k = inc.wall_start[p]; k < inc.wall_start[p + 1]; ++k) {
         const double arm = particles.radius[p] - 0.5 * wall_pairs.overlap[k];
         f += column(wall_pairs.force, k);

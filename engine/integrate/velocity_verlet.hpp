@@ -15,9 +15,9 @@ namespace sdem {
 /// The pair loop's copy of the particle data (detail::Quad records), kept current by the drift.
 struct PackedParticles {
   std::vector<detail::Quad> x, v, w;
-  /// The pair loop's force [N] and torque [N m] accumulators, (x, y, z, 0) per sphere: zero before
-  /// each force loop (pack zeroes them, the gather reads and zeroes them).
-  std::vector<simd::Record> force, torque;
+  /// The pair loop's force [N] and torque [N m] accumulators per sphere: zero before each force
+  /// loop (pack zeroes them, the gather reads and zeroes them).
+  std::vector<detail::SphereSums> sums;
   bool stale = true;  ///< must be refreshed before the next force loop
   // The kicks' factors h/m [s/kg] and h/I [s/(kg m^2)] for h = dt/2 = kick_h [s]: four divisions
   // per sphere and step fewer (same bits: the same quotients, computed when h or the order changes).
@@ -76,7 +76,7 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
                   const Vec3& length_at_build, PackedParticles& packed, Parallel& parallel);
 
 /// Net force and torque of every sphere: the pair contacts' sums that the pair loop left in
-/// packed.force and packed.torque (read and zeroed here) or, for the spheres `shared` by two
+/// packed.sums (read and zeroed here) or, for the spheres `shared` by two
 /// ranges (null: none), their contacts' records summed in contact order; then the wall contacts
 /// (in contact order) and gravity; with `kick`, the second half kick (factors from `packed`).
 /// Also the net force on each wall.
