@@ -84,9 +84,12 @@ void reorder(State& s, const std::vector<Index>& order) {
 void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel, bool by_case) {
   const auto& r = s.particles.radius;
   const auto& roughness = s.particles.roughness;
-  neighbors_.build(s.particles.position, s.domain, max_cutoff_, [&](Index a, Index b) {
-    return r[a] + r[b] + s.model.reach(combined_roughness(roughness[a], roughness[b])) + skin_;
-  });
+  neighbors_.build(
+      s.particles.position, s.domain, max_cutoff_,
+      [&](Index a, Index b) {
+        return r[a] + r[b] + s.model.reach(combined_roughness(roughness[a], roughness[b])) + skin_;
+      },
+      &parallel);
   // The new set gets its keys and history first; its result columns only once the old set is
   // gone (the next force evaluation writes them): the peak holds one set of results, not two.
   ContactSet fresh;

@@ -1,9 +1,7 @@
 #include "engine/neighbor/neighbor_list.hpp"
 
 #include "engine/core/error.hpp"
-
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
+#include "engine/core/parallel.hpp"
 
 #include <algorithm>
 #include <array>
@@ -88,7 +86,8 @@ Grid make_grid(const std::vector<Vec3>& x, const Domain& domain, double max_cuto
 
 }  // namespace
 
-void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff) {
+void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff,
+                         Parallel* parallel) {
   const Index n = static_cast<Index>(x.size());
   const Grid g = make_grid(x, domain, max_cutoff);
   const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
@@ -169,8 +168,15 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   const Index blocks = (n + kBlock - 1) / kBlock;
   found_.resize(blocks);
   count_.assign(n + 1, 0);
-  tbb::parallel_for(tbb::blocked_range<Index>(0, blocks, 1), [&](const tbb::blocked_range<Index>& r) {
-    for (Index blk = r.begin(); blk != r.end(); ++blk) {
+  // body(first block, end block) over all blocks, in one part per thread.
+  auto for_blocks = [&](auto&& body) {
+    if (parallel != nullptr)
+      parallel->for_range(blocks, 1, [&](std::size_t b, std::size_t e) { body(static_cast<Index>(b), static_cast<Index>(e)); });
+    else
+      body(Index{0}, blocks);
+  };
+  for_blocks([&](Index first_block, Index end_block) {
+    for (Index blk = first_block; blk != end_block; ++blk) {
       std::vector<Index>& out = found_[blk];
       out.clear();
       const Index end = std::min<Index>(n, (blk + 1) * kBlock);
@@ -186,8 +192,8 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   const std::size_t total = count_[n];
   a_.resize(total);
   b_.resize(total);
-  tbb::parallel_for(tbb::blocked_range<Index>(0, blocks, 1), [&](const tbb::blocked_range<Index>& r) {
-    for (Index blk = r.begin(); blk != r.end(); ++blk) {
+  for_blocks([&](Index first_block, Index end_block) {
+    for (Index blk = first_block; blk != end_block; ++blk) {
       const Index end = std::min<Index>(n, (blk + 1) * kBlock);
       std::copy(found_[blk].begin(), found_[blk].end(), b_.begin() + count_[blk * kBlock]);
       for (Index a = blk * kBlock; a < end; ++a) std::fill(a_.begin() + count_[a], a_.begin() + count_[a + 1], a);

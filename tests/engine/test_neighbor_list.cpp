@@ -1,11 +1,13 @@
 // Candidate pairs from linked cells equal an O(N^2) brute force: polydisperse spheres, periodic
 // along every subset of axes, pairs across the boundary, and a per-pair reach (as the rough law's
 // 3 sigma).
+#include "engine/core/parallel.hpp"
 #include "engine/neighbor/neighbor_list.hpp"
 #include "tests/support.hpp"
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <set>
 #include <utility>
 
@@ -30,14 +32,19 @@ TEST_CASE("Linked-cell Verlet list equals brute force", "[neighbor]") {
     return r[a] + r[b] + 3.0 * std::sqrt(sigma[a] * sigma[a] + sigma[b] * sigma[b]) + skin;
   };
   const double max_cut = 2 * 0.008 + 3.0 * std::sqrt(2.0) * 0.0005 + skin;
-  NeighborList list;
-  list.build(x, d, max_cut, cutoff);
   std::vector<Index> a, b;
   brute_force_pairs(x, d, cutoff, a, b);
   INFO("periodic mask " << mask << ": " << a.size() << " brute-force pairs");
-  REQUIRE(list.size() == a.size());
-  CHECK(list.first() == a);  // same pairs, and sorted the same way: by (first, second)
-  CHECK(list.second() == b);
+  NeighborList list;
+  // On the calling thread, and on teams of 1, 2 and 3 threads: the same list.
+  for (const int threads : {0, 1, 2, 3}) {
+    INFO(threads << " threads (0: none)");
+    Parallel parallel(std::max(threads, 1));
+    list.build(x, d, max_cut, cutoff, threads > 0 ? &parallel : nullptr);
+    REQUIRE(list.size() == a.size());
+    CHECK(list.first() == a);  // same pairs, and sorted the same way: by (first, second)
+    CHECK(list.second() == b);
+  }
   // Pairs across a periodic boundary exist (the test covers them).
   if (mask != 0) {
     std::size_t across = 0;
