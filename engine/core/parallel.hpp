@@ -55,8 +55,8 @@ class Parallel {
 
   /// body(t, cut[t], cut[t + 1]) for t < threads(), part t on the team's thread t, timed (for
   /// balance). Part t runs on the same thread in every call (unless that thread is held up:
-  /// Team), so measured speeds follow the threads: on a machine whose cores run at different speeds (a VM's vCPUs
-  /// often do), the faster one can be given the larger part.
+  /// Team), so measured speeds follow the threads: on a machine whose cores run at different
+  /// speeds (a VM's vCPUs often do), the faster one can be given the larger part.
   /// One thread: body(0, cut[0], cut[1]) directly.
   template <class F>
   void for_cuts(const std::size_t* cut, F&& body) {

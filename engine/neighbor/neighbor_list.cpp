@@ -171,7 +171,8 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   // body(first block, end block) over all blocks, in one part per thread.
   auto for_blocks = [&](auto&& body) {
     if (parallel != nullptr)
-      parallel->for_range(blocks, 1, [&](std::size_t b, std::size_t e) { body(static_cast<Index>(b), static_cast<Index>(e)); });
+      parallel->for_range(blocks, 1,
+                          [&](std::size_t b, std::size_t e) { body(static_cast<Index>(b), static_cast<Index>(e)); });
     else
       body(Index{0}, blocks);
   };
