@@ -89,7 +89,7 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel, bool by_case) {
       [&](Index a, Index b) {
         return r[a] + r[b] + s.model.reach(combined_roughness(roughness[a], roughness[b])) + skin_;
       },
-      &parallel);
+      parallel);
   // The new set gets its keys and history first; its result columns only once the old set is
   // gone (the next force evaluation writes them): the peak holds one set of results, not two.
   ContactSet fresh;

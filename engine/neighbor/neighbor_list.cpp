@@ -87,7 +87,7 @@ Grid make_grid(const std::vector<Vec3>& x, const Domain& domain, double max_cuto
 }  // namespace
 
 void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff,
-                         Parallel* parallel) {
+                         Parallel& parallel) {
   const Index n = static_cast<Index>(x.size());
   const Grid g = make_grid(x, domain, max_cutoff);
   const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
@@ -170,11 +170,8 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   count_.assign(n + 1, 0);
   // body(first block, end block) over all blocks, in one part per thread.
   auto for_blocks = [&](auto&& body) {
-    if (parallel != nullptr)
-      parallel->for_range(blocks, 1,
-                          [&](std::size_t b, std::size_t e) { body(static_cast<Index>(b), static_cast<Index>(e)); });
-    else
-      body(Index{0}, blocks);
+    parallel.for_range(blocks, 1,
+                       [&](std::size_t b, std::size_t e) { body(static_cast<Index>(b), static_cast<Index>(e)); });
   };
   for_blocks([&](Index first_block, Index end_block) {
     for (Index blk = first_block; blk != end_block; ++blk) {

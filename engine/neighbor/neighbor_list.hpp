@@ -16,10 +16,10 @@ class NeighborList {
   /// cutoff(a, b) [m] for a < b; max_cutoff [m] bounds it for every pair (sets the cell size).
   using CutoffFn = std::function<double(Index, Index)>;
 
-  /// On the run's threads (parallel; null: the calling thread alone). The list does not depend on
-  /// their number. cutoff is called from all of them at once.
+  /// On the run's threads; the list does not depend on their number. cutoff is called from all of
+  /// them at once.
   void build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff,
-             Parallel* parallel = nullptr);
+             Parallel& parallel);
 
   const std::vector<Index>& first() const noexcept { return a_; }
   const std::vector<Index>& second() const noexcept { return b_; }

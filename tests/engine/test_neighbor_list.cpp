@@ -7,7 +7,6 @@
 
 #include <catch2/catch.hpp>
 
-#include <algorithm>
 #include <set>
 #include <utility>
 
@@ -36,11 +35,11 @@ TEST_CASE("Linked-cell Verlet list equals brute force", "[neighbor]") {
   brute_force_pairs(x, d, cutoff, a, b);
   INFO("periodic mask " << mask << ": " << a.size() << " brute-force pairs");
   NeighborList list;
-  // On the calling thread, and on teams of 1, 2 and 3 threads: the same list.
-  for (const int threads : {0, 1, 2, 3}) {
-    INFO(threads << " threads (0: none)");
-    Parallel parallel(std::max(threads, 1));
-    list.build(x, d, max_cut, cutoff, threads > 0 ? &parallel : nullptr);
+  // On teams of 1, 2 and 3 threads: the same list.
+  for (const int threads : {1, 2, 3}) {
+    INFO(threads << " threads");
+    Parallel parallel(threads);
+    list.build(x, d, max_cut, cutoff, parallel);
     REQUIRE(list.size() == a.size());
     CHECK(list.first() == a);  // same pairs, and sorted the same way: by (first, second)
     CHECK(list.second() == b);
@@ -63,7 +62,8 @@ TEST_CASE("Neighbour list copes with very small periodic cells and sparse clouds
   std::vector<Vec3> x = {Vec3(0.001, 0.001, 0.0), Vec3(0.049, 0.049, 0.0), Vec3(0.025, 0.025, 0.9)};
   auto cutoff = [](Index, Index) { return 0.012; };
   NeighborList list;
-  list.build(x, d, 0.012, cutoff);
+  Parallel one(1);
+  list.build(x, d, 0.012, cutoff, one);
   std::vector<Index> a, b;
   brute_force_pairs(x, d, cutoff, a, b);
   CHECK(list.first() == a);
@@ -77,7 +77,9 @@ TEST_CASE("A periodic cell shorter than twice the cutoff is refused", "[neighbor
   d.length = Vec3(0.01, 1.0, 1.0);
   std::vector<Vec3> x = {Vec3(0.0, 0.0, 0.0)};
   NeighborList list;
-  CHECK_THROWS_WITH(list.build(x, d, 0.006, [](Index, Index) { return 0.006; }),
+  Parallel one(1);
+  CHECK_THROWS_WITH(list.build(
+                        x, d, 0.006, [](Index, Index) { return 0.006; }, one),
                     Catch::Contains("periodic length along x") && Catch::Contains("twice the interaction cutoff"));
 }
 
