@@ -72,6 +72,19 @@ inline Real fmadd(Real a, Real b, Real c) noexcept {
   return r;
 #endif
 }
+/// floor or nearbyint (the current rounding mode) of each lane of a record: exact operations,
+/// the same results as std::floor and std::nearbyint, one instruction where AVX is available.
+enum class Rounding { down, nearest };
+template <Rounding kMode>
+inline Record round_lanes(Record a) noexcept {
+#if defined(__AVX__)
+  constexpr int mode = (kMode == Rounding::down ? _MM_FROUND_TO_NEG_INF : _MM_FROUND_CUR_DIRECTION) | _MM_FROUND_NO_EXC;
+  return reinterpret_cast<Record>(_mm256_round_pd(reinterpret_cast<__m256d>(a), mode));
+#else
+  for (int i = 0; i < 4; ++i) a[i] = kMode == Rounding::down ? std::floor(a[i]) : std::nearbyint(a[i]);
+  return a;
+#endif
+}
 /// a[i[lane]] for every lane.
 inline Real gather(const double* a, Mask i) noexcept {
   Real r;

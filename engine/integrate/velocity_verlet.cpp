@@ -25,19 +25,8 @@ inline void store(Vec3& a, const Record& r) noexcept {
   a[2] = r[2];
 }
 
-// floor or nearbyint (the current rounding mode), lane by lane: exact operations, the same
-// results as std::floor and std::nearbyint.
-enum class Rounding { down, nearest };
-template <Rounding kMode>
-inline Record round_lanes(Record a) noexcept {
-#if defined(__AVX__)
-  constexpr int mode = (kMode == Rounding::down ? _MM_FROUND_TO_NEG_INF : _MM_FROUND_CUR_DIRECTION) | _MM_FROUND_NO_EXC;
-  return reinterpret_cast<Record>(_mm256_round_pd(reinterpret_cast<__m256d>(a), mode));
-#else
-  for (int i = 0; i < 4; ++i) a[i] = kMode == Rounding::down ? std::floor(a[i]) : std::nearbyint(a[i]);
-  return a;
-#endif
-}
+using simd::Rounding;
+using simd::round_lanes;
 
 // Cundall's local damping: each component of F reduced by lambda |F_q| against the velocity.
 inline Record local_damping(const Record& f, const Record& v, double lambda) noexcept {

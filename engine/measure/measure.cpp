@@ -1,5 +1,6 @@
 #include "engine/measure/measure.hpp"
 
+#include "engine/core/simd.hpp"
 #include "engine/state.hpp"
 
 #include <algorithm>
@@ -13,25 +14,52 @@ namespace {
 
 // The Love-Weber stress (without the volume) and, with `response`, the cell's axis response in
 // the same pass over the contacts: one branch vector per contact, each sum in contact order.
+// The cell servo calls it every step. The three components of a contact go through one vector of
+// four lanes (x, y, z, 0) and the sums stay in registers: per component the same operations in the
+// same order as the scalar form (Domain::minimum_image's division and rounding, f_i l_j, then
+// (l_q l_q)(l_q l_q) / |l|^2), so the same bits, at a fraction of its time (docs/PERFORMANCE.md,
+// "Issue 15, eighth part").
 Mat3 stress_pass(const State& st, CellResponse* response) {
+  using simd::Record;
   const Particles& p = st.particles;
   const ContactSet& c = st.pairs;
-  Mat3 s = Mat3::Zero();
+  // Domain::minimum_image in four lanes: d - L nearbyint(d / L) on the periodic axes, d on the others.
+  Record length{}, divisor{1.0, 1.0, 1.0, 1.0};
+  simd::RecordMask periodic{};
+  for (int q = 0; q < 3; ++q) {
+    if (!st.domain.periodic[q]) continue;
+    length[q] = divisor[q] = st.domain.length[q];
+    periodic[q] = -1;
+  }
+  Record row[3] = {};  // row i: s(i, 0..2)
+  Record stiffness_sum{}, damping_sum{};
+  if (response != nullptr) {
+    for (int q = 0; q < 3; ++q) stiffness_sum[q] = response->stiffness[q], damping_sum[q] = response->damping[q];
+  }
+  const Vec3* x = p.position.data();
   for (std::size_t k = 0; k < c.size(); ++k) {
     if (c.regime[k] == ContactCase::none) continue;
-    const Vec3 l = st.domain.minimum_image(p.position[c.first[k]] - p.position[c.second[k]]);
-    s += c.force[k] * l.transpose();
+    const Vec3 &a = x[c.first[k]], &b = x[c.second[k]];
+    const Record d{a[0] - b[0], a[1] - b[1], a[2] - b[2], 0.0};
+    const Record l = periodic ? d - length * simd::round_lanes<simd::Rounding::nearest>(d / divisor) : d;
+    row[0] += c.force.x[k] * l;
+    row[1] += c.force.y[k] * l;
+    row[2] += c.force.z[k] * l;
     if (response == nullptr) continue;
     // k and gamma as the last force evaluation computed them (the law's, not recomputed here).
     const double stiffness = c.stiffness[k];
-    const double len2 = l.squaredNorm();
+    const double len2 = Vec3(l[0], l[1], l[2]).squaredNorm();
     if (stiffness <= 0.0 || len2 == 0.0) continue;
-    const double gamma = c.damping[k];
-    for (int q = 0; q < 3; ++q) {
-      const double w = (l[q] * l[q]) * (l[q] * l[q]) / len2;  // (n_q l_q)^2
-      response->stiffness[q] += stiffness * w;
-      response->damping[q] += gamma * w;
-    }
+    const Record l2 = l * l;
+    const Record w = l2 * l2 / len2;  // (n_q l_q)^2
+    stiffness_sum += stiffness * w;
+    damping_sum += c.damping[k] * w;
+  }
+  Mat3 s;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) s(i, j) = row[i][j];
+  if (response != nullptr) {
+    for (int q = 0; q < 3; ++q) response->stiffness[q] = stiffness_sum[q], response->damping[q] = damping_sum[q];
   }
   const ContactSet& w = st.wall_pairs;
   for (std::size_t k = 0; k < w.size(); ++k) {
@@ -51,8 +79,25 @@ Mat3 contact_stress(const State& st) { return stress_pass(st, nullptr) / sample_
 double max_relative_overlap(const State& st) {
   const std::vector<double>& r = st.particles.radius;
   const ContactSet& c = st.pairs;
+  // The laboratory's guard, every step. The same quotients, kLanes contacts at a time: a maximum
+  // is exact, so the order does not change it.
+  using simd::Real;
+  constexpr std::size_t lanes = simd::kLanes;
+  Real worst_lanes = simd::splat(0.0);
+  std::size_t k = 0;
+  for (; k + lanes <= c.size(); k += lanes) {
+    Real d, ra, rb;
+    for (std::size_t i = 0; i < lanes; ++i) {
+      d[i] = c.overlap[k + i];
+      ra[i] = r[c.first[k + i]];
+      rb[i] = r[c.second[k + i]];
+    }
+    const Real q = d / simd::min(ra, rb);
+    worst_lanes = select(d > 0.0, simd::max(worst_lanes, q), worst_lanes);
+  }
   double worst = 0.0;
-  for (std::size_t k = 0; k < c.size(); ++k) {
+  for (std::size_t i = 0; i < lanes; ++i) worst = std::max(worst, worst_lanes[i]);
+  for (; k < c.size(); ++k) {
     const double d = c.overlap[k];
     if (d > 0.0) worst = std::max(worst, d / std::min(r[c.first[k]], r[c.second[k]]));
   }
