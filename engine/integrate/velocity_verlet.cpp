@@ -25,8 +25,8 @@ inline void store(Vec3& a, const Record& r) noexcept {
   a[2] = r[2];
 }
 
-using simd::Rounding;
 using simd::round_lanes;
+using simd::Rounding;
 
 // Cundall's local damping: each component of F reduced by lambda |F_q| against the velocity.
 inline Record local_damping(const Record& f, const Record& v, double lambda) noexcept {
