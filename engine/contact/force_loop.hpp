@@ -383,7 +383,9 @@ struct PairKernel {
 };
 
 /// Sphere-wall contacts [begin, end) of one ContactSet: a wall is a body of infinite radius and
-/// mass with its own material and roughness.
+/// mass with its own material and roughness. kLanes contacts at a time: each lane's geometry and
+/// constants as one contact computes them, then the law, the damping and the tangential law in
+/// vector form (the same operations per lane, so the same bits as one contact at a time).
 struct WallKernel {
   const Vec3* x;
   const Vec3* v;
@@ -397,42 +399,83 @@ struct WallKernel {
   double dt;
   ContactSet* c;
 
-  template <class Normal, class Rolling>
-  void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+  // Contacts k .. k + lanes - 1.
+  template <class T, class Normal, class Rolling>
+  SDEM_ALWAYS_INLINE void lanes(const Normal& law, std::size_t k) const noexcept {
     ContactSet& s = *c;
-    for (std::size_t k = begin; k < end; ++k) {
-      const Index p = s.first[k];
-      const Wall& wall = walls[s.second[k]];
+    constexpr int kL = kLanesOf<T>;
+    // Per lane, as one contact: the pair's constants, the overlap and the unit normal e_axis
+    // times the wall's sign, the spheres' motion, the wall's velocity on its axis.
+    double overlap[kL], reached[kL], radius[kL], modulus[kL], compliance[kL], sigma[kL], term0[kL], term1[kL];
+    double shear[kL], friction[kL], damping_ratio[kL], rolling_friction[kL], m[kL], arm[kL];
+    double n[3][kL], vel[3][kL], spin[3][kL], wall_velocity[3][kL];
+    bool all_rough = true;
+    for (int i = 0; i < kL; ++i) {
+      const Index p = s.first[k + i];
+      const Wall& wall = walls[s.second[k + i]];
       const PairProperties& pp = (*table)[material[p] * table->count() + wall.material];
       const PairGeometry g{combined_roughness(roughness[p], wall.roughness), r[p], pp.effective_modulus};
       const double reach = law.reach(g.roughness);
-      const double overlap = r[p] - wall.normal_sign * (x[p][wall.axis] - wall.position);
-      NormalKinematicsT<double> kin = kinematics(law, g, overlap > -reach ? overlap : -reach - 1.0);
-      V3<double> n = V3<double>::zero();
-      (&n.x)[wall.axis] = wall.normal_sign;
-      const double la = r[p] - 0.5 * overlap;
-      const V3<double> wp{w[p].x(), w[p].y(), w[p].z()};
-      V3<double> vc = V3<double>{v[p].x(), v[p].y(), v[p].z()} - (la * wp).cross(n);
-      (&vc.x)[wall.axis] -= wall.velocity;
-      ContactHistory<double> h{load3<double>(s.tangential, k), s.tangential_stiffness[k], V3<double>::zero()};
-      if constexpr (Rolling::kHasHistory) h.rolling = load3<double>(s.rolling, k);
-      const PairParams<double> params{pp.effective_modulus, pp.effective_shear_modulus, pp.friction, pp.damping_ratio,
-                                      pp.rolling_friction};
-      const Resolved<double> res =
-          resolve<Normal, Rolling, double>(law, kin, ContactMotion<double>{n, vc, wp, mass[p]}, params, dt, h);
-      store3<double>(s.tangential, k, h.spring);
-      s.tangential_stiffness[k] = h.spring_stiffness;
-      store3<double>(s.force, k, res.force);
-      store3<double>(s.moment, k, n.cross(res.tangential));
-      if constexpr (Rolling::kHasHistory) {
-        store3<double>(s.rolling, k, h.rolling);
-        store3<double>(s.rolling_torque, k, res.rolling_torque);
+      overlap[i] = r[p] - wall.normal_sign * (x[p][wall.axis] - wall.position);
+      const NormalKinematics kin = kinematics(law, g, overlap[i] > -reach ? overlap[i] : -reach - 1.0);
+      reached[i] = kin.overlap;
+      radius[i] = kin.effective_radius;
+      modulus[i] = kin.effective_modulus;
+      compliance[i] = kin.half_compliance;
+      sigma[i] = kin.roughness;
+      term0[i] = kin.terms[0];
+      term1[i] = kin.terms[1];
+      all_rough = all_rough && kin.all_rough;
+      shear[i] = pp.effective_shear_modulus;
+      friction[i] = pp.friction;
+      damping_ratio[i] = pp.damping_ratio;
+      rolling_friction[i] = pp.rolling_friction;
+      m[i] = mass[p];
+      arm[i] = r[p] - 0.5 * overlap[i];
+      for (int q = 0; q < 3; ++q) {
+        n[q][i] = q == wall.axis ? static_cast<double>(wall.normal_sign) : 0.0;
+        vel[q][i] = v[p][q];
+        spin[q][i] = w[p][q];
+        wall_velocity[q][i] = q == wall.axis ? wall.velocity : 0.0;  // v - 0 leaves v's bits as they are
       }
-      s.overlap[k] = overlap;
-      s.stiffness[k] = res.stiffness;
-      s.damping[k] = res.damping;
-      s.regime[k] = to_case(res.regime);
     }
+    NormalKinematicsT<T> kin{load<T>(reached), load<T>(radius),
+                             load<T>(modulus), load<T>(compliance),
+                             load<T>(sigma),   {load<T>(term0), load<T>(term1)},
+                             all_rough};
+    auto vec = [](const double(&a)[3][kL]) { return V3<T>{load<T>(a[0]), load<T>(a[1]), load<T>(a[2])}; };
+    const V3<T> normal = vec(n), wp = vec(spin);
+    const V3<T> vc = vec(vel) - (load<T>(arm) * wp).cross(normal) - vec(wall_velocity);
+    ContactHistory<T> h{load3<T>(s.tangential, k), load<T>(s.tangential_stiffness.data() + k), V3<T>::zero()};
+    if constexpr (Rolling::kHasHistory) h.rolling = load3<T>(s.rolling, k);
+    const PairParams<T> params{load<T>(modulus), load<T>(shear), load<T>(friction), load<T>(damping_ratio),
+                               load<T>(rolling_friction)};
+    const Resolved<T> res =
+        resolve<Normal, Rolling, T>(law, kin, ContactMotion<T>{normal, vc, wp, load<T>(m)}, params, dt, h);
+    store3<T>(s.tangential, k, h.spring);
+    store<T>(s.tangential_stiffness.data() + k, h.spring_stiffness);
+    store3<T>(s.force, k, res.force);
+    store3<T>(s.moment, k, normal.cross(res.tangential));
+    if constexpr (Rolling::kHasHistory) {
+      store3<T>(s.rolling, k, h.rolling);
+      store3<T>(s.rolling_torque, k, res.rolling_torque);
+    }
+    store<T>(s.overlap.data() + k, load<T>(overlap));
+    store<T>(s.stiffness.data() + k, res.stiffness);
+    store<T>(s.damping.data() + k, res.damping);
+    for (int i = 0; i < kL; ++i) {
+      if constexpr (std::is_same_v<T, double>)
+        s.regime[k] = to_case(res.regime);
+      else
+        s.regime[k + i] = to_case(res.regime[i]);
+    }
+  }
+
+  template <class Normal, class Rolling>
+  void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+    std::size_t k = begin;
+    for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling>(law, k);
+    for (; k < end; ++k) lanes<double, Normal, Rolling>(law, k);
   }
 };
 

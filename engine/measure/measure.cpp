@@ -79,25 +79,8 @@ Mat3 contact_stress(const State& st) { return stress_pass(st, nullptr) / sample_
 double max_relative_overlap(const State& st) {
   const std::vector<double>& r = st.particles.radius;
   const ContactSet& c = st.pairs;
-  // The laboratory's guard, every step. The same quotients, kLanes contacts at a time: a maximum
-  // is exact, so the order does not change it.
-  using simd::Real;
-  constexpr std::size_t lanes = simd::kLanes;
-  Real worst_lanes = simd::splat(0.0);
-  std::size_t k = 0;
-  for (; k + lanes <= c.size(); k += lanes) {
-    Real d, ra, rb;
-    for (std::size_t i = 0; i < lanes; ++i) {
-      d[i] = c.overlap[k + i];
-      ra[i] = r[c.first[k + i]];
-      rb[i] = r[c.second[k + i]];
-    }
-    const Real q = d / simd::min(ra, rb);
-    worst_lanes = select(d > 0.0, simd::max(worst_lanes, q), worst_lanes);
-  }
   double worst = 0.0;
-  for (std::size_t i = 0; i < lanes; ++i) worst = std::max(worst, worst_lanes[i]);
-  for (; k < c.size(); ++k) {
+  for (std::size_t k = 0; k < c.size(); ++k) {
     const double d = c.overlap[k];
     if (d > 0.0) worst = std::max(worst, d / std::min(r[c.first[k]], r[c.second[k]]));
   }
