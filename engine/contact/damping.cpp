@@ -6,7 +6,9 @@
 
 #include <cmath>
 #include <cstdint>
+#include <mutex>
 #include <string>
+#include <unordered_map>
 
 namespace sdem {
 namespace {
@@ -44,11 +46,9 @@ double restitution_from_damping_ratio(double damping_ratio, bool clamp) {
   return 0.0;
 }
 
-double damping_ratio_from_restitution(double restitution) {
-  if (!(restitution > 0.0 && restitution <= 1.0)) {
-    throw InputError("restitution: must be in (0, 1] (got " + std::to_string(restitution) + ")");
-  }
-  if (restitution == 1.0) return 0.0;
+namespace {
+
+double solve_damping_ratio(double restitution) {
   auto f = [restitution](double a) { return restitution_from_damping_ratio(a) - restitution; };
   double hi = 1.0;
   while (f(hi) > 0.0 && hi < 1e3) hi *= 2.0;
@@ -56,6 +56,30 @@ double damping_ratio_from_restitution(double restitution) {
   const auto r = boost::math::tools::toms748_solve(f, 0.0, hi, 1.0 - restitution, f(hi),
                                                    boost::math::tools::eps_tolerance<double>(40), iterations);
   return 0.5 * (r.first + r.second);
+}
+
+}  // namespace
+
+double damping_ratio_from_restitution(double restitution) {
+  if (!(restitution > 0.0 && restitution <= 1.0)) {
+    throw InputError("restitution: must be in (0, 1] (got " + std::to_string(restitution) + ")");
+  }
+  if (restitution == 1.0) return 0.0;
+  // The root costs 10-20 integrations of the collision (tens of milliseconds) and every material
+  // table needs it: each simulation, each stage that changes friction, each realisation. It is a
+  // function of the restitution alone, so it is solved once per value and process. (Two threads
+  // asking for a new value at once may both solve it: the same bits.)
+  static std::mutex mutex;
+  static std::unordered_map<double, double> solved;
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    const auto it = solved.find(restitution);
+    if (it != solved.end()) return it->second;
+  }
+  const double ratio = solve_damping_ratio(restitution);
+  const std::lock_guard<std::mutex> lock(mutex);
+  solved.emplace(restitution, ratio);
+  return ratio;
 }
 
 }  // namespace sdem

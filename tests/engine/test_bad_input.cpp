@@ -7,9 +7,10 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
-#include <stdexcept>
-
 #include <sstream>
+#include <stdexcept>
+#include <thread>
+#include <vector>
 
 using namespace sdem;
 
@@ -113,4 +114,24 @@ TEST_CASE("Damping ratio from restitution inverts the collision integral", "[con
   // With the clamp the same coefficient rebounds faster: the attractive tail is cut off.
   CHECK(restitution_from_damping_ratio(2.0 * std::sqrt(5.0 / 6.0) * std::abs(beta), true) > 0.52);
   CHECK_THROWS_WITH(damping_ratio_from_restitution(0.0), "restitution: must be in (0, 1] (got 0.000000)");
+}
+
+// The root is solved once per restitution and process (damping.cpp): threads asking for the same
+// new values at once get one answer each, the root of the collision integral.
+TEST_CASE("Damping ratios asked for by several threads at once are the same root", "[contact][damping]") {
+  const std::vector<double> values{0.37, 0.61, 0.83};
+  std::vector<std::vector<double>> seen(4);
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < seen.size(); ++t)
+    threads.emplace_back([&, t] {
+      for (int round = 0; round < 3; ++round)
+        for (double e : values) seen[t].push_back(damping_ratio_from_restitution(e));
+    });
+  for (std::thread& t : threads) t.join();
+  for (std::size_t t = 0; t < seen.size(); ++t) {
+    REQUIRE(seen[t].size() == 3 * values.size());
+    for (std::size_t k = 0; k < seen[t].size(); ++k) REQUIRE(seen[t][k] == seen[0][k % values.size()]);
+  }
+  for (std::size_t k = 0; k < values.size(); ++k)
+    CHECK(restitution_from_damping_ratio(seen[0][k]) == Approx(values[k]).epsilon(1e-6));
 }
