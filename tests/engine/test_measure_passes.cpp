@@ -8,6 +8,9 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
+#include <cmath>
+#include <utility>
+#include <vector>
 
 using namespace sdem;
 
@@ -120,6 +123,55 @@ TEST_CASE("The per-step measurement passes give their definitions' bits", "[meas
       check_bits(sim.state());
       sim.run(2000);
       check_bits(sim.state());
+    }
+  }
+}
+
+// Pairs whose separation is within a few ulps of half the cell on each axis, where d / L and
+// d (1/L) may round to different integers: the pass must still take Domain::minimum_image's.
+TEST_CASE("The stress pass takes the minimum image of separations at half the cell", "[measure]") {
+  // For these lengths nextafter(L / 2, +inf) / L rounds to 0.5 + 1 ulp and the same times
+  // (1 / L) to 0.5: two images (found by search; any such length would do).
+  for (const double length : {0.10037, 0.10222, 0.1037}) {
+    INFO("L = " << length);
+    State st;
+    st.domain.periodic = {true, true, true};
+    st.domain.length = Vec3(length, length, length);
+    std::vector<std::pair<Index, Index>> pairs;
+    for (int axis = 0; axis < 3; ++axis) {
+      for (int step = -3; step <= 3; ++step) {
+        for (const double sign : {1.0, -1.0}) {
+          double half = 0.5 * length;
+          for (int s = 0; s < std::abs(step); ++s) half = std::nextafter(half, step > 0 ? 1.0 : 0.0);
+          // d = a - b is exactly +-half on this axis (a at 0), small on the others.
+          const Vec3 a = Vec3::Zero();
+          Vec3 b(0.01 * length, -0.02 * length, 0.03 * length);
+          b[axis] = -sign * half;
+          const Index first = static_cast<Index>(st.particles.size());
+          st.particles.add(first, a, 0.01, 2650.0);
+          st.particles.add(first + 1, b, 0.01, 2650.0);
+          pairs.emplace_back(first, first + 1);
+        }
+      }
+    }
+    ContactSet& c = st.pairs;
+    c.resize(pairs.size(), false);
+    for (std::size_t k = 0; k < pairs.size(); ++k) {
+      c.first[k] = pairs[k].first;
+      c.second[k] = pairs[k].second;
+      c.force.set(k, Vec3(1.0 + k, -2.0, 0.5 * k));
+      c.stiffness[k] = 1e5 * (1.0 + k);
+      c.damping[k] = 3.0 + k;
+      c.regime[k] = ContactCase::I;
+    }
+    CellResponse expected_response{Vec3::Zero(), Vec3::Zero()};
+    const Mat3 expected = reference_stress(st, &expected_response);
+    const double volume = sample_box(st).volume();
+    const CellLoad load = cell_load(st);
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) REQUIRE(load.stress(i, j) == expected(i, j) / volume);
+      REQUIRE(load.response.stiffness[i] == expected_response.stiffness[i] / volume);
+      REQUIRE(load.response.damping[i] == expected_response.damping[i] / volume);
     }
   }
 }
