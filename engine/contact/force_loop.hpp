@@ -406,7 +406,7 @@ struct WallKernel {
     constexpr int kL = kLanesOf<T>;
     // Per lane, as one contact: the pair's constants, the overlap and the unit normal e_axis
     // times the wall's sign, the spheres' motion, the wall's velocity on its axis.
-    double overlap[kL], reached[kL], radius[kL], modulus[kL], compliance[kL], sigma[kL], term0[kL], term1[kL];
+    double overlap[kL], reached[kL], radius[kL], modulus[kL], compliance[kL], sigma[kL], terms[kMaxPairTerms][kL];
     double shear[kL], friction[kL], damping_ratio[kL], rolling_friction[kL], m[kL], arm[kL];
     double n[3][kL], vel[3][kL], spin[3][kL], wall_velocity[3][kL];
     bool all_rough = true;
@@ -423,8 +423,7 @@ struct WallKernel {
       modulus[i] = kin.effective_modulus;
       compliance[i] = kin.half_compliance;
       sigma[i] = kin.roughness;
-      term0[i] = kin.terms[0];
-      term1[i] = kin.terms[1];
+      for (int t = 0; t < kMaxPairTerms; ++t) terms[t][i] = kin.terms[t];
       all_rough = all_rough && kin.all_rough;
       shear[i] = pp.effective_shear_modulus;
       friction[i] = pp.friction;
@@ -439,10 +438,9 @@ struct WallKernel {
         wall_velocity[q][i] = q == wall.axis ? wall.velocity : 0.0;  // v - 0 leaves v's bits as they are
       }
     }
-    NormalKinematicsT<T> kin{load<T>(reached), load<T>(radius),
-                             load<T>(modulus), load<T>(compliance),
-                             load<T>(sigma),   {load<T>(term0), load<T>(term1)},
-                             all_rough};
+    NormalKinematicsT<T> kin{
+        load<T>(reached), load<T>(radius), load<T>(modulus), load<T>(compliance), load<T>(sigma), {}, all_rough};
+    for (int t = 0; t < kMaxPairTerms; ++t) kin.terms[t] = load<T>(terms[t]);
     auto vec = [](const double(&a)[3][kL]) { return V3<T>{load<T>(a[0]), load<T>(a[1]), load<T>(a[2])}; };
     const V3<T> normal = vec(n), wp = vec(spin);
     const V3<T> vc = vec(vel) - (load<T>(arm) * wp).cross(normal) - vec(wall_velocity);
