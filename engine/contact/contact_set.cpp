@@ -81,23 +81,25 @@ void ContactSet::clear(std::size_t k) {
 namespace {
 
 // The slots of `set` in key order. Sphere pairs are sorted by key except within the blocks that
-// case_order permuted, where they form a few ascending runs: those are merged block by block
-// (linear in the size). Any other order is sorted outright (the result is the same).
+// case_order permuted, where they form a few ascending runs (one per case): those are merged
+// block by block, linear in the size. Any other order is sorted outright (the result is the same).
 std::vector<Index> key_order(const ContactSet& set, std::size_t block) {
   const std::size_t n = set.size();
   auto less = [&](Index i, Index j) {
     return set.first[i] < set.first[j] || (set.first[i] == set.first[j] && set.second[i] < set.second[j]);
   };
-  std::vector<Index> order(n);
+  std::vector<Index> order(n), merged(std::min(n, block));
   for (std::size_t k = 0; k < n; ++k) order[k] = static_cast<Index>(k);
   for (std::size_t begin = 0; begin < n; begin += block) {
     const std::size_t end = std::min(n, begin + block);
+    Index* const o = order.data();
     std::size_t run = begin;  // the start of the current run; [begin, run) is merged
     for (std::size_t k = begin + 1; k <= end; ++k) {
-      if (k < end && !less(order[k], order[k - 1])) continue;
-      std::inplace_merge(order.begin() + static_cast<std::ptrdiff_t>(begin),
-                         order.begin() + static_cast<std::ptrdiff_t>(run),
-                         order.begin() + static_cast<std::ptrdiff_t>(k), less);
+      if (k < end && !less(o[k], o[k - 1])) continue;
+      if (run > begin) {  // merge [begin, run) and [run, k) through the buffer
+        std::merge(o + begin, o + run, o + run, o + k, merged.data(), less);
+        std::copy(merged.data(), merged.data() + (k - begin), o + begin);
+      }
       run = k;
     }
   }
@@ -105,15 +107,34 @@ std::vector<Index> key_order(const ContactSet& set, std::size_t block) {
   return order;
 }
 
+// Whether slots lists the slots of `set` in key order: as many, each in range, the keys along it
+// strictly ascending (so no slot twice).
+bool lists_key_order(const ContactSet& set, const std::vector<Index>& slots) {
+  const std::size_t n = set.size();
+  if (slots.size() != n) return false;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (slots[i] >= n) return false;
+    if (i == 0) continue;
+    const Index p = slots[i - 1], q = slots[i];
+    if (!(set.first[p] < set.first[q] || (set.first[p] == set.first[q] && set.second[p] < set.second[q]))) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
-void ContactSet::carry_from(ContactSet& old) {
-  const std::vector<Index> to = key_order(*this, kCaseBlock), from = key_order(old, kCaseBlock);
+void ContactSet::carry_from(ContactSet& old, const std::vector<Index>* key_slots,
+                            const std::vector<Index>* old_key_slots) {
+  const std::vector<Index> to = key_slots != nullptr ? std::vector<Index>{} : key_order(*this, kCaseBlock);
+  const std::vector<Index>& to_keys = key_slots != nullptr ? *key_slots : to;
+  const bool hint = old_key_slots != nullptr && lists_key_order(old, *old_key_slots);
+  const std::vector<Index> found = hint ? std::vector<Index>{} : key_order(old, kCaseBlock);
+  const std::vector<Index>& from = hint ? *old_key_slots : found;
   auto less = [](const ContactSet& x, Index i, const ContactSet& y, Index j) {
     return x.first[i] < y.first[j] || (x.first[i] == y.first[j] && x.second[i] < y.second[j]);
   };
   std::size_t j = 0;  // position in `from`
-  for (const Index k : to) {
+  for (const Index k : to_keys) {
     while (j < from.size() && less(old, from[j], *this, k)) ++j;
     if (j == from.size()) break;
     const Index i = from[j];

@@ -135,8 +135,11 @@ struct ContactSet {
   void clear(std::size_t k);
   /// Copies the history of the pairs that are in both `old` and here, matched by key; either set
   /// may be in any order (the pair list is ordered by case within blocks, case_order). The
-  /// results are left to the next force evaluation.
-  void carry_from(ContactSet& old);
+  /// results are left to the next force evaluation. `key_slots`, if given, lists this set's slots
+  /// in key order (the rebuild knows them); else they are found. `old_key_slots`, if given, is
+  /// a hint for old's: used if it lists old's slots in key order, else they are found.
+  void carry_from(ContactSet& old, const std::vector<Index>* key_slots = nullptr,
+                  const std::vector<Index>* old_key_slots = nullptr);
   /// Renumbers the bodies after the particles were reordered (old p -> index_of[p]); with
   /// `pairs`, both keys are particles and each pair is put back in first < second order (its
   /// flipping columns change sign). Sorts the set by key again.

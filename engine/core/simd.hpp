@@ -85,6 +85,16 @@ inline Record round_lanes(Record a) noexcept {
   return a;
 #endif
 }
+/// The lanes of m as bits (lane i: bit i): one instruction where AVX is available.
+inline unsigned lane_bits(RecordMask m) noexcept {
+#if defined(__AVX__)
+  return static_cast<unsigned>(_mm256_movemask_pd(reinterpret_cast<__m256d>(m)));
+#else
+  unsigned bits = 0;
+  for (int i = 0; i < 4; ++i) bits |= (m[i] != 0 ? 1u : 0u) << i;
+  return bits;
+#endif
+}
 /// a[i[lane]] for every lane.
 inline Real gather(const double* a, Mask i) noexcept {
   Real r;

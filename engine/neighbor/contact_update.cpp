@@ -84,12 +84,17 @@ void reorder(State& s, const std::vector<Index>& order) {
 void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel, bool by_case) {
   const auto& r = s.particles.radius;
   const auto& roughness = s.particles.roughness;
-  neighbors_.build(
-      s.particles.position, s.domain, max_cutoff_,
-      [&](Index a, Index b) {
-        return r[a] + r[b] + s.model.reach(combined_roughness(roughness[a], roughness[b])) + skin_;
+  std::visit(
+      [&](const auto& law) {
+        neighbors_.build(
+            s.particles.position, s.domain, max_cutoff_,
+            NeighborList::CutoffsFn([&](Index a, const Index* b, std::size_t n, double* cut) {
+              for (std::size_t i = 0; i < n; ++i)
+                cut[i] = r[a] + r[b[i]] + law.reach(combined_roughness(roughness[a], roughness[b[i]])) + skin_;
+            }),
+            parallel);
       },
-      parallel);
+      s.model.normal);
   // The new set gets its keys and history first; its result columns only once the old set is
   // gone (the next force evaluation writes them): the peak holds one set of results, not two.
   ContactSet fresh;
@@ -97,19 +102,23 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel, bool by_case) {
   fresh.keeps_response = s.pairs.keeps_response;
   const std::size_t n = neighbors_.size();
   fresh.resize(n, s.model.has_rolling(), false);
-  {  // The keys in case order (only the keys: the history is carried into its slots by key).
-    const std::vector<Index> order =
-        by_case ? case_order(s, neighbors_.first(), neighbors_.second()) : std::vector<Index>{};
-    parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t k = begin; k < end; ++k) {
-        const std::size_t from = order.empty() ? k : order[k];
-        fresh.first[k] = neighbors_.first()[from];
-        fresh.second[k] = neighbors_.second()[from];
-        fresh.clear(k);
-      }
-    });
-  }
-  fresh.carry_from(s.pairs);
+  // The keys in case order (only the keys: the history is carried into its slots by key). The
+  // list is in key order, so the slots of the keys in key order are the inverse of `order`;
+  // they are kept for the next rebuild, whose old set this one is.
+  const std::vector<Index> order =
+      by_case ? case_order(s, neighbors_.first(), neighbors_.second()) : std::vector<Index>{};
+  std::vector<Index> key_slots(n);
+  parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::size_t from = order.empty() ? k : order[k];
+      fresh.first[k] = neighbors_.first()[from];
+      fresh.second[k] = neighbors_.second()[from];
+      fresh.clear(k);
+      key_slots[from] = static_cast<Index>(k);
+    }
+  });
+  fresh.carry_from(s.pairs, &key_slots, &key_slots_);
+  key_slots_ = std::move(key_slots);
   s.pairs = std::move(fresh);  // frees the old set
   s.pairs.resize(n, s.model.has_rolling());
   fill_pair_terms(s, parallel);
@@ -119,28 +128,41 @@ std::vector<Index> case_order(const State& s, const std::vector<Index>& first, c
   const Particles& p = s.particles;
   const std::size_t n = first.size();
   // The law's case of each pair at these positions (a smooth pair, sigma = 0 and reach 0, is
-  // case I when touching, else none), then per block: I, II, III, none.
-  std::vector<ContactCase> case_of(n);
-  for (std::size_t k = 0; k < n; ++k) {
-    const Index a = first[k], b = second[k];
-    const double sigma = combined_roughness(p.roughness[a], p.roughness[b]);
-    const double overlap = p.radius[a] + p.radius[b] - s.domain.minimum_image(p.position[a] - p.position[b]).norm();
-    case_of[k] = overlap >= sigma                 ? ContactCase::I
-                 : overlap > 0.0                  ? ContactCase::II
-                 : overlap > -s.model.reach(sigma) ? ContactCase::III
-                                                  : ContactCase::none;
-  }
+  // case I when touching, else none) as its rank in the order per block: 0 for I, 1 for II, 2
+  // for III, 3 out of reach. The tests in the same cascade, without branches (the cases of
+  // neighbouring pairs are not predictable).
+  std::vector<std::uint8_t> rank(n);
+  std::visit(
+      [&](const auto& law) {
+        for (std::size_t k = 0; k < n; ++k) {
+          const Index a = first[k], b = second[k];
+          const double sigma = combined_roughness(p.roughness[a], p.roughness[b]);
+          const double overlap =
+              p.radius[a] + p.radius[b] - s.domain.minimum_image(p.position[a] - p.position[b]).norm();
+          const int past_i = !(overlap >= sigma);
+          const int past_ii = past_i & !(overlap > 0.0);
+          const int past_iii = past_ii & !(overlap > -law.reach(sigma));
+          rank[k] = static_cast<std::uint8_t>(past_i + past_ii + past_iii);
+        }
+      },
+      s.model.normal);
+  // Per block, each case's pairs in key order: a counting sort on the rank (one pass to count,
+  // one to place).
   std::vector<Index> order(n);
   bool identity = true;
   for (std::size_t begin = 0; begin < n; begin += kCaseBlock) {
     const std::size_t end = std::min(n, begin + kCaseBlock);
-    std::size_t slot = begin;
-    for (const ContactCase c : {ContactCase::I, ContactCase::II, ContactCase::III, ContactCase::none}) {
-      for (std::size_t k = begin; k < end; ++k) {
-        if (case_of[k] != c) continue;
-        identity = identity && slot == k;
-        order[slot++] = static_cast<Index>(k);
-      }
+    std::size_t slot[4] = {0, 0, 0, 0};
+    for (std::size_t k = begin; k < end; ++k) ++slot[rank[k]];
+    for (std::size_t c = 0, at = begin; c < 4; ++c) {
+      const std::size_t count = slot[c];
+      slot[c] = at;
+      at += count;
+    }
+    for (std::size_t k = begin; k < end; ++k) {
+      const std::size_t to = slot[rank[k]]++;
+      identity = identity && to == k;
+      order[to] = static_cast<Index>(k);
     }
   }
   if (identity) order.clear();

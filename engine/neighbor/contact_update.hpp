@@ -56,6 +56,9 @@ class ContactUpdate {
   Vec3 length_at_build_ = Vec3::Ones();
   std::vector<double> wall_at_build_;
   double max_displacement2_ = 0.0;  // max |u|^2 since the last build, from the drift
+  // The slots of s.pairs in key order at the last build, a hint for the next one's carry_from
+  // (checked there: the set may have been re-keyed or loaded since). Scratch, not saved.
+  std::vector<Index> key_slots_;
 };
 
 /// Renumbers the particles (order[new] = old) and re-keys both contact sets.

@@ -2,10 +2,12 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/parallel.hpp"
+#include "engine/core/simd.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -86,8 +88,8 @@ Grid make_grid(const std::vector<Vec3>& x, const Domain& domain, double max_cuto
 
 }  // namespace
 
-void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff,
-                         Parallel& parallel) {
+void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff,
+                         const CutoffsFn& cutoffs, Parallel& parallel) {
   const Index n = static_cast<Index>(x.size());
   const Grid g = make_grid(x, domain, max_cutoff);
   const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
@@ -100,10 +102,17 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
     ++cell_start_[cell_of_[i] + 1];
   }
   for (std::size_t c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  cell_items_.resize(n);
+  // The positions in the same order (x, y, z columns), so that the candidates of a run of cells
+  // are loaded four at a time; three entries of padding after the last (read, masked out).
+  cell_items_.assign(n + 3, 0);
+  for (auto& column : cell_x_) column.assign(n + 3, 0.0);
   {
     std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (Index i = 0; i < n; ++i) cell_items_[fill[cell_of_[i]]++] = i;
+    for (Index i = 0; i < n; ++i) {
+      const Index j = fill[cell_of_[i]]++;
+      cell_items_[j] = i;
+      for (int k = 0; k < 3; ++k) cell_x_[k][j] = x[i][k];
+    }
   }
 
   const double max_cut2 = max_cutoff * max_cutoff;
@@ -116,48 +125,127 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
     period[k] = domain.periodic[k] ? domain.length[k] : 0.0;
     inv_period[k] = domain.periodic[k] ? 1.0 / domain.length[k] : 0.0;
   }
-  // Visits every b > a within the cutoff; calls emit(b). Candidate order within a is sorted later.
-  auto visit = [&](Index a, auto&& emit) {
+  // The cells next to each cell along each axis, without duplicates; along x as runs of
+  // consecutive cells (ranges of cell_items_: a row of cells is contiguous there), at most two.
+  std::array<std::vector<std::array<int, 3>>, 3> near;
+  std::array<std::vector<int>, 3> near_count;
+  for (int k = 0; k < 3; ++k) {
+    near[k].resize(static_cast<std::size_t>(g.n[k]));
+    near_count[k].resize(static_cast<std::size_t>(g.n[k]));
+    for (int c = 0; c < g.n[k]; ++c) {
+      int count = 0;
+      std::array<int, 3> cells{};
+      for (int o = 0; o < g.offset_count[k]; ++o) {
+        int cc = c + g.offsets[k][o];
+        if (g.periodic[k])
+          cc = (cc + g.n[k]) % g.n[k];
+        else if (cc < 0 || cc >= g.n[k])
+          continue;
+        cells[count++] = cc;
+      }
+      for (int i = 1; i < count; ++i)  // at most three: in ascending order
+        for (int j = i; j > 0 && cells[j - 1] > cells[j]; --j) std::swap(cells[j - 1], cells[j]);
+      near[k][c] = cells;
+      near_count[k][c] = count;
+    }
+  }
+  std::vector<std::array<int, 4>> x_runs(static_cast<std::size_t>(g.n[0]));  // (first, last) cells, twice
+  std::vector<int> x_run_count(static_cast<std::size_t>(g.n[0]));
+  for (int c = 0; c < g.n[0]; ++c) {
+    const std::array<int, 3>& cells = near[0][c];
+    int runs = 0;
+    std::array<int, 4> r{};
+    for (int i = 0; i < near_count[0][c]; ++i) {
+      if (runs > 0 && cells[i] == r[2 * runs - 1] + 1) {
+        r[2 * runs - 1] = cells[i];
+      } else {
+        r[2 * runs] = r[2 * runs + 1] = cells[i];
+        ++runs;
+      }
+    }
+    x_runs[c] = r;
+    x_run_count[c] = runs;
+  }
+  // Visits every b > a within the cutoff; appends them to `out`, sorted. The candidates within
+  // max_cutoff are gathered first without a branch on the pair (about half of those visited are
+  // below a), then tested against their own cutoff. `scratch` holds them.
+  auto visit = [&](Index a, std::vector<Index>& out, std::vector<Index>& scratch, std::vector<double>& scratch_r2) {
     const Vec3& xa = x[a];
     const double ax = xa.x(), ay = xa.y(), az = xa.z();
     const int ca[3] = {g.axis_cell(xa, 0), g.axis_cell(xa, 1), g.axis_cell(xa, 2)};
-    for (int oz = 0; oz < g.offset_count[2]; ++oz) {
-      int cz = ca[2] + g.offsets[2][oz];
-      if (g.periodic[2])
-        cz = (cz + g.n[2]) % g.n[2];
-      else if (cz < 0 || cz >= g.n[2])
-        continue;
-      for (int oy = 0; oy < g.offset_count[1]; ++oy) {
-        int cy = ca[1] + g.offsets[1][oy];
-        if (g.periodic[1])
-          cy = (cy + g.n[1]) % g.n[1];
-        else if (cy < 0 || cy >= g.n[1])
-          continue;
-        for (int ox = 0; ox < g.offset_count[0]; ++ox) {
-          int cx = ca[0] + g.offsets[0][ox];
-          if (g.periodic[0])
-            cx = (cx + g.n[0]) % g.n[0];
-          else if (cx < 0 || cx >= g.n[0])
-            continue;
-          const std::size_t c = (static_cast<std::size_t>(cz) * g.n[1] + cy) * g.n[0] + cx;
-          // A cell lists its particles in index order: start after a.
-          const Index* first = cell_items_.data() + cell_start_[c];
-          const Index* last = cell_items_.data() + cell_start_[c + 1];
-          if (first == last || last[-1] <= a) continue;
-          for (const Index* it = std::upper_bound(first, last, a); it != last; ++it) {
-            const Index b = *it;
-            const Vec3& xb = x[b];
-            double dx = ax - xb.x(), dy = ay - xb.y(), dz = az - xb.z();
-            dx -= period[0] * std::nearbyint(dx * inv_period[0]);
-            dy -= period[1] * std::nearbyint(dy * inv_period[1]);
-            dz -= period[2] * std::nearbyint(dz * inv_period[2]);
-            const double r2 = dx * dx + dy * dy + dz * dz;
-            if (r2 >= max_cut2) continue;
-            const double cut = cutoff(a, b);
-            if (r2 < cut * cut) emit(b);
+    std::size_t visited = 0;
+    for (int iz = 0; iz < near_count[2][ca[2]]; ++iz) {
+      for (int iy = 0; iy < near_count[1][ca[1]]; ++iy) {
+        const std::size_t row = (static_cast<std::size_t>(near[2][ca[2]][iz]) * g.n[1] + near[1][ca[1]][iy]) * g.n[0];
+        for (int run = 0; run < x_run_count[ca[0]]; ++run)
+          visited += cell_start_[row + x_runs[ca[0]][2 * run + 1] + 1] - cell_start_[row + x_runs[ca[0]][2 * run]];
+      }
+    }
+    if (scratch.size() < visited) {
+      scratch.resize(visited);
+      scratch_r2.resize(2 * visited);
+    }
+    Index* cand = scratch.data();
+    double* cand_r2 = scratch_r2.data();
+    std::size_t m = 0;
+    using simd::Record;
+    using simd::RecordMask;
+    using Index4 = Index __attribute__((vector_size(4 * sizeof(Index))));
+    const Record ax4 = Record{} + ax, ay4 = Record{} + ay, az4 = Record{} + az;
+    const Record max_cut2_4 = Record{} + max_cut2;
+    const Index4 a4 = Index4{} + a;
+    const RecordMask lane{0, 1, 2, 3};
+    for (int iz = 0; iz < near_count[2][ca[2]]; ++iz) {
+      for (int iy = 0; iy < near_count[1][ca[1]]; ++iy) {
+        const std::size_t row = (static_cast<std::size_t>(near[2][ca[2]][iz]) * g.n[1] + near[1][ca[1]][iy]) * g.n[0];
+        for (int run = 0; run < x_run_count[ca[0]]; ++run) {
+          // A cell lists its particles in index order: the leading cells of the run with none
+          // after a have nothing to visit.
+          int cx = x_runs[ca[0]][2 * run];
+          const int cx_last = x_runs[ca[0]][2 * run + 1];
+          while (cx <= cx_last && (cell_start_[row + cx] == cell_start_[row + cx + 1] ||
+                                   cell_items_[cell_start_[row + cx + 1] - 1] <= a))
+            ++cx;
+          if (cx > cx_last) continue;
+          const std::size_t j_end = cell_start_[row + cx_last + 1];
+          // Four candidates at a time; each lane the scalar operations of one pair, so the same
+          // r^2 and the same pairs (lanes past the run and pairs with b <= a are masked out).
+          for (std::size_t j = cell_start_[row + cx]; j < j_end; j += 4) {
+            Record bx, by, bz;
+            Index4 b4;
+            std::memcpy(&bx, cell_x_[0].data() + j, sizeof bx);
+            std::memcpy(&by, cell_x_[1].data() + j, sizeof by);
+            std::memcpy(&bz, cell_x_[2].data() + j, sizeof bz);
+            std::memcpy(&b4, cell_items_.data() + j, sizeof b4);
+            Record dx = ax4 - bx, dy = ay4 - by, dz = az4 - bz;
+            dx -= period[0] * simd::round_lanes<simd::Rounding::nearest>(dx * inv_period[0]);
+            dy -= period[1] * simd::round_lanes<simd::Rounding::nearest>(dy * inv_period[1]);
+            dz -= period[2] * simd::round_lanes<simd::Rounding::nearest>(dz * inv_period[2]);
+            const Record r2 = dx * dx + dy * dy + dz * dz;
+            const RecordMask keep = (r2 < max_cut2_4) & __builtin_convertvector(b4 > a4, RecordMask) &
+                                    (lane < static_cast<std::int64_t>(j_end - j));
+            for (unsigned bits = simd::lane_bits(keep); bits != 0; bits &= bits - 1) {
+              const int i = __builtin_ctz(bits);
+              cand[m] = b4[i];
+              cand_r2[m] = r2[i];
+              ++m;
+            }
           }
         }
       }
+    }
+    const std::size_t start = out.size();
+    double* cut = cand_r2 + visited;  // scratch_r2 holds twice the candidates
+    cutoffs(a, cand, m, cut);
+    for (std::size_t i = 0; i < m; ++i) {
+      if (cand_r2[i] < cut[i] * cut[i]) out.push_back(cand[i]);
+    }
+    // A few partners, in cell order: insertion sort.
+    for (std::size_t i = start + 1; i < out.size(); ++i) {
+      const Index v = out[i];
+      std::size_t j = i;
+      for (; j > start && out[j - 1] > v; --j) out[j] = out[j - 1];
+      out[j] = v;
     }
   };
 
@@ -174,14 +262,15 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
                        [&](std::size_t b, std::size_t e) { body(static_cast<Index>(b), static_cast<Index>(e)); });
   };
   for_blocks([&](Index first_block, Index end_block) {
+    std::vector<Index> scratch;
+    std::vector<double> scratch_r2;
     for (Index blk = first_block; blk != end_block; ++blk) {
       std::vector<Index>& out = found_[blk];
       out.clear();
       const Index end = std::min<Index>(n, (blk + 1) * kBlock);
       for (Index a = blk * kBlock; a < end; ++a) {
         const std::size_t start = out.size();
-        visit(a, [&](Index b) { out.push_back(b); });
-        std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
+        visit(a, out, scratch, scratch_r2);
         count_[a + 1] = static_cast<Index>(out.size() - start);
       }
     }

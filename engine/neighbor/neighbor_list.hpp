@@ -4,6 +4,7 @@
 #include "engine/boundary/domain.hpp"
 #include "engine/core/types.hpp"
 
+#include <array>
 #include <functional>
 #include <vector>
 
@@ -15,11 +16,24 @@ class NeighborList {
  public:
   /// cutoff(a, b) [m] for a < b; max_cutoff [m] bounds it for every pair (sets the cell size).
   using CutoffFn = std::function<double(Index, Index)>;
+  /// The same for one sphere a and n partners b[i] > a at once: cut[i] = cutoff(a, b[i]) (one
+  /// call per sphere instead of one per pair).
+  using CutoffsFn = std::function<void(Index a, const Index* b, std::size_t n, double* cut)>;
 
-  /// On the run's threads; the list does not depend on their number. cutoff is called from all of
-  /// them at once.
-  void build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff,
+  /// On the run's threads; the list does not depend on their number. cutoffs is called from all
+  /// of them at once.
+  void build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffsFn& cutoffs,
              Parallel& parallel);
+  /// The same with one call per pair.
+  void build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff,
+             Parallel& parallel) {
+    build(
+        x, domain, max_cutoff,
+        CutoffsFn([&cutoff](Index a, const Index* b, std::size_t n, double* cut) {
+          for (std::size_t i = 0; i < n; ++i) cut[i] = cutoff(a, b[i]);
+        }),
+        parallel);
+  }
 
   const std::vector<Index>& first() const noexcept { return a_; }
   const std::vector<Index>& second() const noexcept { return b_; }
@@ -30,6 +44,7 @@ class NeighborList {
  private:
   std::vector<Index> a_, b_;
   std::vector<Index> cell_of_, cell_start_, cell_items_, count_;
+  std::array<std::vector<double>, 3> cell_x_;  // positions in cell_items_ order (x, y, z)
   std::vector<std::vector<Index>> found_;  // per block of particles: their partners (scratch)
 };
 
