@@ -181,9 +181,9 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
           visited += cell_start_[row + x_runs[ca[0]][2 * run + 1] + 1] - cell_start_[row + x_runs[ca[0]][2 * run]];
       }
     }
-    if (scratch.size() < visited) {
-      scratch.resize(visited);
-      scratch_r2.resize(2 * visited);
+    if (scratch.size() < visited + 4) {  // + the lanes written past the last kept one
+      scratch.resize(visited + 4);
+      scratch_r2.resize(2 * visited + 4);
     }
     Index* cand = scratch.data();
     double* cand_r2 = scratch_r2.data();
@@ -224,22 +224,29 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
             const Record r2 = dx * dx + dy * dy + dz * dz;
             const RecordMask keep = (r2 < max_cut2_4) & __builtin_convertvector(b4 > a4, RecordMask) &
                                     (lane < static_cast<std::int64_t>(j_end - j));
-            for (unsigned bits = simd::lane_bits(keep); bits != 0; bits &= bits - 1) {
-              const int i = __builtin_ctz(bits);
+            // Every lane written, the kept ones kept: no branch on how many (under one in
+            // four, unpredictably).
+            const unsigned bits = simd::lane_bits(keep);
+            for (int i = 0; i < 4; ++i) {
               cand[m] = b4[i];
               cand_r2[m] = r2[i];
-              ++m;
+              m += (bits >> i) & 1u;
             }
           }
         }
       }
     }
     const std::size_t start = out.size();
-    double* cut = cand_r2 + visited;  // scratch_r2 holds twice the candidates
+    double* cut = cand_r2 + visited + 4;  // scratch_r2 holds twice the candidates
     cutoffs(a, cand, m, cut);
-    for (std::size_t i = 0; i < m; ++i) {
-      if (cand_r2[i] < cut[i] * cut[i]) out.push_back(cand[i]);
+    out.resize(start + m);
+    Index* kept = out.data() + start;
+    std::size_t count = 0;
+    for (std::size_t i = 0; i < m; ++i) {  // without a branch, as above
+      kept[count] = cand[i];
+      count += static_cast<std::size_t>(cand_r2[i] < cut[i] * cut[i]);
     }
+    out.resize(start + count);
     // A few partners, in cell order: insertion sort.
     for (std::size_t i = start + 1; i < out.size(); ++i) {
       const Index v = out[i];
