@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <map>
+#include <numeric>
 #include <random>
 #include <tuple>
 #include <utility>
@@ -226,5 +227,90 @@ TEST_CASE("Ordered by case or by key, every contact gets the same bits, the sphe
     // within a block), so the sums keep their bits; the rough law's cases I and II/III both
     // carry forces, and their terms change places.
     if (s.law != "hertz") CHECK(f_err + t_err > 0.0);
+  }
+}
+
+TEST_CASE("case_order puts each pair in its case at the boundaries of the cases", "[neighbor][contact]") {
+  // Pairs of spheres of radius 0.5 m on the x axis (no periodic axis), in one block: the
+  // distances are exact in binary, so the overlaps are exactly sigma, 0, -3 sigma, ...
+  for (const bool rough : {false, true}) {
+    INFO((rough ? "rough-gw" : "hertz"));
+    State s;
+    s.model = make_contact_model(rough ? "rough-gw" : "hertz", false, "law");
+    // sigma 3/64 and 4/64 m on the two spheres of a pair: the pair's is 5/64 m (eq. 8), exactly.
+    const double sigma_a = rough ? 3.0 / 64.0 : 0.0, sigma_b = rough ? 4.0 / 64.0 : 0.0;
+    const double sigma = std::sqrt(sigma_a * sigma_a + sigma_b * sigma_b);
+    if (rough) REQUIRE(sigma == 5.0 / 64.0);
+    // Pairs (0,1), (2,3), ...: overlap sigma, just above 0, exactly 0, -sigma, -3 sigma, -4 sigma.
+    const std::vector<double> overlaps = {sigma, 0.03125, 0.0, -sigma, -3.0 * sigma, -4.0 * sigma};
+    std::vector<Index> first, second;
+    for (std::size_t i = 0; i < overlaps.size(); ++i) {
+      const double x0 = 10.0 * static_cast<double>(i);
+      s.particles.add(static_cast<Index>(2 * i), Vec3(x0, 0.0, 0.0), 0.5, 1000.0, 0, sigma_a);
+      s.particles.add(static_cast<Index>(2 * i + 1), Vec3(x0 + 1.0 - overlaps[i], 0.0, 0.0), 0.5, 1000.0, 0, sigma_b);
+      first.push_back(static_cast<Index>(2 * i));
+      second.push_back(static_cast<Index>(2 * i + 1));
+    }
+    // The cases by the definition (contact_update.hpp): I when the overlap is at least sigma, II
+    // when positive, III within the reach (3 sigma, 0 for Hertz), else out of reach.
+    std::vector<int> want_rank;
+    for (const double d : overlaps) {
+      REQUIRE(s.particles.radius[0] + s.particles.radius[1] - (1.0 - d) == d);  // exact in binary
+      const double reach = rough ? 3.0 * sigma : 0.0;
+      want_rank.push_back(d >= sigma ? 0 : d > 0.0 ? 1 : d > -reach ? 2 : 3);
+    }
+    if (!rough) CHECK(want_rank[2] == 0);  // touching exactly, smooth: case I
+    if (rough) CHECK(want_rank[4] == 3);   // a gap of exactly 3 sigma: out of reach
+    const std::vector<Index> order = case_order(s, first, second);
+    std::vector<Index> expected(overlaps.size());
+    std::iota(expected.begin(), expected.end(), Index{0});
+    std::stable_sort(expected.begin(), expected.end(), [&](Index i, Index j) { return want_rank[i] < want_rank[j]; });
+    const std::vector<Index> got = order.empty() ? [&] {
+      std::vector<Index> id(overlaps.size());
+      std::iota(id.begin(), id.end(), Index{0});
+      return id;
+    }()
+                                                 : order;
+    CHECK(got == expected);
+  }
+}
+
+TEST_CASE("carry_from checks the old set's key order it is handed, and finds it when wrong", "[contact][history]") {
+  std::mt19937_64 rng(5);
+  std::vector<Key> old_keys = random_keys(900, rng), new_keys = random_keys(700, rng);
+  for (std::size_t k = 0; k < new_keys.size(); k += 2) new_keys[k] = old_keys[(k * 5) % old_keys.size()];
+  std::sort(new_keys.begin(), new_keys.end());
+  new_keys.erase(std::unique(new_keys.begin(), new_keys.end()), new_keys.end());
+  std::map<Key, bool> was_there;
+  for (const Key& k : old_keys) was_there[k] = true;
+  shuffle_blocks(old_keys, kCaseBlock, rng);
+  const ContactSet old_template = keyed_set(old_keys);
+  // The right order; one with two slots swapped; a slot twice; too short; out of range.
+  std::vector<Index> right(old_keys.size());
+  std::iota(right.begin(), right.end(), Index{0});
+  std::sort(right.begin(), right.end(), [&](Index i, Index j) { return old_keys[i] < old_keys[j]; });
+  std::vector<Index> swapped = right, twice = right, shorter = right, outside = right;
+  std::swap(swapped[10], swapped[11]);
+  twice[20] = twice[21];
+  shorter.pop_back();
+  outside[5] = static_cast<Index>(old_keys.size() + 3);
+  for (const std::vector<Index>* hint : {&right, &swapped, &twice, &shorter, &outside}) {
+    ContactSet old = old_template;
+    ContactSet fresh;
+    fresh.resize(new_keys.size(), false, false);
+    for (std::size_t k = 0; k < new_keys.size(); ++k) {
+      fresh.first[k] = new_keys[k].first;
+      fresh.second[k] = new_keys[k].second;
+      fresh.clear(k);
+    }
+    fresh.carry_from(old, nullptr, hint);
+    std::size_t wrong = 0;
+    for (std::size_t k = 0; k < new_keys.size(); ++k) {
+      const auto [a, b] = new_keys[k];
+      const bool kept = was_there.count(new_keys[k]) > 0;
+      const Vec3 want = kept ? Vec3(a, b, a + b) : Vec3::Zero();
+      if (fresh.tangential[k] != want || fresh.tangential_stiffness[k] != (kept ? a * 1000.0 + b : 0.0)) ++wrong;
+    }
+    CHECK(wrong == 0);
   }
 }
