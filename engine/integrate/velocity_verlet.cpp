@@ -119,6 +119,11 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
           inv4 = record(inv);
   const double max_u2 =
       for_spheres(parallel, Parallel::Loop::kick, particles.size(), [&](std::size_t begin, std::size_t end) {
+        // Everything the loop reads once in locals: through the captured references the
+        // compiler reloaded each of them for every sphere (a store to a sphere's vector might
+        // have changed them), and the loop's cost is its instruction count.
+        const R lo = lo4, aff = affine4, sc = scale4, len = length4, il = inv4;
+        const double step = dt, damping = lambda;
         double acc = 0.0;
         Vec3* const vel = particles.velocity.data();
         Vec3* const spin = particles.angular_velocity.data();
@@ -126,26 +131,33 @@ double kick_drift(State& s, const VerletSettings& settings, const std::vector<Ve
         const Vec3* const force = particles.force.data();
         const Vec3* const torque = particles.torque.data();
         const Vec3* const built = at_build.data();
+        const double* const kick_v = packed.kick_v.data();
+        const double* const kick_w = packed.kick_w.data();
+        const double* const radius = particles.radius.data();
+        const double* const mass = particles.mass.data();
+        detail::Quad* const qx = packed.x.data();
+        detail::Quad* const qv = packed.v.data();
+        detail::Quad* const qw = packed.w.data();
         for (std::size_t p = begin; p != end; ++p) {
           R v = record(vel[p]), w = record(spin[p]);
           const R f = record(force[p]), t = record(torque[p]);
-          half_kick(v, w, f, t, packed.kick_v[p], packed.kick_w[p], lambda);
+          half_kick(v, w, f, t, kick_v[p], kick_w[p], damping);
           R x = record(pos[p]);
-          x += dt * v + affine4 * (x - lo4);
-          R u = x - lo4 - scale4 * (record(built[p]) - lo4);
+          x += step * v + aff * (x - lo);
+          R u = x - lo - sc * (record(built[p]) - lo);
           // wrap into [lo, lo + L) and take the minimum image of the displacement
-          x -= length4 * round_lanes<Rounding::down>((x - lo4) * inv4);
-          u -= length4 * round_lanes<Rounding::nearest>(u * inv4);
+          x -= len * round_lanes<Rounding::down>((x - lo) * il);
+          u -= len * round_lanes<Rounding::nearest>(u * il);
           acc = std::max(acc, u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
           store(vel[p], v);
           store(spin[p], w);
           store(pos[p], x);
-          R qx = x, qv = v;
-          qx[3] = particles.radius[p];
-          qv[3] = particles.mass[p];
-          std::memcpy(packed.x[p].v, &qx, sizeof qx);
-          std::memcpy(packed.v[p].v, &qv, sizeof qv);
-          std::memcpy(packed.w[p].v, &w, sizeof w);
+          R rx = x, rv = v;
+          rx[3] = radius[p];
+          rv[3] = mass[p];
+          std::memcpy(qx[p].v, &rx, sizeof rx);
+          std::memcpy(qv[p].v, &rv, sizeof rv);
+          std::memcpy(qw[p].v, &w, sizeof w);
         }
         return acc;
       });
@@ -214,8 +226,22 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, const Sh
   const Record g4 = record(g);
   const std::uint8_t* is_shared = shared != nullptr ? shared->is_shared.data() : nullptr;
   for_spheres(parallel, Parallel::Loop::gather, particles.size(), [&](std::size_t begin, std::size_t end) {
+    // Locals instead of the captured references, as in kick_drift.
+    detail::SphereSums* const sums = packed.sums.data();
+    const Index* const wall_start = inc.wall_start.data();
+    const double* const radius = particles.radius.data();
+    const double* const mass = particles.mass.data();
+    const double* const kick_v = packed.kick_v.data();
+    const double* const kick_w = packed.kick_w.data();
+    Vec3* const force = particles.force.data();
+    Vec3* const torque = particles.torque.data();
+    Vec3* const vel = particles.velocity.data();
+    Vec3* const spin = particles.angular_velocity.data();
+    const Record gravity = g4;
+    const double damping = lambda;
+    const bool with_kick = kick;
     for (std::size_t p = begin; p < end; ++p) {
-      Record f = packed.sums[p].force, t = packed.sums[p].torque;
+      Record f = sums[p].force, t = sums[p].torque;
       if (is_shared != nullptr && is_shared[p] != 0) {
         // A shared sphere: the partial sum of its first range's contacts, then the later
         // ranges' terms from their records, in contact order: the same sum as on one thread.
@@ -234,21 +260,21 @@ void gather_forces(State& s, const VerletSettings& settings, bool kick, const Sh
           }
         }
       }
-      packed.sums[p] = detail::SphereSums{};
-      for (Index k = inc.wall_start[p]; k < inc.wall_start[p + 1]; ++k) {
-        const double arm = particles.radius[p] - 0.5 * wall_pairs.overlap[k];
+      sums[p] = detail::SphereSums{};
+      for (Index k = wall_start[p]; k < wall_start[p + 1]; ++k) {
+        const double arm = radius[p] - 0.5 * wall_pairs.overlap[k];
         f += column(wall_pairs.force, k);
         t -= arm * column(wall_pairs.moment, k);
         if (rolling) t += column(wall_pairs.rolling_torque, k);
       }
-      f += particles.mass[p] * g4;
-      store(particles.force[p], f);
-      store(particles.torque[p], t);
-      if (kick) {  // second half of the velocity-Verlet kick, fused with the gather
-        Record v = record(particles.velocity[p]), w = record(particles.angular_velocity[p]);
-        half_kick(v, w, f, t, packed.kick_v[p], packed.kick_w[p], lambda);
-        store(particles.velocity[p], v);
-        store(particles.angular_velocity[p], w);
+      f += mass[p] * gravity;
+      store(force[p], f);
+      store(torque[p], t);
+      if (with_kick) {  // second half of the velocity-Verlet kick, fused with the gather
+        Record v = record(vel[p]), w = record(spin[p]);
+        half_kick(v, w, f, t, kick_v[p], kick_w[p], damping);
+        store(vel[p], v);
+        store(spin[p], w);
       }
     }
     return 0.0;
