@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <string>
 #include <type_traits>
 
@@ -194,22 +195,31 @@ void Simulation::evaluate_forces(bool kick) {
                               &s.material_pairs,
                               s.dt,
                               &s.wall_pairs};
+  // Each loop also returns its contacts' largest overlap / smaller radius (the overlap guard's
+  // measure): a maximum, so the same value whatever the parts.
+  double worst = 0.0;
+  std::mutex worst_lock;
+  auto fold = [&](double w) {
+    const std::lock_guard<std::mutex> hold(worst_lock);
+    worst = std::max(worst, w);
+  };
   std::visit(
       [&](const auto& normal, const auto& rolling) {
         if (!ranged) {
-          pk.run(normal, rolling, 0, s.pairs.size());
+          worst = pk.run(normal, rolling, 0, s.pairs.size());
         } else {
           // Range t on thread t, timed: the ranges follow the threads' speeds in the pair loop
           // (plan_ranges).
           parallel_->for_cuts(shared_.cut.data(),
-                              [&](int, std::size_t b, std::size_t e) { pk.run(normal, rolling, b, e); });
+                              [&](int, std::size_t b, std::size_t e) { fold(pk.run(normal, rolling, b, e)); });
           parallel_->observe(Parallel::Loop::pairs, shared_.cut.data());
         }
         if (s.wall_pairs.size() > 0)
           parallel_->for_range(s.wall_pairs.size(), kGrain,
-                               [&](std::size_t b, std::size_t e) { wk.run(normal, rolling, b, e); });
+                               [&](std::size_t b, std::size_t e) { fold(wk.run(normal, rolling, b, e)); });
       },
       s.model.normal, s.model.rolling);
+  max_overlap_ = worst;
   gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, ranged ? &shared_ : nullptr, packed_,
                 *parallel_);
 }

@@ -9,6 +9,7 @@
 #include "engine/core/types.hpp"
 #include "engine/walls/wall.hpp"
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <type_traits>
@@ -214,9 +215,10 @@ struct PairKernel {
   const Index* slot_of = nullptr;             ///< per contact with a side bit: its record
   ContactRecord* records = nullptr;
 
-  // Contacts k .. k + lanes - 1; Shared: some spheres are shared (several ranges).
+  // Contacts k .. k + lanes - 1; Shared: some spheres are shared (several ranges). `worst`: the
+  // lanes' largest overlap / smaller radius so far (the overlap guard, worst_overlap).
   template <class T, class Normal, class Rolling, bool Shared>
-  void lanes(const Normal& law, std::size_t k) const noexcept {
+  void lanes(const Normal& law, std::size_t k, T& worst) const noexcept {
     ContactSet& s = *c;
     const Index* ia = s.first.data() + k;
     const Index* ib = s.second.data() + k;
@@ -258,6 +260,7 @@ struct PairKernel {
     const T reach = law.reach(kin.roughness);
     const T dist = vsqrt(d.squared_norm());
     const T overlap = ra + rb - dist;
+    worst_overlap(overlap, ra, rb, worst);
     const auto reached = overlap > -reach;
     // No lane within the law's reach (the pair list puts such pairs together, case_order):
     // the results every lane would get, without computing them.
@@ -330,6 +333,19 @@ struct PairKernel {
     }
   }
 
+  // The overlap guard's measure (measure.hpp, max_relative_overlap) of these lanes folded into
+  // worst: overlap / min(r_a, r_b) where the overlap is positive. A lane's quotient is computed
+  // only when it may exceed the lane's worst so far: q = fl(o / m) > w implies o > w m, so the
+  // test o > fl(w m) (1 - 2^-50) lets every such lane through. The quotients are the
+  // reference's, and a maximum does not depend on the order: the same value for any number of
+  // threads and either order of the pairs.
+  template <class T>
+  SDEM_ALWAYS_INLINE static void worst_overlap(const T& overlap, const T& ra, const T& rb, T& worst) noexcept {
+    const T m = vmin(ra, rb);
+    const auto may_exceed = (overlap > 0.0) & (overlap > worst * m * (1.0 - 0x1p-50));
+    if (any(may_exceed)) worst = select(may_exceed, vmax(worst, overlap / m), worst);
+  }
+
   // Contacts k .. k + lanes - 1, none within the law's reach: what resolve_with gives such a
   // contact (regime none, no force, the history reset) is stored, and nothing is added to the
   // spheres. Their terms are zeros, and adding a zero leaves a sum's bits as they are: the
@@ -360,25 +376,33 @@ struct PairKernel {
     }
   }
 
+  /// Contacts [begin, end); returns their largest overlap / smaller radius (0 if none overlaps):
+  /// the overlap guard's measure (measure.hpp, max_relative_overlap) of these contacts.
   template <class Normal, class Rolling>
-  void run(const Normal& law, const Rolling& rolling, std::size_t begin, std::size_t end) const {
+  double run(const Normal& law, const Rolling& rolling, std::size_t begin, std::size_t end) const {
     // A law may hand the loop a view of itself for the case at hand (RoughGwNormal::for_pair_loop).
+    double worst = 0.0;
     if constexpr (requires { law.for_pair_loop(true, [](const auto&) {}); })
-      law.for_pair_loop(c->all_rough, [&](const auto& view) { run_law(view, rolling, begin, end); });
+      law.for_pair_loop(c->all_rough, [&](const auto& view) { worst = run_law(view, rolling, begin, end); });
     else
-      run_law(law, rolling, begin, end);
+      worst = run_law(law, rolling, begin, end);
+    return worst;
   }
 
   template <class Normal, class Rolling>
-  void run_law(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+  double run_law(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
     std::size_t k = begin;
+    simd::Real worst = constant<simd::Real>(0.0);
+    double worst_tail = 0.0;
     if (shared_side == nullptr) {
-      for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, false>(law, k);
-      for (; k < end; ++k) lanes<double, Normal, Rolling, false>(law, k);
+      for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, false>(law, k, worst);
+      for (; k < end; ++k) lanes<double, Normal, Rolling, false>(law, k, worst_tail);
     } else {
-      for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, true>(law, k);
-      for (; k < end; ++k) lanes<double, Normal, Rolling, true>(law, k);
+      for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, true>(law, k, worst);
+      for (; k < end; ++k) lanes<double, Normal, Rolling, true>(law, k, worst_tail);
     }
+    for (int i = 0; i < simd::kLanes; ++i) worst_tail = std::max(worst_tail, worst[i]);
+    return worst_tail;
   }
 };
 
@@ -399,9 +423,10 @@ struct WallKernel {
   double dt;
   ContactSet* c;
 
-  // Contacts k .. k + lanes - 1.
+  // Contacts k .. k + lanes - 1; `worst` as in PairKernel::lanes (a wall's radius is infinite:
+  // the sphere's is the smaller).
   template <class T, class Normal, class Rolling>
-  SDEM_ALWAYS_INLINE void lanes(const Normal& law, std::size_t k) const noexcept {
+  SDEM_ALWAYS_INLINE void lanes(const Normal& law, std::size_t k, double& worst) const noexcept {
     ContactSet& s = *c;
     constexpr int kL = kLanesOf<T>;
     // Per lane, as one contact: the pair's constants, the overlap and the unit normal e_axis
@@ -417,6 +442,7 @@ struct WallKernel {
       const PairGeometry g{combined_roughness(roughness[p], wall.roughness), r[p], pp.effective_modulus};
       const double reach = law.reach(g.roughness);
       overlap[i] = r[p] - wall.normal_sign * (x[p][wall.axis] - wall.position);
+      if (overlap[i] > 0.0) worst = std::max(worst, overlap[i] / r[p]);
       const NormalKinematics kin = kinematics(law, g, overlap[i] > -reach ? overlap[i] : -reach - 1.0);
       reached[i] = kin.overlap;
       radius[i] = kin.effective_radius;
@@ -469,11 +495,14 @@ struct WallKernel {
     }
   }
 
+  /// Contacts [begin, end); returns their largest overlap / radius (0 if none overlaps).
   template <class Normal, class Rolling>
-  void run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
+  double run(const Normal& law, const Rolling&, std::size_t begin, std::size_t end) const {
     std::size_t k = begin;
-    for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling>(law, k);
-    for (; k < end; ++k) lanes<double, Normal, Rolling>(law, k);
+    double worst = 0.0;
+    for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling>(law, k, worst);
+    for (; k < end; ++k) lanes<double, Normal, Rolling>(law, k, worst);
+    return worst;
   }
 };
 

@@ -207,7 +207,7 @@ void Laboratory::step(const std::string& stage, StageSummary& summary) {
   if (coarse_ && interrupt_ && interrupt_->load(std::memory_order_relaxed))
     throw Interrupted(stage + ": interrupted between two resumable points");
   sim_->step();
-  const double overlap = max_relative_overlap(sim_->state());
+  const double overlap = sim_->max_relative_overlap();  // found by the force loops of this step
   summary.peak_overlap = std::max(summary.peak_overlap, overlap);
   peak_overlap_ = std::max(peak_overlap_, overlap);
   if (!(overlap > max_overlap_)) return;

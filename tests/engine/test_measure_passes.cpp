@@ -2,6 +2,7 @@
 // laboratory's overlap guard) run in vector form. Each must give the bits of its definition
 // written plainly, one contact and one component at a time in contact order (docs/PHYSICS.md,
 // "Measurements"; measure/measure.hpp), on packings with periodic axes, walls and both laws.
+#include "engine/contact/force_loop.hpp"
 #include "engine/measure/measure.hpp"
 #include "tests/support.hpp"
 
@@ -9,6 +10,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -173,5 +176,104 @@ TEST_CASE("The stress pass takes the minimum image of separations at half the ce
       REQUIRE(load.response.stiffness[i] == expected_response.stiffness[i] / volume);
       REQUIRE(load.response.damping[i] == expected_response.damping[i] / volume);
     }
+  }
+}
+
+// The overlap guard's measure found by the force loops as they go (Simulation::
+// max_relative_overlap) against its definition over the stored overlaps, after many steps: sphere
+// pairs and walls, both laws, one and two threads (each thread its own ranges' maximum).
+TEST_CASE("The force loops' overlap guard measure is its definition's, for any number of threads",
+          "[measure][walls][determinism]") {
+  for (const bool rough : {false, true}) {
+    for (const bool walls_on_z : {false, true}) {
+      std::vector<double> by_threads;
+      for (const int threads : {1, 2}) {
+        INFO((rough ? "rough-gw" : "hertz") << (walls_on_z ? ", walls on z" : ", periodic cell") << ", " << threads
+                                            << " thread(s)");
+        const double box = 0.08;
+        Domain d;
+        d.periodic = {true, true, !walls_on_z};
+        d.length = Vec3(box, box, walls_on_z ? 0.0 : box);
+        Material m = test::elastic_material(0.3, 0.3);
+        Particles p = test::random_gas(300, box, 0.004, 0.006, m.density, 23, d);
+        if (rough)
+          for (std::size_t i = 0; i < p.size(); ++i) p.roughness[i] = 0.005 * p.radius[i];
+        std::vector<Wall> walls;
+        if (walls_on_z) {
+          Wall servo;
+          servo.control = WallControl::stress;
+          servo.target_stress = 2e4;
+          servo.max_speed = 0.5;
+          servo.relaxation = 0.2;
+          for (const Wall& w : box_walls(Vec3::Zero(), Vec3(box, box, box), servo))
+            if (w.axis == 2) walls.push_back(w);
+        }
+        SimulationConfig c;
+        c.local_damping = 0.4;
+        c.threads = threads;
+        ContactModel model;
+        if (rough) model.normal = RoughGwNormal{};
+        Simulation sim(std::move(p), d, {m}, model, c, walls);
+        for (int q = 0; q < (walls_on_z ? 2 : 3); ++q) {
+          sim.cell_servo()[q].active = true;
+          sim.cell_servo()[q].target_stress = 2e4;
+          sim.cell_servo()[q].max_strain_rate = 2.0;
+          sim.cell_servo()[q].relaxation = 0.2;
+        }
+        std::size_t checked = 0;
+        for (int round = 0; round < 40; ++round) {
+          sim.run(200);
+          const double want = reference_overlap(sim.state());
+          REQUIRE(sim.max_relative_overlap() == want);
+          checked += want > 0.0 ? 1 : 0;
+        }
+        CHECK(checked >= 10);  // not only zeros compared (the rough gas touches later)
+        if (walls_on_z) {  // the walls take part: some sphere presses into one
+          bool wall_overlap = false;
+          for (const double o : sim.wall_contacts().overlap) wall_overlap = wall_overlap || o > 0.0;
+          CHECK(wall_overlap);
+        }
+        by_threads.push_back(sim.max_relative_overlap());
+      }
+      CHECK(by_threads[0] == by_threads[1]);
+    }
+  }
+}
+
+// The loops' filter (PairKernel::worst_overlap) skips a lane only when its quotient cannot exceed
+// the lane's worst so far: quotients that rise by an ulp or two at a time, and some equal, must
+// all be seen. Scalar and vector forms, against the maximum of the quotients themselves.
+TEST_CASE("The overlap guard's filter lets every larger quotient through", "[measure][simd]") {
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> radius(0.002, 0.02), unit(0.0, 1.0);
+  for (int series = 0; series < 200; ++series) {
+    const double base = 1e-4 + 0.1 * unit(rng);
+    const int steps = 64;
+    double want = 0.0, got_scalar = 0.0;
+    simd::Real got_vector = constant<simd::Real>(0.0);
+    for (int i = 0; i < steps; ++i) {
+      // Lane i % kLanes of the vector; the scalar sees every value.
+      double ov[simd::kLanes], ra[simd::kLanes], rb[simd::kLanes];
+      for (int l = 0; l < simd::kLanes; ++l) {
+        ra[l] = radius(rng);
+        rb[l] = radius(rng);
+        const double m = std::min(ra[l], rb[l]);
+        // A quotient an ulp or so above the last, or equal, or a gap (overlap <= 0).
+        const double target = base * (1.0 + (i + (unit(rng) < 0.3 ? 0 : 1)) * 0x1p-52);
+        ov[l] = unit(rng) < 0.1 ? -target * m : target * m;
+        if (ov[l] > 0.0) want = std::max(want, ov[l] / m);
+        sdem::detail::PairKernel::worst_overlap(ov[l], ra[l], rb[l], got_scalar);
+      }
+      simd::Real o, a, b;
+      std::memcpy(&o, ov, sizeof o);
+      std::memcpy(&a, ra, sizeof a);
+      std::memcpy(&b, rb, sizeof b);
+      sdem::detail::PairKernel::worst_overlap(o, a, b, got_vector);
+    }
+    double got = 0.0;
+    for (int l = 0; l < simd::kLanes; ++l) got = std::max(got, got_vector[l]);
+    INFO("series " << series);
+    REQUIRE(got_scalar == want);
+    REQUIRE(got == want);
   }
 }
