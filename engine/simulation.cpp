@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <mutex>
 #include <string>
 #include <type_traits>
@@ -183,7 +184,8 @@ void Simulation::evaluate_forces(bool kick) {
                               packed_.sums.data(),
                               ranged ? shared_.side.data() : nullptr,
                               ranged ? shared_.slot_of.data() : nullptr,
-                              ranged ? shared_.records.data() : nullptr};
+                              ranged ? shared_.records.data() : nullptr,
+                              config_.track_overlap};
   const detail::WallKernel wk{p.position.data(),
                               p.velocity.data(),
                               p.angular_velocity.data(),
@@ -219,7 +221,7 @@ void Simulation::evaluate_forces(bool kick) {
                                [&](std::size_t b, std::size_t e) { fold(wk.run(normal, rolling, b, e)); });
       },
       s.model.normal, s.model.rolling);
-  max_overlap_ = worst;
+  max_overlap_ = config_.track_overlap ? worst : std::numeric_limits<double>::quiet_NaN();
   gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, ranged ? &shared_ : nullptr, packed_,
                 *parallel_);
 }

@@ -34,6 +34,10 @@ struct SimulationConfig {
   /// Each contact's results are the same either way; the spheres' sums differ in round-off
   /// (their order). false: key order, for tests and benchmarks.
   bool order_pairs_by_case = true;
+  /// Find max_relative_overlap() in the force loops (the laboratory's overlap guard reads it
+  /// after every step). About 2 % of the benchmark step; `sdem bench`, which has no guard, turns
+  /// it off. false: max_relative_overlap() is NaN.
+  bool track_overlap = true;
 };
 
 class Simulation {
@@ -82,7 +86,7 @@ class Simulation {
   /// The largest overlap / smaller radius of the last force evaluation, sphere pairs and walls
   /// (0 if nothing overlaps): measure.hpp's max_relative_overlap(state()), bit for bit, found by
   /// the force loops as they go instead of a pass over the contacts (the laboratory's overlap
-  /// guard reads it after every step).
+  /// guard reads it after every step). NaN without SimulationConfig::track_overlap.
   double max_relative_overlap() const noexcept { return max_overlap_; }
   const ContactSet& wall_contacts() const noexcept { return state_.wall_pairs; }
 

@@ -214,6 +214,7 @@ struct PairKernel {
   const std::uint8_t* shared_side = nullptr;  ///< per contact; null: nothing shared (one range)
   const Index* slot_of = nullptr;             ///< per contact with a side bit: its record
   ContactRecord* records = nullptr;
+  bool track_overlap = true;  ///< fold each contact into `worst` (worst_overlap)
 
   // Contacts k .. k + lanes - 1; Shared: some spheres are shared (several ranges). `worst`: the
   // lanes' largest overlap / smaller radius so far (the overlap guard, worst_overlap).
@@ -260,7 +261,7 @@ struct PairKernel {
     const T reach = law.reach(kin.roughness);
     const T dist = vsqrt(d.squared_norm());
     const T overlap = ra + rb - dist;
-    worst_overlap(overlap, ra, rb, worst);
+    if (track_overlap) worst_overlap(overlap, ra, rb, worst);
     const auto reached = overlap > -reach;
     // No lane within the law's reach (the pair list puts such pairs together, case_order):
     // the results every lane would get, without computing them.

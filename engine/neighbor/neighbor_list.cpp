@@ -88,8 +88,8 @@ Grid make_grid(const std::vector<Vec3>& x, const Domain& domain, double max_cuto
 
 }  // namespace
 
-void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff,
-                         const CutoffsFn& cutoffs, Parallel& parallel) {
+void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffsFn& cutoffs,
+                         Parallel& parallel) {
   const Index n = static_cast<Index>(x.size());
   const Grid g = make_grid(x, domain, max_cutoff);
   const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];

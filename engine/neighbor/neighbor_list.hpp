@@ -27,12 +27,10 @@ class NeighborList {
   /// The same with one call per pair.
   void build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffFn& cutoff,
              Parallel& parallel) {
-    build(
-        x, domain, max_cutoff,
-        CutoffsFn([&cutoff](Index a, const Index* b, std::size_t n, double* cut) {
-          for (std::size_t i = 0; i < n; ++i) cut[i] = cutoff(a, b[i]);
-        }),
-        parallel);
+    build(x, domain, max_cutoff, CutoffsFn([&cutoff](Index a, const Index* b, std::size_t n, double* cut) {
+            for (std::size_t i = 0; i < n; ++i) cut[i] = cutoff(a, b[i]);
+          }),
+          parallel);
   }
 
   const std::vector<Index>& first() const noexcept { return a_; }
@@ -45,7 +43,7 @@ class NeighborList {
   std::vector<Index> a_, b_;
   std::vector<Index> cell_of_, cell_start_, cell_items_, count_;
   std::array<std::vector<double>, 3> cell_x_;  // positions in cell_items_ order (x, y, z)
-  std::vector<std::vector<Index>> found_;  // per block of particles: their partners (scratch)
+  std::vector<std::vector<Index>> found_;      // per block of particles: their partners (scratch)
 };
 
 /// A cache-friendly order of the particles: sorted by linked cell (z, y, x), index order within a

@@ -66,6 +66,7 @@ BenchResult run_bench(const BenchOptions& o) {
   config.skin = o.skin;
   config.threads = o.threads;
   config.local_damping = o.local_damping;
+  config.track_overlap = false;  // no overlap guard here, as in the peers' runs
 
   Simulation sim(std::move(particles), domain, {m}, bench_model(o), config);
   sim.compute_forces();

@@ -188,8 +188,8 @@ TEST_CASE("The force loops' overlap guard measure is its definition's, for any n
     for (const bool walls_on_z : {false, true}) {
       std::vector<double> by_threads;
       for (const int threads : {1, 2}) {
-        INFO((rough ? "rough-gw" : "hertz") << (walls_on_z ? ", walls on z" : ", periodic cell") << ", " << threads
-                                            << " thread(s)");
+        INFO((rough ? "rough-gw" : "hertz")
+             << (walls_on_z ? ", walls on z" : ", periodic cell") << ", " << threads << " thread(s)");
         const double box = 0.08;
         Domain d;
         d.periodic = {true, true, !walls_on_z};
@@ -228,7 +228,7 @@ TEST_CASE("The force loops' overlap guard measure is its definition's, for any n
           checked += want > 0.0 ? 1 : 0;
         }
         CHECK(checked >= 10);  // not only zeros compared (the rough gas touches later)
-        if (walls_on_z) {  // the walls take part: some sphere presses into one
+        if (walls_on_z) {      // the walls take part: some sphere presses into one
           bool wall_overlap = false;
           for (const double o : sim.wall_contacts().overlap) wall_overlap = wall_overlap || o > 0.0;
           CHECK(wall_overlap);
@@ -238,6 +238,16 @@ TEST_CASE("The force loops' overlap guard measure is its definition's, for any n
       CHECK(by_threads[0] == by_threads[1]);
     }
   }
+  // Not tracked: NaN, never a stale or zero value a guard would take for "no overlap".
+  SimulationConfig untracked;
+  untracked.track_overlap = false;
+  Domain d;
+  d.periodic = {true, true, true};
+  d.length = Vec3(0.08, 0.08, 0.08);
+  Material m = test::elastic_material(0.3, 0.3);
+  Simulation sim(test::random_gas(100, 0.08, 0.004, 0.006, m.density, 3, d), d, {m}, ContactModel{}, untracked);
+  sim.run(10);
+  CHECK(std::isnan(sim.max_relative_overlap()));
 }
 
 // The loops' filter (PairKernel::worst_overlap) skips a lane only when its quotient cannot exceed
