@@ -22,14 +22,23 @@ namespace {
 
 using Key = std::pair<Index, Index>;
 
-// A set of n pairs in key order whose history identifies the pair: tangential = (a, b, a + b) and
-// k_t = a * 1000 + b.
-ContactSet keyed_set(const std::vector<Key>& keys) {
+// A new set with these keys, in this order, and no history yet (as a rebuild makes it).
+ContactSet fresh_set(const std::vector<Key>& keys) {
   ContactSet c;
   c.resize(keys.size(), false, false);
   for (std::size_t k = 0; k < keys.size(); ++k) {
     c.first[k] = keys[k].first;
     c.second[k] = keys[k].second;
+    c.clear(k);
+  }
+  return c;
+}
+
+// A set of n pairs in key order whose history identifies the pair: tangential = (a, b, a + b) and
+// k_t = a * 1000 + b.
+ContactSet keyed_set(const std::vector<Key>& keys) {
+  ContactSet c = fresh_set(keys);
+  for (std::size_t k = 0; k < keys.size(); ++k) {
     c.tangential.set(k, Vec3(keys[k].first, keys[k].second, keys[k].first + keys[k].second));
     c.tangential_stiffness[k] = keys[k].first * 1000.0 + keys[k].second;
   }
@@ -101,13 +110,7 @@ TEST_CASE("carry_from finds each pair's history by key, whatever the order of ei
       shuffle_blocks(old_keys, old_block, rng);
       shuffle_blocks(new_keys, new_block, rng);
       ContactSet old = keyed_set(old_keys);
-      ContactSet fresh;
-      fresh.resize(new_keys.size(), false, false);
-      for (std::size_t k = 0; k < new_keys.size(); ++k) {
-        fresh.first[k] = new_keys[k].first;
-        fresh.second[k] = new_keys[k].second;
-        fresh.clear(k);
-      }
+      ContactSet fresh = fresh_set(new_keys);
       fresh.carry_from(old);
       std::size_t carried = 0, wrong = 0;
       for (std::size_t k = 0; k < new_keys.size(); ++k) {
@@ -296,13 +299,7 @@ TEST_CASE("carry_from checks the old set's key order it is handed, and finds it 
   outside[5] = static_cast<Index>(old_keys.size() + 3);
   for (const std::vector<Index>* hint : {&right, &swapped, &twice, &shorter, &outside}) {
     ContactSet old = old_template;
-    ContactSet fresh;
-    fresh.resize(new_keys.size(), false, false);
-    for (std::size_t k = 0; k < new_keys.size(); ++k) {
-      fresh.first[k] = new_keys[k].first;
-      fresh.second[k] = new_keys[k].second;
-      fresh.clear(k);
-    }
+    ContactSet fresh = fresh_set(new_keys);
     fresh.carry_from(old, nullptr, hint);
     std::size_t wrong = 0;
     for (std::size_t k = 0; k < new_keys.size(); ++k) {

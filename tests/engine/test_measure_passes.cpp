@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <utility>
 #include <vector>
@@ -87,41 +88,51 @@ void check_bits(const State& s) {
   CHECK(reference_overlap(s) > 0.0);
 }
 
+// A gas of polydisperse spheres compressed by cell servos on the periodic axes: a periodic
+// cell, or periodic x and y with stress-controlled walls on z. Hertz, or rough-gw at sigma 0.005 r.
+std::unique_ptr<Simulation> compressed_gas(bool rough, bool walls_on_z, int count, std::uint64_t seed, double stress,
+                                           int threads = 1) {
+  const double box = 0.08;
+  Domain d;
+  d.periodic = {true, true, !walls_on_z};
+  d.length = Vec3(box, box, walls_on_z ? 0.0 : box);
+  Material m = test::elastic_material(0.3, 0.3);
+  Particles p = test::random_gas(count, box, 0.004, 0.006, m.density, seed, d);
+  if (rough)
+    for (std::size_t i = 0; i < p.size(); ++i) p.roughness[i] = 0.005 * p.radius[i];
+  std::vector<Wall> walls;
+  if (walls_on_z) {
+    Wall servo;
+    servo.control = WallControl::stress;
+    servo.target_stress = stress;
+    servo.max_speed = 0.5;
+    servo.relaxation = 0.2;
+    for (const Wall& w : box_walls(Vec3::Zero(), Vec3(box, box, box), servo))
+      if (w.axis == 2) walls.push_back(w);
+  }
+  SimulationConfig c;
+  c.local_damping = 0.4;
+  c.threads = threads;
+  ContactModel model;
+  if (rough) model.normal = RoughGwNormal{};
+  auto sim = std::make_unique<Simulation>(std::move(p), d, std::vector<Material>{m}, model, c, walls);
+  for (int q = 0; q < (walls_on_z ? 2 : 3); ++q) {
+    sim->cell_servo()[q].active = true;
+    sim->cell_servo()[q].target_stress = stress;
+    sim->cell_servo()[q].max_strain_rate = 2.0;
+    sim->cell_servo()[q].relaxation = 0.2;
+  }
+  return sim;
+}
+
 }  // namespace
 
 TEST_CASE("The per-step measurement passes give their definitions' bits", "[measure][servo]") {
   for (const bool rough : {false, true}) {
     for (const bool lateral : {false, true}) {
       INFO((rough ? "rough-gw" : "hertz") << (lateral ? ", periodic x y and walls on z" : ", periodic cell"));
-      const double box = 0.08;
-      Domain d;
-      d.periodic = {true, true, !lateral};
-      d.length = Vec3(box, box, lateral ? 0.0 : box);
-      Material m = test::elastic_material(0.3, 0.3);
-      Particles p = test::random_gas(250, box, 0.004, 0.006, m.density, 21, d);
-      if (rough)
-        for (std::size_t i = 0; i < p.size(); ++i) p.roughness[i] = 0.005 * p.radius[i];
-      std::vector<Wall> walls;
-      if (lateral) {
-        Wall servo;
-        servo.control = WallControl::stress;
-        servo.target_stress = 1e4;
-        servo.max_speed = 0.5;
-        servo.relaxation = 0.2;
-        for (const Wall& w : box_walls(Vec3::Zero(), Vec3(box, box, box), servo))
-          if (w.axis == 2) walls.push_back(w);
-      }
-      SimulationConfig c;
-      c.local_damping = 0.4;
-      ContactModel model;
-      if (rough) model.normal = RoughGwNormal{};
-      Simulation sim(std::move(p), d, {m}, model, c, walls);
-      for (int q = 0; q < (lateral ? 2 : 3); ++q) {
-        sim.cell_servo()[q].active = true;
-        sim.cell_servo()[q].target_stress = 1e4;
-        sim.cell_servo()[q].max_strain_rate = 2.0;
-        sim.cell_servo()[q].relaxation = 0.2;
-      }
+      const auto made = compressed_gas(rough, lateral, 250, 21, 1e4);
+      Simulation& sim = *made;
       sim.run(6000);
       check_bits(sim.state());
       sim.run(2000);
@@ -190,36 +201,8 @@ TEST_CASE("The force loops' overlap guard measure is its definition's, for any n
       for (const int threads : {1, 2}) {
         INFO((rough ? "rough-gw" : "hertz")
              << (walls_on_z ? ", walls on z" : ", periodic cell") << ", " << threads << " thread(s)");
-        const double box = 0.08;
-        Domain d;
-        d.periodic = {true, true, !walls_on_z};
-        d.length = Vec3(box, box, walls_on_z ? 0.0 : box);
-        Material m = test::elastic_material(0.3, 0.3);
-        Particles p = test::random_gas(300, box, 0.004, 0.006, m.density, 23, d);
-        if (rough)
-          for (std::size_t i = 0; i < p.size(); ++i) p.roughness[i] = 0.005 * p.radius[i];
-        std::vector<Wall> walls;
-        if (walls_on_z) {
-          Wall servo;
-          servo.control = WallControl::stress;
-          servo.target_stress = 2e4;
-          servo.max_speed = 0.5;
-          servo.relaxation = 0.2;
-          for (const Wall& w : box_walls(Vec3::Zero(), Vec3(box, box, box), servo))
-            if (w.axis == 2) walls.push_back(w);
-        }
-        SimulationConfig c;
-        c.local_damping = 0.4;
-        c.threads = threads;
-        ContactModel model;
-        if (rough) model.normal = RoughGwNormal{};
-        Simulation sim(std::move(p), d, {m}, model, c, walls);
-        for (int q = 0; q < (walls_on_z ? 2 : 3); ++q) {
-          sim.cell_servo()[q].active = true;
-          sim.cell_servo()[q].target_stress = 2e4;
-          sim.cell_servo()[q].max_strain_rate = 2.0;
-          sim.cell_servo()[q].relaxation = 0.2;
-        }
+        const auto made = compressed_gas(rough, walls_on_z, 300, 23, 2e4, threads);
+        Simulation& sim = *made;
         std::size_t checked = 0;
         for (int round = 0; round < 40; ++round) {
           sim.run(200);
