@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
     sdem::SimulationConfig c;
     c.time_step = 6e-6;
     c.threads = threads;
+    c.track_overlap = false;  // as `sdem bench`: no overlap guard
     sdem::Material m;
     m.youngs_modulus = 5e9;
     m.poisson_ratio = 0.3;

@@ -104,21 +104,34 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel, bool by_case) {
   fresh.resize(n, s.model.has_rolling(), false);
   // The keys in case order (only the keys: the history is carried into its slots by key). The
   // list is in key order, so the slots of the keys in key order are the inverse of `order`;
-  // they are kept for the next rebuild, whose old set this one is.
-  const std::vector<Index> order =
-      by_case ? case_order(s, neighbors_.first(), neighbors_.second()) : std::vector<Index>{};
-  std::vector<Index> key_slots(n);
-  parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t k = begin; k < end; ++k) {
-      const std::size_t from = order.empty() ? k : order[k];
-      fresh.first[k] = neighbors_.first()[from];
-      fresh.second[k] = neighbors_.second()[from];
-      fresh.clear(k);
-      key_slots[from] = static_cast<Index>(k);
+  // they are kept for the next rebuild, whose old set this one is. (Each index list lives only
+  // as long as it is needed: the rebuild's peak memory.)
+  {
+    std::vector<Index> key_slots(n);
+    {
+      const std::vector<Index> order =
+          by_case ? case_order(s, neighbors_.first(), neighbors_.second()) : std::vector<Index>{};
+      parallel.for_range(n, 4096, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t k = begin; k < end; ++k) {
+          const std::size_t from = order.empty() ? k : order[k];
+          fresh.first[k] = neighbors_.first()[from];
+          fresh.second[k] = neighbors_.second()[from];
+          fresh.clear(k);
+          key_slots[from] = static_cast<Index>(k);
+        }
+      });
     }
-  });
-  fresh.carry_from(s.pairs, &key_slots, &key_slots_);
-  key_slots_ = std::move(key_slots);
+    {
+      std::vector<Index> old_key_slots(key_slots_.size());
+      for (std::size_t i = 0; i < key_slots_.size(); ++i)
+        old_key_slots[i] = static_cast<Index>(i / kCaseBlock * kCaseBlock + key_slots_[i]);
+      fresh.carry_from(s.pairs, &key_slots, &old_key_slots);
+    }
+    static_assert(kCaseBlock <= 256, "a pair's offset in its block is kept in one byte");
+    key_slots_.resize(n);
+    for (std::size_t i = 0; i < n; ++i)
+      key_slots_[i] = static_cast<std::uint8_t>(key_slots[i] - i / kCaseBlock * kCaseBlock);
+  }
   s.pairs = std::move(fresh);  // frees the old set
   s.pairs.resize(n, s.model.has_rolling());
   fill_pair_terms(s, parallel);

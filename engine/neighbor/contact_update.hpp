@@ -57,8 +57,10 @@ class ContactUpdate {
   std::vector<double> wall_at_build_;
   double max_displacement2_ = 0.0;  // max |u|^2 since the last build, from the drift
   // The slots of s.pairs in key order at the last build, a hint for the next one's carry_from
-  // (checked there: the set may have been re-keyed or loaded since). Scratch, not saved.
-  std::vector<Index> key_slots_;
+  // (checked there: the set may have been re-keyed or loaded since). case_order moves pairs only
+  // within their block of kCaseBlock (256), so each is kept as its offset in the block, one byte
+  // per pair. Scratch, not saved.
+  std::vector<std::uint8_t> key_slots_;
 };
 
 /// Renumbers the particles (order[new] = old) and re-keys both contact sets.

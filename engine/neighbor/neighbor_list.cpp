@@ -103,8 +103,10 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   }
   for (std::size_t c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
   // The positions in the same order (x, y, z columns), so that the candidates of a run of cells
-  // are loaded four at a time; three entries of padding after the last (read, masked out).
+  // are loaded four at a time; three entries of padding after the last (read, masked out). Scratch
+  // of this build only (24 bytes per sphere not kept between rebuilds).
   cell_items_.assign(n + 3, 0);
+  std::array<std::vector<double>, 3> cell_x_;
   for (auto& column : cell_x_) column.assign(n + 3, 0.0);
   {
     std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
@@ -239,14 +241,12 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
     const std::size_t start = out.size();
     double* cut = cand_r2 + visited + 4;  // scratch_r2 holds twice the candidates
     cutoffs(a, cand, m, cut);
-    out.resize(start + m);
-    Index* kept = out.data() + start;
     std::size_t count = 0;
-    for (std::size_t i = 0; i < m; ++i) {  // without a branch, as above
-      kept[count] = cand[i];
+    for (std::size_t i = 0; i < m; ++i) {  // kept in place, without a branch, as above
+      cand[count] = cand[i];
       count += static_cast<std::size_t>(cand_r2[i] < cut[i] * cut[i]);
     }
-    out.resize(start + count);
+    out.insert(out.end(), cand, cand + count);
     // A few partners, in cell order: insertion sort.
     for (std::size_t i = start + 1; i < out.size(); ++i) {
       const Index v = out[i];

@@ -42,7 +42,6 @@ class NeighborList {
  private:
   std::vector<Index> a_, b_;
   std::vector<Index> cell_of_, cell_start_, cell_items_, count_;
-  std::array<std::vector<double>, 3> cell_x_;  // positions in cell_items_ order (x, y, z)
   std::vector<std::vector<Index>> found_;      // per block of particles: their partners (scratch)
 };
 
