@@ -106,14 +106,14 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
   // are loaded four at a time; three entries of padding after the last (read, masked out). Scratch
   // of this build only (24 bytes per sphere not kept between rebuilds).
   cell_items_.assign(n + 3, 0);
-  std::array<std::vector<double>, 3> cell_x_;
-  for (auto& column : cell_x_) column.assign(n + 3, 0.0);
+  std::array<std::vector<double>, 3> cell_x;
+  for (auto& column : cell_x) column.assign(n + 3, 0.0);
   {
     std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
     for (Index i = 0; i < n; ++i) {
       const Index j = fill[cell_of_[i]]++;
       cell_items_[j] = i;
-      for (int k = 0; k < 3; ++k) cell_x_[k][j] = x[i][k];
+      for (int k = 0; k < 3; ++k) cell_x[k][j] = x[i][k];
     }
   }
 
@@ -175,14 +175,19 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
     const Vec3& xa = x[a];
     const double ax = xa.x(), ay = xa.y(), az = xa.z();
     const int ca[3] = {g.axis_cell(xa, 0), g.axis_cell(xa, 1), g.axis_cell(xa, 2)};
+    // f(row, first cell, last cell) for each run of consecutive cells around a: the 27 cells (or
+    // fewer on small or closed axes) as at most 2 runs in each of the 9 rows.
+    auto for_each_run = [&](auto&& f) {
+      for (int iz = 0; iz < near_count[2][ca[2]]; ++iz)
+        for (int iy = 0; iy < near_count[1][ca[1]]; ++iy) {
+          const std::size_t row = (static_cast<std::size_t>(near[2][ca[2]][iz]) * g.n[1] + near[1][ca[1]][iy]) * g.n[0];
+          for (int run = 0; run < x_run_count[ca[0]]; ++run) f(row, x_runs[ca[0]][2 * run], x_runs[ca[0]][2 * run + 1]);
+        }
+    };
     std::size_t visited = 0;
-    for (int iz = 0; iz < near_count[2][ca[2]]; ++iz) {
-      for (int iy = 0; iy < near_count[1][ca[1]]; ++iy) {
-        const std::size_t row = (static_cast<std::size_t>(near[2][ca[2]][iz]) * g.n[1] + near[1][ca[1]][iy]) * g.n[0];
-        for (int run = 0; run < x_run_count[ca[0]]; ++run)
-          visited += cell_start_[row + x_runs[ca[0]][2 * run + 1] + 1] - cell_start_[row + x_runs[ca[0]][2 * run]];
-      }
-    }
+    for_each_run([&](std::size_t row, int first, int last) {
+      visited += cell_start_[row + last + 1] - cell_start_[row + first];
+    });
     if (scratch.size() < visited + 4) {  // + the lanes written past the last kept one
       scratch.resize(visited + 4);
       scratch_r2.resize(2 * visited + 4);
@@ -197,47 +202,40 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
     const Record max_cut2_4 = Record{} + max_cut2;
     const Index4 a4 = Index4{} + a;
     const RecordMask lane{0, 1, 2, 3};
-    for (int iz = 0; iz < near_count[2][ca[2]]; ++iz) {
-      for (int iy = 0; iy < near_count[1][ca[1]]; ++iy) {
-        const std::size_t row = (static_cast<std::size_t>(near[2][ca[2]][iz]) * g.n[1] + near[1][ca[1]][iy]) * g.n[0];
-        for (int run = 0; run < x_run_count[ca[0]]; ++run) {
-          // A cell lists its particles in index order: the leading cells of the run with none
-          // after a have nothing to visit.
-          int cx = x_runs[ca[0]][2 * run];
-          const int cx_last = x_runs[ca[0]][2 * run + 1];
-          while (cx <= cx_last && (cell_start_[row + cx] == cell_start_[row + cx + 1] ||
-                                   cell_items_[cell_start_[row + cx + 1] - 1] <= a))
-            ++cx;
-          if (cx > cx_last) continue;
-          const std::size_t j_end = cell_start_[row + cx_last + 1];
-          // Four candidates at a time; each lane the scalar operations of one pair, so the same
-          // r^2 and the same pairs (lanes past the run and pairs with b <= a are masked out).
-          for (std::size_t j = cell_start_[row + cx]; j < j_end; j += 4) {
-            Record bx, by, bz;
-            Index4 b4;
-            std::memcpy(&bx, cell_x_[0].data() + j, sizeof bx);
-            std::memcpy(&by, cell_x_[1].data() + j, sizeof by);
-            std::memcpy(&bz, cell_x_[2].data() + j, sizeof bz);
-            std::memcpy(&b4, cell_items_.data() + j, sizeof b4);
-            Record dx = ax4 - bx, dy = ay4 - by, dz = az4 - bz;
-            dx -= period[0] * simd::round_lanes<simd::Rounding::nearest>(dx * inv_period[0]);
-            dy -= period[1] * simd::round_lanes<simd::Rounding::nearest>(dy * inv_period[1]);
-            dz -= period[2] * simd::round_lanes<simd::Rounding::nearest>(dz * inv_period[2]);
-            const Record r2 = dx * dx + dy * dy + dz * dz;
-            const RecordMask keep = (r2 < max_cut2_4) & __builtin_convertvector(b4 > a4, RecordMask) &
-                                    (lane < static_cast<std::int64_t>(j_end - j));
-            // Every lane written, the kept ones kept: no branch on how many (under one in
-            // four, unpredictably).
-            const unsigned bits = simd::lane_bits(keep);
-            for (int i = 0; i < 4; ++i) {
-              cand[m] = b4[i];
-              cand_r2[m] = r2[i];
-              m += (bits >> i) & 1u;
-            }
-          }
+    for_each_run([&](std::size_t row, int cx, int cx_last) {
+      // A cell lists its particles in index order: the leading cells of the run with none
+      // after a have nothing to visit.
+      while (cx <= cx_last &&
+             (cell_start_[row + cx] == cell_start_[row + cx + 1] || cell_items_[cell_start_[row + cx + 1] - 1] <= a))
+        ++cx;
+      if (cx > cx_last) return;
+      const std::size_t j_end = cell_start_[row + cx_last + 1];
+      // Four candidates at a time; each lane the scalar operations of one pair, so the same
+      // r^2 and the same pairs (lanes past the run and pairs with b <= a are masked out).
+      for (std::size_t j = cell_start_[row + cx]; j < j_end; j += 4) {
+        Record bx, by, bz;
+        Index4 b4;
+        std::memcpy(&bx, cell_x[0].data() + j, sizeof bx);
+        std::memcpy(&by, cell_x[1].data() + j, sizeof by);
+        std::memcpy(&bz, cell_x[2].data() + j, sizeof bz);
+        std::memcpy(&b4, cell_items_.data() + j, sizeof b4);
+        Record dx = ax4 - bx, dy = ay4 - by, dz = az4 - bz;
+        dx -= period[0] * simd::round_lanes<simd::Rounding::nearest>(dx * inv_period[0]);
+        dy -= period[1] * simd::round_lanes<simd::Rounding::nearest>(dy * inv_period[1]);
+        dz -= period[2] * simd::round_lanes<simd::Rounding::nearest>(dz * inv_period[2]);
+        const Record r2 = dx * dx + dy * dy + dz * dz;
+        const RecordMask keep = (r2 < max_cut2_4) & __builtin_convertvector(b4 > a4, RecordMask) &
+                                (lane < static_cast<std::int64_t>(j_end - j));
+        // Every lane written, the kept ones kept: no branch on how many (under one in
+        // four, unpredictably).
+        const unsigned bits = simd::lane_bits(keep);
+        for (int i = 0; i < 4; ++i) {
+          cand[m] = b4[i];
+          cand_r2[m] = r2[i];
+          m += (bits >> i) & 1u;
         }
       }
-    }
+    });
     const std::size_t start = out.size();
     double* cut = cand_r2 + visited + 4;  // scratch_r2 holds twice the candidates
     cutoffs(a, cand, m, cut);

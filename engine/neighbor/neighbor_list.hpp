@@ -4,7 +4,6 @@
 #include "engine/boundary/domain.hpp"
 #include "engine/core/types.hpp"
 
-#include <array>
 #include <functional>
 #include <vector>
 
@@ -42,7 +41,7 @@ class NeighborList {
  private:
   std::vector<Index> a_, b_;
   std::vector<Index> cell_of_, cell_start_, cell_items_, count_;
-  std::vector<std::vector<Index>> found_;      // per block of particles: their partners (scratch)
+  std::vector<std::vector<Index>> found_;  // per block of particles: their partners (scratch)
 };
 
 /// A cache-friendly order of the particles: sorted by linked cell (z, y, x), index order within a
