@@ -396,7 +396,7 @@ int run(int argc, char** argv) {
       if (!shard_text.empty()) std::tie(ens.shard, ens.shards) = parse_shard(shard_text);
       ens.interrupt = install_interrupt_handler();
       const EnsembleOutcome res = run_ensemble(ens);
-      if (res.interrupted > 0 || ens.interrupt->load()) {
+      if (res.exit_status == kExitInterrupted) {
         std::fprintf(stderr,
                      "sdem run: interrupted: %d done, %d failed, %d stopped with a checkpoint; run the same "
                      "command again to resume\n",
@@ -414,7 +414,7 @@ int run(int argc, char** argv) {
                                              .c_str()
                                        : "",
                      res.seconds, res.write_seconds);
-      return res.failed > 0 ? kExitFailure : kExitOk;
+      return res.exit_status;
     }
     if (r->parsed()) {
       std::vector<StudyCase> cases;

@@ -73,9 +73,10 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   };
   try {
     EnsembleOutcome out = run_plan(o, spec, cases, db_path, store);
-    end_run(out.interrupted > 0 || (o.interrupt && o.interrupt->load()) ? kExitInterrupted
-            : out.failed > 0                                            ? kExitFailure
-                                                                        : kExitOk);
+    out.exit_status = out.interrupted > 0 || (o.interrupt && o.interrupt->load()) ? kExitInterrupted
+                      : out.failed > 0                                            ? kExitFailure
+                                                                                  : kExitOk;
+    end_run(out.exit_status);
     return out;
   } catch (...) {
     end_run(exit_code_of_current_exception());

@@ -18,6 +18,7 @@
 #include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
+#include <algorithm>
 #include <chrono>
 #include <csignal>
 #include <cstdlib>
@@ -412,12 +413,22 @@ std::vector<std::string> checkpoint_files(const std::string& db) {
   return out;
 }
 
+// Runs the smoke study into `db` with two threads and returns how long it took (ms), so that a
+// signal can be aimed inside a run however fast this build and machine are.
+int timed_smoke_reference(const std::string& db) {
+  const auto t0 = std::chrono::steady_clock::now();
+  REQUIRE(wait_exit(start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet"})) == 0);
+  const auto ms =
+      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0).count();
+  return std::max(20, static_cast<int>(ms));
+}
+
 }  // namespace
 
 TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tables are an uninterrupted run's",
           "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_reference.db");
-  REQUIRE(wait_exit(start_sdem({"run", kSmokeRel, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  const int full_ms = timed_smoke_reference(reference);
   const std::vector<std::string> expected = table_rows(reference);
   CHECK(checkpoint_files(reference).empty());
   std::srand(static_cast<unsigned>(::getpid()));
@@ -425,7 +436,8 @@ TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tabl
   for (const int sig : {SIGTERM, SIGINT, SIGTERM}) {
     const std::string db = scratch("ck_signal_" + std::to_string(sig) + ".db");
     const pid_t pid = start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet"});
-    std::this_thread::sleep_for(std::chrono::milliseconds(300 + std::rand() % 2000));
+    // Somewhere in the middle 80 % of an uninterrupted run's time (it may still finish first).
+    std::this_thread::sleep_for(std::chrono::milliseconds(full_ms / 10 + std::rand() % (full_ms * 8 / 10)));
     ::kill(pid, sig);
     const int code = wait_exit(pid);
     INFO("signal " << sig);
@@ -491,7 +503,7 @@ TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identica
 TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes checkpoints",
           "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_damage_reference.db");
-  REQUIRE(wait_exit(start_sdem({"run", kSmokeRel, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  const int full_ms = timed_smoke_reference(reference);
   const std::vector<std::string> expected = table_rows(reference);
   // Checkpoints of a run stopped by SIGTERM (retried until one lands mid-realisation).
   const std::string db = scratch("ck_damaged.db");
@@ -499,7 +511,7 @@ TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes che
   for (int attempt = 0; attempt < 10 && files.empty(); ++attempt) {
     fs::remove(db);
     const pid_t pid = start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet", "--new"});
-    std::this_thread::sleep_for(std::chrono::milliseconds(400 + 150 * attempt));
+    std::this_thread::sleep_for(std::chrono::milliseconds(full_ms * (3 + attempt % 5) / 10));
     ::kill(pid, SIGTERM);
     wait_exit(pid);
     files = checkpoint_files(db);
