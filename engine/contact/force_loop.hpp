@@ -305,10 +305,37 @@ struct PairKernel {
     simd::Record rr[Rolling::kHasHistory ? simd::kLanes : 1];
     if constexpr (Rolling::kHasHistory)
       scatter4<T>(res.rolling_torque.x, res.rolling_torque.y, res.rolling_torque.z, rr);
+    // With several ranges, most vectors have no lane on a shared sphere: those take the same
+    // path as one range (the per-lane side tests, left in, cost one thread 8 % of its step).
+    bool any_shared = false;
+    if constexpr (Shared) {
+      std::uint64_t sides = 0;
+      std::memcpy(&sides, shared_side + k, kLanesOf<T>);
+      any_shared = sides != 0;
+    }
+    if (any_shared)
+      add_to_spheres<T, Rolling, true>(k, ia, ib, rf, rma, rmb, rr);
+    else
+      add_to_spheres<T, Rolling, false>(k, ia, ib, rf, rma, rmb, rr);
+    for (int i = 0; i < kLanesOf<T>; ++i) {
+      if constexpr (std::is_same_v<T, double>)
+        s.regime[k] = to_case(res.regime);
+      else
+        s.regime[k + i] = to_case(res.regime[i]);
+    }
+  }
+
+  // The lanes' terms added to their spheres' sums in lane order; Shared: a lane whose side bit
+  // is set leaves that sphere's terms in its record instead (the gather adds them).
+  template <class T, class Rolling, bool Shared>
+  SDEM_ALWAYS_INLINE void add_to_spheres(std::size_t k, const Index* ia, const Index* ib, const simd::Record* rf,
+                                         const simd::Record* rma, const simd::Record* rmb,
+                                         const simd::Record* rr) const noexcept {
+    SphereSums* const out = sums;  // a local: the stores below cannot change it
     for (int i = 0; i < kLanesOf<T>; ++i) {
       const Index a = ia[i], b = ib[i];
       const unsigned shared = Shared ? shared_side[k + i] : 0u;
-      if (shared != 0u) {
+      if (Shared && shared != 0u) {
         ContactRecord& r = records[slot_of[k + i]];
         r.force = rf[i];
         r.moment_first = rma[i];
@@ -316,21 +343,15 @@ struct PairKernel {
         if constexpr (Rolling::kHasHistory) r.rolling = rr[i];
       }
       if (!(shared & 1u)) {
-        sums[a].force += rf[i];
-        sums[a].torque -= rma[i];
-        if constexpr (Rolling::kHasHistory) sums[a].torque += rr[i];
+        out[a].force += rf[i];
+        out[a].torque -= rma[i];
+        if constexpr (Rolling::kHasHistory) out[a].torque += rr[i];
       }
       if (!(shared & 2u)) {
-        sums[b].force -= rf[i];
-        sums[b].torque -= rmb[i];
-        if constexpr (Rolling::kHasHistory) sums[b].torque -= rr[i];
+        out[b].force -= rf[i];
+        out[b].torque -= rmb[i];
+        if constexpr (Rolling::kHasHistory) out[b].torque -= rr[i];
       }
-    }
-    for (int i = 0; i < kLanesOf<T>; ++i) {
-      if constexpr (std::is_same_v<T, double>)
-        s.regime[k] = to_case(res.regime);
-      else
-        s.regime[k + i] = to_case(res.regime[i]);
     }
   }
 
