@@ -305,24 +305,13 @@ struct PairKernel {
     simd::Record rr[Rolling::kHasHistory ? simd::kLanes : 1];
     if constexpr (Rolling::kHasHistory)
       scatter4<T>(res.rolling_torque.x, res.rolling_torque.y, res.rolling_torque.z, rr);
-    // With several ranges, most vectors have no lane on a shared sphere: those take the same
-    // path as one range (the per-lane side tests, left in, cost one thread 8 % of its step).
-    bool any_shared = false;
-    if constexpr (Shared) {
-      std::uint64_t sides = 0;
-      std::memcpy(&sides, shared_side + k, kLanesOf<T>);
-      any_shared = sides != 0;
-    }
-    if (any_shared)
-      add_to_spheres<T, Rolling, true>(k, ia, ib, rf, rma, rmb, rr);
-    else
-      add_to_spheres<T, Rolling, false>(k, ia, ib, rf, rma, rmb, rr);
     for (int i = 0; i < kLanesOf<T>; ++i) {
       if constexpr (std::is_same_v<T, double>)
         s.regime[k] = to_case(res.regime);
       else
         s.regime[k + i] = to_case(res.regime[i]);
     }
+    add_to_spheres<T, Rolling, Shared>(k, ia, ib, rf, rma, rmb, rr);
   }
 
   // The lanes' terms added to their spheres' sums in lane order; Shared: a lane whose side bit
@@ -420,8 +409,24 @@ struct PairKernel {
       for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, false>(law, k, worst);
       for (; k < end; ++k) lanes<double, Normal, Rolling, false>(law, k, worst_tail);
     } else {
-      for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, true>(law, k, worst);
-      for (; k < end; ++k) lanes<double, Normal, Rolling, true>(law, k, worst_tail);
+      // Most vectors have no lane on a shared sphere (about 4 in 5 at two threads): those run
+      // the one-range kernel, which does the same for them. The kernel with the per-lane side
+      // tests, run for every vector, cost one thread 9 % of its step with no sphere shared.
+      for (; k + simd::kLanes <= end; k += simd::kLanes) {
+        std::uint64_t sides = 0;
+        static_assert(simd::kLanes <= 8, "a vector's side bytes fit one 8-byte word");
+        std::memcpy(&sides, shared_side + k, simd::kLanes);
+        if (sides == 0)
+          lanes<simd::Real, Normal, Rolling, false>(law, k, worst);
+        else
+          lanes<simd::Real, Normal, Rolling, true>(law, k, worst);
+      }
+      for (; k < end; ++k) {
+        if (shared_side[k] == 0)
+          lanes<double, Normal, Rolling, false>(law, k, worst_tail);
+        else
+          lanes<double, Normal, Rolling, true>(law, k, worst_tail);
+      }
     }
     for (int i = 0; i < simd::kLanes; ++i) worst_tail = std::max(worst_tail, worst[i]);
     return worst_tail;
