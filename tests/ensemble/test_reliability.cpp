@@ -465,7 +465,7 @@ TEST_CASE("SIGTERM and SIGINT write checkpoints and exit 3, and the resumed tabl
 TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identical tables",
           "[reliability][checkpoint][slow]") {
   const std::string reference = scratch("ck_kill_reference.db");
-  REQUIRE(wait_exit(start_sdem({"run", kSmokeRel, "--db", reference, "--threads", "2", "--quiet"})) == 0);
+  const int full_ms = timed_smoke_reference(reference);
   const std::vector<std::string> expected = table_rows(reference);
   const std::string db = scratch("ck_killed.db");
   std::srand(static_cast<unsigned>(::getpid()) + 1u);
@@ -473,7 +473,8 @@ TEST_CASE("SIGKILL at random moments with --checkpoint-every resumes to identica
   while (code != 0 && kills < 40) {
     const pid_t pid =
         start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet", "--checkpoint-every", "0.05"});
-    std::this_thread::sleep_for(std::chrono::milliseconds(100 + std::rand() % 500));
+    // Within the first 55 % of an uninterrupted run's time (each killed run resumes the last).
+    std::this_thread::sleep_for(std::chrono::milliseconds(full_ms / 20 + std::rand() % (full_ms / 2)));
     ::kill(pid, SIGKILL);
     code = wait_exit(pid);
     kills += code != 0;
