@@ -405,28 +405,24 @@ struct PairKernel {
     std::size_t k = begin;
     simd::Real worst = constant<simd::Real>(0.0);
     double worst_tail = 0.0;
-    if (shared_side == nullptr) {
-      for (; k + simd::kLanes <= end; k += simd::kLanes) lanes<simd::Real, Normal, Rolling, false>(law, k, worst);
-      for (; k < end; ++k) lanes<double, Normal, Rolling, false>(law, k, worst_tail);
-    } else {
-      // Most vectors have no lane on a shared sphere (about 4 in 5 at two threads): those run
-      // the one-range kernel, which does the same for them. The kernel with the per-lane side
-      // tests, run for every vector, cost one thread 9 % of its step with no sphere shared.
-      for (; k + simd::kLanes <= end; k += simd::kLanes) {
-        std::uint64_t sides = 0;
-        static_assert(simd::kLanes <= 8, "a vector's side bytes fit one 8-byte word");
-        std::memcpy(&sides, shared_side + k, simd::kLanes);
-        if (sides == 0)
-          lanes<simd::Real, Normal, Rolling, false>(law, k, worst);
-        else
-          lanes<simd::Real, Normal, Rolling, true>(law, k, worst);
-      }
-      for (; k < end; ++k) {
-        if (shared_side[k] == 0)
-          lanes<double, Normal, Rolling, false>(law, k, worst_tail);
-        else
-          lanes<double, Normal, Rolling, true>(law, k, worst_tail);
-      }
+    // Several ranges: the kernel with the per-lane side tests only for a vector with a lane on
+    // a shared sphere (about 1 in 5 at two threads); the others run the one-range kernel, which
+    // does the same for them. The side tests in every vector cost one thread 9 % of its step
+    // with no sphere shared.
+    static_assert(simd::kLanes <= 8, "a vector's side bytes fit one 8-byte word");
+    for (; k + simd::kLanes <= end; k += simd::kLanes) {
+      std::uint64_t sides = 0;
+      if (shared_side != nullptr) std::memcpy(&sides, shared_side + k, simd::kLanes);
+      if (sides == 0)
+        lanes<simd::Real, Normal, Rolling, false>(law, k, worst);
+      else
+        lanes<simd::Real, Normal, Rolling, true>(law, k, worst);
+    }
+    for (; k < end; ++k) {
+      if (shared_side == nullptr || shared_side[k] == 0)
+        lanes<double, Normal, Rolling, false>(law, k, worst_tail);
+      else
+        lanes<double, Normal, Rolling, true>(law, k, worst_tail);
     }
     for (int i = 0; i < simd::kLanes; ++i) worst_tail = std::max(worst_tail, worst[i]);
     return worst_tail;
