@@ -77,14 +77,14 @@ void require_same(const RealisationResult& a, const RealisationResult& b) {
 // alternately after a random wall-clock delay (3 to 15 % of `seconds`, an uninterrupted run's
 // time) and at the first safe point after the 1st to 3rd record of the session, so the stops fall
 // in every stage. Collects the stages whose records a resumed session emitted.
-RealisationResult run_interrupted(const StudySpec& spec, double seconds, const std::string& dir, int* interruptions,
-                                  std::set<int>* resumed_in) {
+RealisationResult run_interrupted(const StudySpec& spec, double seconds, const std::string& dir, unsigned seed,
+                                  int* interruptions, std::set<int>* resumed_in) {
   std::atomic<bool> flag{false};
   CheckpointSettings s;
   s.directory = dir;
   s.interrupt = &flag;
   s.study = "test";
-  std::mt19937 random(static_cast<unsigned>(::getpid()));
+  std::mt19937 random(seed);
   for (int attempt = 0;; ++attempt) {
     flag = false;
     const bool last = attempt == 10, by_time = attempt % 2 == 0;
@@ -159,15 +159,27 @@ TEST_CASE("A realisation interrupted at random moments and resumed gives the uni
     const auto t0 = std::chrono::steady_clock::now();
     const RealisationResult reference = run_realisation(spec, 7, 0, 0);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const std::string dir = scratch_dir("resume");
+    // Every chain of sessions must end with the reference's bits. A chain's stops are random in
+    // time, and a delay can outlast what is left of the run: a chain that ended after fewer than
+    // three interruptions, or without resumed sessions in every stage, is run again (a new
+    // chain, new delays) up to five times, so that the coverage does not depend on the
+    // machine's speed.
     int interruptions = 0;
     std::set<int> stages;
-    const RealisationResult resumed = run_interrupted(spec, seconds, dir, &interruptions, &stages);
+    for (int chain = 0; chain < 5 && (interruptions < 3 || stages.size() != spec.stages.size()); ++chain) {
+      const std::string dir = scratch_dir("resume");
+      interruptions = 0;
+      stages.clear();
+      const RealisationResult resumed =
+          run_interrupted(spec, seconds, dir, static_cast<unsigned>(::getpid()) + 7919u * static_cast<unsigned>(chain),
+                          &interruptions, &stages);
+      INFO("chain " << chain << ": " << interruptions << " interruptions");
+      require_same(reference, resumed);
+      fs::remove_all(dir);
+    }
     INFO(interruptions << " interruptions");
     CHECK(interruptions >= 3);
     CHECK(stages.size() == spec.stages.size());  // resumed sessions recorded in every stage
-    require_same(reference, resumed);
-    fs::remove_all(dir);
   }
 }
 
