@@ -7,10 +7,10 @@ namespace sdem {
 
 namespace {
 
-template <class T>
-void permute(std::vector<T>& v, const std::vector<Index>& order) {
+template <class T, class A>
+void permute(std::vector<T, A>& v, const std::vector<Index>& order) {
   if (v.empty()) return;
-  std::vector<T> out(order.size());
+  std::vector<T, A> out(order.size());
   for (std::size_t i = 0; i < order.size(); ++i) out[i] = v[order[i]];
   v = std::move(out);
 }

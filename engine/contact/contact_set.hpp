@@ -16,7 +16,7 @@ namespace sdem {
 /// A column of 3-vectors stored as three arrays (x, y, z), so that the force loop loads and
 /// stores several contacts with vector instructions.
 struct Vec3Column {
-  std::vector<double> x, y, z;
+  LineVector<double> x, y, z;
 
   Vec3 operator[](std::size_t k) const noexcept { return Vec3(x[k], y[k], z[k]); }
   void set(std::size_t k, const Vec3& v) noexcept {
@@ -59,31 +59,31 @@ struct StateColumn {
 
 struct ContactSet {
   // Keys: sphere-sphere pairs (first < second), or (sphere, wall index) for wall contacts.
-  std::vector<Index> first;
-  std::vector<Index> second;
+  LineVector<Index> first;
+  LineVector<Index> second;
 
   // History, keyed by the pair.
-  Vec3Column tangential;                     ///< elastic tangential force F_s on first from second [N]
-  std::vector<double> tangential_stiffness;  ///< k_t of the last step [N/m] (rescales F_s on unloading)
-  Vec3Column rolling;                        ///< relative rolling rotation [rad] (empty without rolling)
+  Vec3Column tangential;                    ///< elastic tangential force F_s on first from second [N]
+  LineVector<double> tangential_stiffness;  ///< k_t of the last step [N/m] (rescales F_s on unloading)
+  Vec3Column rolling;                       ///< relative rolling rotation [rad] (empty without rolling)
 
   // Results of the last force evaluation.
-  Vec3Column force;                 ///< total force on `first` [N]
-  Vec3Column moment;                ///< n x F_t [N]: torque on a body = -(lever arm) x moment
-  Vec3Column rolling_torque;        ///< rolling torque on `first` [N m] (empty without rolling)
-  std::vector<double> overlap;      ///< delta [m], negative across a gap
-  std::vector<double> stiffness;    ///< dF_n/d(delta) of the normal law [N/m], 0 out of reach (servos)
-  std::vector<double> damping;      ///< its viscous coefficient gamma [N s/m], 0 out of reach (servos)
-  std::vector<ContactCase> regime;  ///< branch of the normal law, none if out of reach
+  Vec3Column force;                ///< total force on `first` [N]
+  Vec3Column moment;               ///< n x F_t [N]: torque on a body = -(lever arm) x moment
+  Vec3Column rolling_torque;       ///< rolling torque on `first` [N m] (empty without rolling)
+  LineVector<double> overlap;      ///< delta [m], negative across a gap
+  LineVector<double> stiffness;    ///< dF_n/d(delta) of the normal law [N/m], 0 out of reach (servos)
+  LineVector<double> damping;      ///< its viscous coefficient gamma [N s/m], 0 out of reach (servos)
+  LineVector<ContactCase> regime;  ///< branch of the normal law, none if out of reach
 
   // Per-pair constants, filled at each rebuild (sphere pairs): R* and m* for every law, so that
   // the force loop divides less; for laws that use roughness (empty otherwise) sigma of the pair
   // (eq. 8) and the law's own pair terms (Law::pair_terms).
-  std::vector<double> effective_radius;                  ///< R* [m]
-  std::vector<double> effective_mass;                    ///< m* [kg]
-  std::vector<double> roughness;                         ///< [m]
-  std::array<std::vector<double>, kMaxPairTerms> terms;  ///< units per law
-  bool all_rough = false;                                ///< every pair has roughness > 0
+  LineVector<double> effective_radius;                  ///< R* [m]
+  LineVector<double> effective_mass;                    ///< m* [kg]
+  LineVector<double> roughness;                         ///< [m]
+  std::array<LineVector<double>, kMaxPairTerms> terms;  ///< units per law
+  bool all_rough = false;                               ///< every pair has roughness > 0
   /// Whether `moment` is kept: the wall contacts' gather reads it; the pair loop adds the sphere
   /// pairs' torques to the spheres itself and leaves their column empty (24 bytes per contact).
   bool keeps_moment = true;
@@ -96,16 +96,16 @@ struct ContactSet {
     using O = PairOrientation;
     constexpr ColumnKind H = ColumnKind::history, R = ColumnKind::result;
     return std::make_tuple(StateColumn<Vec3Column>{&ContactSet::tangential, O::flips, H},
-                           StateColumn<std::vector<double>>{&ContactSet::tangential_stiffness, O::keeps, H},
+                           StateColumn<LineVector<double>>{&ContactSet::tangential_stiffness, O::keeps, H},
                            StateColumn<Vec3Column>{&ContactSet::rolling, O::flips, H},
                            StateColumn<Vec3Column>{&ContactSet::force, O::flips, R},
                            // n and F_t both flip sign: the moment n x F_t is unchanged.
                            StateColumn<Vec3Column>{&ContactSet::moment, O::keeps, R},
                            StateColumn<Vec3Column>{&ContactSet::rolling_torque, O::flips, R},
-                           StateColumn<std::vector<double>>{&ContactSet::overlap, O::keeps, R},
-                           StateColumn<std::vector<double>>{&ContactSet::stiffness, O::keeps, R},
-                           StateColumn<std::vector<double>>{&ContactSet::damping, O::keeps, R},
-                           StateColumn<std::vector<ContactCase>>{&ContactSet::regime, O::keeps, R});
+                           StateColumn<LineVector<double>>{&ContactSet::overlap, O::keeps, R},
+                           StateColumn<LineVector<double>>{&ContactSet::stiffness, O::keeps, R},
+                           StateColumn<LineVector<double>>{&ContactSet::damping, O::keeps, R},
+                           StateColumn<LineVector<ContactCase>>{&ContactSet::regime, O::keeps, R});
   }
   /// f(column, orientation, kind) for every state column (rolling columns are empty without rolling).
   template <class F>

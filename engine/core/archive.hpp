@@ -21,8 +21,8 @@ class ArchiveWriter {
     const auto* p = reinterpret_cast<const char*>(&v);
     bytes_.append(p, sizeof(T));
   }
-  template <class T>
-  void vector(const std::vector<T>& v) {
+  template <class T, class A>
+  void vector(const std::vector<T, A>& v) {
     static_assert(std::is_standard_layout_v<T> && std::is_trivially_destructible_v<T>,
                   "plain data only (no owned memory)");
     value<std::uint64_t>(v.size());
@@ -55,8 +55,8 @@ class ArchiveReader {
     value(v);
     return v;
   }
-  template <class T>
-  void vector(std::vector<T>& v) {
+  template <class T, class A>
+  void vector(std::vector<T, A>& v) {
     const auto n = get<std::uint64_t>();
     if (n > (bytes_.size() - pos_) / (sizeof(T) > 0 ? sizeof(T) : 1)) throw std::runtime_error("archive: truncated");
     v.resize(n);

@@ -17,7 +17,7 @@ namespace {
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
-void require_same(const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+void require_same(const LineVector<double>& a, const LineVector<double>& b, const char* what) {
   REQUIRE(a.size() == b.size());
   for (std::size_t k = 0; k < a.size(); ++k) {
     INFO(what << " of wall contact " << k);
