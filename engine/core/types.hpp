@@ -21,15 +21,28 @@ inline constexpr double kPi = 3.14159265358979323846;
 /// from a line's start each is one line, where glibc's blocks (16 bytes past a line for large
 /// ones) made every such access two. The threads' ranges of contacts are cut at multiples of 8
 /// as well, so no line of a column of doubles is written by two threads.
+///
+/// The block is an ordinary one 64 bytes larger, its start kept in the word before the data: the
+/// aligned operator new (glibc's memalign) took 0.6-0.9 MB more peak memory on the benchmark
+/// packings with rebuilds, where the old and new contact sets are alive together.
 template <class T>
 struct LineAllocator {
   using value_type = T;
-  static constexpr std::align_val_t kAlign{64};
+  static constexpr std::size_t kLine = 64;
+  static_assert(alignof(T) <= kLine);
   LineAllocator() noexcept = default;
   template <class U>
   LineAllocator(const LineAllocator<U>&) noexcept {}
-  T* allocate(std::size_t n) { return static_cast<T*>(::operator new(n * sizeof(T), kAlign)); }
-  void deallocate(T* p, std::size_t n) noexcept { ::operator delete(p, n * sizeof(T), kAlign); }
+  T* allocate(std::size_t n) {
+    if (n > (static_cast<std::size_t>(-1) - kLine) / sizeof(T)) throw std::bad_array_new_length();
+    static_assert(__STDCPP_DEFAULT_NEW_ALIGNMENT__ >= sizeof(void*) && kLine % sizeof(void*) == 0);
+    char* const block = static_cast<char*>(::operator new(n * sizeof(T) + kLine));
+    // The first line start past the block's start: 16 to 64 bytes in, room for the word.
+    char* const data = block + (kLine - reinterpret_cast<std::uintptr_t>(block) % kLine);
+    reinterpret_cast<char**>(data)[-1] = block;
+    return reinterpret_cast<T*>(data);
+  }
+  void deallocate(T* p, std::size_t) noexcept { ::operator delete(reinterpret_cast<char**>(p)[-1]); }
   template <class U>
   bool operator==(const LineAllocator<U>&) const noexcept {
     return true;
