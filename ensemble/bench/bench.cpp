@@ -18,6 +18,24 @@ namespace sdem {
 
 namespace {
 
+double peak_rss_mb() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+}
+
+}  // namespace
+
+Material bench_material() {
+  Material m;
+  m.density = 2650.0;
+  m.youngs_modulus = 5e9;
+  m.poisson_ratio = 0.3;
+  m.friction = 0.5;
+  m.restitution = 0.5;
+  return m;
+}
+
 ContactModel bench_model(const BenchOptions& o) {
   NormalLawParams params = default_law_params(o.law, "--law");
   if (auto* rough = std::get_if<RoughGwParams>(&params)) {  // the options of the rough law
@@ -27,13 +45,15 @@ ContactModel bench_model(const BenchOptions& o) {
   return make_contact_model(params, false, "--law");
 }
 
-double peak_rss_mb() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return static_cast<double>(u.ru_maxrss) / 1024.0;  // ru_maxrss is in KiB on Linux
+SimulationConfig bench_config(const BenchOptions& o) {
+  SimulationConfig config;
+  config.time_step = o.time_step;
+  config.skin = o.skin;
+  config.threads = o.threads;
+  config.local_damping = o.local_damping;
+  config.track_overlap = false;
+  return config;
 }
-
-}  // namespace
 
 BenchResult run_bench(const BenchOptions& o) {
   if (o.steps == 0) throw InputError("--steps: must be > 0");
@@ -45,13 +65,7 @@ BenchResult run_bench(const BenchOptions& o) {
     throw InputError(o.packing +
                      ": no `box x0 x1 y0 y1 z0 z1` on a comment line; the benchmark "
                      "needs the periodic cell");
-  // The scenario of docs/PERFORMANCE.md ("The benchmark scenario").
-  Material m;
-  m.density = 2650.0;
-  m.youngs_modulus = 5e9;
-  m.poisson_ratio = 0.3;
-  m.friction = 0.5;
-  m.restitution = 0.5;
+  const Material m = bench_material();
 
   Particles particles;
   particles.reserve(pk.radius.size());
@@ -61,14 +75,7 @@ BenchResult run_bench(const BenchOptions& o) {
   }
   const Domain domain = periodic_cell(pk);
 
-  SimulationConfig config;
-  config.time_step = o.time_step;
-  config.skin = o.skin;
-  config.threads = o.threads;
-  config.local_damping = o.local_damping;
-  config.track_overlap = false;  // no overlap guard here, as in the peers' runs
-
-  Simulation sim(std::move(particles), domain, {m}, bench_model(o), config);
+  Simulation sim(std::move(particles), domain, {m}, bench_model(o), bench_config(o));
   sim.compute_forces();
 
   BenchResult r;

@@ -1,5 +1,7 @@
 #pragma once
 /// `sdem bench`: the peer benchmark of docs/PERFORMANCE.md on a packing file.
+#include "engine/simulation.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
@@ -35,6 +37,13 @@ struct BenchResult {
   double skin = 0.0;                  ///< [m]
   double peak_rss_mb = 0.0;           ///< peak resident memory of the process [MB]
 };
+
+/// The scenario of docs/PERFORMANCE.md ("The benchmark scenario"), for `sdem bench` and the
+/// benchmark programs in bench/: the material, the contact model of the options' law, and the
+/// run settings (time step, skin, threads, local damping; no overlap guard, as in the peers' runs).
+Material bench_material();
+ContactModel bench_model(const BenchOptions& options);
+SimulationConfig bench_config(const BenchOptions& options);
 
 BenchResult run_bench(const BenchOptions& options);
 nlohmann::json to_json(const BenchResult& r);
