@@ -15,21 +15,6 @@
 #include <cstdlib>
 #include <memory>
 
-namespace {
-
-std::unique_ptr<sdem::Simulation> make(const sdem::Packing& pk) {
-  const sdem::BenchOptions options;  // `sdem bench`'s scenario, Hertz, one thread
-  const sdem::Material m = sdem::bench_material();
-  sdem::Particles p;
-  for (std::size_t q = 0; q < pk.radius.size(); ++q) p.add(pk.id[q], pk.position[q], pk.radius[q], m.density);
-  auto sim = std::make_unique<sdem::Simulation>(std::move(p), sdem::periodic_cell(pk), std::vector<sdem::Material>{m},
-                                                sdem::bench_model(options), sdem::bench_config(options));
-  sim->compute_forces();
-  return sim;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   if (argc < 3) {
     std::fprintf(stderr, "usage: bench_independent PACKING STEPS [JOBS=3] [LOCAL=1]\n");
@@ -43,14 +28,15 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_independent: STEPS and JOBS must be >= 1 and the packing needs its box line\n");
     return 2;
   }
+  const sdem::BenchOptions options;  // `sdem bench`'s scenario, Hertz, one thread each
   sdem::Team team(2);
   std::unique_ptr<sdem::Simulation> sim[2];
   if (local) {
-    auto build = [&](int t) { sim[t] = make(pk); };
+    auto build = [&](int t) { sim[t] = sdem::make_bench_simulation(pk, options); };
     team.run(build);
   } else {
-    sim[0] = make(pk);
-    sim[1] = make(pk);
+    sim[0] = sdem::make_bench_simulation(pk, options);
+    sim[1] = sdem::make_bench_simulation(pk, options);
   }
   auto step = [&](int t) { sim[t]->step(); };
   auto nothing = [](int) {};

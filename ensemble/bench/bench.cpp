@@ -11,6 +11,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <memory>
 #include <cstdio>
 #include <numeric>
 
@@ -55,6 +56,20 @@ SimulationConfig bench_config(const BenchOptions& o) {
   return config;
 }
 
+std::unique_ptr<Simulation> make_bench_simulation(const Packing& pk, const BenchOptions& o) {
+  const Material m = bench_material();
+  Particles particles;
+  particles.reserve(pk.radius.size());
+  for (std::size_t i = 0; i < pk.radius.size(); ++i) {
+    particles.add(pk.id[i], pk.position[i], pk.radius[i], m.density, 0, o.sigma_r * pk.radius[i]);
+    particles.velocity.back() = pk.velocity[i];
+  }
+  auto sim = std::make_unique<Simulation>(std::move(particles), periodic_cell(pk), std::vector<Material>{m},
+                                          bench_model(o), bench_config(o));
+  sim->compute_forces();
+  return sim;
+}
+
 BenchResult run_bench(const BenchOptions& o) {
   if (o.steps == 0) throw InputError("--steps: must be > 0");
   if (o.threads < 1) throw InputError("--threads: must be >= 1");
@@ -65,18 +80,8 @@ BenchResult run_bench(const BenchOptions& o) {
     throw InputError(o.packing +
                      ": no `box x0 x1 y0 y1 z0 z1` on a comment line; the benchmark "
                      "needs the periodic cell");
-  const Material m = bench_material();
-
-  Particles particles;
-  particles.reserve(pk.radius.size());
-  for (std::size_t i = 0; i < pk.radius.size(); ++i) {
-    particles.add(pk.id[i], pk.position[i], pk.radius[i], m.density, 0, o.sigma_r * pk.radius[i]);
-    particles.velocity.back() = pk.velocity[i];
-  }
-  const Domain domain = periodic_cell(pk);
-
-  Simulation sim(std::move(particles), domain, {m}, bench_model(o), bench_config(o));
-  sim.compute_forces();
+  const std::unique_ptr<Simulation> made = make_bench_simulation(pk, o);
+  Simulation& sim = *made;
 
   BenchResult r;
   r.options = o;

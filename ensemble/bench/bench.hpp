@@ -1,10 +1,12 @@
 #pragma once
 /// `sdem bench`: the peer benchmark of docs/PERFORMANCE.md on a packing file.
 #include "engine/simulation.hpp"
+#include "ensemble/io/packing.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <string>
 
 namespace sdem {
@@ -44,6 +46,9 @@ struct BenchResult {
 Material bench_material();
 ContactModel bench_model(const BenchOptions& options);
 SimulationConfig bench_config(const BenchOptions& options);
+/// The scenario on a packing with its periodic cell (pk.has_box): its spheres, radii and
+/// velocities, sigma = sigma_r r, forces computed (the state before the first step).
+std::unique_ptr<Simulation> make_bench_simulation(const Packing& pk, const BenchOptions& options);
 
 BenchResult run_bench(const BenchOptions& options);
 nlohmann::json to_json(const BenchResult& r);
