@@ -47,5 +47,6 @@ int main(int argc, char** argv) {
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("{\"particles\": %zu, \"steps\": %ld, \"jobs\": %d, \"local\": %d, \"particle_steps_per_s\": %.6g}\n",
-              2 * pk.radius.size(), steps, jobs, local ? 1 : 0, 2.0 * static_cast<double>(pk.radius.size()) * steps / s);
+              2 * pk.radius.size(), steps, jobs, local ? 1 : 0,
+              2.0 * static_cast<double>(pk.radius.size()) * steps / s);
 }

@@ -45,7 +45,8 @@ int main(int argc, char** argv) {
   for (int arg = 4; arg < argc; ++arg) {
     std::array<int, 3> t{};
     if (!parse_tiling(argv[arg], t)) {
-      std::fprintf(stderr, "bench_scale: tiling `%s`: give N (N x N x N copies) or AxBxC, each at least 1\n", argv[arg]);
+      std::fprintf(stderr, "bench_scale: tiling `%s`: give N (N x N x N copies) or AxBxC, each at least 1\n",
+                   argv[arg]);
       return 2;
     }
     const sdem::Vec3 l(pk.box[1] - pk.box[0], pk.box[3] - pk.box[2], pk.box[5] - pk.box[4]);
@@ -71,8 +72,8 @@ int main(int argc, char** argv) {
     std::printf(
         "{\"tiles\": \"%dx%dx%d\", \"particles\": %zu, \"steps\": %d, \"threads\": %d, \"wall_s\": %.4f, "
         "\"ns_per_particle_step\": %.2f, \"contacts\": %zu, \"peak_rss_mb_so_far\": %.1f}\n",
-        t[0], t[1], t[2], n, steps, threads, s, s / (static_cast<double>(n) * steps) * 1e9, sim.pair_contacts().active(),
-        u.ru_maxrss / 1024.0);
+        t[0], t[1], t[2], n, steps, threads, s, s / (static_cast<double>(n) * steps) * 1e9,
+        sim.pair_contacts().active(), u.ru_maxrss / 1024.0);
     std::fflush(stdout);
   }
 }

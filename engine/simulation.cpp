@@ -168,8 +168,7 @@ void Simulation::evaluate_forces(bool kick) {
     }
   }
   // pack() also zeroes the accumulators (the gather zeroes them after reading).
-  if (!kick || packed_.stale || packed_.sums.size() != s.particles.size())
-    pack(s.particles, s.dt, packed_, *parallel_);
+  if (!kick || packed_.stale || packed_.sums.size() != s.particles.size()) pack(s.particles, s.dt, packed_, *parallel_);
   const Particles& p = s.particles;
   const detail::PairKernel pk{packed_.x_data(),
                               packed_.v_data(),

@@ -4,10 +4,10 @@
 /// orchestrator (simulation.hpp) advances it; measurements (measure/) read it. The free functions
 /// below are the queries several layers share, each written once.
 #include "engine/boundary/domain.hpp"
-#include "engine/core/archive.hpp"
 #include "engine/contact/contact_set.hpp"
 #include "engine/contact/laws.hpp"
 #include "engine/contact/pair_mixing.hpp"
+#include "engine/core/archive.hpp"
 #include "engine/core/material.hpp"
 #include "engine/core/types.hpp"
 #include "engine/particles/particles.hpp"

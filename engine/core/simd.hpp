@@ -61,11 +61,11 @@ inline bool any(Mask m) noexcept {
 /// law that writes it gets the same bits in every build, as with the other operations here.
 inline Real fmadd(Real a, Real b, Real c) noexcept {
 #if defined(__FMA__) && defined(SDEM_SIMD_512)
-  return reinterpret_cast<Real>(_mm512_fmadd_pd(reinterpret_cast<__m512d>(a), reinterpret_cast<__m512d>(b),
-                                                reinterpret_cast<__m512d>(c)));
+  return reinterpret_cast<Real>(
+      _mm512_fmadd_pd(reinterpret_cast<__m512d>(a), reinterpret_cast<__m512d>(b), reinterpret_cast<__m512d>(c)));
 #elif defined(__FMA__)
-  return reinterpret_cast<Real>(_mm256_fmadd_pd(reinterpret_cast<__m256d>(a), reinterpret_cast<__m256d>(b),
-                                                reinterpret_cast<__m256d>(c)));
+  return reinterpret_cast<Real>(
+      _mm256_fmadd_pd(reinterpret_cast<__m256d>(a), reinterpret_cast<__m256d>(b), reinterpret_cast<__m256d>(c)));
 #else
   Real r;
   for (int i = 0; i < kLanes; ++i) r[i] = std::fma(a[i], b[i], c[i]);

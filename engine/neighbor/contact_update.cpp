@@ -86,13 +86,13 @@ void ContactUpdate::rebuild_pairs(State& s, Parallel& parallel, bool by_case) {
   const auto& roughness = s.particles.roughness;
   std::visit(
       [&](const auto& law) {
-        neighbors_.build(
-            s.particles.position, s.domain, max_cutoff_,
-            NeighborList::CutoffsFn([&](Index a, const Index* b, std::size_t n, double* cut) {
-              for (std::size_t i = 0; i < n; ++i)
-                cut[i] = r[a] + r[b[i]] + law.reach(combined_roughness(roughness[a], roughness[b[i]])) + skin_;
-            }),
-            parallel);
+        neighbors_.build(s.particles.position, s.domain, max_cutoff_,
+                         NeighborList::CutoffsFn([&](Index a, const Index* b, std::size_t n, double* cut) {
+                           for (std::size_t i = 0; i < n; ++i)
+                             cut[i] =
+                                 r[a] + r[b[i]] + law.reach(combined_roughness(roughness[a], roughness[b[i]])) + skin_;
+                         }),
+                         parallel);
       },
       s.model.normal);
   // The new set gets its keys and history first; its result columns only once the old set is

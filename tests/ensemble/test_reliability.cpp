@@ -418,8 +418,7 @@ std::vector<std::string> checkpoint_files(const std::string& db) {
 int timed_smoke_reference(const std::string& db) {
   const auto t0 = std::chrono::steady_clock::now();
   REQUIRE(wait_exit(start_sdem({"run", kSmokeRel, "--db", db, "--threads", "2", "--quiet"})) == 0);
-  const auto ms =
-      std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0).count();
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::steady_clock::now() - t0).count();
   return std::max(20, static_cast<int>(ms));
 }
 
