@@ -30,6 +30,12 @@ add_library(sdem_warnings INTERFACE)
 target_compile_options(sdem_warnings INTERFACE -Wall -Wextra -Wpedantic
   # 32-byte vector types in inline functions of one build: the ABI note does not apply.
   -Wno-psabi)
+# -DSDEM_WERROR=ON (.ci/run sets it for the release and the sanitizer builds): a warning fails the
+# build. Off for users, whose newer compiler may bring a new warning that is no fault of theirs.
+option(SDEM_WERROR "Treat compiler warnings as errors" OFF)
+if(SDEM_WERROR)
+  target_compile_options(sdem_warnings INTERFACE -Werror)
+endif()
 if(SDEM_NATIVE)
   target_compile_options(sdem_warnings INTERFACE -march=native)
 endif()

@@ -27,7 +27,10 @@ inline CliResult run_shell(const std::string& cmd) {
 
 /// The sdem binary with `args`: exit code and output (stderr merged into stdout).
 inline CliResult run_sdem(const std::string& args) {
-  return run_shell(std::string(SDEM_BINARY) + " " + args + " 2>&1");
+  std::string command = SDEM_BINARY " ";  // appended, not a chain of +: GCC 12's -Warray-bounds false positive
+  command += args;
+  command += " 2>&1";
+  return run_shell(command);
 }
 
 /// The command must exit 2 (bad input) with a message containing `message`.

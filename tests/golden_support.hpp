@@ -107,7 +107,7 @@ struct FinalState {
 
 /// The simulation of a set-up, before its first step.
 inline std::unique_ptr<Simulation> make_simulation(const Setup& s) {
-  const Packing pk = read_packing_file(std::string(SDEM_SOURCE_DIR) + "/bench/data/agitated_5225.txt");
+  const Packing pk = read_packing_file(std::string(SDEM_SOURCE_DIR "/bench/data/agitated_5225.txt"));
   Material m;
   m.density = 2650.0;
   m.youngs_modulus = 5e9;

@@ -325,7 +325,10 @@ ReportOutcome write_report(const ReportOptions& o) {
     arena.execute([&] {
       tbb::parallel_for(std::size_t{0}, jobs.size(), [&](std::size_t i) {
         PlotJob& j = jobs[i];
-        j.svg = inline_svg(run_gnuplot(j.data, j.script, ".svg"), "p" + std::to_string(i) + "_", j.title);
+        std::string prefix = "p";  // appended, not "p" + ...: GCC 12's -Wstringop-overflow false positive
+        prefix += std::to_string(i);
+        prefix += '_';
+        j.svg = inline_svg(run_gnuplot(j.data, j.script, ".svg"), prefix, j.title);
       });
     });
   }

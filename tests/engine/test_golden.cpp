@@ -27,7 +27,7 @@ namespace {
 using sdem::test::golden::Fingerprint;
 using Values = std::vector<double>;
 
-std::string golden_path(const std::string& name) { return std::string(SDEM_TEST_DATA) + "/golden/" + name; }
+std::string golden_path(const std::string& name) { return std::string(SDEM_TEST_DATA "/golden/") + name; }
 
 bool recording() { return std::getenv("SDEM_RECORD_GOLDEN") != nullptr; }
 
@@ -130,7 +130,7 @@ TEST_CASE("golden: the smoke study's records are the recorded bits", "[golden]")
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string db = dir + "/smoke.db";
-  const auto r = sdem::test::run_sdem("run " + std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json --db " + db +
+  const auto r = sdem::test::run_sdem("run " + std::string(SDEM_SOURCE_DIR "/studies/smoke.json --db ") + db +
                                       " --threads 2 --quiet");
   INFO(r.out);
   REQUIRE(r.code == 0);

@@ -35,7 +35,7 @@ std::string bands_temp(const std::string& name) {
 }
 
 json tiny() {
-  std::ifstream in(std::string(SDEM_TEST_DATA) + "/studies/tiny.json");
+  std::ifstream in(std::string(SDEM_TEST_DATA "/studies/tiny.json"));
   return json::parse(in);
 }
 
@@ -56,7 +56,7 @@ Split run_split(const std::string& args) {
   static int calls = 0;
   const std::string tag = std::to_string(::getpid()) + "_" + std::to_string(++calls);
   const std::string out = bands_temp("stdout_" + tag + ".txt"), err = bands_temp("stderr_" + tag + ".txt");
-  const int status = std::system((std::string(SDEM_BINARY) + " " + args + " > " + out + " 2> " + err).c_str());
+  const int status = std::system((std::string(SDEM_BINARY " ") + args + " > " + out + " 2> " + err).c_str());
   std::stringstream o, e;
   o << std::ifstream(out).rdbuf();
   e << std::ifstream(err).rdbuf();
@@ -146,7 +146,7 @@ TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig
 
 TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band", "[ensemble][stats][slow]") {
   const std::string db = bands_temp("sim.db");
-  REQUIRE(test::run_sdem("run " + std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json --db " + db + " --quiet").code ==
+  REQUIRE(test::run_sdem("run " + std::string(SDEM_SOURCE_DIR "/studies/smoke.json --db ") + db + " --quiet").code ==
           0);
   for (const std::string quantity : {"porosity", "axial_stress", "case_III_share"}) {
     const Split s = run_split("bands --db " + db + " --quantity " + quantity + " --kind simultaneous --format json");
@@ -330,7 +330,7 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
   REQUIRE(r1.code == 0);
   CHECK_THAT(r1.out, Catch::Contains("case 1: n = "));
   REQUIRE(test::run_sdem("run " + study + " --db " + b + " --threads 2 --quiet").code == 0);
-  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + study +
+  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY " run ") + study +
                                   " --db " + c + " --threads 2 --quiet > /dev/null 2>&1")
                                      .c_str());
   CHECK(WEXITSTATUS(killed) == 9);

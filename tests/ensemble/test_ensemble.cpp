@@ -46,10 +46,10 @@ std::vector<std::string> rows(const std::string& db_path, const std::string& que
   return out;
 }
 
-const std::string kSmokeStudy = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
+const std::string kSmokeStudy = std::string(SDEM_SOURCE_DIR "/studies/smoke.json");
 // 2 cases x 2 realisations of 60 spheres: where the test is about the numbers, not the scale.
-const std::string kTinyStudy = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
-const std::string kTinyOtherStudy = std::string(SDEM_TEST_DATA) + "/studies/tiny-other.json";
+const std::string kTinyStudy = std::string(SDEM_TEST_DATA "/studies/tiny.json");
+const std::string kTinyOtherStudy = std::string(SDEM_TEST_DATA "/studies/tiny-other.json");
 
 }  // namespace
 
@@ -79,7 +79,7 @@ TEST_CASE("A run killed mid-transaction resumes without loss or duplicates", "[e
   CHECK(run("run " + kSmokeStudy + " --db " + db + " --threads 1 --quiet", nullptr) == 0);  // reference count
   const auto full = rows(db, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records");
   const std::string db3 = ens_temp("resume3.db");
-  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY) + " run " + kSmokeStudy +
+  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY " run ") + kSmokeStudy +
                                   " --db " + db3 + " --threads 1 --quiet > /dev/null 2>&1")
                                      .c_str());
   CHECK(WEXITSTATUS(killed) == 9);

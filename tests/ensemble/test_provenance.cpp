@@ -9,6 +9,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -19,7 +20,7 @@ using namespace sdem;
 
 namespace {
 
-const std::string kTinyProv = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
+const std::string kTinyProv = std::string(SDEM_TEST_DATA "/studies/tiny.json");
 
 std::string prov_temp(const std::string& name) {
   const auto p = std::filesystem::temp_directory_path() / ("sdem_prov_" + name);
@@ -30,7 +31,7 @@ std::string prov_temp(const std::string& name) {
 // The first line a shell command prints (trailing newline removed).
 std::string shell_line(const std::string& command) {
   std::string out = test::run_shell(command).out;
-  out = out.substr(0, out.find('\n'));
+  out.erase(std::find(out.begin(), out.end(), '\n'), out.end());
   while (!out.empty() && out.back() == '\r') out.pop_back();
   return out;
 }
@@ -89,7 +90,7 @@ TEST_CASE("Each run and merge leaves one runs row: machine, command, threads, sh
   REQUIRE(rows0.size() == 2);
   const RunRecord& a = rows0[0];
   CHECK(a.kind == "run");
-  CHECK(a.command == std::string(SDEM_BINARY) + " " + cmd0);
+  CHECK(a.command == std::string(SDEM_BINARY " ") + cmd0);
   CHECK(a.threads == 2);
   CHECK(a.shard == "0/2");
   CHECK(a.exit_status == 0);
@@ -118,7 +119,7 @@ TEST_CASE("Each run and merge leaves one runs row: machine, command, threads, sh
   CHECK(from_s0 == 2);
   CHECK(from_s1 == 1);
   CHECK(m[4].kind == "merge");
-  CHECK(m[4].command == std::string(SDEM_BINARY) + " merge " + merged + " " + s1);
+  CHECK(m[4].command == std::string(SDEM_BINARY " merge ") + merged + " " + s1);
 
   // sdem summary shows them.
   const test::CliResult s = test::run_sdem("summary --db " + merged);

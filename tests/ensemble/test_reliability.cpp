@@ -52,8 +52,8 @@ std::string rel_slurp(const std::string& path) {
   return s.str();
 }
 
-const std::string kSmokeRel = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
-const std::string kTinyRel = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
+const std::string kSmokeRel = std::string(SDEM_SOURCE_DIR "/studies/smoke.json");
+const std::string kTinyRel = std::string(SDEM_TEST_DATA "/studies/tiny.json");
 
 // Starts sdem in the background (output discarded); its pid. `fsize`: RLIMIT_FSIZE [bytes], with
 // SIGXFSZ ignored so that writes beyond it fail with EFBIG.

@@ -28,8 +28,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const std::string kTinyReport = std::string(SDEM_TEST_DATA) + "/studies/tiny.json";
-const std::string kSmokeReport = std::string(SDEM_SOURCE_DIR) + "/studies/smoke.json";
+const std::string kTinyReport = std::string(SDEM_TEST_DATA "/studies/tiny.json");
+const std::string kSmokeReport = std::string(SDEM_SOURCE_DIR "/studies/smoke.json");
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("sdem_report_" + name);
@@ -179,7 +179,7 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
   CHECK(paired[2] == g6(diff));
   // Provenance: the run that wrote it.
   CHECK(count_of(html, "<table class=\"runs\"") == 1);
-  CHECK_THAT(html, Catch::Contains(html_escape(std::string(SDEM_BINARY) + " run " + kTinyReport)));
+  CHECK_THAT(html, Catch::Contains(html_escape(std::string(SDEM_BINARY " run ") + kTinyReport)));
 
   // --quantity restricts the band plots.
   const std::string one = (dir / "one.html").string();
