@@ -53,6 +53,37 @@ struct LabRecord {
   double constrained_modulus = std::numeric_limits<double>::quiet_NaN();  ///< M = d sigma_zz / d eps_zz, lateral 0
   std::uint64_t step = 0;
   double time = 0.0;  ///< [s]
+
+  /// Every field once (those of `cases` one by one), in the order of the checkpoint archive:
+  /// f(field) for each. A new field is one line here; the archive follows.
+  template <class Self, class F>
+  static void for_each_field(Self& r, F&& f) {
+    f(r.stage);
+    f(r.stage_index);
+    f(r.nominal_strain);
+    f(r.axial_strain);
+    f(r.volumetric_strain);
+    f(r.stress_walls);
+    f(r.stress_contacts);
+    f(r.porosity);
+    f(r.coordination);
+    f(r.cases.count);
+    f(r.cases.share);
+    f(r.cases.mean_normal_force);
+    f(r.cases.bin_min);
+    f(r.cases.bin_width);
+    f(r.cases.bin_count);
+    f(r.cases.bin_mean_force);
+    f(r.unbalanced);
+    f(r.kinetic_energy);
+    f(r.inertial_number);
+    f(r.max_overlap);
+    f(r.bulk_modulus);
+    f(r.shear_modulus);
+    f(r.constrained_modulus);
+    f(r.time);
+    f(r.step);
+  }
 };
 using RecordSink = std::function<void(const LabRecord&)>;
 

@@ -3,6 +3,7 @@
 #include "engine/core/error.hpp"
 #include "ensemble/bench/bench.hpp"
 #include "ensemble/demo/demo.hpp"
+#include "ensemble/io/text.hpp"
 #include "ensemble/law/gw_commands.hpp"
 #include "ensemble/law/law_curve.hpp"
 #include "ensemble/report/report.hpp"
@@ -440,38 +441,7 @@ int run(int argc, char** argv) {
           });
       std::printf("done in %.1f s; peak overlap %.4f of the smaller radius\n", res.seconds, res.peak_overlap);
       if (!csv_path.empty()) {
-        const std::string tmp = csv_path + ".part";
-        std::ofstream out(tmp);
-        out << "stage,nominal_strain,axial_strain,volumetric_strain,sxx_walls,syy_walls,szz_walls,sxx,syy,szz,sxy,sxz,"
-               "syz,"
-               "porosity,coordination,mechanical_coordination,active_coordination,case_I_share,case_II_share,case_III_"
-               "share,"
-               "case_I_force,case_II_force,case_III_force,unbalanced,kinetic_energy,inertial_number,max_overlap,step,"
-               "time\n";
-        out.precision(10);
-        for (const LabRecord& x : res.records) {
-          const Mat3& c = x.stress_contacts;
-          out << x.stage << ',' << x.nominal_strain << ',' << x.axial_strain << ',' << x.volumetric_strain << ','
-              << x.stress_walls(0, 0) << ',' << x.stress_walls(1, 1) << ',' << x.stress_walls(2, 2) << ',' << c(0, 0)
-              << ',' << c(1, 1) << ',' << c(2, 2) << ',' << 0.5 * (c(0, 1) + c(1, 0)) << ','
-              << 0.5 * (c(0, 2) + c(2, 0)) << ',' << 0.5 * (c(1, 2) + c(2, 1)) << ',' << x.porosity << ','
-              << x.coordination.mean << ',' << x.coordination.mechanical << ',' << x.coordination.active << ','
-              << x.cases.share[0] << ',' << x.cases.share[1] << ',' << x.cases.share[2] << ','
-              << x.cases.mean_normal_force[0] << ',' << x.cases.mean_normal_force[1] << ','
-              << x.cases.mean_normal_force[2] << ',' << x.unbalanced << ',' << x.kinetic_energy << ','
-              << x.inertial_number << ',' << x.max_overlap << ',' << x.step << ',' << x.time << '\n';
-        }
-        out.close();
-        if (!out) {
-          const std::string why = std::strerror(errno);
-          std::remove(tmp.c_str());
-          throw RunFailure(tmp + ": writing failed: " + why);
-        }
-        if (std::rename(tmp.c_str(), csv_path.c_str()) != 0) {
-          const std::string why = std::strerror(errno);
-          std::remove(tmp.c_str());
-          throw RunFailure(csv_path + ": cannot move the finished file into place: " + why);
-        }
+        write_file_whole(csv_path, records_csv(res.records));
         std::printf("records: %s\n", csv_path.c_str());
       }
       return kExitOk;

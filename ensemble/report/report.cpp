@@ -77,24 +77,19 @@ namespace {
 
 constexpr const char* kSvgTerminal = "svg size 900,540 dynamic noenhanced font 'sans,12' background '#ffffff'";
 
-// The families the band plots are grouped in, in the order of record_quantities().
+// The families the band plots are grouped in: each quantity's `family`, in the order of
+// record_quantities().
 struct Family {
-  const char* title;
+  std::string title;
   std::vector<std::string> quantities;
 };
-const std::vector<Family>& families() {
-  static const std::vector<Family> f = {
-      {"Strain and porosity", {"axial_strain", "volumetric_strain", "porosity"}},
-      {"Stress from the contacts (Love-Weber)",
-       {"mean_stress", "deviatoric_stress", "axial_stress", "lateral_stress", "stress_xx", "stress_yy", "stress_zz",
-        "stress_xy", "stress_xz", "stress_yz"}},
-      {"Stress on the walls", {"wall_stress_xx", "wall_stress_yy", "wall_stress_zz"}},
-      {"Coordination", {"coordination", "mechanical_coordination", "active_coordination"}},
-      {"Contacts in the rough law's cases I, II and III",
-       {"case_I_share", "case_II_share", "case_III_share", "case_I_force", "case_II_force", "case_III_force"}},
-      {"Moduli of the small-strain probes", {"bulk_modulus", "shear_modulus", "constrained_modulus"}},
-      {"Quasi-static control", {"unbalanced", "kinetic_energy", "inertial_number", "max_overlap"}},
-  };
+std::vector<Family> families() {
+  std::vector<Family> f;
+  for (const RecordQuantity& q : record_quantities()) {
+    auto it = std::find_if(f.begin(), f.end(), [&](const Family& x) { return x.title == q.family; });
+    if (it == f.end()) it = f.insert(f.end(), Family{q.family, {}});
+    it->quantities.push_back(q.name);
+  }
   return f;
 }
 
@@ -183,8 +178,8 @@ ReportOutcome write_report(const ReportOptions& o) {
     std::set<std::string> in_db;
     sql::Statement q(*db, "SELECT DISTINCT quantity FROM records");
     while (q.step()) in_db.insert(q.column_text(0));
-    for (const std::string& q : record_quantities())
-      if (in_db.count(q)) present.push_back(q);
+    for (const RecordQuantity& q : record_quantities())
+      if (in_db.count(q.name)) present.push_back(q.name);
   }
   std::vector<std::string> plotted = present;
   if (!o.quantities.empty()) {
@@ -444,7 +439,8 @@ ReportOutcome write_report(const ReportOptions& o) {
     }
     page.table_open("summary", {"scalar", "n", "mean", "sd", std::to_string(level_percent) + " % CI of the mean"},
                     " data-case=\"" + std::to_string(c) + "\"");
-    for (const std::string& s : scalar_names()) {
+    for (const ScalarQuantity& scalar : scalar_quantities()) {
+      const std::string& s = scalar.name;
       if (!jc.at("scalars").contains(s)) continue;
       const nlohmann::json& v = jc["scalars"][s];
       const bool defined = !v.at("lower").is_null();
@@ -497,7 +493,8 @@ ReportOutcome write_report(const ReportOptions& o) {
         h << "<h3>Case " << b << " <code>" << html_escape(info.parameters) << "</code> &minus; case " << first
           << "</h3>\n";
         std::vector<std::vector<std::string>> rows;
-        for (const std::string& s : scalar_names()) {
+        for (const ScalarQuantity& scalar : scalar_quantities()) {
+          const std::string& s = scalar.name;
           if (!stored_scalars.count(s)) continue;
           const PairedComparison p = paired_differences(*db, s, first, b, o.level);
           if (p.points.empty() || p.points.front().stats.n == 0) continue;

@@ -11,47 +11,42 @@
 
 #include <chrono>
 #include <memory>
+#include <string>
+#include <type_traits>
+#include <vector>
 
 namespace sdem {
 namespace {
 
-template <class Archive, class R>
-void record_fields(Archive& a, R& r) {
-  a.value(r.stage_index);
-  for (double* x : {&r.nominal_strain, &r.axial_strain, &r.volumetric_strain}) a.value(*x);
-  a.value(r.stress_walls);
-  a.value(r.stress_contacts);
-  a.value(r.porosity);
-  a.value(r.coordination);
-  a.value(r.cases.count);
-  a.value(r.cases.share);
-  a.value(r.cases.mean_normal_force);
-  a.value(r.cases.bin_min);
-  a.value(r.cases.bin_width);
-  a.vector(r.cases.bin_count);
-  a.vector(r.cases.bin_mean_force);
-  for (double* x : {&r.unbalanced, &r.kinetic_energy, &r.inertial_number, &r.max_overlap, &r.bulk_modulus,
-                    &r.shear_modulus, &r.constrained_modulus, &r.time})
-    a.value(*x);
-  a.value(r.step);
+template <class T>
+constexpr bool kIsVector = false;
+template <class T, class A>
+constexpr bool kIsVector<std::vector<T, A>> = true;
+
+// One field of a record into or out of the archive: text, a vector, or plain data.
+template <class Archive>
+auto archive_field(Archive& a) {
+  return [&a](auto& x) {
+    using T = std::remove_const_t<std::remove_reference_t<decltype(x)>>;
+    if constexpr (std::is_same_v<T, std::string>)
+      a.text(x);
+    else if constexpr (kIsVector<T>)
+      a.vector(x);
+    else
+      a.value(x);
+  };
 }
 
 // The records and stage summaries of a realisation so far (a checkpoint's second part).
 void save_partial(ArchiveWriter& a, const RealisationResult& out) {
   a.value<std::uint64_t>(out.records.size());
-  for (const LabRecord& r : out.records) {
-    a.text(r.stage);
-    record_fields(a, const_cast<LabRecord&>(r));
-  }
+  for (const LabRecord& r : out.records) LabRecord::for_each_field(r, archive_field(a));
   a.vector(out.stages);
 }
 
 void load_partial(ArchiveReader& a, RealisationResult& out) {
   out.records.resize(a.get<std::uint64_t>());
-  for (LabRecord& r : out.records) {
-    a.text(r.stage);
-    record_fields(a, r);
-  }
+  for (LabRecord& r : out.records) LabRecord::for_each_field(r, archive_field(a));
   a.vector(out.stages);
 }
 

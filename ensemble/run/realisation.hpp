@@ -5,6 +5,7 @@
 /// in a paired study (the default) the case index is left out of the key, so replicate r draws
 /// the same sizes, positions and roughness factors in every case.
 #include "engine/loading/laboratory.hpp"
+#include "ensemble/quantities/quantities.hpp"
 #include "ensemble/run/checkpoint.hpp"
 #include "ensemble/study/study.hpp"
 
@@ -12,10 +13,9 @@
 
 namespace sdem {
 
-struct RealisationResult {
-  std::vector<LabRecord> records;
-  std::vector<StageSummary> stages;
-  double peak_overlap = 0.0;  ///< largest overlap / smaller radius, every step [-]
+/// Its records, stage summaries and peak overlap (LabOutcome: what the scalars are read from),
+/// and what the run cost.
+struct RealisationResult : LabOutcome {
   double seconds = 0.0;       ///< wall-clock time, over every session of a resumed realisation [s]
   int resumed_stage = -1;     ///< the stage a checkpoint was resumed in (-1: not resumed)
 };

@@ -53,11 +53,8 @@ double BandBlock::max_abs_mean() const {
 }
 
 void check_record_quantity(const std::string& quantity) {
-  const auto& names = record_quantities();
-  if (std::find(names.begin(), names.end(), quantity) != names.end()) return;
-  std::string list;
-  for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
-  throw InputError("--quantity: unknown quantity '" + quantity + "'; use one of " + list);
+  if (find_record_quantity(quantity)) return;
+  throw InputError("--quantity: unknown quantity '" + quantity + "'; use one of " + record_quantity_list());
 }
 
 void check_level(double level, const std::string& option) {

@@ -16,8 +16,7 @@ namespace sdem {
 PairedComparison paired_differences(sql::Database& db, const std::string& quantity, int case_a, int case_b,
                                     double level) {
   check_level(level);
-  const auto& names = record_quantities();
-  const bool curve = std::find(names.begin(), names.end(), quantity) != names.end();
+  const bool curve = find_record_quantity(quantity) != nullptr;
   // (stage, x) -> case -> replicate -> value
   std::map<std::pair<int, double>, std::map<int, std::map<int, double>>> v;
   if (curve) {

@@ -15,11 +15,6 @@
 namespace sdem {
 namespace {
 
-bool is_record_quantity(const std::string& q) {
-  const auto& names = record_quantities();
-  return std::find(names.begin(), names.end(), q) != names.end();
-}
-
 std::vector<double> scalar_values(sql::Database& db, const std::string& name, int case_index) {
   sql::Statement q(db, "SELECT value FROM scalars WHERE name = ? AND case_index = ? ORDER BY replicate");
   q.bind(1, name).bind(2, case_index);
@@ -50,7 +45,7 @@ StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int
   const BandKind kind = parse_band_kind(rule.kind, "/stopping/kind");
   double scale = 0.0;
   s.half_width = kUndefined;
-  if (is_record_quantity(rule.quantity)) {
+  if (find_record_quantity(rule.quantity)) {
     double widest = -1.0;
     for (const CurveBlock& c : criterion_blocks(db, rule.quantity, case_index)) {
       const BandBlock b = band_of(c, kind, rule.level);
@@ -142,10 +137,9 @@ void write_plan(const PlanOptions& o, std::ostream& out) {
   const BandKind kind = parse_band_kind(o.kind);
   if (kind == BandKind::prediction) throw InputError("--kind: must be mean or simultaneous");
   auto db = open_results(o.database);
-  const bool curve = is_record_quantity(o.quantity);
+  const bool curve = find_record_quantity(o.quantity) != nullptr;
   if (!curve) {
-    const auto& names = scalar_names();
-    if (std::find(names.begin(), names.end(), o.quantity) == names.end())
+    if (!find_scalar_quantity(o.quantity))
       throw InputError("--quantity: '" + o.quantity +
                        "' is neither a recorded quantity nor a scalar (docs/DATABASE.md)");
   }

@@ -142,144 +142,6 @@ int crash_in_write() {
 
 }  // namespace
 
-const std::vector<std::string>& record_quantities() {
-  static const std::vector<std::string> names = {"axial_strain",        "volumetric_strain",  "porosity",
-                                                 "mean_stress",         "deviatoric_stress",  "axial_stress",
-                                                 "lateral_stress",      "stress_xx",          "stress_yy",
-                                                 "stress_zz",           "stress_xy",          "stress_xz",
-                                                 "stress_yz",           "wall_stress_xx",     "wall_stress_yy",
-                                                 "wall_stress_zz",      "coordination",       "mechanical_coordination",
-                                                 "active_coordination", "case_I_share",       "case_II_share",
-                                                 "case_III_share",      "case_I_force",       "case_II_force",
-                                                 "case_III_force",      "unbalanced",         "kinetic_energy",
-                                                 "inertial_number",     "max_overlap",        "bulk_modulus",
-                                                 "shear_modulus",       "constrained_modulus"};
-  return names;
-}
-
-std::vector<double> record_values(const LabRecord& r) {
-  const Mat3& s = r.stress_contacts;
-  const double lateral = 0.5 * (s(0, 0) + s(1, 1));
-  return {r.axial_strain,
-          r.volumetric_strain,
-          r.porosity,
-          s.trace() / 3.0,
-          s(2, 2) - lateral,
-          s(2, 2),
-          lateral,
-          s(0, 0),
-          s(1, 1),
-          s(2, 2),
-          0.5 * (s(0, 1) + s(1, 0)),
-          0.5 * (s(0, 2) + s(2, 0)),
-          0.5 * (s(1, 2) + s(2, 1)),
-          r.stress_walls(0, 0),
-          r.stress_walls(1, 1),
-          r.stress_walls(2, 2),
-          r.coordination.mean,
-          r.coordination.mechanical,
-          r.coordination.active,
-          r.cases.share[0],
-          r.cases.share[1],
-          r.cases.share[2],
-          r.cases.mean_normal_force[0],
-          r.cases.mean_normal_force[1],
-          r.cases.mean_normal_force[2],
-          r.unbalanced,
-          r.kinetic_energy,
-          r.inertial_number,
-          r.max_overlap,
-          r.bulk_modulus,
-          r.shear_modulus,
-          r.constrained_modulus};
-}
-
-const std::vector<std::string>& scalar_names() {
-  static const std::vector<std::string> names = {"porosity_initial",
-                                                 "coordination_initial",
-                                                 "mechanical_coordination_initial",
-                                                 "active_coordination_initial",
-                                                 "case_I_share_initial",
-                                                 "case_II_share_initial",
-                                                 "case_III_share_initial",
-                                                 "peak_deviatoric_stress",
-                                                 "final_axial_stress",
-                                                 "final_mean_stress",
-                                                 "final_porosity",
-                                                 "final_volumetric_strain",
-                                                 "final_active_coordination",
-                                                 "final_case_I_share",
-                                                 "final_case_II_share",
-                                                 "final_case_III_share",
-                                                 "max_inertial_number",
-                                                 "max_inertial_number_isotropic",
-                                                 "peak_overlap",
-                                                 "bulk_modulus_exponent",
-                                                 "shear_modulus_exponent",
-                                                 "constrained_modulus_exponent"};
-  return names;
-}
-
-std::vector<std::pair<std::string, double>> realisation_scalars(const RealisationResult& result) {
-  const std::vector<LabRecord>& records = result.records;
-  std::vector<std::pair<std::string, double>> out;
-  if (records.empty()) return out;
-  const LabRecord& prep = records.front();  // end of the isotropic stage
-  out.push_back({"porosity_initial", prep.porosity});
-  out.push_back({"coordination_initial", prep.coordination.mean});
-  out.push_back({"mechanical_coordination_initial", prep.coordination.mechanical});
-  out.push_back({"active_coordination_initial", prep.coordination.active});
-  out.push_back({"case_I_share_initial", prep.cases.share[0]});
-  out.push_back({"case_II_share_initial", prep.cases.share[1]});
-  out.push_back({"case_III_share_initial", prep.cases.share[2]});
-  const LabRecord& last = records.back();
-  double peak_q = -1e300;
-  for (const LabRecord& r : records) {
-    const Mat3& s = r.stress_contacts;
-    peak_q = std::max(peak_q, s(2, 2) - 0.5 * (s(0, 0) + s(1, 1)));
-  }
-  const Mat3& s = last.stress_contacts;
-  out.push_back({"peak_deviatoric_stress", peak_q});
-  out.push_back({"final_axial_stress", s(2, 2)});
-  out.push_back({"final_mean_stress", s.trace() / 3.0});
-  out.push_back({"final_porosity", last.porosity});
-  out.push_back({"final_volumetric_strain", last.volumetric_strain});
-  out.push_back({"final_active_coordination", last.coordination.active});
-  out.push_back({"final_case_I_share", last.cases.share[0]});
-  out.push_back({"final_case_II_share", last.cases.share[1]});
-  out.push_back({"final_case_III_share", last.cases.share[2]});
-  double max_i = 0.0;
-  for (const LabRecord& r : records) max_i = std::max(max_i, r.inertial_number);
-  out.push_back({"max_inertial_number", max_i});
-  // The first stage is the isotropic one (its I is tracked every step).
-  out.push_back(
-      {"max_inertial_number_isotropic", result.stages.empty() ? 0.0 : result.stages.front().max_inertial_number});
-  out.push_back({"peak_overlap", result.peak_overlap});
-  // Stiffness stages: the least-squares slope of ln modulus against ln measured mean stress.
-  auto exponent = [&](double LabRecord::*modulus) {
-    double n = 0.0, sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
-    for (const LabRecord& r : records) {
-      const double m = r.*modulus, p = r.stress_contacts.trace() / 3.0;
-      if (r.stage != "stiffness" || !(m > 0.0) || !(p > 0.0)) continue;
-      const double x = std::log(p), y = std::log(m);
-      n += 1.0;
-      sx += x;
-      sy += y;
-      sxx += x * x;
-      sxy += x * y;
-    }
-    const double d = n * sxx - sx * sx;
-    return n >= 2.0 && d > 0.0 ? (n * sxy - sx * sy) / d : std::numeric_limits<double>::quiet_NaN();
-  };
-  for (const auto& [name, modulus] : {std::pair{"bulk_modulus_exponent", &LabRecord::bulk_modulus},
-                                      std::pair{"shear_modulus_exponent", &LabRecord::shear_modulus},
-                                      std::pair{"constrained_modulus_exponent", &LabRecord::constrained_modulus}}) {
-    const double e = exponent(modulus);
-    if (!std::isnan(e)) out.push_back({name, e});  // only with a stiffness stage
-  }
-  return out;
-}
-
 namespace {
 
 // The refusal of a database whose lock file `fd` another process holds (closes fd).
@@ -457,20 +319,20 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
   if (result) {
     sql::Statement rec(*db_, "INSERT INTO records VALUES (?, ?, ?, ?, ?, ?, ?)");
     sql::Statement hist(*db_, "INSERT INTO histograms VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
-    const auto& names = record_quantities();
     for (std::size_t i = 0; i < result->records.size(); ++i) {
       const LabRecord& r = result->records[i];
-      const std::vector<double> values = record_values(r);
-      for (std::size_t q = 0; q < names.size(); ++q)
-        if (!std::isnan(values[q]))  // quantities of another kind of stage (the moduli) are not stored
+      for (const RecordQuantity& q : record_quantities()) {
+        const double value = q.read(r);
+        if (!std::isnan(value))  // quantities of another kind of stage (the moduli) are not stored
           rec.bind(1, case_index)
               .bind(2, replicate)
               .bind(3, static_cast<int>(i))
               .bind(4, r.stage_index)
               .bind(5, r.nominal_strain)
-              .bind(6, names[q])
-              .bind(7, values[q])
+              .bind(6, q.name)
+              .bind(7, value)
               .run();
+      }
       for (std::size_t b = 0; b < r.cases.bin_count.size(); ++b)
         hist.bind(1, case_index)
             .bind(2, replicate)

@@ -2,6 +2,7 @@
 /// The result store of a study: one SQLite database (WAL, STRICT tables, user_version = schema
 /// version). All SQL of sdem lives here. One realisation = one transaction: a crash or kill
 /// leaves either the whole realisation or nothing. docs/DATABASE.md documents the schema.
+#include "ensemble/quantities/quantities.hpp"
 #include "ensemble/run/realisation.hpp"
 #include "ensemble/store/sqlite.hpp"
 #include "ensemble/study/reader.hpp"
@@ -17,15 +18,6 @@ namespace sdem {
 /// 2: records.stage is the stage's index in the study (0 = isotropic), x the cumulative axial
 /// strain since the first loading stage. 1 (sdem 0.1 before the stage key): stage names.
 inline constexpr int kSchemaVersion = 2;
-
-/// Quantities stored per record (long format), in this order. Stable names (docs/DATABASE.md).
-const std::vector<std::string>& record_quantities();
-/// Names of the per-realisation scalars, in the order realisation_scalars() gives them.
-const std::vector<std::string>& scalar_names();
-/// Values of one record, in the order of record_quantities().
-std::vector<double> record_values(const LabRecord& r);
-/// Per-realisation scalars (name, value) from its records and stage summaries.
-std::vector<std::pair<std::string, double>> realisation_scalars(const RealisationResult& result);
 
 /// An exclusive lock on `DB.lock` beside a database (flock), held for the lifetime of the
 /// object and released by the kernel on any exit, SIGKILL included; the file holds the pid of

@@ -1,7 +1,7 @@
 #include "ensemble/study/reader.hpp"
 
 #include "engine/core/error.hpp"
-#include "ensemble/store/store.hpp"
+#include "ensemble/quantities/quantities.hpp"
 #include "ensemble/study/json_reader.hpp"
 
 #include <algorithm>
@@ -531,18 +531,11 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
     const std::string p = "/stopping";
     if (r.object(st, p, {"quantity", "kind", "half_width", "relative_half_width", "level", "max_realisations"})) {
       StoppingRule rule;
-      const auto& records = record_quantities();
-      const auto& scalars = scalar_names();
       rule.quantity = r.text(st, p, "quantity", "");
       if (rule.quantity.empty())
         r.error(p + "/quantity", "missing: a scalar (e.g. porosity_initial) or a recorded quantity (e.g. porosity)");
-      else if (std::find(records.begin(), records.end(), rule.quantity) == records.end() &&
-               std::find(scalars.begin(), scalars.end(), rule.quantity) == scalars.end()) {
-        std::string list;
-        for (const auto& n : scalars) list += (list.empty() ? "" : ", ") + n;
-        for (const auto& n : records) list += ", " + n;
-        r.error(p + "/quantity", "unknown quantity \"" + rule.quantity + "\"; use one of " + list);
-      }
+      else if (!find_record_quantity(rule.quantity) && !find_scalar_quantity(rule.quantity))
+        r.error(p + "/quantity", "unknown quantity \"" + rule.quantity + "\"; use one of " + quantity_list());
       rule.kind = r.choice(st, p, "kind", rule.kind, {"mean", "simultaneous"});
       const bool absolute = st.contains("half_width"), relative = st.contains("relative_half_width");
       if (absolute == relative)

@@ -246,8 +246,8 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
   const auto rows = parse_csv(csv.out);
   // Every scalar but the stiffness stage's exponents (no stiffness stage here).
   std::set<std::string> expected;
-  for (const std::string& n : scalar_names())
-    if (n.find("_modulus_exponent") == std::string::npos) expected.insert(n);
+  for (const ScalarQuantity& s : scalar_quantities())
+    if (s.name.find("_modulus_exponent") == std::string::npos) expected.insert(s.name);
   REQUIRE(rows.size() == 1 + expected.size());
   std::set<std::string> names;
   for (std::size_t i = 1; i < rows.size(); ++i) {
@@ -276,9 +276,10 @@ TEST_CASE("The scalar names are those a realisation stores", "[ensemble][stats]"
     s.bulk_modulus = s.shear_modulus = s.constrained_modulus = 1e8 * std::cbrt(p);
     result.records.push_back(s);
   }
-  std::vector<std::string> names;
+  std::vector<std::string> names, declared;
   for (const auto& [name, value] : realisation_scalars(result)) names.push_back(name);
-  CHECK(names == scalar_names());
+  for (const ScalarQuantity& s : scalar_quantities()) declared.push_back(s.name);
+  CHECK(names == declared);
 }
 
 TEST_CASE("Refusals: compare cases and levels, study-wide sweeps, version-1 databases", "[ensemble][stats][input]") {
