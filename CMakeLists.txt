@@ -140,10 +140,13 @@ if(SDEM_BUILD_TESTS)
   set(SDEM_TEST_SPEC "" CACHE STRING "Catch2 test spec of the tests registered with CTest (empty: all)")
   # --warn NoTests: a CTest entry whose name does not match its test case (a ';' in a name cuts
   # it) fails instead of passing with nothing run.
+  # A test that cannot run here prints SDEM-TEST-SKIPPED (tests/cli_support.hpp, test::skip):
+  # CTest then reports it as skipped, not passed.
+  set(SDEM_TEST_PROPERTIES PROPERTIES SKIP_REGULAR_EXPRESSION "SDEM-TEST-SKIPPED")
   if(SDEM_TEST_SPEC)
-    catch_discover_tests(sdem_tests TEST_SPEC ${SDEM_TEST_SPEC} EXTRA_ARGS --warn NoTests)
+    catch_discover_tests(sdem_tests TEST_SPEC ${SDEM_TEST_SPEC} EXTRA_ARGS --warn NoTests ${SDEM_TEST_PROPERTIES})
   else()
-    catch_discover_tests(sdem_tests EXTRA_ARGS --warn NoTests)
+    catch_discover_tests(sdem_tests EXTRA_ARGS --warn NoTests ${SDEM_TEST_PROPERTIES})
   endif()
 
   # The study-reader fuzzer (tests/fuzz): 10,000 mutated studies as one CTest test.

@@ -9,6 +9,15 @@
 
 namespace sdem::test {
 
+/// The marker CTest's SKIP_REGULAR_EXPRESSION looks for (CMakeLists.txt): a test that cannot run
+/// here calls skip(why) and returns, and CTest counts it as skipped, never as passed (Catch2 v2
+/// has no SKIP(), and its exit code counts only failed assertions).
+inline constexpr const char* kSkipMarker = "SDEM-TEST-SKIPPED";
+inline void skip(const std::string& why) {
+  std::printf("%s: %s\n", kSkipMarker, why.c_str());
+  std::fflush(stdout);
+}
+
 struct CliResult {
   int code;
   std::string out;

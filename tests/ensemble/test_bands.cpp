@@ -152,6 +152,7 @@ TEST_CASE("Simultaneous bands lie between the pointwise and the Bonferroni band"
     const Split s = run_split("bands --db " + db + " --quantity " + quantity + " --kind simultaneous --format json");
     REQUIRE(s.code == 0);
     const json doc = json::parse(s.out);  // kept: a loop over a temporary's member dangles
+    CHECK(doc["cases"].size() >= 2);      // the smoke study's two cases, each with its stages
     for (const auto& block : doc["cases"]) {
       const int n = block["points"][0]["n"];
       const int m = static_cast<int>(block["points"].size());
@@ -179,21 +180,40 @@ TEST_CASE("One realisation: intervals undefined, never zero-width", "[ensemble][
   const Split csv = run_split("bands --db " + db + " --quantity porosity");
   REQUIRE(csv.code == 0);
   CHECK_THAT(csv.err, Catch::Contains("one realisation only: intervals are undefined"));
+  // One row per case, stage and grid point the database holds porosity at (counted by SQL).
+  std::int64_t points = 0;
+  {
+    auto h = open_results(db);
+    sql::Statement q(*h,
+                     "SELECT COUNT(*) FROM (SELECT DISTINCT case_index, stage, x FROM records "
+                     "WHERE quantity = 'porosity')");
+    REQUIRE(q.step());
+    points = q.column_int(0);
+  }
+  REQUIRE(points >= 4);
+  int rows = 0;
   for (const auto& row : parse_csv(csv.out)) {
     REQUIRE(row.size() == 8);
     if (row[0] == "case") continue;
+    ++rows;
     CHECK(row[3] == "1");
     CHECK(row[5].empty());
     CHECK(row[6].empty());
     CHECK(row[7].empty());
   }
+  CHECK(rows == points);
   const Split js = run_split("bands --db " + db + " --quantity porosity --kind simultaneous --format json");
   REQUIRE(js.code == 0);
   const json bands = json::parse(js.out);
+  int json_points = 0;
   for (const auto& block : bands["cases"]) {
     CHECK(block["critical_value"].is_null());
-    for (const auto& p : block["points"]) CHECK((p["lower"].is_null() && p["upper"].is_null() && p["sd"].is_null()));
+    for (const auto& p : block["points"]) {
+      CHECK((p["lower"].is_null() && p["upper"].is_null() && p["sd"].is_null()));
+      ++json_points;
+    }
   }
+  CHECK(json_points == points);
   const Split sum = run_split("summary --db " + db + " --format json");
   REQUIRE(sum.code == 0);
   CHECK_THAT(sum.err, Catch::Contains("one realisation: intervals are undefined"));
@@ -262,7 +282,9 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
   const Split bj = run_split("bands --db " + db + " --quantity porosity --format json");
   CHECK(json::parse(bj.out)["cases"][0]["parameters"]["/vtk/directory"] == long_value);
   const Split bc = run_split("bands --db " + db + " --quantity porosity");
-  for (const auto& row : parse_csv(bc.out)) CHECK(row.size() == 8);
+  const auto band_rows = parse_csv(bc.out);
+  CHECK(band_rows.size() >= 2);  // the header and at least one point
+  for (const auto& row : band_rows) CHECK(row.size() == 8);
 }
 
 TEST_CASE("The scalar names are those a realisation stores", "[ensemble][stats]") {
@@ -331,8 +353,8 @@ TEST_CASE("Stopping rule: the same realisations for 1 and 2 threads and after a 
   REQUIRE(r1.code == 0);
   CHECK_THAT(r1.out, Catch::Contains("case 1: n = "));
   REQUIRE(test::run_sdem("run " + study + " --db " + b + " --threads 2 --quiet").code == 0);
-  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY " run ") + study +
-                                  " --db " + c + " --threads 2 --quiet > /dev/null 2>&1")
+  const int killed = std::system(("SDEM_TEST_CRASH_IN_WRITE=3 " + std::string(SDEM_BINARY " run ") + study + " --db " +
+                                  c + " --threads 2 --quiet > /dev/null 2>&1")
                                      .c_str());
   CHECK(WEXITSTATUS(killed) == 9);
   REQUIRE(test::run_sdem("run " + study + " --db " + c + " --threads 2 --quiet").code == 0);

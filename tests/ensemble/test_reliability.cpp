@@ -193,7 +193,7 @@ TEST_CASE("Read-only commands work on read-only media", "[reliability][readonly]
       "unshare -m sh -c 'mount --bind -o ro " + dir + " " + dir + " && touch " + dir + "/x' > /dev/null 2>&1";
   const int status = std::system(probe.c_str());
   if (WEXITSTATUS(status) != 1 || fs::exists(dir + "/x")) {
-    WARN("no private mount namespace with a read-only bind mount here (unshare -m needs root): skipped");
+    test::skip("no private mount namespace with a read-only bind mount here (unshare -m needs root)");
     return;
   }
   for (const std::string& cmd : {"summary --db " + db, "bands --db " + db + " --quantity porosity --kind simultaneous",

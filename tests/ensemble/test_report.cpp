@@ -234,7 +234,7 @@ TEST_CASE("The smoke study's report in a headless browser: tables, drawn plots, 
           "[report][browser][slow]") {
   const std::string browser = find_program({"chromium-headless-shell", "chromium", "chromium-browser"});
   if (browser.empty()) {
-    WARN(
+    test::skip(
         "no headless Chromium on PATH: the browser check is skipped (scripts/install-deps --report installs "
         "Debian's chromium-headless-shell)");
     return;
