@@ -54,7 +54,7 @@ int run(int argc, char** argv) {
   Laboratory lab(std::move(s), CellKind::periodic_lateral, {m, wall}, 1, model, config);
   // As studies/paper-oedometer.json: 20 % strain of unbreakable spheres takes the largest overlap
   // to about 0.5 of the smaller radius (docs/PHYSICS.md, "Overlaps and the guard").
-  lab.set_max_overlap(0.75);
+  lab.set_overlap_limit(0.75);
   auto t1 = clock();
   IsotropicSpec iso;
   iso.pressure = 5e5;
@@ -80,7 +80,7 @@ int run(int argc, char** argv) {
   std::printf(
       "oedometer %.1f s, %llu steps, %d records, max inertial number %.2e: sigma_zz %.4g Pa, porosity %.4f, "
       "cases I/II/III %.3f/%.3f/%.3f\n",
-      secs(t2, t3), static_cast<unsigned long long>(so.steps), records, so.max_inertial_number,
+      secs(t2, t3), static_cast<unsigned long long>(so.steps), records, so.peak_inertial_number,
       last.stress_contacts(2, 2), last.porosity, last.cases.share[0], last.cases.share[1], last.cases.share[2]);
   std::printf("total %.1f s\n", secs(t0, t3));
   return 0;

@@ -83,7 +83,7 @@ void Simulation::set_materials(std::vector<Material> materials) {
   if (materials.size() != state_.materials.size())
     throw InputError("materials: " + std::to_string(materials.size()) + " given, the simulation has " +
                      std::to_string(state_.materials.size()));
-  for (std::size_t m = 0; m < materials.size(); ++m) validate(materials[m], "materials/" + std::to_string(m));
+  for (std::size_t m = 0; m < materials.size(); ++m) check_parameters(materials[m], "materials/" + std::to_string(m));
   state_.materials = std::move(materials);
   state_.material_pairs = PairTable(state_.materials);
   // The law's per-pair terms depend on E*: refill them for the current pairs.
@@ -220,7 +220,7 @@ void Simulation::evaluate_forces(bool kick) {
                                [&](std::size_t b, std::size_t e) { fold(wk.run(normal, rolling, b, e)); });
       },
       s.model.normal, s.model.rolling);
-  max_overlap_ = config_.track_overlap ? worst : std::numeric_limits<double>::quiet_NaN();
+  largest_overlap_ = config_.track_overlap ? worst : std::numeric_limits<double>::quiet_NaN();
   gather_forces(s, VerletSettings{config_.local_damping, config_.gravity}, kick, ranged ? &shared_ : nullptr, packed_,
                 *parallel_);
 }

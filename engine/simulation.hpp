@@ -87,7 +87,7 @@ class Simulation {
   /// (0 if nothing overlaps): measure.hpp's max_relative_overlap(state()), bit for bit, found by
   /// the force loops as they go instead of a pass over the contacts (the laboratory's overlap
   /// guard reads it after every step). NaN without SimulationConfig::track_overlap.
-  double max_relative_overlap() const noexcept { return max_overlap_; }
+  double max_relative_overlap() const noexcept { return largest_overlap_; }
   const ContactSet& wall_contacts() const noexcept { return state_.wall_pairs; }
 
   double time() const noexcept { return state_.time; }
@@ -126,7 +126,7 @@ class Simulation {
   PackedParticles packed_;
   SharedSpheres shared_;          ///< the pair ranges of several threads
   std::uint64_t planned_at_ = 0;  ///< the step at which shared_ was planned
-  double max_overlap_ = 0.0;      ///< max_relative_overlap() of the last force evaluation [-]
+  double largest_overlap_ = 0.0;  ///< max_relative_overlap() of the last force evaluation [-]
   std::unique_ptr<Parallel> parallel_;
   bool initialised_ = false;
 };

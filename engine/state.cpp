@@ -12,7 +12,7 @@ namespace sdem {
 void validate(const State& s) {
   if (s.materials.empty()) throw InputError("materials: at least one material is required");
   for (std::size_t m = 0; m < s.materials.size(); ++m) {
-    validate(s.materials[m], "materials/" + std::to_string(m));
+    check_parameters(s.materials[m], "materials/" + std::to_string(m));
   }
   const std::size_t n = s.particles.size();
   for (std::size_t i = 0; i < n; ++i) {

@@ -62,16 +62,16 @@ SDEM_ALWAYS_INLINE void gather4(const double* base, const Index* idx, T& a, T& b
     d = q[3];
   } else if constexpr (simd::kLanes == 8) {
 #if defined(SDEM_SIMD_512)
-    // Records l and l + 4 in one 512-bit vector, then the 4x4 transpose within each half. The
-    // low record is zero-extended (_mm512_zextpd256_pd512), not cast: the cast's undefined upper
-    // half is GCC 12's "__Y is used uninitialized" in every pair kernel, and the 256-bit load
-    // zeroes the upper half anyway, so the instructions are the same.
+    // Records l and l + 4 in one 512-bit vector (two 256-bit loads joined: vinsertf64x4), then
+    // the 4x4 transpose within each half. Joined with __builtin_shufflevector, not the
+    // _mm512_insertf64x4 intrinsic: the intrinsic's undefined source operand is GCC 12's
+    // "__Y is used uninitialized" wherever it inlines into a kernel.
     using M = simd::Mask;
     auto pair = [&](int l) {
-      const double* lo = base + 4 * static_cast<std::size_t>(idx[l]);
-      const double* hi = base + 4 * static_cast<std::size_t>(idx[l + 4]);
-      return reinterpret_cast<simd::Real>(
-          _mm512_insertf64x4(_mm512_zextpd256_pd512(_mm256_loadu_pd(lo)), _mm256_loadu_pd(hi), 1));
+      simd::Record lo, hi;
+      std::memcpy(&lo, base + 4 * static_cast<std::size_t>(idx[l]), sizeof lo);
+      std::memcpy(&hi, base + 4 * static_cast<std::size_t>(idx[l + 4]), sizeof hi);
+      return simd::Real(__builtin_shufflevector(lo, hi, 0, 1, 2, 3, 4, 5, 6, 7));
     };
     const simd::Real r0 = pair(0), r1 = pair(1), r2 = pair(2), r3 = pair(3);
     const simd::Real t0 = __builtin_shuffle(r0, r1, M{0, 8, 2, 10, 4, 12, 6, 14});

@@ -4,7 +4,8 @@
 ///
 /// Adding a normal law: write contact/<law>.hpp (a type satisfying NormalLawType, normal.hpp),
 /// add it to NormalLaws below, and add it to the law property tests (tests/engine/test_laws.cpp).
-/// Its parameters reach studies through ensemble/study/law_params.cpp (docs/ARCHITECTURE.md).
+/// Its parameters reach studies through its Params::for_each_parameter (the study reader visits it
+/// under "contact", ensemble/study/reader.cpp; docs/STUDY.md lists them from it).
 #include "engine/contact/hertz.hpp"
 #include "engine/contact/rolling.hpp"
 #include "engine/contact/rough_gw.hpp"

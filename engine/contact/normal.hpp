@@ -61,7 +61,7 @@ inline ContactCase to_case(double regime) noexcept { return static_cast<ContactC
 
 /// A normal contact law:
 ///   Params                 its parameters (plain data; `Law(Params)` validates and builds it),
-///                          named by Params::for_each_parameter for the study reader
+///                          named by Params::for_each_parameter (engine/core/parameter.hpp)
 ///   validate(params, where) the same checks without building (InputError naming where/field)
 ///   kName                  the name studies and the command line use
 ///   kUsesRoughness         whether the force loop must give it sigma per pair

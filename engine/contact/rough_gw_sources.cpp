@@ -216,10 +216,7 @@ double mu_max(RoughCoefficients source) {
 }
 
 void validate(const RoughGwParams& p, const std::string& where) {
-  if (!(p.asperity_density >= 0.0) || !std::isfinite(p.asperity_density))
-    throw InputError(where + "/asperity_density: must be >= 0 1/m^2 (got " + to_text(p.asperity_density) + ")");
-  if (!(p.asperity_radius >= 0.0) || !std::isfinite(p.asperity_radius))
-    throw InputError(where + "/asperity_radius: must be >= 0 m (got " + to_text(p.asperity_radius) + ")");
+  check_parameters(p, where);
   if ((p.asperity_density > 0.0) != (p.asperity_radius > 0.0))
     throw InputError(where + "/asperity_radius: asperity_density and asperity_radius must be given together (eq. 18)");
   if (p.per_contact_mu()) return;  // mu comes from eq. 18 per contact, checked per pair

@@ -3,6 +3,7 @@
 /// Tables 1-3 (interpolated in ln mu), the closed-form fits under them (case III b3 refitted), or
 /// sdem's own solution of the modified Greenwood-Williamson model (engine/gw/default_table.csv).
 /// A RoughSource is built once from the law's parameters and only read afterwards.
+#include "engine/core/parameter.hpp"
 #include "engine/gw/table.hpp"
 
 #include <array>
@@ -81,14 +82,20 @@ struct RoughGwParams {
   RoughCoefficients coefficients = RoughCoefficients::table;
   bool per_contact_mu() const noexcept { return asperity_density > 0.0; }
 
-  /// Each parameter by name, as studies spell them under "contact" (docs/STUDY.md):
-  /// v.number(name, value, unit) and v.choice(name, value, names).
+  /// Each parameter by name, as studies spell them under "contact" (engine/core/parameter.hpp).
+  /// mu's range depends on the coefficient source: validate() checks it.
   template <class Self, class V>
   static void for_each_parameter(Self& p, V&& v) {
-    v.number("mu", p.mu, "-");
-    v.number("asperity_density", p.asperity_density, "1/m^2");
-    v.number("asperity_radius", p.asperity_radius, "m");
-    v.choice("coefficients", p.coefficients, kRoughCoefficientNames);
+    v.number("mu", p.mu, "-", Bound::any(),
+             "roughness parameter of eq. 18, one for every contact: [1, 50] for `table` and `closed-form`, "
+             "[0.5, 100] for `gw-solver`");
+    v.number("asperity_density", p.asperity_density, "1/m^2", Bound::at_least(0.0),
+             "N of eq. 18: with `asperity_radius`, mu per contact from eq. 18 (then `mu` is unused)");
+    v.number("asperity_radius", p.asperity_radius, "m", Bound::at_least(0.0),
+             "beta of eq. 18, given together with `asperity_density`");
+    v.choice("coefficients", p.coefficients, kRoughCoefficientNames,
+             "`table` (Tables 1-3), `closed-form` (their fits), `gw-solver` (sdem's own G-W solution, any mu in "
+             "[0.5, 100]; docs/PHYSICS.md)");
   }
   friend bool operator==(const RoughGwParams&, const RoughGwParams&) = default;
 };

@@ -53,11 +53,11 @@ Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> m
   reset_reference();
 }
 
-void Laboratory::set_max_overlap(double fraction) {
+void Laboratory::set_overlap_limit(double fraction) {
   if (!(fraction > 0.0 && fraction <= 1.0))
-    throw InputError("simulation/max_overlap: must be in (0, 1], a fraction of the smaller radius (got " +
-                     to_text(fraction) + ")");
-  max_overlap_ = fraction;
+    throw InputError("overlap limit: must be in (0, 1], a fraction of the smaller radius (got " + to_text(fraction) +
+                     ")");
+  overlap_limit_ = fraction;
 }
 
 void Laboratory::set_safe_point(std::function<void()> hook, const std::atomic<bool>* interrupt) {
@@ -73,7 +73,7 @@ void Laboratory::fields(Archive& a, Self& self) {
   a.value(self.loading_started_);
   a.value(self.strain_reached_);
   a.value(self.grid_origin_);
-  a.value(self.max_overlap_);
+  a.value(self.overlap_limit_);
   a.value(self.peak_overlap_);
   a.value(self.cursor_);
 }
@@ -210,8 +210,8 @@ void Laboratory::step(const std::string& stage, StageSummary& summary) {
   const double overlap = sim_->max_relative_overlap();  // found by the force loops of this step
   summary.peak_overlap = std::max(summary.peak_overlap, overlap);
   peak_overlap_ = std::max(peak_overlap_, overlap);
-  if (!(overlap > max_overlap_)) return;
-  // Overlaps beyond max_overlap of the smaller radius leave the range the contact laws were made for.
+  if (!(overlap > overlap_limit_)) return;
+  // Overlaps beyond the limit (a fraction of the smaller radius) leave the range the contact laws were made for.
   const Particles& p = sim_->particles();
   const ContactSet& c = sim_->pair_contacts();
   std::string between = "a sphere and a wall";
@@ -221,8 +221,8 @@ void Laboratory::step(const std::string& stage, StageSummary& summary) {
       between = "particles " + std::to_string(p.id[c.first[k]]) + " and " + std::to_string(p.id[c.second[k]]);
   }
   throw RunFailure(stage + ": excessive overlap " + to_text(overlap) + " x the smaller radius between " + between +
-                   " at step " + std::to_string(sim_->steps_done()) + ", above simulation/max_overlap " +
-                   to_text(max_overlap_) + " (stress too high for the modulus? raise max_overlap or lower the load)");
+                   " at step " + std::to_string(sim_->steps_done()) + ", above the overlap limit " +
+                   to_text(overlap_limit_) + " (stress too high for the modulus? raise the limit or lower the load)");
 }
 
 LabRecord Laboratory::record(const std::string& stage, double nominal_strain, double strain_rate) const {
@@ -240,7 +240,7 @@ LabRecord Laboratory::record(const std::string& stage, double nominal_strain, do
   r.cases = contact_cases(sim_->state());
   r.unbalanced = unbalanced_force_ratio(sim_->state());
   r.kinetic_energy = kinetic_energy(sim_->state());
-  r.max_overlap = max_relative_overlap(sim_->state());
+  r.largest_overlap = max_relative_overlap(sim_->state());
   const double p = r.stress_contacts.trace() / 3.0;
   r.inertial_number = p > 0.0 ? std::abs(strain_rate) * mean_diameter_ * std::sqrt(density_ / p) : 0.0;
   r.step = sim_->steps_done();
@@ -249,13 +249,8 @@ LabRecord Laboratory::record(const std::string& stage, double nominal_strain, do
 }
 
 StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& sink) {
-  if (!(spec.pressure > 0.0))
-    throw InputError("stages/isotropic/pressure: must be > 0 Pa (got " + to_text(spec.pressure) + ")");
-  if (!(spec.tolerance > 0.0)) throw InputError("stages/isotropic/tolerance: must be > 0");
-  if (!(spec.max_inertial_number > 0.0))
-    throw InputError("stages/isotropic/max_inertial_number: must be > 0 (got " + to_text(spec.max_inertial_number) +
-                     ")");
-  if (loading_started_) throw InputError("stages/isotropic: only the first stage may be isotropic");
+  check_parameters(spec, "isotropic");
+  if (loading_started_) throw InputError("isotropic: only the first stage may be isotropic");
   Simulation& sim = *sim_;
   const bool resumed = resuming();
   if (!resumed) {
@@ -303,7 +298,7 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
         edot = std::max(edot, axis_rate(q));
         servo_axis(q, spec.pressure, limit(q), spec.relaxation);  // the limit follows the shrinking lengths
       }
-      out.max_inertial_number = std::max(out.max_inertial_number, edot * inertial_scale);
+      out.peak_inertial_number = std::max(out.peak_inertial_number, edot * inertial_scale);
     }
     check_finite(stage);
     // The principal stresses of the cell: its axes are the principal directions the boundaries
@@ -328,7 +323,7 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
     }
   }
   out.steps = sim.steps_done() - start;
-  out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-12);
+  out.quasi_static = out.peak_inertial_number <= spec.max_inertial_number * (1.0 + kInertialTolerance);
   if (!done) {
     throw RunFailure(stage + ": not in equilibrium after " + std::to_string(out.steps) + " steps at " +
                      to_text(spec.pressure) + " Pa (largest error of a principal stress " + to_text(100.0 * worst) +
@@ -370,20 +365,13 @@ StageSummary Laboratory::oedometer(const LoadingSpec& spec, const RecordSink& si
 }
 
 StageSummary Laboratory::triaxial(const LoadingSpec& spec, const RecordSink& sink) {
-  if (!(spec.confining > 0.0))
-    throw InputError("stages/triaxial/confining: must be > 0 Pa (got " + to_text(spec.confining) + ")");
   return axial_loading("triaxial", spec, sink, true);
 }
 
 StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink,
                                        bool triaxial) {
+  check_parameters(spec, stage);
   const bool by_stress = spec.final_axial_stress.has_value();
-  if (by_stress && !(*spec.final_axial_stress >= 0.0))
-    throw InputError("stages/" + stage + "/final_axial_stress: must be >= 0 Pa (got " +
-                     to_text(*spec.final_axial_stress) + ")");
-  if (!by_stress && !(spec.final_strain > -1.0 && spec.final_strain < 1.0))
-    throw InputError("stages/" + stage + "/final_strain: must be in (-1, 1) (got " + to_text(spec.final_strain) + ")");
-  if (!(spec.record_every > 0.0)) throw InputError("stages/" + stage + "/record_every: must be > 0");
   const bool resumed = resuming();
   // Strains are cumulative from the start of the first loading stage; a later stage continues.
   if (!resumed && !loading_started_) {
@@ -394,8 +382,8 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   }
   const double start_strain = strain_reached_;
   if (!resumed && !by_stress && spec.final_strain == start_strain)
-    throw InputError("stages/" + stage + "/final_strain: equals the strain the stage starts from (" +
-                     to_text(start_strain) + "); final_strain is cumulative since the first loading stage");
+    throw InputError(stage + "/final_strain: equals the strain the stage starts from (" + to_text(start_strain) +
+                     "); final_strain is cumulative since the first loading stage");
   if (!resumed) ++stage_index_;
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
@@ -441,7 +429,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
                          : std::abs(spec.final_strain - start_strain) / slowest;
     const double steps_needed = std::ceil(duration / sim.time_step());
     if (!(steps_needed < 1e12))
-      throw InputError("stages/" + stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
+      throw InputError(stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
                        " steps; raise the rate (or leave it 0 for the rate of max_inertial_number)");
   }
   const double start_time = resumed ? cursor_.start_time : sim.time();
@@ -488,7 +476,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
       const double nominal = end ? (by_stress ? e : spec.final_strain) : next;
       // The inertial number from the leg's true strain rate v_rel / H (not the landing step's).
       LabRecord r = record(stage, nominal, edot);
-      out.max_inertial_number = std::max(out.max_inertial_number, r.inertial_number);
+      out.peak_inertial_number = std::max(out.peak_inertial_number, r.inertial_number);
       if (sink) sink(r);
       while (dir * (e - next) >= -1e-12) {
         k += dir;
@@ -514,7 +502,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   strain_reached_ = by_stress ? e : spec.final_strain;
   grid_origin_ = by_stress ? 0.0 : spec.final_strain;
   out.steps = sim.steps_done() - start;
-  out.quasi_static = out.max_inertial_number <= spec.max_inertial_number * (1.0 + 1e-9);
+  out.quasi_static = out.peak_inertial_number <= spec.max_inertial_number * (1.0 + kInertialTolerance);
   return out;
 }
 
@@ -554,15 +542,13 @@ void Laboratory::strain_cell(const Vec3& target, std::uint64_t n, const std::str
 StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& sink) {
   const std::string stage = "stiffness";
   if (cell_ != CellKind::periodic)
-    throw InputError("stages/stiffness: needs /specimen/cell \"periodic\" (the probes strain the periodic cell)");
-  if (spec.pressures.size() < 2) throw InputError("stages/stiffness/pressures: give at least 2 pressures");
+    throw InputError("stiffness: needs a fully periodic cell (the probes strain the periodic cell)");
+  if (spec.pressures.size() < 2) throw InputError("stiffness/pressures: give at least 2 pressures");
   for (std::size_t i = 0; i < spec.pressures.size(); ++i)
     if (!(spec.pressures[i] > 0.0) || (i > 0 && !(spec.pressures[i] > spec.pressures[i - 1])))
-      throw InputError("stages/stiffness/pressures: must be > 0 Pa and strictly ascending (got " +
-                       to_text(spec.pressures[i]) + " at " + std::to_string(i) + ")");
-  if (!(spec.amplitude > 0.0 && spec.amplitude <= 1e-3))
-    throw InputError("stages/stiffness/amplitude: must be in (0, 1e-3] (got " + to_text(spec.amplitude) + ")");
-  if (!(spec.unbalanced > 0.0)) throw InputError("stages/stiffness/unbalanced: must be > 0");
+      throw InputError("stiffness/pressures: must be > 0 Pa and strictly ascending (got " + to_text(spec.pressures[i]) +
+                       " at " + std::to_string(i) + ")");
+  check_parameters(spec, "stiffness");
   const bool resumed = resuming();
   if (!resumed) ++stage_index_;
   StageSummary out = resumed ? cursor_.summary : StageSummary{};
@@ -574,7 +560,7 @@ StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& 
     IsotropicSpec iso = spec.consolidation;
     iso.pressure = pressure;
     const StageSummary c = consolidate(iso, stage, false, false);
-    out.max_inertial_number = std::max(out.max_inertial_number, c.max_inertial_number);
+    out.peak_inertial_number = std::max(out.peak_inertial_number, c.peak_inertial_number);
     out.peak_overlap = std::max(out.peak_overlap, c.peak_overlap);
     sim_->set_local_damping(spec.local_damping);
     if (!spec.sliding) {

@@ -10,6 +10,7 @@
 /// laboratory maps that onto walls or cell alike.
 #include "engine/contact/laws.hpp"
 #include "engine/core/material.hpp"
+#include "engine/core/parameter.hpp"
 #include "engine/measure/measure.hpp"
 #include "engine/setup/specimen.hpp"
 #include "engine/simulation.hpp"
@@ -23,6 +24,12 @@
 #include <string>
 
 namespace sdem {
+
+/// The most steps a stage may be given (`max_steps`).
+inline constexpr std::int64_t kMaxStageSteps = 1'000'000'000'000LL;
+/// A stage is quasi-static while its peak inertial number stays within this relative margin of
+/// its max_inertial_number (the rate is set to the limit itself; rounding may cross it) [-].
+inline constexpr double kInertialTolerance = 1e-9;
 
 enum class CellKind {
   walls,             ///< (a) a box of six rigid walls
@@ -46,7 +53,7 @@ struct LabRecord {
   double unbalanced = 0.0;
   double kinetic_energy = 0.0;   ///< [J]
   double inertial_number = 0.0;  ///< edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H [-]
-  double max_overlap = 0.0;      ///< largest overlap / smaller radius at this instant [-]
+  double largest_overlap = 0.0;  ///< largest overlap / smaller radius at this instant [-]
   /// Stiffness stage only (NaN elsewhere), from two-sided strain probes at this record's state [Pa].
   double bulk_modulus = std::numeric_limits<double>::quiet_NaN();         ///< K = dp / d eps_v
   double shear_modulus = std::numeric_limits<double>::quiet_NaN();        ///< G from pure shear (+a, -a, 0)
@@ -77,7 +84,7 @@ struct LabRecord {
     f(r.unbalanced);
     f(r.kinetic_energy);
     f(r.inertial_number);
-    f(r.max_overlap);
+    f(r.largest_overlap);
     f(r.bulk_modulus);
     f(r.shear_modulus);
     f(r.constrained_modulus);
@@ -89,9 +96,9 @@ using RecordSink = std::function<void(const LabRecord&)>;
 
 struct StageSummary {
   std::uint64_t steps = 0;
-  double max_inertial_number = 0.0;  ///< largest I of the stage (isotropic: every step; loading: at records) [-]
-  bool quasi_static = true;          ///< false when the inertial number exceeded the stage's limit
-  double peak_overlap = 0.0;         ///< largest overlap / smaller radius of the stage, every step [-]
+  double peak_inertial_number = 0.0;  ///< largest I of the stage (isotropic: every step; loading: at records) [-]
+  bool quasi_static = true;           ///< false when the inertial number exceeded the stage's limit
+  double peak_overlap = 0.0;          ///< largest overlap / smaller radius of the stage, every step [-]
 };
 
 struct IsotropicSpec {
@@ -107,6 +114,28 @@ struct IsotropicSpec {
   double local_damping = 0.3;       ///< Cundall damping during the stage [-]
   double friction = -1.0;           ///< friction during preparation; < 0 keeps the material's
   std::uint64_t check_every = 100;  ///< steps between equilibrium checks
+
+  /// The stage's parameters by name (engine/core/parameter.hpp); check_every is not one of them.
+  template <class Self, class V>
+  static void for_each_parameter(Self& s, V&& v) {
+    v.number("pressure", s.pressure, "Pa", Bound::above(0.0),
+             "p0, the target of every principal stress (compression +)");
+    v.number("tolerance", s.tolerance, "-", Bound::within(0.0, 1.0, "()"),
+             "every principal stress within this fraction of the pressure");
+    v.number("unbalanced", s.unbalanced, "-", Bound::above(0.0), "unbalanced-force ratio below this");
+    v.count("max_steps", s.max_steps, 1, kMaxStageSteps, "steps at most: the realisation fails beyond");
+    v.number("max_wall_speed", s.max_wall_speed, "m/s", Bound::at_least(0.0, " (0 = automatic)"),
+             "speed limit of walls and cell faces (0 = 1e-4 of the box size per step)");
+    v.number("max_inertial_number", s.max_inertial_number, "-",
+             Bound::above(0.0, " (the cap on I = edot d sqrt(rho / p) while the cell compresses)"),
+             "cap on I = edot d sqrt(rho / p) while the cell compresses, edot = max_k |dL_k/dt| / L_k over the moving "
+             "axes, p the target pressure");
+    v.number("relaxation", s.relaxation, "-", Bound::within(0.0, 1.0, "(]"),
+             "servo gain: the fraction of the stress error removed per step");
+    v.number("local_damping", s.local_damping, "-", Bound::within(0.0, 1.0, "[)"), "Cundall damping during the stage");
+    v.number("friction", s.friction, "-", Bound::at_least(0.0, " (or -1: the material's)").or_value(-1.0),
+             "friction of the spheres during preparation (-1 keeps the material's)");
+  }
 };
 
 struct LoadingSpec {
@@ -121,6 +150,31 @@ struct LoadingSpec {
   double max_inertial_number = 1e-3;         ///< the default rate keeps I at this value; above it the stage is flagged
   double local_damping = 0.0;                ///< Cundall damping during loading [-]
   double relaxation = 0.2;                   ///< lateral servo relaxation (triaxial) [-]
+
+  template <class Self, class V>
+  static void for_each_parameter(Self& s, V&& v) {
+    v.number("final_strain", s.final_strain, "-",
+             Bound::within(-1.0, 1.0, "()", ": the axial strain since the first loading stage, compression +"),
+             "axial strain where the leg ends, since the start of the first loading stage, cumulative; below the "
+             "leg's start it unloads; not equal to the previous strain-ended leg's");
+    v.optional("final_axial_stress", s.final_axial_stress, "Pa", Bound::at_least(0.0, " (compression +)"),
+               "instead of final_strain: the leg ends when the axial boundary stress (the top and bottom walls' mean, "
+               "or Love-Weber sigma_zz on a periodic z, checked every 10 steps) reaches it, loading if it is above "
+               "the stress at the leg's start and unloading if below; the leg fails after an axial strain of 0.5 "
+               "without reaching it");
+    v.number("record_every", s.record_every, "-", Bound::above(0.0),
+             "axial strain between records; at most the leg's range when that is known (|final_strain - the "
+             "previous one|)");
+    v.number("axial_strain_rate", s.axial_strain_rate, "1/s", Bound::at_least(0.0, " (0 = from max_inertial_number)"),
+             "a nominal rate (constant wall speeds, relative to the height at the start of the first loading stage); "
+             "0 = a constant true rate at which I = max_inertial_number at the start of the stage");
+    v.number("confining", s.confining, "Pa", Bound::above(0.0),
+             "sigma_3 of the lateral walls or cell lengths (triaxial)");
+    v.number("max_inertial_number", s.max_inertial_number, "-", Bound::above(0.0),
+             "the default rate's inertial number, and the limit above which a stage is flagged");
+    v.number("local_damping", s.local_damping, "-", Bound::within(0.0, 1.0, "[)"), "Cundall damping during loading");
+    v.number("relaxation", s.relaxation, "-", Bound::within(0.0, 1.0, "(]"), "lateral servo gain (triaxial)");
+  }
 };
 
 /// Small-strain stiffness at a series of isotropic pressures (periodic cell): at each, re-consolidate,
@@ -139,6 +193,21 @@ struct StiffnessSpec {
   /// false: during the probes every contact sticks (the elastic moduli of the contact network,
   /// Agnolin & Roux 2007); true: contacts slide at the material's friction [-]
   bool sliding = false;
+
+  /// The scalar parameters by name; `pressures` is a list of its own (checked by the stage).
+  template <class Self, class V>
+  static void for_each_parameter(Self& s, V&& v) {
+    v.number("amplitude", s.amplitude, "-", Bound::within(0.0, 1e-3, "(]", ": a small-strain probe"),
+             "the strain a of each two-sided probe");
+    v.number("unbalanced", s.unbalanced, "-", Bound::above(0.0),
+             "equilibrium before each measurement (the stress noise is of this order relative to p)");
+    v.number("local_damping", s.local_damping, "-", Bound::within(0.0, 1.0, "[)"),
+             "Cundall damping while probing (the static answer does not depend on it)");
+    v.count("max_steps", s.max_steps, 1, kMaxStageSteps, "steps per relaxation and per re-consolidation");
+    v.flag("sliding", s.sliding,
+           "false: every contact sticks during the probes (elastic moduli); true: contacts slide at the material's "
+           "friction");
+  }
 };
 
 /// Where a running stage is, at a point it can be resumed from (checkpoints): the loop state
@@ -166,7 +235,7 @@ class Laboratory {
 
   /// The overlap guard: a realisation fails when an overlap exceeds this fraction of the smaller
   /// radius (checked every step), in (0, 1] [-].
-  void set_max_overlap(double fraction);
+  void set_overlap_limit(double fraction);
   /// Largest overlap / smaller radius seen so far, every step of every stage [-].
   double peak_overlap() const noexcept { return peak_overlap_; }
 
@@ -226,7 +295,7 @@ class Laboratory {
   Mat3 sample_stress() const;
   void reset_reference();
   void check_finite(const std::string& stage) const;
-  /// One step with the overlap guard (throws RunFailure past max_overlap).
+  /// One step with the overlap guard (throws RunFailure past the overlap limit).
   void step(const std::string& stage, StageSummary& summary);
 
   std::unique_ptr<Simulation> sim_;
@@ -244,7 +313,7 @@ class Laboratory {
   bool loading_started_ = false;  // the strain reference is fixed at the first loading stage
   double strain_reached_ = 0.0;   // nominal cumulative strain at the end of the last loading stage [-]
   double grid_origin_ = 0.0;      // records at grid_origin_ + k record_every (0 after a stress-ended leg) [-]
-  double max_overlap_ = 0.25;     // [-]
+  double overlap_limit_ = 0.25;   // [-]
   double peak_overlap_ = 0.0;     // [-]
   Index wall_material_ = 0;
   // Wall indices of each axis (lower, upper); -1 on periodic axes.

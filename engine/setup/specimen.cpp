@@ -22,22 +22,18 @@ boost::math::lognormal_distribution<double> lognormal_of(double mean, double rel
 
 }  // namespace
 
-void validate(const SizeSpec& s, const std::string& where) {
+void validate(const SizeSpec& s) {
   auto fail = [&](const std::string& field, const std::string& rule, double got) {
-    throw InputError(where + "/" + field + ": " + rule + " (got " + to_text(got) + ")");
+    throw InputError(field + ": " + rule + " (got " + to_text(got) + ")");
   };
   switch (s.kind) {
     case SizeDistribution::gaussian:
-      if (!(s.mean > 0.0)) fail("mean", "must be > 0 m", s.mean);
       if (!(s.relative_sd >= 0.0 && s.relative_sd < 1.0)) fail("relative_sd", "must be in [0, 1)", s.relative_sd);
-      if (!(s.truncation_sds > 0.0)) fail("truncation_sds", "must be > 0", s.truncation_sds);
       if (s.relative_sd * s.truncation_sds >= 1.0)
         fail("truncation_sds", "must keep the smallest radius positive: relative_sd x truncation_sds < 1",
              s.relative_sd * s.truncation_sds);
       break;
-    case SizeDistribution::lognormal:
-      if (!(s.mean > 0.0)) fail("mean", "must be > 0 m", s.mean);
-      if (!(s.relative_sd >= 0.0)) fail("relative_sd", "must be >= 0", s.relative_sd);
+    case SizeDistribution::lognormal:  // the bounds below are all it needs
       break;
     case SizeDistribution::uniform:
       if (!(s.min > 0.0)) fail("min", "must be > 0 m", s.min);
@@ -45,7 +41,7 @@ void validate(const SizeSpec& s, const std::string& where) {
       break;
     case SizeDistribution::table: {
       if (s.table_radius.empty() || s.table_radius.size() != s.table_fraction.size())
-        throw InputError(where + "/table: needs radii and fractions of the same, non-zero length");
+        throw InputError("table: needs radii and fractions of the same, non-zero length");
       double total = 0.0;
       for (std::size_t i = 0; i < s.table_radius.size(); ++i) {
         if (!(s.table_radius[i] > 0.0))
@@ -54,10 +50,11 @@ void validate(const SizeSpec& s, const std::string& where) {
           fail("table/" + std::to_string(i) + "/fraction", "must be >= 0", s.table_fraction[i]);
         total += s.table_fraction[i];
       }
-      if (!(total > 0.0)) throw InputError(where + "/table: the fractions must not all be zero");
+      if (!(total > 0.0)) throw InputError("table: the fractions must not all be zero");
       break;
     }
   }
+  check_parameters(s);  // the bounds every distribution shares (mean > 0, truncation_sds > 0, ...)
 }
 
 double draw_radius(const SizeSpec& s, double u) {
@@ -112,16 +109,17 @@ double radius_cdf(const SizeSpec& s, double r) {
 
 Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes, const UniformSource& positions,
                            const UniformSource& roughness) {
-  validate(spec.sizes, "specimen/radius");
-  if (spec.count == 0) throw InputError("specimen/count: must be > 0");
+  try {
+    validate(spec.sizes);
+  } catch (const InputError& e) {
+    throw InputError(std::string("sizes/") + e.what());
+  }
+  check_parameters(spec.roughness, "roughness");
+  if (spec.count == 0) throw InputError("count: must be > 0");
   if (!(spec.solid_fraction > 0.0 && spec.solid_fraction < 0.74))
-    throw InputError("specimen/solid_fraction: must be in (0, 0.74) (got " + to_text(spec.solid_fraction) + ")");
-  if (!(spec.roughness.relative >= 0.0))
-    throw InputError("specimen/roughness/relative: must be >= 0 (got " + to_text(spec.roughness.relative) + ")");
-  if (!(spec.roughness.cv >= 0.0))
-    throw InputError("specimen/roughness/cv: must be >= 0 (got " + to_text(spec.roughness.cv) + ")");
+    throw InputError("solid_fraction: must be in (0, 0.74) (got " + to_text(spec.solid_fraction) + ")");
   for (int q = 0; q < 3; ++q) {
-    if (!(spec.aspect[q] > 0.0)) throw InputError("specimen/aspect: every proportion must be > 0");
+    if (!(spec.aspect[q] > 0.0)) throw InputError("aspect: every proportion must be > 0");
   }
 
   // Radii and roughness factors: one number of their own stream per sphere, in sphere order.
@@ -196,7 +194,7 @@ Specimen generate_specimen(const SpecimenSpec& spec, const UniformSource& sizes,
     if (!done) {
       double reached = 0.0;
       for (std::size_t k = 0; k < placed; ++k) reached += 4.0 / 3.0 * kPi * std::pow(radius[order[k]], 3);
-      throw InputError("specimen/solid_fraction: " + to_text(spec.solid_fraction) +
+      throw InputError("solid_fraction: " + to_text(spec.solid_fraction) +
                        " cannot be reached by random placement (stuck at " + to_text(reached / out.box_hi.prod()) +
                        " after placing " + std::to_string(placed) + " of " + std::to_string(spec.count) +
                        " spheres); use a looser initial fraction (0.35 or less) and let the isotropic "

@@ -4,6 +4,7 @@
 /// named uniform streams (sizes, positions, roughness), so that a study can keep sizes and
 /// positions fixed while it varies the roughness (paired comparisons). docs/PHYSICS.md,
 /// "Specimen generation".
+#include "engine/core/parameter.hpp"
 #include "engine/core/types.hpp"
 #include "engine/particles/particles.hpp"
 
@@ -18,6 +19,7 @@ namespace sdem {
 using UniformSource = std::function<double()>;
 
 enum class SizeDistribution { gaussian, lognormal, uniform, table };
+inline constexpr std::array<std::string_view, 4> kSizeDistributionNames = {"gaussian", "lognormal", "uniform", "table"};
 
 struct SizeSpec {
   SizeDistribution kind = SizeDistribution::gaussian;
@@ -27,10 +29,24 @@ struct SizeSpec {
   double min = 0.0, max = 0.0;         ///< uniform radii in [min, max] [m]
   std::vector<double> table_radius;    ///< table: radii [m]
   std::vector<double> table_fraction;  ///< table: number fractions (normalised) [-]
+
+  /// The scalar parameters by name (engine/core/parameter.hpp); the table is a list of its own.
+  template <class Self, class V>
+  static void for_each_parameter(Self& s, V&& v) {
+    v.choice("distribution", s.kind, kSizeDistributionNames, "the radius distribution");
+    v.number("mean", s.mean, "m", Bound::above(0.0), "mean radius (gaussian, lognormal)");
+    v.number("relative_sd", s.relative_sd, "-", Bound::at_least(0.0), "sd / mean (gaussian: < 1; lognormal: any >= 0)");
+    v.number("truncation_sds", s.truncation_sds, "-", Bound::above(0.0),
+             "gaussian truncated at mean +- this many sd; relative_sd x truncation_sds < 1");
+    v.number("min", s.min, "m", Bound::at_least(0.0), "uniform radii in [min, max], min > 0");
+    v.number("max", s.max, "m", Bound::at_least(0.0), "uniform radii in [min, max]");
+  }
 };
 
-/// Validates (InputError naming `where`/field) and draws one radius [m] per uniform number.
-void validate(const SizeSpec& s, const std::string& where);
+/// Checks what each distribution needs (InputError "FIELD: ...", FIELD a member's name or
+/// "table/I/radius").
+void validate(const SizeSpec& s);
+/// One radius [m] per uniform number.
 double draw_radius(const SizeSpec& s, double u);
 /// The cumulative distribution of the radius (for goodness-of-fit tests) [-].
 double radius_cdf(const SizeSpec& s, double r);
@@ -38,6 +54,13 @@ double radius_cdf(const SizeSpec& s, double r);
 struct RoughnessSpec {
   double relative = 0.0;  ///< sigma_r: sigma_i = sigma_r R_i f_i [-] (0 = smooth)
   double cv = 0.0;        ///< coefficient of variation of the lognormal factor f_i (mean 1) [-]
+
+  template <class Self, class V>
+  static void for_each_parameter(Self& s, V&& v) {
+    v.number("relative", s.relative, "-", Bound::at_least(0.0, " (sigma_i / R_i)"),
+             "sigma_r: sigma_i = sigma_r R_i f_i, the RMS roughness of sphere i (0 = smooth)");
+    v.number("cv", s.cv, "-", Bound::at_least(0.0), "coefficient of variation of the lognormal factor f_i (mean 1)");
+  }
 };
 
 struct SpecimenSpec {

@@ -436,7 +436,7 @@ int run(int argc, char** argv) {
             std::printf("%-10s %8.4f %9.5f %9.5f %11.4g %11.4g %11.4g %8.4f %6.3f %6.3f %6.3f %6.3f %9.2e %7.4f\n",
                         x.stage.c_str(), x.nominal_strain, x.axial_strain, x.volumetric_strain, x.stress_contacts(0, 0),
                         x.stress_contacts(1, 1), x.stress_contacts(2, 2), x.porosity, x.coordination.mean,
-                        x.cases.share[0], x.cases.share[1], x.cases.share[2], x.inertial_number, x.max_overlap);
+                        x.cases.share[0], x.cases.share[1], x.cases.share[2], x.inertial_number, x.largest_overlap);
             std::fflush(stdout);
           });
       std::printf("done in %.1f s; peak overlap %.4f of the smaller radius\n", res.seconds, res.peak_overlap);

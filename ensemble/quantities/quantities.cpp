@@ -80,7 +80,7 @@ std::vector<RecordQuantity> make_record_quantities() {
       {"inertial_number", "-", "edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H", kControl, pos,
        [](R r) { return r.inertial_number; }},
       {"max_overlap", "-", "largest overlap / smaller radius at the record's instant (sphere pairs and wall contacts)",
-       kControl, pos, [](R r) { return r.max_overlap; }},
+       kControl, pos, [](R r) { return r.largest_overlap; }},
       {"bulk_modulus", "Pa", "K = dp / d eps_v from two-sided volumetric probes (stiffness stages only)", kModuli, real,
        [](R r) { return r.bulk_modulus; }},
       {"shear_modulus", "Pa", "G from two-sided pure-shear probes (stiffness stages only)", kModuli, real,
@@ -168,7 +168,7 @@ std::vector<ScalarQuantity> make_scalar_quantities() {
        "largest inertial number of the isotropic stage, every step, from the target pressure", pos,
        [](const LabOutcome& o) -> std::optional<double> {
          if (o.records.empty()) return std::nullopt;
-         return o.stages.empty() ? 0.0 : o.stages.front().max_inertial_number;
+         return o.stages.empty() ? 0.0 : o.stages.front().peak_inertial_number;
        }},
       {"peak_overlap", "-",
        "largest overlap / smaller radius over the realisation, every step (how close it came to "

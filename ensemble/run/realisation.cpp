@@ -78,7 +78,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   config.skin = spec.skin;
   config.threads = spec.threads;
   Laboratory lab(std::move(specimen), spec.cell, {spec.material, spec.wall_material}, 1, model, config);
-  lab.set_max_overlap(spec.max_overlap);
+  lab.set_overlap_limit(spec.overlap_limit);
 
   RealisationResult out;
   auto sink = [&](const LabRecord& r) {

@@ -40,13 +40,19 @@ StudySpec read_study_text(const std::string& text, const std::string& source, st
 /// The normalised study: every key, defaults filled in. parse(to_json(spec)) == spec.
 nlohmann::json to_json(const StudySpec& spec);
 
-/// A normalised study as a database stores it (to_json(spec).dump()), in today's form. Up to
-/// issue 14 the rough law's mu, asperity_density and asperity_radius were keys of /material and
+/// A normalised study as a database stores it (to_json(spec).dump()), in today's form. In sdem
+/// 0.1's first databases the rough law's mu, asperity_density and asperity_radius were keys of /material and
 /// /wall_material: they move to /contact (dropped for the hertz law, with its unused
 /// coefficients). A database written then resumes and merges with today's sdem (the physics is
 /// the same, bit for bit).
 std::string upgrade_stored_study(const std::string& text);
 
+/// The cases of the sweep, each validated (InputError listing every problem, each with its case).
+/// A case whose sweep changes the normal law gets that law's defaults for the parameters the
+/// study does not give.
 std::vector<StudyCase> expand_cases(const StudySpec& spec);
+
+/// A JSON pointer as one token of another pointer (RFC 6901: ~ -> ~0, / -> ~1).
+std::string escape_pointer_token(const std::string& s);
 
 }  // namespace sdem

@@ -65,6 +65,9 @@ struct StudySpec {
   /// The normal law and its parameters ("contact": {"normal": ..., its parameters}).
   NormalLawParams law = RoughGwParams{};
   bool rolling = false;
+  /// The keys the study file gives under "contact"; the law's other parameters are its defaults,
+  /// filled in again for a case whose sweep changes the law. Not part of the normalised study.
+  std::vector<std::string> contact_written;
 
   CellKind cell = CellKind::periodic_lateral;
   Vec3 aspect = Vec3(1.0, 1.0, 2.0);
@@ -74,7 +77,7 @@ struct StudySpec {
   double time_step_safety = 0.2;  ///< [-]
   double skin = 0.0;              ///< [m]; 0 = r_min / 4
   int threads = 1;                ///< threads inside one realisation
-  double max_overlap = 0.25;      ///< the overlap guard: fraction of the smaller radius (0, 1] [-]
+  double overlap_limit = 0.25;    ///< the overlap guard (key max_overlap): fraction of the smaller radius (0, 1] [-]
 
   std::vector<SweepParameter> sweep;
   std::optional<StoppingRule> stopping;

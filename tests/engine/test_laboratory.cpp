@@ -56,8 +56,8 @@ TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[la
   const Vec3 length = sample_box(lab.simulation().state()).length;
   for (int q = 0; q < 3; ++q)
     CHECK(std::log(length0[q] / length[q]) <= edot_max * (lab.simulation().time() - t0) * (1.0 + 1e-6));
-  CHECK(s.max_inertial_number <= iso.max_inertial_number * (1.0 + 1e-6));
-  CHECK(s.max_inertial_number > 0.5 * iso.max_inertial_number);  // the cap is what limits the preparation
+  CHECK(s.peak_inertial_number <= iso.max_inertial_number * (1.0 + 1e-6));
+  CHECK(s.peak_inertial_number > 0.5 * iso.max_inertial_number);  // the cap is what limits the preparation
   CHECK(s.quasi_static);
   CHECK(last.stage == "isotropic");
   const Mat3 c = last.stress_contacts;
@@ -118,7 +118,7 @@ TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "
   // 1D consolidation: the volumetric strain equals the axial strain.
   CHECK(records.back().volumetric_strain == Approx(records.back().axial_strain).epsilon(1e-9));
   CHECK(records.back().stress_contacts(2, 2) > 1e5);  // it loads
-  CHECK(s.max_inertial_number <= 1.2e-3);
+  CHECK(s.peak_inertial_number <= 1.2e-3);
 }
 
 TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[laboratory][triaxial]") {
@@ -186,24 +186,26 @@ TEST_CASE("Laboratory bad input", "[laboratory][input]") {
   Laboratory lab = make_lab(CellKind::walls, 50, 9);
   IsotropicSpec iso;
   iso.pressure = -1.0;
-  CHECK_THROWS_WITH(lab.isotropic(iso, {}), "stages/isotropic/pressure: must be > 0 Pa (got -1)");
+  CHECK_THROWS_WITH(lab.isotropic(iso, {}), "isotropic/pressure: must be > 0 Pa (got -1)");
   iso.pressure = 1e5;
   iso.max_inertial_number = 0.0;
-  CHECK_THROWS_WITH(lab.isotropic(iso, {}), "stages/isotropic/max_inertial_number: must be > 0 (got 0)");
-  CHECK_THROWS_WITH(lab.set_max_overlap(0.0),
-                    "simulation/max_overlap: must be in (0, 1], a fraction of the smaller radius (got 0)");
-  CHECK_THROWS_WITH(lab.set_max_overlap(1.01),
-                    "simulation/max_overlap: must be in (0, 1], a fraction of the smaller radius (got 1.01)");
+  CHECK_THROWS_WITH(lab.isotropic(iso, {}),
+                    "isotropic/max_inertial_number: must be > 0 (the cap on I = edot d sqrt(rho / p) while the cell "
+                    "compresses) (got 0)");
+  CHECK_THROWS_WITH(lab.set_overlap_limit(0.0),
+                    "overlap limit: must be in (0, 1], a fraction of the smaller radius (got 0)");
+  CHECK_THROWS_WITH(lab.set_overlap_limit(1.01),
+                    "overlap limit: must be in (0, 1], a fraction of the smaller radius (got 1.01)");
   LoadingSpec load;
   load.final_axial_stress = -1.0;
-  CHECK_THROWS_WITH(lab.oedometer(load, {}), "stages/oedometer/final_axial_stress: must be >= 0 Pa (got -1)");
+  CHECK_THROWS_WITH(lab.oedometer(load, {}), "oedometer/final_axial_stress: must be >= 0 Pa (compression +) (got -1)");
   load.final_axial_stress.reset();
   load.final_strain = 0.0;  // the start
   CHECK_THROWS_WITH(lab.oedometer(load, {}),
-                    "stages/oedometer/final_strain: equals the strain the stage starts from (0); final_strain is "
+                    "oedometer/final_strain: equals the strain the stage starts from (0); final_strain is "
                     "cumulative since the first loading stage");
   load.confining = -5.0;
-  CHECK_THROWS_WITH(lab.triaxial(load, {}), "stages/triaxial/confining: must be > 0 Pa (got -5)");
+  CHECK_THROWS_WITH(lab.triaxial(load, {}), "triaxial/confining: must be > 0 Pa (got -5)");
 }
 
 TEST_CASE("A stage fails on excessive overlap", "[laboratory][failure]") {
@@ -251,7 +253,7 @@ TEST_CASE("The overlap guard: records' max_overlap by brute force, the peak, and
   iso.max_inertial_number = 0.1;  // the preparation is not under test
   std::vector<double> at_records, brute;
   auto sink = [&](const LabRecord& r) {
-    at_records.push_back(r.max_overlap);
+    at_records.push_back(r.largest_overlap);
     brute.push_back(brute_force_overlap(lab.simulation()));
   };
   lab.isotropic(iso, sink);
@@ -267,8 +269,8 @@ TEST_CASE("The overlap guard: records' max_overlap by brute force, the peak, and
   CHECK(at_records.back() > at_records.front());  // loading raises the overlaps
   // A guard below what the test needs ends it, naming the limit.
   Laboratory strict = make_lab(CellKind::periodic, 300, 11);
-  strict.set_max_overlap(0.5 * at_records.front());
-  CHECK_THROWS_WITH(strict.isotropic(iso, {}), Catch::Contains("above simulation/max_overlap"));
+  strict.set_overlap_limit(0.5 * at_records.front());
+  CHECK_THROWS_WITH(strict.isotropic(iso, {}), Catch::Contains("above the overlap limit"));
   CHECK(strict.peak_overlap() > 0.5 * at_records.front());
 }
 
@@ -291,7 +293,7 @@ TEST_CASE("Load-unload-reload: legs to a strain or a stress, unloading stiffer t
   load.final_strain = 0.008;  // below the start: unloads
   const StageSummary unload = lab.oedometer(load, sink);
   // As the stress drops the default rate slows down: I stays at the limit (checked every 100 steps).
-  CHECK(unload.max_inertial_number <= 1.02e-3);
+  CHECK(unload.peak_inertial_number <= 1.02e-3);
   const std::size_t low = rec.size() - 1;
   const double target = rec[peak].stress_contacts(2, 2) * 1.2;
   load.final_axial_stress = target;  // reload to 1.2 x the peak stress

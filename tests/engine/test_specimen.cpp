@@ -155,23 +155,22 @@ TEST_CASE("Specimen bad input: impossible fraction, bad distributions", "[setup]
   spec.max_attempts_per_sphere = 2000;
   CHECK_THROWS_WITH(generate_specimen(spec, spec_stream(1, StreamId::sizes), spec_stream(1, StreamId::positions),
                                       spec_stream(1, StreamId::roughness)),
-                    Catch::StartsWith("specimen/solid_fraction: 0.6 cannot be reached by random placement") &&
+                    Catch::StartsWith("solid_fraction: 0.6 cannot be reached by random placement") &&
                         Catch::Contains("use a looser initial fraction"));
   spec.solid_fraction = 0.8;
   CHECK_THROWS_WITH(generate_specimen(spec, spec_stream(1, StreamId::sizes), spec_stream(1, StreamId::positions),
                                       spec_stream(1, StreamId::roughness)),
-                    "specimen/solid_fraction: must be in (0, 0.74) (got 0.8)");
+                    "solid_fraction: must be in (0, 0.74) (got 0.8)");
   SizeSpec bad;
   bad.relative_sd = 0.6;  // truncation at 2 sd would reach a negative radius
-  CHECK_THROWS_WITH(validate(bad, "particles/radius"),
-                    "particles/radius/truncation_sds: must keep the smallest radius positive: relative_sd x "
+  CHECK_THROWS_WITH(validate(bad),
+                    "truncation_sds: must keep the smallest radius positive: relative_sd x "
                     "truncation_sds < 1 (got 1.2)");
   bad.relative_sd = -0.1;
-  CHECK_THROWS_WITH(validate(bad, "particles/radius"), "particles/radius/relative_sd: must be in [0, 1) (got -0.1)");
+  CHECK_THROWS_WITH(validate(bad), "relative_sd: must be in [0, 1) (got -0.1)");
   SizeSpec table;
   table.kind = SizeDistribution::table;
   table.table_radius = {0.001};
   table.table_fraction = {0.5, 0.5};
-  CHECK_THROWS_WITH(validate(table, "particles/radius"),
-                    "particles/radius/table: needs radii and fractions of the same, non-zero length");
+  CHECK_THROWS_WITH(validate(table), "table: needs radii and fractions of the same, non-zero length");
 }

@@ -53,7 +53,7 @@ void require_same(const RealisationResult& a, const RealisationResult& b) {
     CHECK(x.step == y.step);
     for (auto f :
          {&LabRecord::nominal_strain, &LabRecord::axial_strain, &LabRecord::volumetric_strain, &LabRecord::porosity,
-          &LabRecord::unbalanced, &LabRecord::kinetic_energy, &LabRecord::inertial_number, &LabRecord::max_overlap,
+          &LabRecord::unbalanced, &LabRecord::kinetic_energy, &LabRecord::inertial_number, &LabRecord::largest_overlap,
           &LabRecord::bulk_modulus, &LabRecord::shear_modulus, &LabRecord::constrained_modulus, &LabRecord::time})
       CHECK(same(x.*f, y.*f));
     for (int k = 0; k < 9; ++k) {
@@ -67,7 +67,7 @@ void require_same(const RealisationResult& a, const RealisationResult& b) {
   REQUIRE(a.stages.size() == b.stages.size());
   for (std::size_t i = 0; i < a.stages.size(); ++i) {
     CHECK(a.stages[i].steps == b.stages[i].steps);
-    CHECK(same(a.stages[i].max_inertial_number, b.stages[i].max_inertial_number));
+    CHECK(same(a.stages[i].peak_inertial_number, b.stages[i].peak_inertial_number));
     CHECK(same(a.stages[i].peak_overlap, b.stages[i].peak_overlap));
   }
   CHECK(same(a.peak_overlap, b.peak_overlap));

@@ -79,7 +79,7 @@ TEST_CASE("Every recorded quantity reads its own field of a record", "[quantitie
   r.unbalanced = 1e-3;
   r.kinetic_energy = 2e-3;
   r.inertial_number = 3e-4;
-  r.max_overlap = 0.04;
+  r.largest_overlap = 0.04;
   r.bulk_modulus = 31.0;
   r.shear_modulus = 32.0;
   r.constrained_modulus = 33.0;
@@ -147,7 +147,7 @@ TEST_CASE("Scalars at the start and the end of a test read the first and the las
     o.records.push_back(r);
   }
   o.stages.resize(1);
-  o.stages[0].max_inertial_number = 7e-4;
+  o.stages[0].peak_inertial_number = 7e-4;
   o.peak_overlap = 0.05;
   std::map<std::string, double> got;
   for (const auto& [name, value] : realisation_scalars(o)) got[name] = value;

@@ -160,3 +160,32 @@ TEST_CASE("Linked keys take their source's value in every case, after the sweep"
   std::vector<std::string> plain_errors;
   CHECK_FALSE(to_json(parse_study(doc, plain_errors)).contains("links"));
 }
+
+TEST_CASE("A sweep over the normal law gives each case its own law's defaults", "[study]") {
+  std::ifstream in(tiny_study());
+  nlohmann::json doc = nlohmann::json::parse(in);
+  doc["contact"] = {{"normal", "rough-gw"}};
+  doc["sweep"] = {{"/contact/normal", {"hertz", "rough-gw"}}};
+  std::vector<std::string> errors;
+  const StudySpec spec = parse_study(doc, errors);
+  REQUIRE(errors.empty());
+  const std::vector<StudyCase> cases = expand_cases(spec);  // threw before: hertz "has no parameter mu"
+  REQUIRE(cases.size() == 2);
+  CHECK(std::holds_alternative<HertzNormal::Params>(cases[0].spec.law));
+  REQUIRE(std::holds_alternative<RoughGwParams>(cases[1].spec.law));
+  CHECK(std::get<RoughGwParams>(cases[1].spec.law) == RoughGwParams{});
+  CHECK(to_json(cases[0].spec)["contact"] == nlohmann::json({{"normal", "hertz"}, {"rolling", false}}));
+  // A parameter the study gives itself stays, and the hertz case refuses it by name.
+  doc["contact"]["mu"] = 12.0;
+  errors.clear();
+  const StudySpec with_mu = parse_study(doc, errors);
+  REQUIRE(errors.empty());
+  CHECK_THROWS_WITH(expand_cases(with_mu), Catch::Contains("/contact/mu: the hertz law has no parameter mu"));
+  // Swept together with the law, it stays where the sweep puts it.
+  doc["contact"].erase("mu");
+  doc["sweep"] = {{"/contact/normal", {"rough-gw", "hertz"}}, {"/contact/coefficients", {"closed-form"}}};
+  errors.clear();
+  const StudySpec swept = parse_study(doc, errors);
+  REQUIRE(errors.empty());
+  CHECK_THROWS_WITH(expand_cases(swept), Catch::Contains("the hertz law has no parameter coefficients"));
+}
