@@ -62,46 +62,6 @@ void check_level(double level, const std::string& option) {
     throw InputError(option + ": must be in (0, 1), e.g. 0.95 (got " + to_text(level) + ")");
 }
 
-std::map<int, CaseInfo> case_info(sql::Database& db) {
-  std::map<int, CaseInfo> out;
-  {
-    sql::Statement q(db, "SELECT case_index, parameters FROM cases ORDER BY case_index");
-    while (q.step()) out[static_cast<int>(q.column_int(0))].parameters = q.column_text(1);
-  }
-  sql::Statement q(db, "SELECT case_index, status, COUNT(*) FROM realisations GROUP BY case_index, status");
-  while (q.step()) {
-    CaseInfo& c = out[static_cast<int>(q.column_int(0))];
-    (q.column_text(1) == "done" ? c.done : c.failed) = static_cast<int>(q.column_int(2));
-  }
-  return out;
-}
-
-std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quantity, int case_index) {
-  // Records exist only for realisations that are done (a failed one stores none).
-  sql::Statement q(db, std::string("SELECT case_index, stage, x, replicate, value FROM records WHERE quantity = ?") +
-                           (case_index >= 0 ? " AND case_index = ?" : "") +
-                           " ORDER BY case_index, stage, x, replicate");
-  q.bind(1, quantity);
-  if (case_index >= 0) q.bind(2, case_index);
-  std::vector<CurveBlock> out;
-  while (q.step()) {
-    const int c = static_cast<int>(q.column_int(0)), s = static_cast<int>(q.column_int(1));
-    const double x = q.column_double(2);
-    if (out.empty() || out.back().case_index != c || out.back().stage != s) {
-      out.emplace_back();
-      out.back().case_index = c;
-      out.back().stage = s;
-    }
-    CurveBlock& b = out.back();
-    if (b.x.empty() || b.x.back() != x) {
-      b.x.push_back(x);
-      b.values.emplace_back();
-    }
-    b.values.back().emplace_back(static_cast<int>(q.column_int(3)), q.column_double(4));
-  }
-  return out;
-}
-
 namespace {
 
 BandBlock band_of_points(const CurveBlock& curve, BandKind kind, double level);
@@ -225,8 +185,8 @@ BandSet compute_bands(const std::string& db_path, const std::string& quantity, d
   out.level = level;
   out.cases = case_info(*db);
   if (stage) {
-    sql::Statement q(*db, "SELECT spec FROM study WHERE id = 1");
-    const int stages = q.step() ? static_cast<int>(nlohmann::json::parse(q.column_text(0)).at("stages").size()) : 0;
+    const int stages =
+        static_cast<int>(nlohmann::json::parse(read_stored_study(*db, db_path).spec).at("stages").size());
     if (*stage < 0 || *stage >= stages)
       throw InputError("--stage: must be in [0, " + std::to_string(stages - 1) +
                        "], an index of the study's stages (got " + std::to_string(*stage) + ")");

@@ -2,7 +2,7 @@
 /// Confidence bands of a recorded quantity along the strain grid, per case and stage: the
 /// pointwise Student-t interval of the mean, the prediction band for a new specimen, or a
 /// simultaneous band over the stage's whole curve (simultaneous.hpp). docs/STATISTICS.md.
-#include "ensemble/store/sqlite.hpp"
+#include "ensemble/store/queries.hpp"
 
 #include <map>
 #include <optional>
@@ -35,14 +35,6 @@ struct BandBlock {
   double max_abs_mean() const;    ///< largest |mean| over the points
 };
 
-/// What the database says of a case: its sweep parameters and its realisations.
-struct CaseInfo {
-  std::string parameters;  ///< JSON object {pointer: value}
-  int done = 0;
-  int failed = 0;
-};
-std::map<int, CaseInfo> case_info(sql::Database& db);
-
 struct BandSet {
   std::string quantity;
   BandKind kind = BandKind::mean;
@@ -51,21 +43,12 @@ struct BandSet {
   std::vector<BandBlock> blocks;  ///< by case, then stage
 };
 
-/// The values of a quantity on one (case, stage) grid: x ascending, per point (replicate, value).
-struct CurveBlock {
-  int case_index = 0;
-  int stage = 0;
-  std::vector<double> x;
-  std::vector<std::vector<std::pair<int, double>>> values;
-};
-
 /// Throws InputError unless `quantity` is a recorded quantity (records table).
 void check_record_quantity(const std::string& quantity);
 /// Throws InputError unless level is in (0, 1).
 void check_level(double level, const std::string& option = "--level");
 
-/// Curves of a quantity from the records of done realisations; one case only when case_index >= 0.
-std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quantity, int case_index = -1);
+/// The band of one curve block.
 BandBlock band_of(const CurveBlock& curve, BandKind kind, double level);
 
 /// Bands of every case (and stage; only `stage` when given).

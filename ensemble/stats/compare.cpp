@@ -25,17 +25,13 @@ PairedComparison paired_differences(sql::Database& db, const std::string& quanti
         for (std::size_t j = 0; j < b.x.size(); ++j)
           for (const auto& [r, value] : b.values[j]) v[{b.stage, b.x[j]}][c][r] = value;
   } else {
-    sql::Statement known(db, "SELECT COUNT(*) FROM scalars WHERE name = ?");
-    known.bind(1, quantity);
-    known.step();
-    if (known.column_int(0) == 0)
+    const auto by_case = load_scalar(db, quantity);
+    if (by_case.empty())
       throw InputError("--quantity: '" + quantity +
                        "' is neither a recorded quantity nor a scalar of this database "
                        "(docs/DATABASE.md lists them)");
-    sql::Statement q(db, "SELECT case_index, replicate, value FROM scalars WHERE name = ? AND case_index IN (?, ?)");
-    q.bind(1, quantity).bind(2, case_a).bind(3, case_b);
-    while (q.step())
-      v[{0, 0.0}][static_cast<int>(q.column_int(0))][static_cast<int>(q.column_int(1))] = q.column_double(2);
+    for (int c : {case_a, case_b})
+      if (const auto it = by_case.find(c); it != by_case.end()) v[{0, 0.0}][c] = it->second;
   }
   PairedComparison result;
   result.curve = curve;

@@ -17,12 +17,13 @@
 #include <map>
 #include <sstream>
 
+#include "ensemble/quantities/quantities.hpp"
+
 namespace sdem {
 
 std::string quantity_unit(const std::string& q) {
-  if (q.find("stress") != std::string::npos) return "Pa";
-  if (q.find("force") != std::string::npos) return "N";
-  if (q == "kinetic_energy") return "J";
+  if (const RecordQuantity* r = find_record_quantity(q)) return r->unit;
+  if (const ScalarQuantity* s = find_scalar_quantity(q)) return s->unit;
   return "-";
 }
 

@@ -15,11 +15,12 @@
 namespace sdem {
 namespace {
 
+// A scalar's values of one case, in replicate order.
 std::vector<double> scalar_values(sql::Database& db, const std::string& name, int case_index) {
-  sql::Statement q(db, "SELECT value FROM scalars WHERE name = ? AND case_index = ? ORDER BY replicate");
-  q.bind(1, name).bind(2, case_index);
+  const auto by_case = load_scalar(db, name, case_index);  // kept: a loop over a temporary's element dangles
   std::vector<double> v;
-  while (q.step()) v.push_back(q.column_double(0));
+  if (const auto it = by_case.find(case_index); it != by_case.end())
+    for (const auto& [replicate, value] : it->second) v.push_back(value);
   return v;
 }
 
@@ -37,11 +38,9 @@ std::vector<CurveBlock> criterion_blocks(sql::Database& db, const std::string& q
 StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int minimum, int case_index) {
   StoppingState s;
   s.case_index = case_index;
-  {
-    sql::Statement q(db, "SELECT status, COUNT(*) FROM realisations WHERE case_index = ? GROUP BY status");
-    q.bind(1, case_index);
-    while (q.step()) (q.column_text(0) == "done" ? s.done : s.failed) = static_cast<int>(q.column_int(1));
-  }
+  const CaseInfo counts = case_counts(db, case_index);
+  s.done = counts.done;
+  s.failed = counts.failed;
   const BandKind kind = parse_band_kind(rule.kind, "/stopping/kind");
   double scale = 0.0;
   s.half_width = kUndefined;
@@ -73,10 +72,8 @@ StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int
 
 std::map<int, StoppingState> stopping_states(sql::Database& db) {
   std::map<int, StoppingState> out;
-  sql::Statement q(db, "SELECT spec FROM study WHERE id = 1");
-  if (!q.step()) return out;
   std::vector<std::string> errors;
-  const StudySpec spec = parse_study(nlohmann::json::parse(upgrade_stored_study(q.column_text(0))), errors);
+  const StudySpec spec = parse_study(nlohmann::json::parse(read_stored_study(db, "the database").spec), errors);
   if (!errors.empty() || !spec.stopping) return out;
   for (const auto& [c, info] : case_info(db)) out[c] = evaluate_stopping(db, *spec.stopping, spec.realisations, c);
   return out;
@@ -145,12 +142,7 @@ void write_plan(const PlanOptions& o, std::ostream& out) {
   }
   nlohmann::json rows = nlohmann::json::array();
   for (const auto& [c, info] : case_info(*db)) {
-    double seconds = 0.0;
-    {
-      sql::Statement q(*db, "SELECT AVG(seconds) FROM realisations WHERE case_index = ? AND status = 'done'");
-      q.bind(1, c);
-      if (q.step() && !q.column_is_null(0)) seconds = q.column_double(0);
-    }
+    const double seconds = mean_realisation_seconds(*db, c);
     nlohmann::json row = {{"case", c}, {"stage", nullptr}, {"x", nullptr}, {"n", info.done}};
     double sd = kUndefined, critical = kUndefined;
     int n_needed = -1;

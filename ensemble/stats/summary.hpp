@@ -2,13 +2,49 @@
 /// `sdem summary`: per case, realisations done / failed (with a warning that failures can bias
 /// the intervals), the stopping rule's outcome when the study has one, and for each
 /// per-realisation scalar the mean, standard deviation and confidence interval of the mean
-/// (Student t; undefined for one realisation).
+/// (Student t; undefined for one realisation). The report shows the same StudySummary.
+#include "ensemble/stats/stats.hpp"
+#include "ensemble/stats/stopping.hpp"
+#include "ensemble/store/queries.hpp"
+#include "ensemble/store/runs.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace sdem {
 
-/// format: "table", "csv" or "json".
+struct ScalarSummary {
+  std::string name;
+  SampleStats stats;
+};
+
+struct CaseSummary {
+  int case_index = 0;
+  CaseInfo info;
+  std::vector<FailedRealisation> failures;
+  std::optional<StoppingState> stopping;  ///< when the study has a stopping rule
+  std::vector<ScalarSummary> scalars;     ///< the scalars this case has, in name order
+};
+
+struct StudySummary {
+  double level = 0.95;
+  std::vector<CaseSummary> cases;  ///< by case index
+  std::vector<RunRecord> runs;     ///< the runs table
+};
+
+/// The summary of a database's results at confidence `level`.
+StudySummary summarise(sql::Database& db, double level);
+/// The warnings a summary gives (failed realisations, a case of one realisation), a line each.
+std::vector<std::string> summary_warnings(const StudySummary& summary);
+/// [{"case", "parameters", "done", "failed", "scalars": {name: {"n", "mean", "sd", "lower",
+/// "upper"}}, "failures", "stopping"?}], null where undefined.
+nlohmann::json summary_json(const StudySummary& summary);
+
+/// The command: format "table", "csv" or "json"; warnings to `warnings`.
 void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, std::ostream& warnings,
                    double level = 0.95);
 

@@ -1,0 +1,237 @@
+// The report's third step: the page's sections, from the collected data and the drawn figures.
+#include "ensemble/report/sections.hpp"
+
+#include "ensemble/io/text.hpp"
+#include "ensemble/quantities/quantities.hpp"
+#include "ensemble/report/report.hpp"
+#include "ensemble/run/provenance.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace sdem {
+namespace {
+
+// The families the band plots are grouped in: each quantity's `family`, in the order of
+// record_quantities().
+struct Family {
+  std::string title;
+  std::vector<std::string> quantities;
+};
+std::vector<Family> families() {
+  std::vector<Family> f;
+  for (const RecordQuantity& q : record_quantities()) {
+    auto it = std::find_if(f.begin(), f.end(), [&](const Family& x) { return x.title == q.family; });
+    if (it == f.end()) it = f.insert(f.end(), Family{q.family, {}});
+    it->quantities.push_back(q.name);
+  }
+  return f;
+}
+
+void figure(Page& page, const PlotJob& j) {
+  page.html << "<figure class=\"plot\" id=\"" << html_escape(j.anchor) << "\"";
+  if (!j.quantity.empty()) page.html << " data-quantity=\"" << html_escape(j.quantity) << "\"";
+  page.html << ">\n" << j.svg << "\n<figcaption>" << html_escape(j.caption) << "</figcaption></figure>\n";
+}
+
+}  // namespace
+
+void write_report_head(Page& page, const ReportData& d, const ReportPlots& p) {
+  std::ostringstream& h = page.html;
+  h << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
+    << "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n"
+    << "<meta name=\"generator\" content=\"" << html_escape(version_line()) << "\">\n"
+    << "<title>sdem report: " << html_escape(d.study.name) << "</title>\n<style>" << kReportStyle
+    << "</style>\n</head>\n<body>\n";
+  h << "<header>\n<h1>" << html_escape(d.study.name) << "</h1>\n";
+  if (d.spec.contains("notes") && d.spec["notes"].is_string() && !d.spec["notes"].get<std::string>().empty())
+    h << "<p class=\"notes\">" << html_escape(d.spec["notes"].get<std::string>()) << "</p>\n";
+  int done = 0, failed = 0;
+  for (const auto& [c, info] : d.cases) {
+    done += info.done;
+    failed += info.failed;
+  }
+  h << "<p class=\"muted\">Database <code>" << html_escape(d.options.database) << "</code>, created "
+    << html_escape(d.study.created) << "; " << d.cases.size() << " case(s), " << done << " realisation(s) done, "
+    << failed << " failed. Report written " << html_escape(now_utc()) << " by " << html_escape(version_line())
+    << ".</p>\n</header>\n";
+  h << "<nav><ul><li><a href=\"#study\">Study</a></li><li><a href=\"#provenance\">Provenance</a></li>"
+    << "<li><a href=\"#summary\">Summary</a></li><li><a href=\"#bands\">Bands</a></li>";
+  if (!p.share_jobs.empty()) h << "<li><a href=\"#shares\">Cases I/II/III</a></li>";
+  if (!p.histogram_jobs.empty()) h << "<li><a href=\"#histograms\">delta/sigma</a></li>";
+  if (d.cases.size() >= 2) h << "<li><a href=\"#paired\">Paired comparisons</a></li>";
+  h << "</ul></nav>\n";
+}
+
+void write_study_section(Page& page, const ReportData& d, const ReportPlots& /*plots*/) {
+  std::ostringstream& h = page.html;
+  // Study.
+  h << "<section id=\"study\">\n<h2>Study</h2>\n";
+  h << "<p>Seed " << html_escape(d.spec.value("seed", nlohmann::json()).dump()) << "; "
+    << html_escape(d.spec.value("realisations", nlohmann::json()).dump()) << " realisation(s) per case"
+    << (d.spec.contains("stopping") && !d.spec["stopping"].is_null() ? " (a stopping rule: /stopping)" : "") << "; "
+    << (d.spec.value("paired", true) ? "paired: replicate r draws the same sizes, positions and roughness in every case"
+                                     : "not paired")
+    << ". Stages:";
+  if (d.spec.contains("stages") && d.spec["stages"].is_array())
+    for (std::size_t i = 0; i < d.spec["stages"].size(); ++i)
+      h << (i ? ", " : " ") << i << " " << html_escape(d.spec["stages"][i].value("type", std::string("?")));
+  h << ".</p>\n";
+  page.table_open("cases", {"case", "parameters", "done", "failed"});
+  for (const auto& [c, info] : d.cases)
+    page.row({std::to_string(c), "<code>" + html_escape(info.parameters) + "</code>", std::to_string(info.done),
+              std::to_string(info.failed)});
+  page.table_close();
+  h << "<details><summary>The normalised study (JSON, as stored in the database)</summary>\n<pre>"
+    << html_escape(d.spec.dump(2)) << "</pre></details>\n</section>\n";
+}
+
+void write_provenance_section(Page& page, const ReportData& d, const ReportPlots& /*plots*/) {
+  std::ostringstream& h = page.html;
+  // Provenance.
+  h << "<section id=\"provenance\">\n<h2>Provenance</h2>\n";
+  const std::vector<RunRecord>& runs = d.summary.runs;
+  if (runs.empty()) {
+    h << "<p>No runs recorded: a database written before sdem kept its <code>runs</code> table.</p>\n";
+  } else {
+    h << "<p>Every <code>sdem run</code> and <code>sdem merge</code> that wrote to this database (the "
+         "<code>runs</code> table; merged shards' rows name the shard they came from).</p>\n";
+    page.table_open("runs", {"#", "kind", "started (UTC)", "ended (UTC)", "exit", "threads", "shard", "machine",
+                             "build", "command"});
+    for (const RunRecord& r : runs)
+      page.row({std::to_string(r.id), html_escape(r.kind), html_escape(r.started),
+                r.ended.empty() ? "&ndash;" : html_escape(r.ended), html_escape(describe_exit(r)),
+                std::to_string(r.threads), r.shard.empty() ? "&ndash;" : html_escape(r.shard),
+                html_escape(r.host + " (" + r.cpu + ", " + std::to_string(r.cores) + " cores)") +
+                    (r.source.empty() ? "" : "<br><span class=\"muted\">from " + html_escape(r.source) + "</span>"),
+                "<code>" + html_escape(r.sdem_version) + "</code>", "<code>" + html_escape(r.command) + "</code>"});
+    page.table_close();
+  }
+  {
+    std::vector<std::vector<std::string>> rows;
+    for (const FailedRealisation& f : d.failures)
+      rows.push_back(
+          {std::to_string(f.case_index), std::to_string(f.replicate), html_escape(f.error), html_escape(f.finished)});
+    h << "<h3>Failed realisations</h3>\n";
+    if (rows.empty()) {
+      h << "<p>None.</p>\n";
+    } else {
+      page.table_open("failures", {"case", "replicate", "reason", "finished (UTC)"});
+      for (const auto& r : rows) page.row(r);
+      page.table_close();
+    }
+  }
+  h << "</section>\n";
+}
+
+void write_summary_section(Page& page, const ReportData& d, const ReportPlots& /*plots*/) {
+  std::ostringstream& h = page.html;
+  // Summary.
+  h << "<section id=\"summary\">\n<h2>Summary per case</h2>\n<p>Per-realisation scalars: mean, standard deviation "
+       "and the "
+    << d.level_percent << " % Student-t interval of the mean, as <code>sdem summary</code> gives them.</p>\n";
+  for (const std::string& w : summary_warnings(d.summary)) h << "<p class=\"muted\">" << html_escape(w) << "</p>\n";
+  for (const CaseSummary& cs : d.summary.cases) {
+    const int c = cs.case_index;
+    h << "<h3 id=\"summary-case-" << c << "\">Case " << c << " <code>"
+      << html_escape(nlohmann::json::parse(cs.info.parameters).dump()) << "</code>: " << cs.info.done << " done, "
+      << cs.info.failed << " failed</h3>\n";
+    if (cs.stopping) h << "<p class=\"muted\">Stopping rule: " << html_escape(to_json(*cs.stopping).dump()) << "</p>\n";
+    if (cs.scalars.empty()) {
+      h << "<p>No realisation of this case is done.</p>\n";
+      continue;
+    }
+    page.table_open("summary", {"scalar", "n", "mean", "sd", std::to_string(d.level_percent) + " % CI of the mean"},
+                    " data-case=\"" + std::to_string(c) + "\"");
+    for (const ScalarQuantity& scalar : scalar_quantities()) {  // in the declared order
+      const auto v = std::find_if(cs.scalars.begin(), cs.scalars.end(),
+                                  [&](const ScalarSummary& s) { return s.name == scalar.name; });
+      if (v == cs.scalars.end()) continue;
+      const SampleStats& st = v->stats;
+      const bool defined = !std::isnan(st.lower);
+      page.row({html_escape(v->name), std::to_string(st.n), number_cell(st.mean), number_cell(st.sd),
+                defined ? "[" + number_cell(st.lower) + ", " + number_cell(st.upper) + "]" : "undefined (n = 1)"});
+    }
+    page.table_close();
+  }
+  h << "</section>\n";
+}
+
+void write_figure_sections(Page& page, const ReportData& d, const ReportPlots& p) {
+  std::ostringstream& h = page.html;
+  // Bands.
+  h << "<section id=\"bands\">\n<h2>Bands along strain</h2>\n<p>Each plot: per case the mean and its " << d.band_name
+    << " along the axial strain since the first loading stage, all cases overlaid; the stages are joined into one "
+       "curve, each leg drawn in its direction of travel.</p>\n";
+  if (p.band_job.empty()) h << "<p>No recorded quantities: no realisation of this database is done.</p>\n";
+  for (const Family& f : families()) {
+    bool any = false;
+    for (const std::string& q : f.quantities)
+      if (p.band_job.count(q)) any = true;
+    if (!any) continue;
+    h << "<h3>" << html_escape(f.title) << "</h3>\n";
+    for (const std::string& q : f.quantities)
+      if (p.band_job.count(q)) figure(page, p.jobs[p.band_job.at(q)]);
+  }
+  h << "</section>\n";
+  if (!p.share_jobs.empty()) {
+    h << "<section id=\"shares\">\n<h2>Contacts in the law's cases I, II and III along strain</h2>\n";
+    for (std::size_t i : p.share_jobs) figure(page, p.jobs[i]);
+    h << "</section>\n";
+  }
+  if (!p.histogram_jobs.empty()) {
+    h << "<section id=\"histograms\">\n<h2>delta / sigma at the start and the end</h2>\n";
+    for (std::size_t i : p.histogram_jobs) figure(page, p.jobs[i]);
+    h << "</section>\n";
+  }
+}
+
+void write_paired_section(Page& page, const ReportData& d, const ReportPlots& /*plots*/) {
+  std::ostringstream& h = page.html;
+  // Paired comparisons against the first case.
+  if (d.cases.size() >= 2) {
+    const int first = d.cases.begin()->first;
+    h << "<section id=\"paired\">\n<h2>Paired comparisons against case " << first << "</h2>\n";
+    if (!d.spec.value("paired", true)) {
+      h << "<p>This study is not paired (<code>\"paired\": false</code>): replicates of different cases are "
+           "independent, so the differences are not paired; compare the cases' intervals in the summary.</p>\n";
+    } else {
+      h << "<p>Per scalar the mean of B &minus; A over the replicates both cases have, and the " << d.level_percent
+        << " % Student-t interval of that mean (<code>sdem compare</code>); <span class=\"excludes\">bold</span>: the "
+           "interval excludes 0.</p>\n";
+      for (const auto& [b, info] : d.cases) {
+        if (b == first) continue;
+        h << "<h3>Case " << b << " <code>" << html_escape(info.parameters) << "</code> &minus; case " << first
+          << "</h3>\n";
+        std::vector<std::vector<std::string>> rows;
+        for (const PairedScalar& ps : d.paired.count(b) ? d.paired.at(b) : std::vector<PairedScalar>{}) {
+          const SampleStats& st = ps.stats;
+          const bool defined = st.n >= 2 && !std::isnan(st.lower);
+          const bool excludes = defined && (st.lower > 0.0 || st.upper < 0.0);
+          const std::string ci =
+              defined ? "[" + number_cell(st.lower) + ", " + number_cell(st.upper) + "]" : "undefined";
+          rows.push_back({html_escape(ps.name), std::to_string(st.n), number_cell(st.mean), number_cell(st.sd),
+                          excludes ? "<span class=\"excludes\">" + ci + "</span>" : ci});
+        }
+        if (rows.empty()) {
+          h << "<p>No replicate is done in both cases.</p>\n";
+          continue;
+        }
+        page.table_open("paired", {"scalar", "n", "mean difference", "sd", std::to_string(d.level_percent) + " % CI"},
+                        " data-case=\"" + std::to_string(b) + "\"");
+        for (const auto& r : rows) page.row(r);
+        page.table_close();
+      }
+    }
+    h << "</section>\n";
+  }
+}
+
+void write_report_footer(Page& page, const ReportData& /*data*/, const ReportPlots& /*plots*/) {
+  std::ostringstream& h = page.html;
+  h << "<footer>Written by " << html_escape(version_line()) << ". One self-contained file: no scripts, no external "
+    << "resources. The numbers come from the database; docs/STATISTICS.md says how the intervals and bands are "
+       "made.</footer>\n</body>\n</html>\n";
+}
+
+}  // namespace sdem

@@ -1,0 +1,19 @@
+#pragma once
+/// The sections of the report's page, in order: head and navigation, the study and its cases,
+/// provenance and failures, the per-case summary, the figures (bands, case shares, histograms),
+/// the paired comparisons, the footer.
+#include "ensemble/report/collect.hpp"
+#include "ensemble/report/page.hpp"
+#include "ensemble/report/plots.hpp"
+
+namespace sdem {
+
+void write_report_head(Page& page, const ReportData& d, const ReportPlots& p);
+void write_study_section(Page& page, const ReportData& d, const ReportPlots& p);
+void write_provenance_section(Page& page, const ReportData& d, const ReportPlots& p);
+void write_summary_section(Page& page, const ReportData& d, const ReportPlots& p);
+void write_figure_sections(Page& page, const ReportData& d, const ReportPlots& p);
+void write_paired_section(Page& page, const ReportData& d, const ReportPlots& p);
+void write_report_footer(Page& page, const ReportData& d, const ReportPlots& p);
+
+}  // namespace sdem

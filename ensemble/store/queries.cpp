@@ -1,0 +1,120 @@
+#include "ensemble/store/queries.hpp"
+
+#include "engine/core/error.hpp"
+#include "ensemble/study/reader.hpp"
+
+namespace sdem {
+
+StoredStudy read_stored_study(sql::Database& db, const std::string& path) {
+  sql::Statement q(db, "SELECT name, spec, created, physics FROM study WHERE id = 1");
+  if (!q.step()) throw InputError(path + ": holds no study");
+  StoredStudy s;
+  s.name = q.column_text(0);
+  s.spec = upgrade_stored_study(q.column_text(1));
+  s.created = q.column_text(2);
+  s.physics = static_cast<int>(q.column_int(3));
+  return s;
+}
+
+std::map<int, CaseInfo> case_info(sql::Database& db) {
+  std::map<int, CaseInfo> out;
+  {
+    sql::Statement q(db, "SELECT case_index, parameters FROM cases ORDER BY case_index");
+    while (q.step()) out[static_cast<int>(q.column_int(0))].parameters = q.column_text(1);
+  }
+  sql::Statement q(db, "SELECT case_index, status, COUNT(*) FROM realisations GROUP BY case_index, status");
+  while (q.step()) {
+    CaseInfo& c = out[static_cast<int>(q.column_int(0))];
+    (q.column_text(1) == "done" ? c.done : c.failed) = static_cast<int>(q.column_int(2));
+  }
+  return out;
+}
+
+CaseInfo case_counts(sql::Database& db, int case_index) {
+  CaseInfo c;
+  sql::Statement q(db, "SELECT status, COUNT(*) FROM realisations WHERE case_index = ? GROUP BY status");
+  q.bind(1, case_index);
+  while (q.step()) (q.column_text(0) == "done" ? c.done : c.failed) = static_cast<int>(q.column_int(1));
+  return c;
+}
+
+std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quantity, int case_index) {
+  // Records exist only for realisations that are done (a failed one stores none).
+  sql::Statement q(db, std::string("SELECT case_index, stage, x, replicate, value FROM records WHERE quantity = ?") +
+                           (case_index >= 0 ? " AND case_index = ?" : "") +
+                           " ORDER BY case_index, stage, x, replicate");
+  q.bind(1, quantity);
+  if (case_index >= 0) q.bind(2, case_index);
+  std::vector<CurveBlock> out;
+  while (q.step()) {
+    const int c = static_cast<int>(q.column_int(0)), s = static_cast<int>(q.column_int(1));
+    const double x = q.column_double(2);
+    if (out.empty() || out.back().case_index != c || out.back().stage != s) {
+      out.emplace_back();
+      out.back().case_index = c;
+      out.back().stage = s;
+    }
+    CurveBlock& b = out.back();
+    if (b.x.empty() || b.x.back() != x) {
+      b.x.push_back(x);
+      b.values.emplace_back();
+    }
+    b.values.back().emplace_back(static_cast<int>(q.column_int(3)), q.column_double(4));
+  }
+  return out;
+}
+
+std::map<int, std::map<int, double>> load_scalar(sql::Database& db, const std::string& name, int case_index) {
+  std::map<int, std::map<int, double>> out;
+  sql::Statement q(db, std::string("SELECT case_index, replicate, value FROM scalars WHERE name = ?") +
+                           (case_index >= 0 ? " AND case_index = ?" : ""));
+  q.bind(1, name);
+  if (case_index >= 0) q.bind(2, case_index);
+  while (q.step()) out[static_cast<int>(q.column_int(0))][static_cast<int>(q.column_int(1))] = q.column_double(2);
+  return out;
+}
+
+std::map<int, std::map<std::string, std::vector<double>>> load_scalars(sql::Database& db) {
+  std::map<int, std::map<std::string, std::vector<double>>> out;
+  sql::Statement q(db, "SELECT case_index, name, value FROM scalars ORDER BY case_index, name, replicate");
+  while (q.step()) out[static_cast<int>(q.column_int(0))][q.column_text(1)].push_back(q.column_double(2));
+  return out;
+}
+
+std::vector<FailedRealisation> load_failures(sql::Database& db) {
+  std::vector<FailedRealisation> out;
+  sql::Statement q(db,
+                   "SELECT case_index, replicate, error, finished FROM realisations WHERE status = 'failed' "
+                   "ORDER BY case_index, replicate");
+  while (q.step())
+    out.push_back(
+        {static_cast<int>(q.column_int(0)), static_cast<int>(q.column_int(1)), q.column_text(2), q.column_text(3)});
+  return out;
+}
+
+double mean_realisation_seconds(sql::Database& db, int case_index) {
+  sql::Statement q(db, "SELECT AVG(seconds) FROM realisations WHERE case_index = ? AND status = 'done'");
+  q.bind(1, case_index);
+  return q.step() && !q.column_is_null(0) ? q.column_double(0) : 0.0;
+}
+
+std::set<std::string> stored_quantities(sql::Database& db) {
+  std::set<std::string> out;
+  sql::Statement q(db, "SELECT DISTINCT quantity FROM records");
+  while (q.step()) out.insert(q.column_text(0));
+  return out;
+}
+
+std::map<int, std::vector<std::pair<double, double>>> end_histograms(sql::Database& db, bool last) {
+  std::map<int, std::vector<std::pair<double, double>>> out;
+  sql::Statement q(db,
+                   std::string("SELECT h.case_index, (h.lower + h.upper) / 2, SUM(h.count) FROM histograms h "
+                               "JOIN (SELECT case_index, replicate, MIN(record_index) AS first, MAX(record_index) AS "
+                               "last FROM histograms GROUP BY case_index, replicate) e "
+                               "ON e.case_index = h.case_index AND e.replicate = h.replicate AND h.record_index = e.") +
+                       (last ? "last" : "first") + " GROUP BY h.case_index, h.bin ORDER BY h.case_index, h.bin");
+  while (q.step()) out[static_cast<int>(q.column_int(0))].emplace_back(q.column_double(1), q.column_double(2));
+  return out;
+}
+
+}  // namespace sdem

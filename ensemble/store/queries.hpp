@@ -1,0 +1,73 @@
+#pragma once
+/// The reads of a results database, each into plain data: what `summary`, `bands`, `compare`,
+/// `plan`, the stopping rule and the report compute from (ensemble/stats/ works on these types
+/// and holds no SQL). With the writer (store.hpp), the runs table (runs.hpp), the inspection
+/// (inspect.hpp) and the merge, the only SQL of sdem.
+#include "ensemble/store/sqlite.hpp"
+
+#include <map>
+#include <set>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace sdem {
+
+/// The study a database holds, as stored (its spec read in today's form, upgrade_stored_study).
+struct StoredStudy {
+  std::string name;
+  std::string spec;     ///< the normalised study (JSON text)
+  std::string created;  ///< UTC
+  int physics = 0;      ///< the physics identity that wrote it
+};
+/// InputError naming `path` when the database holds no study.
+StoredStudy read_stored_study(sql::Database& db, const std::string& path);
+
+/// What the database says of a case: its sweep parameters and its realisations.
+struct CaseInfo {
+  std::string parameters;  ///< JSON object {pointer: value}
+  int done = 0;
+  int failed = 0;
+};
+std::map<int, CaseInfo> case_info(sql::Database& db);
+/// One case's done and failed realisations (its parameters left empty).
+CaseInfo case_counts(sql::Database& db, int case_index);
+
+/// The values of a quantity on one (case, stage) grid: x ascending, per point (replicate, value).
+struct CurveBlock {
+  int case_index = 0;
+  int stage = 0;
+  std::vector<double> x;
+  std::vector<std::vector<std::pair<int, double>>> values;
+};
+/// Curves of a quantity from the records of done realisations, by case, stage and x; one case
+/// only when case_index >= 0.
+std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quantity, int case_index = -1);
+
+/// A scalar by case and replicate: case -> replicate -> value (empty when no realisation has it);
+/// one case only when case_index >= 0.
+std::map<int, std::map<int, double>> load_scalar(sql::Database& db, const std::string& name, int case_index = -1);
+/// Every scalar of every case, in replicate order: case -> name -> values.
+std::map<int, std::map<std::string, std::vector<double>>> load_scalars(sql::Database& db);
+
+/// A failed realisation and its reason.
+struct FailedRealisation {
+  int case_index = 0;
+  int replicate = 0;
+  std::string error;
+  std::string finished;  ///< UTC
+};
+/// By case, then replicate.
+std::vector<FailedRealisation> load_failures(sql::Database& db);
+
+/// Mean wall-clock seconds of a case's done realisations (0 when none) [s].
+double mean_realisation_seconds(sql::Database& db, int case_index);
+
+/// The recorded quantities the records table holds.
+std::set<std::string> stored_quantities(sql::Database& db);
+
+/// Per case the delta/sigma histogram at each realisation's first record (or last), summed over
+/// its replicates: (bin centre [-], count), by bin.
+std::map<int, std::vector<std::pair<double, double>>> end_histograms(sql::Database& db, bool last);
+
+}  // namespace sdem
