@@ -5,7 +5,7 @@
 // realisation and a random wiggle, as in the coverage experiment.
 //   bench_bands_db OUT.db [cases = 4] [replicates = 2500] [points = 100]
 // Then, e.g.: /usr/bin/time -v build/sdem bands --db OUT.db --quantity porosity --kind simultaneous
-#include "ensemble/run/random_stream.hpp"
+#include "ensemble/realisation/random_stream.hpp"
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"
 

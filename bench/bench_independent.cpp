@@ -7,7 +7,7 @@
 // first touches) its own simulation, 0: the calling thread builds both. Prints one JSON line,
 // particle-steps/s of the two simulations together.
 #include "engine/core/team.hpp"
-#include "ensemble/bench/bench.hpp"
+#include "ensemble/commands/bench.hpp"
 #include "ensemble/io/packing.hpp"
 
 #include <chrono>

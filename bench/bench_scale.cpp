@@ -5,7 +5,7 @@
 // spheres and an 8 times different cut between the threads (docs/PERFORMANCE.md, twelfth part).
 // Usage: bench_scale PACKING STEPS THREADS TILING... ; prints one JSON line per tiling.
 #include "engine/simulation.hpp"
-#include "ensemble/bench/bench.hpp"
+#include "ensemble/commands/bench.hpp"
 #include "ensemble/io/packing.hpp"
 
 #include <sys/resource.h>

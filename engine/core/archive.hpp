@@ -2,7 +2,7 @@
 /// A flat binary archive of plain data in memory, for checkpoints: values are written as their
 /// bytes (same build, same machine: a checkpoint is stamped with both and never travels), vectors
 /// with their length first. No I/O here; the ensemble puts the bytes in a file
-/// (ensemble/run/checkpoint.hpp).
+/// (ensemble/realisation/checkpoint.hpp).
 #include <cstdint>
 #include <cstring>
 #include <stdexcept>

@@ -2,7 +2,7 @@
 
 #include "ensemble/io/process.hpp"
 #include "ensemble/report/report.hpp"
-#include "ensemble/stats/plot.hpp"
+#include "ensemble/report/band_plot.hpp"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>

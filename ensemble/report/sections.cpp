@@ -4,7 +4,7 @@
 #include "ensemble/io/text.hpp"
 #include "ensemble/quantities/quantities.hpp"
 #include "ensemble/report/report.hpp"
-#include "ensemble/run/provenance.hpp"
+#include "ensemble/io/provenance.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,6 +1,6 @@
 #include "ensemble/stats/coverage.hpp"
 
-#include "ensemble/run/random_stream.hpp"
+#include "ensemble/realisation/random_stream.hpp"
 #include "ensemble/stats/simultaneous.hpp"
 #include "ensemble/stats/stats.hpp"
 

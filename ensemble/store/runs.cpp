@@ -1,7 +1,7 @@
 #include "ensemble/store/runs.hpp"
 
 #include "engine/core/error.hpp"
-#include "ensemble/run/provenance.hpp"
+#include "ensemble/io/provenance.hpp"
 
 #include <sqlite3.h>
 #include <unistd.h>

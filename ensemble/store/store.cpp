@@ -2,7 +2,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/physics_version.hpp"
-#include "ensemble/run/provenance.hpp"
+#include "ensemble/io/provenance.hpp"
 
 #include <cmath>
 #include <cstdio>

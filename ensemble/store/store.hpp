@@ -5,7 +5,7 @@
 /// ensemble/store/: this writer, the schema (schema.cpp), the reads (queries.hpp), the lock, the
 /// inspection of a file, the runs table and the merge.
 #include "ensemble/quantities/quantities.hpp"
-#include "ensemble/run/realisation.hpp"
+#include "ensemble/realisation/realisation.hpp"
 #include "ensemble/store/inspect.hpp"
 #include "ensemble/store/lock.hpp"
 #include "ensemble/store/runs.hpp"

@@ -4,7 +4,7 @@
 // here), refusals with exit 2, version-1 databases refused, the stopping rule deterministic for
 // any thread count and after a kill, and sdem plan against a direct search.
 #include "ensemble/stats/bands.hpp"
-#include "ensemble/stats/plot.hpp"
+#include "ensemble/report/band_plot.hpp"
 #include "ensemble/stats/stats.hpp"
 #include "ensemble/store/store.hpp"
 

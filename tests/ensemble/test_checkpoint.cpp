@@ -5,8 +5,8 @@
 // periodic-lateral and fully periodic cells. And the checkpoint file's checks: another study,
 // another realisation, damage and truncation are each refused with a warning.
 #include "engine/core/error.hpp"
-#include "ensemble/run/checkpoint.hpp"
-#include "ensemble/run/realisation.hpp"
+#include "ensemble/realisation/checkpoint.hpp"
+#include "ensemble/realisation/realisation.hpp"
 #include "ensemble/study/reader.hpp"
 
 #include <catch2/catch.hpp>

@@ -2,7 +2,7 @@
 // round-trips; the sweep expands to the Cartesian product; one realisation is the same for any
 // thread count.
 #include "engine/core/error.hpp"
-#include "ensemble/run/realisation.hpp"
+#include "ensemble/realisation/realisation.hpp"
 #include "ensemble/study/reader.hpp"
 
 #include <catch2/catch.hpp>

@@ -1,8 +1,8 @@
-#include "ensemble/run/ensemble.hpp"
+#include "ensemble/scheduler/scheduler.hpp"
 
 #include "engine/core/error.hpp"
-#include "ensemble/run/checkpoint.hpp"
-#include "ensemble/run/realisation.hpp"
+#include "ensemble/realisation/checkpoint.hpp"
+#include "ensemble/realisation/realisation.hpp"
 #include "ensemble/stats/stopping.hpp"
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"

@@ -1,4 +1,4 @@
-#include "ensemble/run/checkpoint.hpp"
+#include "ensemble/realisation/checkpoint.hpp"
 
 #include "engine/core/error.hpp"
 #include "engine/core/physics_version.hpp"

@@ -1,4 +1,6 @@
-#include "ensemble/law/law_curve.hpp"
+#include "ensemble/commands/law.hpp"
+
+#include "ensemble/commands/command.hpp"
 
 #include "ensemble/io/text.hpp"
 
@@ -12,7 +14,7 @@
 namespace sdem {
 
 namespace {
-const char* case_name(double regime) {
+const char* regime_name(double regime) {
   switch (to_case(regime)) {
     case ContactCase::I:
       return "I";
@@ -53,8 +55,32 @@ void write_law_curve(const LawCurveOptions& o, std::ostream& out) {
   for (int i = 0; i < o.points; ++i) {
     const double delta = from + (to - from) * i / (o.points - 1);
     const NormalResult r = law.evaluate(kinematics(law, PairGeometry{o.sigma, o.radius, o.modulus}, delta));
-    out << format_text("%.10e,%.10e,%.10e,%s\n", delta, r.force, r.stiffness, case_name(r.regime));
+    out << format_text("%.10e,%.10e,%.10e,%s\n", delta, r.force, r.stiffness, regime_name(r.regime));
   }
 }
 
 }  // namespace sdem
+
+namespace sdem::cli {
+
+void add_law_command(CLI::App& app, CommandContext&) {
+  auto o = std::make_shared<LawCurveOptions>();
+  auto* l = app.add_subcommand("law", "Print the rough-gw normal law (eq. 43) as CSV: overlap,force,stiffness,case");
+  l->add_option("--mu", o->mu, "Roughness parameter mu of eq. 18, in [1, 50] ([0.5, 100] for gw-solver) [-]")
+      ->capture_default_str();
+  l->add_option("--sigma", o->sigma, "Roughness sigma of the pair, eq. 8 [m]")->required();
+  l->add_option("--radius", o->radius, "Effective radius R* [m]")->required();
+  l->add_option("--modulus", o->modulus, "Effective modulus E* [Pa]")->required();
+  l->add_option("--coefficients", o->coefficients, "Coefficient source: table, closed-form or gw-solver")
+      ->capture_default_str();
+  auto* from = l->add_option("--from", o->from, "First overlap [m], negative for a gap (default -3.5 sigma)");
+  auto* to = l->add_option("--to", o->to, "Last overlap [m] (default 3 sigma)");
+  l->add_option("--points", o->points, "Number of points")->capture_default_str();
+  l->callback([o, from, to] {
+    o->has_from = from->count() > 0;
+    o->has_to = to->count() > 0;
+    write_law_curve(*o, std::cout);
+  });
+}
+
+}  // namespace sdem::cli

@@ -1,4 +1,4 @@
-#include "ensemble/run/provenance.hpp"
+#include "ensemble/io/provenance.hpp"
 
 #include <ctime>
 #include <fstream>

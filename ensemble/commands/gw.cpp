@@ -1,4 +1,6 @@
-#include "ensemble/law/gw_commands.hpp"
+#include "ensemble/commands/gw.hpp"
+
+#include "ensemble/commands/command.hpp"
 
 #include "ensemble/io/text.hpp"
 
@@ -22,7 +24,7 @@ gw::Model parse_model(const std::string& m) {
   throw InputError("--model: must be modified or classic (got " + m + ")");
 }
 
-const char* case_name(double alpha_prime) {
+const char* case_of_alpha_prime(double alpha_prime) {
   return alpha_prime > 1.0 ? "case I" : (alpha_prime > 0.0 ? "case II" : "case III");
 }
 
@@ -63,7 +65,7 @@ void write_gw(const GwOptions& o, std::ostream& out) {
     nlohmann::json j = {{"model", std::string(gw::to_string(model))},
                         {"mu", s.mu},
                         {"alpha_prime", s.alpha_prime},
-                        {"case", case_name(s.alpha_prime)},
+                        {"case", case_of_alpha_prime(s.alpha_prime)},
                         {"p_star", s.p_star},
                         {"normalisation", norm},
                         {"force_over_hertz_sigma", s.force_sigma},
@@ -89,8 +91,8 @@ void write_gw(const GwOptions& o, std::ostream& out) {
       "%s Greenwood-Williamson model, mu %g, alpha' %g (%s): P* = %.8g, normalised by P_H(%s)\n"
       "  P / P_H(sigma) = %.8g, of which the summits carry %.8g\n"
       "  Newton iterations %d, residual %.2g sigma; %d annuli, grid error estimate %.2g\n",
-      std::string(gw::to_string(model)).c_str(), s.mu, s.alpha_prime, case_name(s.alpha_prime), s.p_star, norm,
-      s.force_sigma, s.rough_force_sigma, s.iterations, s.residual, o.cells, s.grid_error);
+      std::string(gw::to_string(model)).c_str(), s.mu, s.alpha_prime, case_of_alpha_prime(s.alpha_prime), s.p_star,
+      norm, s.force_sigma, s.rough_force_sigma, s.iterations, s.residual, o.cells, s.grid_error);
 }
 
 std::string gw_table_command(const GwTableOptions& o) {
@@ -135,3 +137,41 @@ void write_gw_table(const GwTableOptions& o) {
 }
 
 }  // namespace sdem
+
+namespace sdem::cli {
+
+void add_gw_commands(CLI::App& app, CommandContext&) {
+  auto gwo = std::make_shared<GwOptions>();
+  auto* g = app.add_subcommand("gw",
+                               "Solve the Greenwood-Williamson rough-sphere model once: P* (eq. 43 "
+                               "normalisation), or the pressure and deformation profile");
+  g->add_option("--model", gwo->model, "modified (eqs. 21-35) or classic (eqs. 13-17)")->capture_default_str();
+  g->add_option("--mu", gwo->mu, "Roughness parameter mu of eq. 18, > 0 [-]")->required();
+  g->add_option("--alpha-prime", gwo->alpha_prime, "delta / sigma (eq. 19), >= -3 [-]")->required();
+  g->add_flag("--profile", gwo->profile, "CSV of r*, p*, w* (Hertz and rough parts), in the P* normalisation's units");
+  g->add_flag("--json", gwo->json, "One JSON object: p_star, normalisation, iterations, residual, ...");
+  g->add_option("--cells", gwo->cells, "Annuli of the radial grid")->capture_default_str();
+  g->add_option("--extent", gwo->extent, "The grid ends where the gap reaches this [sigma]")->capture_default_str();
+
+  auto gwt = std::make_shared<GwTableOptions>();
+  auto* gt = app.add_subcommand("gw-table",
+                                "Tabulate the modified model's P*(alpha', mu) for the rough-gw law's "
+                                "gw-solver coefficient source");
+  gt->add_option("--mu-min", gwt->grid.mu_min, "Smallest mu [-]")->capture_default_str();
+  gt->add_option("--mu-max", gwt->grid.mu_max, "Largest mu [-]")->capture_default_str();
+  gt->add_option("--mu-points", gwt->grid.mu_points, "Log-spaced mu nodes")->capture_default_str();
+  gt->add_option("--mu", gwt->grid.mu_list,
+                 "Explicit mu nodes instead, comma-separated (e.g. the paper's 1,2,4,10,20,35,50)")
+      ->delimiter(',');
+  gt->add_option("--points", gwt->grid.points, "alpha' nodes on [-3, 1]")->capture_default_str();
+  gt->add_option("--case1-points", gwt->grid.case1_points, "M: case I nodes alpha = j / M")->capture_default_str();
+  gt->add_option("--cells", gwt->cells, "Annuli of the solver's radial grid")->capture_default_str();
+  gt->add_option("--threads", gwt->threads, "Worker threads (the table does not depend on them)")
+      ->capture_default_str();
+  gt->add_option("--out", gwt->out, "Table file to write")->required();
+  gt->add_flag("--quiet", gwt->quiet, "No progress on stderr");
+  g->callback([gwo] { write_gw(*gwo, std::cout); });
+  gt->callback([gwt] { write_gw_table(*gwt); });
+}
+
+}  // namespace sdem::cli

@@ -1,11 +1,13 @@
-#include "ensemble/demo/demo.hpp"
+#include "ensemble/commands/demo.hpp"
+
+#include "ensemble/commands/command.hpp"
 
 #include "ensemble/io/process.hpp"
 
 #include "engine/core/error.hpp"
 #include "engine/measure/measure.hpp"
 #include "engine/simulation.hpp"
-#include "ensemble/run/random_stream.hpp"
+#include "ensemble/realisation/random_stream.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -128,3 +130,23 @@ int run_demo(const DemoOptions& o) {
 }
 
 }  // namespace sdem
+
+namespace sdem::cli {
+
+void add_demo_command(CLI::App& app, CommandContext& ctx) {
+  auto o = std::make_shared<DemoOptions>();
+  auto* d = app.add_subcommand("demo", "One engine run: isotropic compression in a box of servo walls");
+  d->add_option("--out", o->out_dir, "Output directory (o->csv, o->png)")->capture_default_str();
+  d->add_option("--particles", o->particles, "Number of spheres")->capture_default_str();
+  d->add_option("--stress", o->target_stress, "Target isotropic stress [Pa]")->capture_default_str();
+  d->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  d->add_option("--threads", o->threads, "Worker threads")->capture_default_str();
+  auto no_plot = std::make_shared<bool>(false);
+  d->add_flag("--no-plot", *no_plot, "Do not call gnuplot");
+  d->callback([o, no_plot, &ctx] {
+    o->plot = !*no_plot;
+    ctx.exit_status = run_demo(*o) == 0 ? kExitOk : kExitFailure;
+  });
+}
+
+}  // namespace sdem::cli

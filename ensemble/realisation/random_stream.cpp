@@ -1,4 +1,4 @@
-#include "ensemble/run/random_stream.hpp"
+#include "ensemble/realisation/random_stream.hpp"
 
 #include <Random123/philox.h>
 

@@ -1,9 +1,9 @@
-#include "ensemble/run/realisation.hpp"
+#include "ensemble/realisation/realisation.hpp"
 
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
 #include "ensemble/io/vtk.hpp"
-#include "ensemble/run/random_stream.hpp"
+#include "ensemble/realisation/random_stream.hpp"
 
 #include <cmath>
 #include <cstdio>

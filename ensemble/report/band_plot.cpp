@@ -1,4 +1,4 @@
-#include "ensemble/stats/plot.hpp"
+#include "ensemble/report/band_plot.hpp"
 
 #include "engine/core/error.hpp"
 #include "ensemble/io/process.hpp"

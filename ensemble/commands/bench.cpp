@@ -1,11 +1,13 @@
-#include "ensemble/bench/bench.hpp"
+#include "ensemble/commands/bench.hpp"
+
+#include "ensemble/commands/command.hpp"
 
 #include "engine/core/error.hpp"
 #include "engine/measure/measure.hpp"
 #include "engine/simulation.hpp"
 #include "ensemble/io/packing.hpp"
+#include "ensemble/io/provenance.hpp"
 #include "ensemble/io/text.hpp"
-#include "ensemble/run/provenance.hpp"
 
 #include <sys/resource.h>
 
@@ -151,3 +153,56 @@ nlohmann::json to_json(const BenchResult& r) {
 }
 
 }  // namespace sdem
+
+namespace sdem::cli {
+namespace {
+
+void print_bench(const BenchResult& r) {
+  std::printf("sdem bench: %s\n", r.options.packing.c_str());
+  std::printf(
+      "  law %s, sigma_r %g, mu %g; Hertz-Mindlin, friction 0.5, e 0.5, E 5e9 Pa, nu 0.3, "
+      "rho 2650 kg/m3\n",
+      r.options.law.c_str(), r.options.sigma_r, r.options.mu);
+  std::printf("  particles %zu, steps %llu, threads %d, dt %g s, skin %g m\n", r.particles,
+              static_cast<unsigned long long>(r.options.steps), r.options.threads, r.options.time_step, r.skin);
+  std::printf("  contacts start %zu, end %zu; candidate pairs at start %zu; rebuilds %llu\n", r.contacts_start,
+              r.contacts_end, r.pairs_start, static_cast<unsigned long long>(r.rebuilds));
+  std::printf("  kinetic energy start %.6g J, end %.6g J\n", r.kinetic_energy_start, r.kinetic_energy_end);
+  std::printf("  loop %.3f s, %.4g particle-steps/s, peak memory %.1f MB\n", r.wall_s, r.particle_steps_per_s,
+              r.peak_rss_mb);
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app, CommandContext&) {
+  struct Options {
+    BenchOptions bench;
+    bool json = false;
+  };
+  auto o = std::make_shared<Options>();
+  auto* b = app.add_subcommand("bench", "Run the peer benchmark scenario on a packing file");
+  b->add_option("--packing", o->bench.packing, "Packing file: id x y z radius [vx vy vz]")->required();
+  b->add_option("--steps", o->bench.steps, "Number of timed steps")->capture_default_str();
+  b->add_option("--threads", o->bench.threads, "Worker threads")->capture_default_str();
+  b->add_option("--dt", o->bench.time_step, "Time step [s]")->capture_default_str();
+  b->add_option("--skin", o->bench.skin, "Verlet skin [m] (0 = engine default, r_min/4)")->capture_default_str();
+  b->add_option("--law", o->bench.law, "Normal law: hertz or rough-gw")->capture_default_str();
+  b->add_option("--coefficients", o->bench.coefficients, "rough-gw coefficient source: table, closed-form or gw-solver")
+      ->capture_default_str();
+  b->add_option("--sigma-r", o->bench.sigma_r, "Relative roughness sigma_i / r_i [-]")->capture_default_str();
+  b->add_option("--mu", o->bench.mu, "Roughness parameter mu of eq. 18 [-]")->capture_default_str();
+  b->add_option("--local-damping", o->bench.local_damping, "Cundall's local damping in [0, 1) (0: the peers' scenario)")
+      ->capture_default_str();
+  b->add_option("--write-packing", o->bench.write_packing,
+                "Write the final state there as a packing file (to settle a packing for another law)");
+  b->add_flag("--json", o->json, "Print one JSON object instead of text");
+  b->callback([o] {
+    const BenchResult r = run_bench(o->bench);
+    if (o->json)
+      std::cout << to_json(r).dump() << '\n';
+    else
+      print_bench(r);
+  });
+}
+
+}  // namespace sdem::cli

@@ -6,7 +6,7 @@
 /// the same sizes, positions and roughness factors in every case.
 #include "engine/loading/laboratory.hpp"
 #include "ensemble/quantities/quantities.hpp"
-#include "ensemble/run/checkpoint.hpp"
+#include "ensemble/realisation/checkpoint.hpp"
 #include "ensemble/study/study.hpp"
 
 #include <vector>

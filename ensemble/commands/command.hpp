@@ -1,0 +1,44 @@
+#pragma once
+/// The commands of `sdem`, one file each (ensemble/commands/NAME.cpp): each adds its subcommand,
+/// options and action to the app. The app (ensemble/cli/app.cpp) only adds them, parses, and maps
+/// an error to its exit code (engine/core/error.hpp).
+#include "engine/core/error.hpp"
+
+#include <CLI/CLI.hpp>
+
+#include <string>
+#include <utility>
+
+namespace sdem::cli {
+
+/// What the commands share: the process's command line, and the exit status the command that ran
+/// sets (kExitOk unless it says otherwise).
+struct CommandContext {
+  int argc = 0;
+  char** argv = nullptr;
+  int exit_status = kExitOk;
+};
+
+void add_run_command(CLI::App& app, CommandContext& ctx);       // commands/run.cpp
+void add_validate_command(CLI::App& app, CommandContext& ctx);  // commands/validate.cpp
+void add_summary_command(CLI::App& app, CommandContext& ctx);   // commands/summary.cpp
+void add_bands_command(CLI::App& app, CommandContext& ctx);     // commands/bands.cpp
+void add_plot_command(CLI::App& app, CommandContext& ctx);      // commands/plot.cpp
+void add_compare_command(CLI::App& app, CommandContext& ctx);   // commands/compare.cpp
+void add_plan_command(CLI::App& app, CommandContext& ctx);      // commands/plan.cpp
+void add_report_command(CLI::App& app, CommandContext& ctx);    // commands/report.cpp
+void add_merge_command(CLI::App& app, CommandContext& ctx);     // commands/merge.cpp
+void add_gw_commands(CLI::App& app, CommandContext& ctx);       // commands/gw.cpp: gw, gw-table
+void add_law_command(CLI::App& app, CommandContext& ctx);       // commands/law.cpp
+void add_bench_command(CLI::App& app, CommandContext& ctx);     // commands/bench.cpp
+void add_demo_command(CLI::App& app, CommandContext& ctx);      // commands/demo.cpp
+
+/// An output file's path before any work: not a directory, its directory exists and is
+/// writable; InputError naming `option` otherwise.
+void check_output_path(const std::string& path, const std::string& option);
+/// `--shard K/N`, strictly: whole decimal numbers, 0 <= K < N <= 1e6; InputError otherwise.
+/// `--shard auto`: K = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, N = SLURM_ARRAY_TASK_COUNT;
+/// InputError for a missing variable, a step other than 1 or a non-contiguous array.
+std::pair<int, int> parse_shard(const std::string& text);
+
+}  // namespace sdem::cli
