@@ -7,6 +7,24 @@
 #include <limits>
 
 namespace sdem {
+namespace {
+
+// The alternative `index` of a variant, default-constructed (a stage cursor read back).
+template <std::size_t I = 0, class Variant>
+void emplace_alternative(Variant& v, std::size_t index) {
+  if constexpr (I < std::variant_size_v<Variant>) {
+    if (index == I) {
+      v.template emplace<I>();
+      return;
+    }
+    emplace_alternative<I + 1>(v, index);
+  } else {
+    throw std::runtime_error("archive: no stage cursor of kind " + std::to_string(index));
+  }
+}
+
+}  // namespace
+
 Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material,
                        ContactModel model, SimulationConfig config)
     : cell_(cell), base_materials_(materials), wall_material_(wall_material) {
@@ -22,13 +40,14 @@ Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> m
   density_ = vol > 0.0 ? rho / vol : 0.0;
   Domain domain;
   std::vector<Wall> walls;
+  std::array<int, 3> wall_lo{-1, -1, -1}, wall_hi{-1, -1, -1};  // wall indices of each axis; -1 on a periodic one
   Wall prototype;
   prototype.material = wall_material;
   if (cell == CellKind::walls) {
     walls = box_walls(specimen.box_lo, specimen.box_hi, prototype);  // -x, +x, -y, +y, -z, +z
     for (int q = 0; q < 3; ++q) {
-      wall_lo_[q] = 2 * q;
-      wall_hi_[q] = 2 * q + 1;
+      wall_lo[q] = 2 * q;
+      wall_hi[q] = 2 * q + 1;
     }
   } else {
     const bool z = cell == CellKind::periodic;
@@ -43,12 +62,13 @@ Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> m
       top.normal_sign = -1;
       top.position = specimen.box_hi.z();
       walls = {bottom, top};
-      wall_lo_[2] = 0;
-      wall_hi_[2] = 1;
+      wall_lo[2] = 0;
+      wall_hi[2] = 1;
     }
   }
   sim_ = std::make_unique<Simulation>(std::move(specimen.particles), domain, std::move(materials), std::move(model),
                                       config, walls);
+  axes_ = CellAxes(*sim_, wall_lo, wall_hi);
   sim_->compute_forces();
   reset_reference();
 }
@@ -75,26 +95,32 @@ void Laboratory::fields(Archive& a, Self& self) {
   a.value(self.grid_origin_);
   a.value(self.overlap_limit_);
   a.value(self.peak_overlap_);
-  a.value(self.cursor_);
+  a.value(self.cursor_.stage);
+  a.value(self.cursor_.start_steps);
+  a.value(self.cursor_.summary);
 }
 
 void Laboratory::save(ArchiveWriter& a) const {
   sim_->save(a);
   fields(a, *this);
+  a.value(static_cast<std::uint32_t>(cursor_.state.index()));
+  std::visit([&](const auto& state) { a.value(state); }, cursor_.state);
 }
 
 void Laboratory::load(ArchiveReader& a) {
   sim_->load(a);
   fields(a, *this);
+  emplace_alternative(cursor_.state, a.get<std::uint32_t>());
+  std::visit([&](auto& state) { a.value(state); }, cursor_.state);
   resume_ = true;
 }
 
-StageCursor Laboratory::stage_cursor(std::uint64_t start_steps, const StageSummary& summary) const {
-  StageCursor c;
-  c.stage = stage_index_;
-  c.start_steps = start_steps;
-  c.summary = summary;
-  return c;
+void Laboratory::save_point(std::uint64_t start_steps, const StageSummary& summary, const StageState& state) {
+  cursor_.stage = stage_index_;
+  cursor_.start_steps = start_steps;
+  cursor_.summary = summary;
+  cursor_.state = state;
+  safe_point();
 }
 
 std::vector<Material> Laboratory::with_friction(double friction) const {
@@ -123,75 +149,6 @@ void Laboratory::reset_reference() {
 Mat3 Laboratory::sample_stress() const {
   const Mat3 s = contact_stress(sim_->state());
   return 0.5 * (s + s.transpose());
-}
-
-double Laboratory::axis_length(int q) const {
-  if (!walled(q)) return sim_->domain().length[q];
-  const std::vector<Wall>& w = sim_->walls();
-  return w[wall_hi_[q]].position - w[wall_lo_[q]].position;
-}
-
-double Laboratory::axis_rate(int q) const {
-  if (!walled(q)) return std::abs(sim_->domain().strain_rate[q]);
-  const std::vector<Wall>& w = sim_->walls();
-  return std::abs(w[wall_hi_[q]].velocity - w[wall_lo_[q]].velocity) / axis_length(q);
-}
-
-void Laboratory::drive_axis(int q, double rate, bool true_rate) {
-  // The true rate: d ln L / dt = -rate (walls at speeds proportional to the current length); the
-  // nominal rate: a constant speed, rate x the reference height.
-  const double length = axis_length(q);
-  if (!walled(q)) {
-    sim_->cell_servo()[q].active = false;
-    Vec3 r = sim_->domain().strain_rate;
-    r[q] = true_rate ? -rate : -rate * height0_ / length;
-    sim_->set_strain_rate(r);
-    return;
-  }
-  const double speed = 0.5 * rate * (true_rate ? length : height0_);  // each wall: half the relative speed
-  Wall& lo = sim_->walls()[wall_lo_[q]];
-  Wall& hi = sim_->walls()[wall_hi_[q]];
-  lo.control = hi.control = WallControl::velocity;
-  lo.velocity = +speed;
-  hi.velocity = -speed;
-}
-
-void Laboratory::servo_axis(int q, double target, double max_rate, double relaxation) {
-  if (!walled(q)) {
-    CellServo& s = sim_->cell_servo()[q];
-    s.active = true;
-    s.target_stress = target;
-    s.max_strain_rate = max_rate;
-    s.relaxation = relaxation;
-    return;
-  }
-  for (int w : {wall_lo_[q], wall_hi_[q]}) {
-    Wall& wall = sim_->walls()[w];
-    wall.control = WallControl::stress;
-    wall.target_stress = target;
-    wall.max_speed = 0.5 * max_rate * axis_length(q);
-    wall.relaxation = relaxation;
-  }
-}
-
-void Laboratory::hold_axis(int q) {
-  if (!walled(q)) {
-    sim_->cell_servo()[q].active = false;
-    Vec3 rate = sim_->domain().strain_rate;
-    rate[q] = 0.0;
-    sim_->set_strain_rate(rate);
-    return;
-  }
-  for (int w : {wall_lo_[q], wall_hi_[q]}) {
-    Wall& wall = sim_->walls()[w];
-    wall.control = WallControl::velocity;
-    wall.velocity = 0.0;
-  }
-}
-
-double Laboratory::axis_stress(int q) const {
-  if (!walled(q)) return contact_stress(sim_->state())(q, q);
-  return 0.5 * (wall_stress(sim_->state(), wall_lo_[q]) + wall_stress(sim_->state(), wall_hi_[q]));
 }
 
 void Laboratory::check_finite(const std::string& stage) const {
@@ -271,7 +228,8 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
   const double size = sample_box(sim.state()).length.maxCoeff();
-  const double vmax = resumed                     ? cursor_.max_speed
+  const IsotropicCursor* saved = resumed ? &std::get<IsotropicCursor>(cursor_.state) : nullptr;
+  const double vmax = resumed                     ? saved->max_speed
                       : spec.max_wall_speed > 0.0 ? spec.max_wall_speed
                                                   : 1e-4 * size / sim.time_step();
   // The quasi-static cap: I = edot d sqrt(rho / p) <= max_inertial_number at the target pressure.
@@ -280,12 +238,13 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
   // Rate limit of each axis: the speed limit of a wall, or of a cell length, and the cap. A wall's
   // speed is set from the length before the step it moves in: (1 - cap dt) keeps |dL/dt| / L below
   // the cap for the length after it too.
-  const double wall_cap = resumed ? cursor_.wall_cap : rate_cap * (1.0 - std::min(rate_cap * sim.time_step(), 0.5));
+  const double wall_cap = resumed ? saved->wall_cap : rate_cap * (1.0 - std::min(rate_cap * sim.time_step(), 0.5));
   auto limit = [&](int q) {
-    return walled(q) ? std::min(wall_cap, 2.0 * vmax / axis_length(q)) : std::min(rate_cap, vmax / axis_length(q));
+    return axes_.walled(q) ? std::min(wall_cap, 2.0 * vmax / axes_.length(q))
+                           : std::min(rate_cap, vmax / axes_.length(q));
   };
   if (!resumed)
-    for (int q = 0; q < 3; ++q) servo_axis(q, spec.pressure, limit(q), spec.relaxation);
+    for (int q = 0; q < 3; ++q) axes_.servo(q, spec.pressure, limit(q), spec.relaxation);
   StageSummary out = resumed ? cursor_.summary : StageSummary{};
   const std::uint64_t start = resumed ? cursor_.start_steps : sim.steps_done();
   double worst = 1.0, ub = 1.0;
@@ -295,8 +254,8 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
       step(stage, out);
       double edot = 0.0;
       for (int q = 0; q < 3; ++q) {
-        edot = std::max(edot, axis_rate(q));
-        servo_axis(q, spec.pressure, limit(q), spec.relaxation);  // the limit follows the shrinking lengths
+        edot = std::max(edot, axes_.rate(q));
+        axes_.servo(q, spec.pressure, limit(q), spec.relaxation);  // the limit follows the shrinking lengths
       }
       out.peak_inertial_number = std::max(out.peak_inertial_number, edot * inertial_scale);
     }
@@ -315,12 +274,7 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
       done = true;
       break;
     }
-    if (resumable) {
-      cursor_ = stage_cursor(start, out);
-      cursor_.max_speed = vmax;
-      cursor_.wall_cap = wall_cap;
-      safe_point();
-    }
+    if (resumable) save_point(start, out, IsotropicCursor{vmax, wall_cap});
   }
   out.steps = sim.steps_done() - start;
   out.quasi_static = out.peak_inertial_number <= spec.max_inertial_number * (1.0 + kInertialTolerance);
@@ -331,7 +285,7 @@ StageSummary Laboratory::consolidate(const IsotropicSpec& spec, const std::strin
                      "); raise max_steps, max_inertial_number or the wall speed limit");
   }
   // Hold the cell: walls and cell lengths fixed.
-  for (int q = 0; q < 3; ++q) hold_axis(q);
+  for (int q = 0; q < 3; ++q) axes_.hold(q);
   return out;
 }
 
@@ -349,9 +303,6 @@ double default_rate(const LoadingSpec& spec, double mean_diameter, double densit
 // Steps of a loading leg between two points it can be resumed from.
 constexpr std::uint64_t kLegSafePointEvery = 100;
 
-// The friction coefficient of a stuck contact: mu F_n far above any tangential force [-].
-constexpr double kStickingFriction = 1e9;
-
 // A stress-ended leg may travel at most this axial strain before it fails [-].
 constexpr double kMaxStressLegStrain = 0.5;
 // The slowest an unloading leg at the default rate gets, against its start rate [-]: I stays at
@@ -366,6 +317,42 @@ StageSummary Laboratory::oedometer(const LoadingSpec& spec, const RecordSink& si
 
 StageSummary Laboratory::triaxial(const LoadingSpec& spec, const RecordSink& sink) {
   return axial_loading("triaxial", spec, sink, true);
+}
+
+LoadingCursor Laboratory::begin_leg(const std::string& stage, const LoadingSpec& spec, double start_strain) const {
+  const bool by_stress = spec.final_axial_stress.has_value();
+  const bool true_rate = !(spec.axial_strain_rate > 0.0);
+  const double p = std::max(sample_stress().trace() / 3.0, 1.0);
+  LoadingCursor leg;
+  leg.rate0 = default_rate(spec, mean_diameter_, density_, p);
+  leg.rate = leg.rate0;
+  leg.p_last = p;
+  leg.dir = by_stress ? (*spec.final_axial_stress >= axes_.stress(2) ? 1.0 : -1.0)
+                      : (spec.final_strain > start_strain ? 1.0 : -1.0);
+  leg.duration = std::numeric_limits<double>::infinity();
+  if (!by_stress) {
+    // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
+    // (An unloading leg at the default rate may slow down to kMinUnloadingRate x its start rate.)
+    const double slowest = true_rate && leg.dir < 0 ? kMinUnloadingRate * leg.rate0 : leg.rate0;
+    leg.duration = true_rate ? std::abs(std::log((1.0 - start_strain) / (1.0 - spec.final_strain))) / slowest
+                             : std::abs(spec.final_strain - start_strain) / slowest;
+    const double steps_needed = std::ceil(leg.duration / sim_->time_step());
+    if (!(steps_needed < 1e12))
+      throw InputError(stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
+                       " steps; raise the rate (or leave it 0 for the rate of max_inertial_number)");
+  }
+  leg.start_time = sim_->time();
+  // Grid points grid_origin_ + k record_every beyond the start in the direction of travel, then the end.
+  double k = std::floor((start_strain - grid_origin_) / spec.record_every);
+  auto grid = [&](double j) { return grid_origin_ + j * spec.record_every; };
+  if (leg.dir > 0) {
+    while (grid(k) <= start_strain + 1e-12) ++k;
+  } else {
+    ++k;
+    while (grid(k) >= start_strain - 1e-12) --k;
+  }
+  leg.grid_index = k;
+  return leg;
 }
 
 StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink,
@@ -387,95 +374,59 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   if (!resumed) ++stage_index_;
   Simulation& sim = *sim_;
   sim.set_local_damping(spec.local_damping);
-  const double p = resumed ? 0.0 : std::max(sample_stress().trace() / 3.0, 1.0);
   const bool true_rate = !(spec.axial_strain_rate > 0.0);
-  const double rate0 = resumed ? cursor_.rate0 : default_rate(spec, mean_diameter_, density_, p);
-  double rate = resumed ? cursor_.rate : rate0, p_last = resumed ? cursor_.p_last : p;
-  // dir = +1 loads (compresses), -1 unloads.
-  const double dir = resumed     ? cursor_.dir
-                     : by_stress ? (*spec.final_axial_stress >= axis_stress(2) ? 1.0 : -1.0)
-                                 : (spec.final_strain > start_strain ? 1.0 : -1.0);
-  auto strain = [&] { return (height0_ - axis_length(2)) / height0_; };
+  LoadingCursor leg = resumed ? std::get<LoadingCursor>(cursor_.state) : begin_leg(stage, spec, start_strain);
+  const double dir = leg.dir;
+  auto strain = [&] { return (height0_ - axes_.length(2)) / height0_; };
   if (!resumed)
-    for (int q = 0; q < 2; ++q) hold_axis(q);
+    for (int q = 0; q < 2; ++q) axes_.hold(q);
   // Each step: the axial drive, and the lateral servo's limit (the lateral lengths may change 10x
   // as fast as the height). A strain-ended leg lands on its final strain: the step that would pass
   // it moves the axis exactly there (the length changes by -edot L dt in a step, walls or cell).
   const double final_length = height0_ * (1.0 - spec.final_strain);
   bool landing = false;
-  double edot = resumed ? cursor_.edot : 0.0;  // the leg's true strain rate, compression + [1/s]
   auto drive = [&] {
-    const double length = axis_length(2);
-    edot = dir * (true_rate ? rate : rate * height0_ / length);
-    if (!by_stress && dir * (final_length - length * (1.0 - edot * sim.time_step())) >= 0.0) {
+    const double length = axes_.length(2);
+    leg.edot = dir * (true_rate ? leg.rate : leg.rate * height0_ / length);
+    if (!by_stress && dir * (final_length - length * (1.0 - leg.edot * sim.time_step())) >= 0.0) {
       landing = true;
-      drive_axis(2, (1.0 - final_length / length) / sim.time_step(), true);
+      axes_.drive(2, (1.0 - final_length / length) / sim.time_step(), true, height0_);
     } else {
-      drive_axis(2, dir * rate, true_rate);
+      axes_.drive(2, dir * leg.rate, true_rate, height0_);
     }
     if (triaxial) {
-      const double lateral = 10.0 * rate * (true_rate ? axis_length(2) : height0_);  // |dL/dt| limit [m/s]
-      for (int q = 0; q < 2; ++q) servo_axis(q, spec.confining, lateral / axis_length(q), spec.relaxation);
+      const double lateral = 10.0 * leg.rate * (true_rate ? axes_.length(2) : height0_);  // |dL/dt| limit [m/s]
+      for (int q = 0; q < 2; ++q) axes_.servo(q, spec.confining, lateral / axes_.length(q), spec.relaxation);
     }
   };
   StageSummary out = resumed ? cursor_.summary : StageSummary{};
   const std::uint64_t start = resumed ? cursor_.start_steps : sim.steps_done();
-  double duration = std::numeric_limits<double>::infinity();  // [s]
-  if (!by_stress) {
-    // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
-    // (An unloading leg at the default rate may slow down to kMinUnloadingRate x its start rate.)
-    const double slowest = true_rate && dir < 0 ? kMinUnloadingRate * rate0 : rate0;
-    duration = true_rate ? std::abs(std::log((1.0 - start_strain) / (1.0 - spec.final_strain))) / slowest
-                         : std::abs(spec.final_strain - start_strain) / slowest;
-    const double steps_needed = std::ceil(duration / sim.time_step());
-    if (!(steps_needed < 1e12))
-      throw InputError(stage + "/axial_strain_rate: the stage would need " + to_text(steps_needed) +
-                       " steps; raise the rate (or leave it 0 for the rate of max_inertial_number)");
-  }
-  const double start_time = resumed ? cursor_.start_time : sim.time();
-  // Grid points grid_origin_ + k record_every beyond the start in the direction of travel, then the end.
-  double k = std::floor((start_strain - grid_origin_) / spec.record_every);
+  double k = leg.grid_index;
   auto grid = [&](double j) { return grid_origin_ + j * spec.record_every; };
-  if (dir > 0) {
-    while (grid(k) <= start_strain + 1e-12) ++k;
-  } else {
-    ++k;
-    while (grid(k) >= start_strain - 1e-12) --k;
-  }
-  if (resumed) k = cursor_.grid_index;
   double next = grid(k);
   // Stress-ended legs: walls give sigma_zz every step; on a periodic axis Love-Weber every 10 steps.
-  const std::uint64_t stress_every = walled(2) ? 1 : 10;
+  const std::uint64_t stress_every = axes_.walled(2) ? 1 : 10;
   double e = strain();
-  for (std::uint64_t s = resumed ? cursor_.step : 0;; ++s) {
-    // Unloading at the default rate: as the stress drops, the rate follows I = max_inertial_number
-    // from the current mean stress (every 100 steps), down to kMinUnloadingRate x the start rate.
-    // The stress of the next check is extrapolated from the last two (p_now^2 / p_last), so that
-    // I stays below the limit until then.
-    if (true_rate && dir < 0 && s % 100 == 0 && s > 0) {
-      const double p_now = std::max(sample_stress().trace() / 3.0, 1.0);
-      const double p_next = std::min(p_now, p_now * p_now / p_last);
-      p_last = p_now;
-      rate = std::max(kMinUnloadingRate * rate0, std::min(rate, default_rate(spec, mean_diameter_, density_, p_next)));
-    }
+  for (std::uint64_t s = leg.step;; ++s) {
+    if (true_rate && dir < 0 && s % 100 == 0 && s > 0) follow_unloading(spec, leg);
     drive();
     step(stage, out);
     e = strain();
     bool end = false;
     if (by_stress) {
-      if (s % stress_every == stress_every - 1 && dir * (axis_stress(2) - *spec.final_axial_stress) >= 0.0) end = true;
+      if (s % stress_every == stress_every - 1 && dir * (axes_.stress(2) - *spec.final_axial_stress) >= 0.0) end = true;
       if (std::abs(e - start_strain) > kMaxStressLegStrain || e >= 0.99)
         throw RunFailure(stage + ": final_axial_stress " + to_text(*spec.final_axial_stress) +
                          " Pa not reached after an axial strain of " + to_text(std::abs(e - start_strain)) +
-                         " (axial stress " + to_text(axis_stress(2)) + " Pa)");
+                         " (axial stress " + to_text(axes_.stress(2)) + " Pa)");
     } else {
-      end = landing || dir * (e - spec.final_strain) >= 0.0 || sim.time() - start_time >= duration;
+      end = landing || dir * (e - spec.final_strain) >= 0.0 || sim.time() - leg.start_time >= leg.duration;
     }
     if (dir * (e - next) >= -1e-12 || end) {
       check_finite(stage);
       const double nominal = end ? (by_stress ? e : spec.final_strain) : next;
       // The inertial number from the leg's true strain rate v_rel / H (not the landing step's).
-      LabRecord r = record(stage, nominal, edot);
+      LabRecord r = record(stage, nominal, leg.edot);
       out.peak_inertial_number = std::max(out.peak_inertial_number, r.inertial_number);
       if (sink) sink(r);
       while (dir * (e - next) >= -1e-12) {
@@ -485,20 +436,12 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
       if (end) break;
     }
     if (s % kLegSafePointEvery == kLegSafePointEvery - 1) {
-      cursor_ = stage_cursor(start, out);
-      cursor_.rate = rate;
-      cursor_.rate0 = rate0;
-      cursor_.p_last = p_last;
-      cursor_.dir = dir;
-      cursor_.edot = edot;
-      cursor_.duration = duration;
-      cursor_.start_time = start_time;
-      cursor_.grid_index = k;
-      cursor_.step = s + 1;
-      safe_point();
+      leg.grid_index = k;
+      leg.step = s + 1;
+      save_point(start, out, leg);
     }
   }
-  for (int q = 0; q < 3; ++q) hold_axis(q);
+  for (int q = 0; q < 3; ++q) axes_.hold(q);
   strain_reached_ = by_stress ? e : spec.final_strain;
   grid_origin_ = by_stress ? 0.0 : spec.final_strain;
   out.steps = sim.steps_done() - start;
@@ -506,110 +449,16 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   return out;
 }
 
-void Laboratory::relax(const std::string& stage, double unbalanced, std::uint64_t max_steps, StageSummary& out) {
-  // At least one round of steps at rest: the forces of the last strained step still hold the
-  // viscous part of the cell's affine motion, and a symmetric packing can balance at any speed.
-  constexpr std::uint64_t kEvery = 50;
-  const std::uint64_t start = sim_->steps_done();
-  for (std::uint64_t i = 0; i < kEvery; ++i) step(stage, out);
-  double ub = unbalanced_force_ratio(sim_->state());
-  while (!(ub < unbalanced)) {
-    if (sim_->steps_done() - start >= max_steps)
-      throw RunFailure(stage + ": no equilibrium after " + std::to_string(max_steps) +
-                       " steps (unbalanced force ratio " + to_text(ub) + ", asked below " + to_text(unbalanced) +
-                       "); raise max_steps or unbalanced");
-    for (std::uint64_t i = 0; i < kEvery; ++i) step(stage, out);
-    check_finite(stage);
-    ub = unbalanced_force_ratio(sim_->state());
-  }
-}
-
-void Laboratory::strain_cell(const Vec3& target, std::uint64_t n, const std::string& stage, StageSummary& out) {
-  // d ln L / dt chosen each step so that the lengths land on the target after n steps
-  // (L <- L (1 + rate dt) in the integrator).
-  const double dt = sim_->time_step();
-  for (std::uint64_t i = 0; i < n; ++i) {
-    const Vec3& length = sim_->domain().length;
-    Vec3 rate;
-    for (int q = 0; q < 3; ++q)
-      rate[q] = (std::pow(target[q] / length[q], 1.0 / static_cast<double>(n - i)) - 1.0) / dt;
-    sim_->set_strain_rate(rate);
-    step(stage, out);
-  }
-  sim_->set_strain_rate(Vec3::Zero());
-}
-
-StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& sink) {
-  const std::string stage = "stiffness";
-  if (cell_ != CellKind::periodic)
-    throw InputError("stiffness: needs a fully periodic cell (the probes strain the periodic cell)");
-  if (spec.pressures.size() < 2) throw InputError("stiffness/pressures: give at least 2 pressures");
-  for (std::size_t i = 0; i < spec.pressures.size(); ++i)
-    if (!(spec.pressures[i] > 0.0) || (i > 0 && !(spec.pressures[i] > spec.pressures[i - 1])))
-      throw InputError("stiffness/pressures: must be > 0 Pa and strictly ascending (got " + to_text(spec.pressures[i]) +
-                       " at " + std::to_string(i) + ")");
-  check_parameters(spec, "stiffness");
-  const bool resumed = resuming();
-  if (!resumed) ++stage_index_;
-  StageSummary out = resumed ? cursor_.summary : StageSummary{};
-  const std::uint64_t start = resumed ? cursor_.start_steps : sim_->steps_done();
-  const double a = spec.amplitude;
-  for (std::size_t point = resumed ? cursor_.point : 0; point < spec.pressures.size(); ++point) {
-    const double pressure = spec.pressures[point];
-    coarse_ = true;  // resumable only between pressures
-    IsotropicSpec iso = spec.consolidation;
-    iso.pressure = pressure;
-    const StageSummary c = consolidate(iso, stage, false, false);
-    out.peak_inertial_number = std::max(out.peak_inertial_number, c.peak_inertial_number);
-    out.peak_overlap = std::max(out.peak_overlap, c.peak_overlap);
-    sim_->set_local_damping(spec.local_damping);
-    if (!spec.sliding) {
-      // Contacts at the Coulomb limit after the consolidation would slide under a probe of any
-      // amplitude (a response neither linear nor symmetric): the probes keep them stuck.
-      sim_->set_materials(with_friction(kStickingFriction));
-    }
-    relax(stage, spec.unbalanced, spec.max_steps, out);
-    LabRecord r = record(stage, pressure, 0.0);
-    const Vec3 base = sim_->domain().length;
-    // Two-sided increments of strain e (compression +): the stress at +e and at -e, each from
-    // equilibrium and back to it, and the strains the cell reached. Each side's response is taken
-    // against the mean of the equilibrium stresses before and after it, so that a slow drift of
-    // the packing (creep, which the unbalanced-force criterion does not stop) cancels to first order.
-    auto probe = [&](const Vec3& e, Mat3 sigma[2], Vec3 strain[2]) {
-      Mat3 before = sample_stress();
-      for (int side = 0; side < 2; ++side) {
-        const double sign = side == 0 ? 1.0 : -1.0;
-        strain_cell(base.cwiseProduct(Vec3::Ones() - sign * e), spec.apply_steps, stage, out);
-        relax(stage, spec.unbalanced, spec.max_steps, out);
-        const Mat3 strained = sample_stress();
-        strain[side] = -(sim_->domain().length - base).cwiseQuotient(base);
-        strain_cell(base, spec.apply_steps, stage, out);
-        relax(stage, spec.unbalanced, spec.max_steps, out);
-        const Mat3 after = sample_stress();
-        sigma[side] = strained - 0.5 * (before + after);
-        before = after;
-      }
-    };
-    Mat3 s[2];
-    Vec3 e[2];
-    probe(Vec3(a, a, a), s, e);  // volumetric
-    r.bulk_modulus = (s[0].trace() - s[1].trace()) / 3.0 / (e[0].sum() - e[1].sum());
-    probe(Vec3(a, -a, 0.0), s, e);  // pure shear in x-y
-    r.shear_modulus =
-        ((s[0](0, 0) - s[0](1, 1)) - (s[1](0, 0) - s[1](1, 1))) / (2.0 * ((e[0][0] - e[0][1]) - (e[1][0] - e[1][1])));
-    probe(Vec3(0.0, 0.0, a), s, e);  // axial, lateral strains zero
-    r.constrained_modulus = (s[0](2, 2) - s[1](2, 2)) / (e[0][2] - e[1][2]);
-    if (!spec.sliding) sim_->set_materials(base_materials_);
-    if (sink) sink(r);
-    coarse_ = false;
-    if (point + 1 < spec.pressures.size()) {
-      cursor_ = stage_cursor(start, out);
-      cursor_.point = point + 1;
-      safe_point();
-    }
-  }
-  out.steps = sim_->steps_done() - start;
-  return out;
+void Laboratory::follow_unloading(const LoadingSpec& spec, LoadingCursor& leg) const {
+  // Unloading at the default rate: as the stress drops, the rate follows I = max_inertial_number
+  // from the current mean stress (every 100 steps), down to kMinUnloadingRate x the start rate.
+  // The stress of the next check is extrapolated from the last two (p_now^2 / p_last), so that
+  // I stays below the limit until then.
+  const double p_now = std::max(sample_stress().trace() / 3.0, 1.0);
+  const double p_next = std::min(p_now, p_now * p_now / leg.p_last);
+  leg.p_last = p_now;
+  leg.rate =
+      std::max(kMinUnloadingRate * leg.rate0, std::min(leg.rate, default_rate(spec, mean_diameter_, density_, p_next)));
 }
 
 }  // namespace sdem

@@ -11,6 +11,7 @@
 #include "engine/contact/laws.hpp"
 #include "engine/core/material.hpp"
 #include "engine/core/parameter.hpp"
+#include "engine/loading/cell_axes.hpp"
 #include "engine/measure/measure.hpp"
 #include "engine/setup/specimen.hpp"
 #include "engine/simulation.hpp"
@@ -22,6 +23,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <variant>
 
 namespace sdem {
 
@@ -210,22 +212,36 @@ struct StiffnessSpec {
   }
 };
 
-/// Where a running stage is, at a point it can be resumed from (checkpoints): the loop state
-/// of the stage beyond what the simulation holds.
+/// The loop state of an isotropic stage beyond what the simulation holds.
+struct IsotropicCursor {
+  double max_speed = 0.0;  ///< wall or cell speed limit [m/s]
+  double wall_cap = 0.0;   ///< a wall axis' rate cap [1/s]
+};
+/// The loop state of a loading leg.
+struct LoadingCursor {
+  double rate = 0.0;        ///< the drive's rate now [1/s]
+  double rate0 = 0.0;       ///< at the start of the leg [1/s]
+  double p_last = 0.0;      ///< mean stress at the last rate update [Pa]
+  double dir = 0.0;         ///< +1 loads (compresses), -1 unloads [-]
+  double edot = 0.0;        ///< the leg's true strain rate, compression + [1/s]
+  double duration = 0.0;    ///< the longest the leg may take [s] (infinite for a stress-ended leg)
+  double start_time = 0.0;  ///< [s]
+  double grid_index = 0.0;  ///< k of the next record at grid origin + k record_every [-]
+  std::uint64_t step = 0;   ///< steps of the leg so far
+};
+/// The loop state of a stiffness stage.
+struct StiffnessCursor {
+  std::size_t point = 0;  ///< the next pressure
+};
+
+/// Where a running stage is, at a point it can be resumed from (checkpoints).
 struct StageCursor {
   int stage = -1;                 ///< index of the stage (-1: none running)
   std::uint64_t start_steps = 0;  ///< steps done when the stage began
   StageSummary summary;           ///< of the stage so far
-  // isotropic
-  double max_speed = 0.0;  ///< wall or cell speed limit [m/s]
-  double wall_cap = 0.0;   ///< a wall axis' rate cap [1/s]
-  // loading legs
-  double rate = 0.0, rate0 = 0.0, p_last = 0.0, dir = 0.0, edot = 0.0;  ///< [1/s], [1/s], [Pa], [-], [1/s]
-  double duration = 0.0, start_time = 0.0, grid_index = 0.0;            ///< [s], [s], [-]
-  std::uint64_t step = 0;                                               ///< steps of the leg so far
-  // stiffness
-  std::size_t point = 0;  ///< the next pressure
+  std::variant<std::monostate, IsotropicCursor, LoadingCursor, StiffnessCursor> state;  ///< the stage's own
 };
+using StageState = decltype(StageCursor::state);
 
 class Laboratory {
  public:
@@ -268,8 +284,9 @@ class Laboratory {
   /// `resumed`: continues cursor_.
   StageSummary consolidate(const IsotropicSpec& spec, const std::string& stage, bool resumable, bool resumed);
   void safe_point();
-  /// A cursor of the running stage, begun at `start_steps` with `summary` so far.
-  StageCursor stage_cursor(std::uint64_t start_steps, const StageSummary& summary) const;
+  /// Saves the running stage's cursor (begun at `start_steps`, `summary` so far, its own `state`)
+  /// and calls the safe-point hook.
+  void save_point(std::uint64_t start_steps, const StageSummary& summary, const StageState& state);
   /// The test materials with the spheres' friction replaced (the walls' kept).
   std::vector<Material> with_friction(double friction) const;
   template <class Archive, class Self>
@@ -279,19 +296,10 @@ class Laboratory {
   void relax(const std::string& stage, double unbalanced, std::uint64_t max_steps, StageSummary& out);
   void strain_cell(const Vec3& target, std::uint64_t n, const std::string& stage, StageSummary& out);
   StageSummary axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink, bool triaxial);
-  // One axis of the cell, driven by its walls or by the periodic length.
-  bool walled(int q) const noexcept { return wall_lo_[q] >= 0; }
-  double axis_length(int q) const;
-  /// |dL/dt| / L of axis q now [1/s].
-  double axis_rate(int q) const;
-  /// Moves axis q at the strain rate `rate` (compression +) [1/s]: the true rate (d ln L / dt =
-  /// -rate) or the nominal one (dL/dt = -rate x the reference height).
-  void drive_axis(int q, double rate, bool true_rate);
-  /// Stress control of axis q towards `target` [Pa], |dL/dt| / L at most `max_rate` [1/s].
-  void servo_axis(int q, double target, double max_rate, double relaxation);
-  void hold_axis(int q);
-  /// Mean normal stress on axis q: its walls, or Love-Weber sigma_qq on a periodic axis [Pa].
-  double axis_stress(int q) const;
+  /// A leg's rate, direction, duration and first grid point, from the state at its start.
+  LoadingCursor begin_leg(const std::string& stage, const LoadingSpec& spec, double start_strain) const;
+  /// An unloading leg at the default rate: the rate that keeps I at the limit as the stress drops.
+  void follow_unloading(const LoadingSpec& spec, LoadingCursor& leg) const;
   Mat3 sample_stress() const;
   void reset_reference();
   void check_finite(const std::string& stage) const;
@@ -316,8 +324,7 @@ class Laboratory {
   double overlap_limit_ = 0.25;   // [-]
   double peak_overlap_ = 0.0;     // [-]
   Index wall_material_ = 0;
-  // Wall indices of each axis (lower, upper); -1 on periodic axes.
-  std::array<int, 3> wall_lo_{-1, -1, -1}, wall_hi_{-1, -1, -1};
+  CellAxes axes_;  // each axis by its walls or the periodic length
 };
 
 }  // namespace sdem

@@ -54,6 +54,15 @@ std::string inline_svg(const std::string& svg, const std::string& prefix, const 
   return s;
 }
 
+std::string interval_cell(double lower, double upper) {
+  std::string out = "[";  // appended: GCC 12 warns falsely on "[" + ... + "]"
+  out += number_cell(lower);
+  out += ", ";
+  out += number_cell(upper);
+  out += ']';
+  return out;
+}
+
 std::string number_cell(double v) {
   if (std::isnan(v)) return "&ndash;";
   return html_escape(format_text("%.6g", v));

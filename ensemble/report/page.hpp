@@ -27,6 +27,9 @@ struct Page {
 /// A number as a table cell: 6 significant digits, an en dash when undefined (NaN).
 std::string number_cell(double v);
 
+/// "[lower, upper]" of number_cell values.
+std::string interval_cell(double lower, double upper);
+
 /// The page's CSS.
 extern const char* const kReportStyle;
 

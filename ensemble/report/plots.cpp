@@ -1,8 +1,8 @@
 #include "ensemble/report/plots.hpp"
 
 #include "ensemble/io/process.hpp"
-#include "ensemble/report/report.hpp"
 #include "ensemble/report/band_plot.hpp"
+#include "ensemble/report/report.hpp"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>

@@ -1,10 +1,10 @@
 // The report's third step: the page's sections, from the collected data and the drawn figures.
 #include "ensemble/report/sections.hpp"
 
+#include "ensemble/io/provenance.hpp"
 #include "ensemble/io/text.hpp"
 #include "ensemble/quantities/quantities.hpp"
 #include "ensemble/report/report.hpp"
-#include "ensemble/io/provenance.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -150,7 +150,7 @@ void write_summary_section(Page& page, const ReportData& d, const ReportPlots& /
       const SampleStats& st = v->stats;
       const bool defined = !std::isnan(st.lower);
       page.row({html_escape(v->name), std::to_string(st.n), number_cell(st.mean), number_cell(st.sd),
-                defined ? "[" + number_cell(st.lower) + ", " + number_cell(st.upper) + "]" : "undefined (n = 1)"});
+                defined ? interval_cell(st.lower, st.upper) : "undefined (n = 1)"});
     }
     page.table_close();
   }
@@ -208,8 +208,7 @@ void write_paired_section(Page& page, const ReportData& d, const ReportPlots& /*
           const SampleStats& st = ps.stats;
           const bool defined = st.n >= 2 && !std::isnan(st.lower);
           const bool excludes = defined && (st.lower > 0.0 || st.upper < 0.0);
-          const std::string ci =
-              defined ? "[" + number_cell(st.lower) + ", " + number_cell(st.upper) + "]" : "undefined";
+          const std::string ci = defined ? interval_cell(st.lower, st.upper) : "undefined";
           rows.push_back({html_escape(ps.name), std::to_string(st.n), number_cell(st.mean), number_cell(st.sd),
                           excludes ? "<span class=\"excludes\">" + ci + "</span>" : ci});
         }
