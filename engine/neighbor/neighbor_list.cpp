@@ -86,51 +86,20 @@ Grid make_grid(const std::vector<Vec3>& x, const Domain& domain, double max_cuto
   return g;
 }
 
-}  // namespace
-
-void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffsFn& cutoffs,
-                         Parallel& parallel) {
-  const Index n = static_cast<Index>(x.size());
-  const Grid g = make_grid(x, domain, max_cutoff);
-  const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
-
-  // Counting sort of particles by cell: within a cell, particles stay in index order.
-  cell_of_.resize(n);
-  cell_start_.assign(n_cells + 1, 0);
-  for (Index i = 0; i < n; ++i) {
-    cell_of_[i] = g.cell(x[i]);
-    ++cell_start_[cell_of_[i] + 1];
-  }
-  for (std::size_t c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-  // The positions in the same order (x, y, z columns), so that the candidates of a run of cells
-  // are loaded four at a time; three entries of padding after the last (read, masked out). Scratch
-  // of this build only (24 bytes per sphere not kept between rebuilds).
-  cell_items_.assign(n + 3, 0);
-  std::array<std::vector<double>, 3> cell_x;
-  for (auto& column : cell_x) column.assign(n + 3, 0.0);
-  {
-    std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
-    for (Index i = 0; i < n; ++i) {
-      const Index j = fill[cell_of_[i]]++;
-      cell_items_[j] = i;
-      for (int k = 0; k < 3; ++k) cell_x[k][j] = x[i][k];
-    }
-  }
-
-  const double max_cut2 = max_cutoff * max_cutoff;
-  // The minimum image with 1/L instead of a division per axis: nearbyint(d / L) and
-  // nearbyint(d * (1/L)) can differ only where d / L is within rounding of +-1/2, i.e. |d| ~ L/2,
-  // beyond the cutoff (checked above: L >= 2 cutoff) either way; elsewhere both give the same
-  // integer and the same d - L k. So the same pairs are listed. L = 1/L = 0 on other axes.
-  double period[3], inv_period[3];
-  for (int k = 0; k < 3; ++k) {
-    period[k] = domain.periodic[k] ? domain.length[k] : 0.0;
-    inv_period[k] = domain.periodic[k] ? 1.0 / domain.length[k] : 0.0;
-  }
-  // The cells next to each cell along each axis, without duplicates; along x as runs of
-  // consecutive cells (ranges of cell_items_: a row of cells is contiguous there), at most two.
+// The cells next to each cell along each axis, without duplicates; along x as runs of
+// consecutive cells (ranges of the cell-ordered items: a row of cells is contiguous there), at
+// most two.
+struct NearCells {
   std::array<std::vector<std::array<int, 3>>, 3> near;
   std::array<std::vector<int>, 3> near_count;
+  std::vector<std::array<int, 4>> x_runs;  // (first, last) cells, twice
+  std::vector<int> x_run_count;
+};
+
+NearCells near_cells(const Grid& g) {
+  NearCells nc;
+  auto& near = nc.near;
+  auto& near_count = nc.near_count;
   for (int k = 0; k < 3; ++k) {
     near[k].resize(static_cast<std::size_t>(g.n[k]));
     near_count[k].resize(static_cast<std::size_t>(g.n[k]));
@@ -151,8 +120,8 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
       near_count[k][c] = count;
     }
   }
-  std::vector<std::array<int, 4>> x_runs(static_cast<std::size_t>(g.n[0]));  // (first, last) cells, twice
-  std::vector<int> x_run_count(static_cast<std::size_t>(g.n[0]));
+  nc.x_runs.resize(static_cast<std::size_t>(g.n[0]));
+  nc.x_run_count.resize(static_cast<std::size_t>(g.n[0]));
   for (int c = 0; c < g.n[0]; ++c) {
     const std::array<int, 3>& cells = near[0][c];
     int runs = 0;
@@ -165,13 +134,32 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
         ++runs;
       }
     }
-    x_runs[c] = r;
-    x_run_count[c] = runs;
+    nc.x_runs[c] = r;
+    nc.x_run_count[c] = runs;
   }
-  // Visits every b > a within the cutoff; appends them to `out`, sorted. The candidates within
-  // max_cutoff are gathered first without a branch on the pair (about half of those visited are
-  // below a), then tested against their own cutoff. `scratch` holds them.
-  auto visit = [&](Index a, std::vector<Index>& out, std::vector<Index>& scratch, std::vector<double>& scratch_r2) {
+  return nc;
+}
+
+// Visits every b > a within the cutoff and appends them to `out`, sorted. The candidates within
+// max_cutoff are gathered first without a branch on the pair (about half of those visited are
+// below a), then tested against their own cutoff. `scratch` holds them.
+struct PairVisitor {
+  const std::vector<Vec3>& x;
+  const Grid& g;
+  const NearCells& cells;
+  const std::vector<Index>& cell_start_;
+  const std::vector<Index>& cell_items_;
+  const std::array<std::vector<double>, 3>& cell_x;
+  double max_cut2;
+  std::array<double, 3> period, inv_period;  // L and 1/L on periodic axes, 0 elsewhere
+  const NeighborList::CutoffsFn& cutoffs;
+
+  void operator()(Index a, std::vector<Index>& out, std::vector<Index>& scratch,
+                  std::vector<double>& scratch_r2) const {
+    const auto& near = cells.near;
+    const auto& near_count = cells.near_count;
+    const auto& x_runs = cells.x_runs;
+    const auto& x_run_count = cells.x_run_count;
     const Vec3& xa = x[a];
     const double ax = xa.x(), ay = xa.y(), az = xa.z();
     const int ca[3] = {g.axis_cell(xa, 0), g.axis_cell(xa, 1), g.axis_cell(xa, 2)};
@@ -252,8 +240,59 @@ void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, doubl
       for (; j > start && out[j - 1] > v; --j) out[j] = out[j - 1];
       out[j] = v;
     }
-  };
+  }
+};
 
+// Counting sort of the particles by cell: cell_of_[i], cell_start_ (cell c's items are
+// cell_start_[c] .. cell_start_[c + 1]), cell_items_, and their positions as columns.
+void sort_by_cell(const std::vector<Vec3>& x, const Grid& g, std::vector<Index>& cell_of_,
+                  std::vector<Index>& cell_start_, std::vector<Index>& cell_items_,
+                  std::array<std::vector<double>, 3>& cell_x) {
+  const Index n = static_cast<Index>(x.size());
+  const std::size_t n_cells = static_cast<std::size_t>(g.n[0]) * g.n[1] * g.n[2];
+  // Counting sort of particles by cell: within a cell, particles stay in index order.
+  cell_of_.resize(n);
+  cell_start_.assign(n_cells + 1, 0);
+  for (Index i = 0; i < n; ++i) {
+    cell_of_[i] = g.cell(x[i]);
+    ++cell_start_[cell_of_[i] + 1];
+  }
+  for (std::size_t c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+  // The positions in the same order (x, y, z columns), so that the candidates of a run of cells
+  // are loaded four at a time; three entries of padding after the last (read, masked out). Scratch
+  // of this build only (24 bytes per sphere not kept between rebuilds).
+  cell_items_.assign(n + 3, 0);
+  for (auto& column : cell_x) column.assign(n + 3, 0.0);
+  {
+    std::vector<Index> fill(cell_start_.begin(), cell_start_.end() - 1);
+    for (Index i = 0; i < n; ++i) {
+      const Index j = fill[cell_of_[i]]++;
+      cell_items_[j] = i;
+      for (int k = 0; k < 3; ++k) cell_x[k][j] = x[i][k];
+    }
+  }
+}
+
+}  // namespace
+
+void NeighborList::build(const std::vector<Vec3>& x, const Domain& domain, double max_cutoff, const CutoffsFn& cutoffs,
+                         Parallel& parallel) {
+  const Index n = static_cast<Index>(x.size());
+  const Grid g = make_grid(x, domain, max_cutoff);
+  std::array<std::vector<double>, 3> cell_x;
+  sort_by_cell(x, g, cell_of_, cell_start_, cell_items_, cell_x);
+  // The minimum image with 1/L instead of a division per axis: nearbyint(d / L) and
+  // nearbyint(d * (1/L)) can differ only where d / L is within rounding of +-1/2, i.e. |d| ~ L/2,
+  // beyond the cutoff (checked above: L >= 2 cutoff) either way; elsewhere both give the same
+  // integer and the same d - L k. So the same pairs are listed. L = 1/L = 0 on other axes.
+  std::array<double, 3> period{}, inv_period{};
+  for (int k = 0; k < 3; ++k) {
+    period[k] = domain.periodic[k] ? domain.length[k] : 0.0;
+    inv_period[k] = domain.periodic[k] ? 1.0 / domain.length[k] : 0.0;
+  }
+  const NearCells cells = near_cells(g);
+  const PairVisitor visit{x,      g,          cells,  cell_start_, cell_items_, cell_x, max_cutoff * max_cutoff,
+                          period, inv_period, cutoffs};
   // One pass over fixed blocks of particles: each block lists its particles' partners (sorted per
   // particle) in its own buffer, then the buffers are concatenated in block order. The blocks do
   // not depend on the number of threads, so neither does the list.

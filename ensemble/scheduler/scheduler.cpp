@@ -86,6 +86,180 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
 
 namespace {
 
+// The realisations to run, in the order the pipeline's input takes them. Without a stopping rule
+// the plan is fixed: every (case, replicate) of this shard not in the database. With one, each
+// case runs replicates 0, 1, 2, ... until the writer, which sees them in order, finds its target
+// met (or max_realisations reached); the input then stops feeding it, and results that arrive
+// after the stop are discarded, so the stored set never depends on the thread count.
+class Plan {
+ public:
+  Plan(const EnsembleOptions& o, const StudySpec& spec, const std::vector<StudyCase>& cases, ResultStore& store,
+       EnsembleOutcome& out)
+      : spec_(spec), cases_(cases), next_replicate_(cases.size(), 0), stopped_(cases.size()) {
+    const auto finished = store.finished();
+    for (const StudyCase& c : cases) {
+      if (spec.stopping) {
+        int stored = 0;
+        for (const auto& [ci, r] : finished)
+          if (ci == c.index) stored = std::max(stored, r + 1);
+        next_replicate_[c.index] = stored;
+        out.skipped += stored;
+        stopped_[c.index] = evaluate_stopping(store.database(), *spec.stopping, spec.realisations, c.index).stopped();
+        continue;
+      }
+      for (int r = 0; r < spec.realisations; ++r) {
+        if ((static_cast<long long>(c.index) * spec.realisations + r) % o.shards != o.shard) continue;
+        ++out.planned;
+        if (finished.count({c.index, r})) {
+          ++out.skipped;
+          continue;
+        }
+        fixed_.push_back({c.index, r});
+      }
+    }
+  }
+
+  /// The next realisation to run (serial: the pipeline's input); false when there is none.
+  bool next(Job& job, EnsembleOutcome& out) {
+    if (!spec_.stopping) {
+      if (cursor_ >= fixed_.size()) return false;
+      job = fixed_[cursor_++];
+      return true;
+    }
+    const int per_case = spec_.stopping->max_realisations;
+    for (std::size_t k = 0; k < cases_.size(); ++k) {  // round robin over the cases still running
+      const std::size_t c = (cursor_ + k) % cases_.size();
+      if (stopped_[c] || next_replicate_[c] >= per_case) continue;
+      job = {static_cast<int>(c), next_replicate_[c]++};
+      cursor_ = c + 1;
+      ++out.planned;
+      return true;
+    }
+    return false;
+  }
+
+  bool stopped(int case_index) const { return stopped_[case_index]; }
+  void set_stopped(int case_index, bool stopped) { stopped_[case_index] = stopped; }
+  /// The realisations of a fixed plan (0 with a stopping rule).
+  std::size_t fixed_size() const noexcept { return fixed_.size(); }
+
+ private:
+  const StudySpec& spec_;
+  const std::vector<StudyCase>& cases_;
+  std::vector<Job> fixed_;
+  std::vector<int> next_replicate_;
+  std::deque<std::atomic<bool>> stopped_;  // read by the input, written by the writer
+  std::size_t cursor_ = 0;
+};
+
+// What a run prints on stderr: the plan, then progress as realisations are written.
+class Progress {
+ public:
+  Progress(const EnsembleOptions& o, const StudySpec& spec, const EnsembleOutcome& out, std::size_t fixed)
+      : o_(o), spec_(spec), out_(out), fixed_(fixed), live_(!o.quiet && isatty(STDERR_FILENO)) {}
+
+  bool live() const noexcept { return live_; }
+  double elapsed() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count(); }
+
+  void announce(const std::string& db_path, std::size_t cases) const {
+    if (o_.quiet) return;
+    if (spec_.stopping)
+      std::fprintf(stderr, "sdem run: %s -> %s: %zu case(s) x %d to %d realisation(s), stopping on %s (%s band)\n",
+                   o_.study.c_str(), db_path.c_str(), cases, spec_.realisations, spec_.stopping->max_realisations,
+                   spec_.stopping->quantity.c_str(), spec_.stopping->kind.c_str());
+    else
+      std::fprintf(stderr, "sdem run: %s -> %s: %zu case(s) x %d realisation(s), %zu to run\n", o_.study.c_str(),
+                   db_path.c_str(), cases, spec_.realisations, fixed_);
+  }
+
+  void report(bool final) const {
+    if (o_.quiet) return;
+    const int processed = out_.done + out_.failed;
+    if (spec_.stopping) {
+      std::fprintf(stderr, "%s%d realisations, %d failed, %d already done, elapsed %.0f s%s", live_ ? "\r" : "",
+                   processed, out_.failed, out_.skipped, elapsed(), live_ && !final ? "" : "\n");
+    } else {
+      const double eta = processed > 0 ? elapsed() / processed * (static_cast<double>(fixed_) - processed) : 0.0;
+      std::fprintf(stderr, "%s%d/%zu realisations, %d failed, %d already done, elapsed %.0f s, ETA %.0f s%s",
+                   live_ ? "\r" : "", processed, fixed_, out_.failed, out_.skipped, elapsed(), eta,
+                   live_ && !final ? "" : "\n");
+    }
+    std::fflush(stderr);
+  }
+
+ private:
+  const EnsembleOptions& o_;
+  const StudySpec& spec_;
+  const EnsembleOutcome& out_;
+  std::size_t fixed_;
+  bool live_;
+  std::chrono::steady_clock::time_point t0_ = std::chrono::steady_clock::now();
+};
+
+// The writer's work for one finished realisation (serial, in plan order): store it, or count it
+// as interrupted or discarded; with a stopping rule, decide whether its case stops.
+struct Writer {
+  const EnsembleOptions& o;
+  const StudySpec& spec;
+  const CheckpointSettings& checkpoints;
+  ResultStore& store;
+  Plan& plan;
+  const Progress& progress;
+  EnsembleOutcome& out;
+
+  void operator()(const Outcome& oc) {
+    if (oc.interrupted) {
+      ++out.interrupted;  // its checkpoint stays for the next run
+      return;
+    }
+    const CheckpointKey key{oc.job.case_index, oc.job.replicate, spec.seed};
+    if (spec.stopping && plan.stopped(oc.job.case_index)) {
+      ++out.discarded;  // started before its case stopped: not part of the study
+      remove_checkpoint(checkpoints, key);
+      return;
+    }
+    const auto w0 = std::chrono::steady_clock::now();
+    store.write(oc.job.case_index, oc.job.replicate, spec.seed, oc.result.get(), oc.error, oc.seconds);
+    remove_checkpoint(checkpoints, key);
+    out.write_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
+    if (oc.result) {
+      ++out.done;
+      out.resumed += oc.result->resumed_stage >= 0;
+    } else {
+      ++out.failed;
+      if (!o.quiet)
+        std::fprintf(stderr, "%scase %d replicate %d failed: %s\n", progress.live() ? "\n" : "", oc.job.case_index,
+                     oc.job.replicate, oc.error.c_str());
+    }
+    if (spec.stopping) {
+      const StoppingState st =
+          evaluate_stopping(store.database(), *spec.stopping, spec.realisations, oc.job.case_index);
+      plan.set_stopped(oc.job.case_index, st.stopped());
+      if (!o.quiet)
+        std::fprintf(stderr, "%scase %d: %s\n", progress.live() ? "\r" : "", oc.job.case_index, describe(st).c_str());
+    }
+    progress.report(false);
+  }
+};
+
+// One realisation on a worker thread: its result, its failure, or its interruption.
+std::shared_ptr<Outcome> run_job(const Job& job, const StudySpec& spec, const std::vector<StudyCase>& cases,
+                                 const CheckpointSettings& checkpoints) {
+  auto oc = std::make_shared<Outcome>();
+  oc->job = job;
+  const auto s0 = std::chrono::steady_clock::now();
+  try {
+    oc->result = std::make_unique<RealisationResult>(
+        run_realisation(cases[job.case_index].spec, spec.seed, job.case_index, job.replicate, {}, &checkpoints));
+  } catch (const Interrupted&) {
+    oc->interrupted = true;
+  } catch (const std::exception& e) {
+    oc->error = e.what();
+  }
+  oc->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+  return oc;
+}
+
 EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const std::vector<StudyCase>& cases,
                          const std::string& db_path, ResultStore& store) {
   CheckpointSettings checkpoints;
@@ -97,115 +271,14 @@ EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const 
     const int removed = remove_checkpoints(checkpoints.directory);
     if (removed > 0 && !o.quiet) std::fprintf(stderr, "sdem run: --new: %d checkpoint(s) removed\n", removed);
   }
-  const auto finished = store.finished();
-
   EnsembleOutcome out;
-  // Without a stopping rule the plan is fixed: every (case, replicate) of this shard. With one,
-  // each case runs replicates 0, 1, 2, ... until the writer, which sees them in order, finds its
-  // target met (or max_realisations reached); the input then stops feeding it, and results that
-  // arrive after the stop are discarded, so the stored set never depends on the thread count.
-  std::vector<Job> plan;
-  const int per_case = spec.stopping ? spec.stopping->max_realisations : spec.realisations;
-  std::vector<int> next_replicate(cases.size(), 0);
-  std::deque<std::atomic<bool>> stopped(cases.size());
-  for (const StudyCase& c : cases) {
-    if (spec.stopping) {
-      int stored = 0;
-      for (const auto& [ci, r] : finished)
-        if (ci == c.index) stored = std::max(stored, r + 1);
-      next_replicate[c.index] = stored;
-      out.skipped += stored;
-      const StoppingState st = evaluate_stopping(store.database(), *spec.stopping, spec.realisations, c.index);
-      stopped[c.index] = st.stopped();
-      continue;
-    }
-    for (int r = 0; r < spec.realisations; ++r) {
-      if ((static_cast<long long>(c.index) * spec.realisations + r) % o.shards != o.shard) continue;
-      ++out.planned;
-      if (finished.count({c.index, r})) {
-        ++out.skipped;
-        continue;
-      }
-      plan.push_back({c.index, r});
-    }
-  }
-  std::size_t cursor = 0;  // round robin over the cases of a stopping study
-  auto next_job = [&](Job& job) {
-    if (!spec.stopping) {
-      if (cursor >= plan.size()) return false;
-      job = plan[cursor++];
-      return true;
-    }
-    for (std::size_t k = 0; k < cases.size(); ++k) {
-      const std::size_t c = (cursor + k) % cases.size();
-      if (stopped[c] || next_replicate[c] >= per_case) continue;
-      job = {static_cast<int>(c), next_replicate[c]++};
-      cursor = c + 1;
-      ++out.planned;
-      return true;
-    }
-    return false;
-  };
-  const auto t0 = std::chrono::steady_clock::now();
-  const bool live = !o.quiet && isatty(STDERR_FILENO);
-  auto progress = [&](bool final) {
-    if (o.quiet) return;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const int processed = out.done + out.failed;
-    if (spec.stopping) {
-      std::fprintf(stderr, "%s%d realisations, %d failed, %d already done, elapsed %.0f s%s", live ? "\r" : "",
-                   processed, out.failed, out.skipped, elapsed, live && !final ? "" : "\n");
-    } else {
-      const double eta = processed > 0 ? elapsed / processed * (static_cast<double>(plan.size()) - processed) : 0.0;
-      std::fprintf(stderr, "%s%d/%zu realisations, %d failed, %d already done, elapsed %.0f s, ETA %.0f s%s",
-                   live ? "\r" : "", processed, plan.size(), out.failed, out.skipped, elapsed, eta,
-                   live && !final ? "" : "\n");
-    }
-    std::fflush(stderr);
-  };
-  if (!o.quiet) {
-    if (spec.stopping)
-      std::fprintf(stderr, "sdem run: %s -> %s: %zu case(s) x %d to %d realisation(s), stopping on %s (%s band)\n",
-                   o.study.c_str(), db_path.c_str(), cases.size(), spec.realisations, spec.stopping->max_realisations,
-                   spec.stopping->quantity.c_str(), spec.stopping->kind.c_str());
-    else
-      std::fprintf(stderr, "sdem run: %s -> %s: %zu case(s) x %d realisation(s), %zu to run\n", o.study.c_str(),
-                   db_path.c_str(), cases.size(), spec.realisations, plan.size());
-  }
-
-  // The writer's work for one finished realisation (serial, in plan order).
-  auto write_outcome = [&](const Outcome& outcome) {
-    const Outcome* oc = &outcome;
-    if (oc->interrupted) {
-      ++out.interrupted;  // its checkpoint stays for the next run
-      return;
-    }
-    if (spec.stopping && stopped[oc->job.case_index]) {
-      ++out.discarded;  // started before its case stopped: not part of the study
-      remove_checkpoint(checkpoints, {oc->job.case_index, oc->job.replicate, spec.seed});
-      return;
-    }
-    const auto w0 = std::chrono::steady_clock::now();
-    store.write(oc->job.case_index, oc->job.replicate, spec.seed, oc->result.get(), oc->error, oc->seconds);
-    remove_checkpoint(checkpoints, {oc->job.case_index, oc->job.replicate, spec.seed});
-    out.write_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - w0).count();
-    if (oc->result) {
-      ++out.done;
-      out.resumed += oc->result->resumed_stage >= 0;
-    } else {
-      ++out.failed;
-      if (!o.quiet)
-        std::fprintf(stderr, "%scase %d replicate %d failed: %s\n", live ? "\n" : "", oc->job.case_index,
-                     oc->job.replicate, oc->error.c_str());
-    }
-    if (spec.stopping) {
-      const StoppingState st =
-          evaluate_stopping(store.database(), *spec.stopping, spec.realisations, oc->job.case_index);
-      stopped[oc->job.case_index] = st.stopped();
-      if (!o.quiet) std::fprintf(stderr, "%scase %d: %s\n", live ? "\r" : "", oc->job.case_index, describe(st).c_str());
-    }
-    progress(false);
-  };
+  Plan plan(o, spec, cases, store, out);
+  const Progress progress(o, spec, out, plan.fixed_size());
+  progress.announce(db_path, cases.size());
+  Writer write{o, spec, checkpoints, store, plan, progress, out};
+  // plan (serial) -> realisations (parallel) -> writer (serial, in order). The writer never
+  // throws into the pipeline (a cancelled pipeline drops the tokens in flight): the first error
+  // stops the input, and is rethrown below.
   std::atomic<bool> write_failed{false};
   std::exception_ptr write_error;
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
@@ -216,35 +289,17 @@ EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const 
         tbb::make_filter<void, Job>(tbb::filter_mode::serial_in_order,
                                     [&](tbb::flow_control& fc) {
                                       Job job{0, 0};
-                                      if (write_failed || (o.interrupt && o.interrupt->load()) || !next_job(job))
+                                      if (write_failed || (o.interrupt && o.interrupt->load()) || !plan.next(job, out))
                                         fc.stop();
                                       return job;
                                     }) &
             tbb::make_filter<Job, std::shared_ptr<Outcome>>(
-                tbb::filter_mode::parallel,
-                [&](Job job) {
-                  auto oc = std::make_shared<Outcome>();
-                  oc->job = job;
-                  const auto s0 = std::chrono::steady_clock::now();
-                  try {
-                    oc->result = std::make_unique<RealisationResult>(run_realisation(
-                        cases[job.case_index].spec, spec.seed, job.case_index, job.replicate, {}, &checkpoints));
-                  } catch (const Interrupted& e) {
-                    oc->interrupted = true;
-                  } catch (const std::exception& e) {
-                    oc->error = e.what();
-                  }
-                  oc->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
-                  return oc;
-                }) &
+                tbb::filter_mode::parallel, [&](Job job) { return run_job(job, spec, cases, checkpoints); }) &
             tbb::make_filter<std::shared_ptr<Outcome>, void>(tbb::filter_mode::serial_in_order,
                                                              [&](std::shared_ptr<Outcome> oc) {
-                                                               // The writer never throws into the pipeline (a cancelled
-                                                               // pipeline drops the tokens in flight): the first error
-                                                               // stops the input, and is rethrown below.
                                                                if (write_failed) return;
                                                                try {
-                                                                 write_outcome(*oc);
+                                                                 write(*oc);
                                                                } catch (...) {
                                                                  write_error = std::current_exception();
                                                                  write_failed = true;
@@ -252,8 +307,8 @@ EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const 
                                                              }));
   });
   if (write_error) std::rethrow_exception(write_error);
-  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (live || out.done + out.failed + out.discarded == 0) progress(true);
+  out.seconds = progress.elapsed();
+  if (progress.live() || out.done + out.failed + out.discarded == 0) progress.report(true);
   return out;
 }
 
