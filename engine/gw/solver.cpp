@@ -85,13 +85,38 @@ double hertz_gap(double alpha_prime, double rho) noexcept {
   return std::max(0.0, 0.5 * rho * rho - alpha_prime + hertz_displacement(alpha_prime, rho));
 }
 
-Solution solve(Model model, double mu, double alpha_prime, const SolverOptions& o, const Solution* warm) {
+namespace {
+
+void check_input(double mu, double alpha_prime, const SolverOptions& o) {
   if (!(mu > 0.0) || !std::isfinite(mu)) throw InputError("mu: must be > 0 (got " + to_text(mu) + ")");
   if (!(alpha_prime >= -3.0) || !std::isfinite(alpha_prime))
     throw InputError("alpha': must be >= -3, where eq. 43 starts (got " + to_text(alpha_prime) + ")");
   if (o.cells < 4 || o.cells > 4096)
     throw InputError("cells: must be in [4, 4096] (got " + std::to_string(o.cells) + ")");
   if (!(o.extent >= 4.0)) throw InputError("extent: must be >= 4 sigma (got " + to_text(o.extent) + ")");
+}
+
+// Linear interpolation of a warm start's displacement onto this grid of cell width h (zero
+// beyond its end).
+void warm_start(const Solution& warm, double h, Eigen::VectorXd& w) {
+  const int n = static_cast<int>(w.size());
+  const int m = static_cast<int>(warm.displacement.size());
+  for (int i = 0; i < n; ++i) {
+    const double x = (i + 0.5) * h / warm.cell_width - 0.5;
+    if (x <= 0.0)
+      w[i] = warm.displacement[0];
+    else if (x < m - 1) {
+      const int k = static_cast<int>(x);
+      w[i] = warm.displacement[k] + (x - k) * (warm.displacement[k + 1] - warm.displacement[k]);
+    } else
+      w[i] = x < m ? warm.displacement[m - 1] : 0.0;
+  }
+}
+
+}  // namespace
+
+Solution solve(Model model, double mu, double alpha_prime, const SolverOptions& o, const Solution* warm) {
+  check_input(mu, alpha_prime, o);
 
   const int n = o.cells;
   const bool hertz = model == Model::modified && alpha_prime > 0.0;
@@ -113,20 +138,7 @@ Solution solve(Model model, double mu, double alpha_prime, const SolverOptions& 
     const double rho = (i + 0.5) * h;
     geometric[i] = hertz ? hertz_gap(alpha_prime, rho) : 0.5 * rho * rho - alpha_prime;
   }
-  if (warm && !warm->displacement.empty()) {
-    // Linear interpolation of the warm start onto this grid (zero beyond its end).
-    const int m = static_cast<int>(warm->displacement.size());
-    for (int i = 0; i < n; ++i) {
-      const double x = (i + 0.5) * h / warm->cell_width - 0.5;
-      if (x <= 0.0)
-        w[i] = warm->displacement[0];
-      else if (x < m - 1) {
-        const int k = static_cast<int>(x);
-        w[i] = warm->displacement[k] + (x - k) * (warm->displacement[k + 1] - warm->displacement[k]);
-      } else
-        w[i] = x < m ? warm->displacement[m - 1] : 0.0;
-    }
-  }
+  if (warm && !warm->displacement.empty()) warm_start(*warm, h, w);
 
   Eigen::VectorXd p(n), dp(n), r(n), trial(n), pt(n);
   auto evaluate = [&](const Eigen::VectorXd& wv, Eigen::VectorXd& pv, Eigen::VectorXd* dpv, Eigen::VectorXd& rv) {

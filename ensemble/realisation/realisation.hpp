@@ -16,8 +16,8 @@ namespace sdem {
 /// Its records, stage summaries and peak overlap (LabOutcome: what the scalars are read from),
 /// and what the run cost.
 struct RealisationResult : LabOutcome {
-  double seconds = 0.0;       ///< wall-clock time, over every session of a resumed realisation [s]
-  int resumed_stage = -1;     ///< the stage a checkpoint was resumed in (-1: not resumed)
+  double seconds = 0.0;    ///< wall-clock time, over every session of a resumed realisation [s]
+  int resumed_stage = -1;  ///< the stage a checkpoint was resumed in (-1: not resumed)
 };
 
 /// With `checkpoints`, a valid checkpoint of this realisation is resumed (its records are
