@@ -69,10 +69,13 @@ add_library(sdem_engine STATIC ${SDEM_ENGINE_SOURCES} ${CMAKE_CURRENT_BINARY_DIR
 target_include_directories(sdem_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(sdem_engine PUBLIC Eigen3::Eigen PRIVATE TBB::tbb sdem_warnings)
 target_include_directories(sdem_engine PRIVATE ${Boost_INCLUDE_DIRS})
-# Eigen 3.4's AVX-512 transpose (dense LU of the G-W solver) trips GCC 12's -Wmaybe-uninitialized,
-# a known false positive inside Eigen's own packet code.
+# Eigen 3.4's AVX-512 transpose (dense LU of the G-W solver, the covariance of a band) trips GCC
+# 12's -Wmaybe-uninitialized, and at -O1 (the sanitizer build) -Wuninitialized, on the undefined
+# operand of its own unpack intrinsics: a known false positive inside Eigen's packet code. Only
+# these files use Eigen's dense solvers.
 set_source_files_properties(engine/gw/solver.cpp bench/bench_gw.cpp ensemble/stats/simultaneous.cpp
-                            ensemble/stats/coverage.cpp tests/ensemble/test_coverage.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+                            ensemble/stats/coverage.cpp tests/ensemble/test_coverage.cpp
+                            PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
 
 # ---- ensemble: readers, runners, store, statistics, command line ----------------------------
 file(GLOB_RECURSE SDEM_ENSEMBLE_SOURCES CONFIGURE_DEPENDS ensemble/*.cpp)

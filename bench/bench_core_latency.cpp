@@ -1,7 +1,7 @@
 // The round trip of one cache line between two CPUs: two threads pinned to them pass a counter
 // back and forth. On a VM the figure depends on where the host has put the vCPUs (measured here
 // 115-120 ns in one state, 468 ns in another), and the two-thread step follows it
-// (docs/PERFORMANCE.md, "Issue 15, seventh part").
+// (docs/notes/performance-journal.md, "Issue 15, seventh part").
 // Usage: bench_core_latency [cpu_a=0] [cpu_b=1] [round_trips=200000]; prints {"round_trip_ns": ...}.
 #include <pthread.h>
 #include <sched.h>

@@ -2,7 +2,7 @@
 // posts one job whose part t steps simulation t (one thread each), then JOBS - 1 empty jobs, as
 // a two-thread step posts three (kick, pairs, gather). What two threads give when no cache line
 // is shared between them, with the team's hand-overs and the process's one address space: the
-// ceiling of a two-thread step (docs/PERFORMANCE.md, "Issue 15, twelfth part").
+// ceiling of a two-thread step (docs/notes/performance-journal.md, "Issue 15, twelfth part").
 // Usage: bench_independent PACKING STEPS [JOBS=3] [LOCAL=1]; LOCAL 1: each thread builds (and so
 // first touches) its own simulation, 0: the calling thread builds both. Prints one JSON line,
 // particle-steps/s of the two simulations together.

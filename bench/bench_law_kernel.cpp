@@ -1,5 +1,5 @@
 // The normal laws' arithmetic alone, and what this core gives for it: how far the rough law's
-// cost is from its compute limit (docs/PERFORMANCE.md, "The rough law's limit").
+// cost is from its compute limit (docs/notes/performance-journal.md, "Issue 15, fourth part").
 //
 // 1. Hertz and rough-gw `evaluate` at simd::kLanes lanes on kinematics that stay in L1 (256
 //    vectors, repeated): ns per contact of the law itself, without gathers, history or scatter.

@@ -53,7 +53,7 @@ int run(int argc, char** argv) {
   config.threads = threads;
   Laboratory lab(std::move(s), CellKind::periodic_lateral, {m, wall}, 1, model, config);
   // As studies/paper-oedometer.json: 20 % strain of unbreakable spheres takes the largest overlap
-  // to about 0.5 of the smaller radius (docs/PHYSICS.md, "Overlaps and the guard").
+  // to about 0.5 of the smaller radius (docs/PHYSICS.md, "The paper's studies").
   lab.set_overlap_limit(0.75);
   auto t1 = clock();
   IsotropicSpec iso;

@@ -1,7 +1,7 @@
 // The cost of one Verlet-list rebuild on a packing (the scenario of `sdem bench`): each round
 // times `repeats` force evaluations after a forced rebuild and as many without one, alternating,
 // and reports the difference per rebuild. The rebuild includes what follows it in the step: the
-// spheres' records packed again (docs/PERFORMANCE.md, "Issue 15, ninth part").
+// spheres' records packed again (docs/notes/performance-journal.md, "Issue 15, ninth part").
 // Usage: bench_rebuild PACKING [law hertz|rough-gw] [sigma_r] [repeats] [rounds]
 #include "engine/contact/laws.hpp"
 #include "engine/simulation.hpp"

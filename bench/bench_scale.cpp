@@ -2,8 +2,8 @@
 // (an exact periodic copy, so every size is the same jammed state), same physics as `sdem bench`.
 // A tiling is N (N x N x N) or AxBxC (A copies along x, B along y, C along z): the threads' ranges
 // are cut across z (the spheres are sorted by cell, z slowest), so 1x1x8 and 8x1x1 have the same
-// spheres and an 8 times different cut between the threads (docs/PERFORMANCE.md, twelfth part).
-// Usage: bench_scale PACKING STEPS THREADS TILING... ; prints one JSON line per tiling.
+// spheres and an 8 times different cut between the threads (docs/notes/performance-journal.md, "Issue 15, twelfth
+// part"). Usage: bench_scale PACKING STEPS THREADS TILING... ; prints one JSON line per tiling.
 #include "engine/simulation.hpp"
 #include "ensemble/commands/bench.hpp"
 #include "ensemble/io/packing.hpp"

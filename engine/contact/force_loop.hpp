@@ -47,11 +47,9 @@ struct PairKernel {
     ContactSet& s = *c;
     const Index* ia = s.first.data() + k;
     const Index* ib = s.second.data() + k;
-    // The positions, the normal law, then the motion, so that the law's arithmetic (the rough
-    // law's is long) runs while few other vectors are live and nothing is spilled around it: on
-    // one thread 1.08-1.10 of loading all six records first, at two threads 1.04 when the two
-    // cores are close (a cache line's round trip 115 ns) and 0.98 when they are far (470 ns;
-    // docs/PERFORMANCE.md, "Issue 15, seventh part").
+    // The positions, the normal law, then the motion: the law's arithmetic (the rough law's is
+    // long) runs while few other vectors are live, so nothing is spilled around it (loading all
+    // six records first was slower: docs/notes/performance-journal.md, "Issue 15, seventh part").
     V3<T> xa, xb, va, vb, wa, wb;
     T ra, rb, ma, mb, unused;
     gather4<T>(qx, ia, xa.x, xa.y, xa.z, ra);

@@ -1,7 +1,7 @@
 #pragma once
 /// The stochastic normal law of Zhao, Feng, Wang & Wang (2018), eq. 43 with Tables 1-3: a curve
 /// fit of the modified Greenwood-Williamson model of two rough spheres. It acts from a gap of
-/// 3 sigma. docs/PHYSICS.md, "Rough-surface normal law", gives the continuity treatment; the
+/// 3 sigma. docs/PHYSICS.md, "Normal law: rough-gw", gives the continuity treatment; the
 /// coefficient sources are in rough_gw_sources.hpp.
 #include "engine/contact/hertz.hpp"
 #include "engine/contact/normal.hpp"
@@ -94,7 +94,7 @@ struct RoughGwNormal {
   /// gw-solver curve when every pair is rough) a view whose `evaluate` has no switch on the
   /// source, else this law. The other sources' lane-by-lane paths are calls, and around a call
   /// on any path GCC kept many of the loop's vectors in memory on every path (221 stack accesses
-  /// per vector of the 8-lane kernel before, 21 after: docs/PERFORMANCE.md). The same
+  /// per vector of the 8-lane kernel before, 21 after: docs/notes/performance-journal.md). The same
   /// arithmetic, the same bits.
   template <class F>
   void for_pair_loop(bool all_rough, F&& f) const {

@@ -52,7 +52,7 @@ Node from_table(double mu) {
 // The fits printed under Tables 1-3, except case III's b3: the printed
 // b3 = -0.2347/mu - 0.1473 ln mu + 0.226 does not reproduce Table 3 (P13*(-3) would be 1.8-4.2
 // instead of ~0); replaced by the least-squares refit of the same form to the seven tabulated
-// values, b3 = -0.1639/mu - 0.1116 ln mu + 0.2260 (docs/PHYSICS.md, "Coefficient sources").
+// values, b3 = -0.1639/mu - 0.1116 ln mu + 0.2260 (docs/PHYSICS.md, "Normal law: rough-gw").
 Node from_closed_form(double mu) {
   const double l = std::log(mu);
   Node n{};

@@ -24,7 +24,7 @@ enum class RoughCoefficients {
 
 /// Eq. 43 acts from a gap of kGapSigmas sigma: case III spans alpha' in (-kGapSigmas, 0].
 inline constexpr double kGapSigmas = 3.0;
-/// P13*(-3) is removed with the weight (alpha' / -3)^kFloorPower (docs/PHYSICS.md, "Continuity").
+/// P13*(-3) is removed with the weight (alpha' / -3)^kFloorPower (docs/PHYSICS.md, "Normal law: rough-gw").
 inline constexpr int kFloorPower = 16;
 
 /// The names of the sources, in the order of the enum.

@@ -4,11 +4,10 @@
 /// while (kSpin), then asleep. A step posts three jobs a few microseconds apart.
 ///
 /// A part is claimed before it runs: when its worker has not taken it by the time the calling
-/// thread has finished part 0, the calling thread runs it itself. On this machine a vCPU is now
-/// and then taken away for milliseconds; a part waiting for it would hold up the step (measured:
-/// 1 % of the loops started 3-5 ms late, 40 us per loop on average; docs/PERFORMANCE.md, "Issue
-/// 15, seventh part"). Which thread runs a part never changes what it computes, so the results
-/// stay the same bits. Parts must not post jobs.
+/// thread has finished part 0, the calling thread runs it itself. A virtual machine's vCPU is now
+/// and then taken away for milliseconds, and a part waiting for it would hold up the step
+/// (docs/notes/performance-journal.md, "Issue 15, seventh part"). Which thread runs a part never
+/// changes what it computes, so the results stay the same bits. Parts must not post jobs.
 #include <algorithm>
 #include <atomic>
 #include <chrono>

@@ -1,7 +1,7 @@
 #pragma once
 /// A dense table of the modified Greenwood-Williamson model's P*(alpha', mu), computed by the
 /// solver (`sdem gw-table`), and its interpolation: the `gw-solver` coefficient source of the
-/// rough-gw law. docs/PHYSICS.md, "The gw-solver coefficient source".
+/// rough-gw law. docs/PHYSICS.md, "Greenwood-Williamson solver".
 ///
 /// Nodes, the same for every mu: alpha' uniform on [-3, 1] (cases II and III, P* by P_H(sigma)),
 /// then alpha = sigma / delta = j / M for j = M - 1 ... 1 (case I, P* by P_H(delta)), as the paper

@@ -38,7 +38,7 @@ inline Record local_damping(const Record& f, const Record& v, double lambda) noe
 
 // The maximum of body(begin, end) over the parts of the n spheres, cut by the loop's own shares:
 // each per-sphere pass is balanced on its own time (a pass balanced only with the pair loop's
-// cuts left one thread waiting at each of its ends; docs/PERFORMANCE.md, "Issue 15, seventh part").
+// cuts left one thread waiting at each of its ends; docs/notes/performance-journal.md, "Issue 15, seventh part").
 template <class F>
 double for_spheres(Parallel& parallel, Parallel::Loop loop, std::size_t n, F&& body) {
   std::vector<double>& result = parallel.part_results();

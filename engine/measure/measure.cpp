@@ -17,7 +17,7 @@ namespace {
 // The cell servo calls it every step. The three components of a contact go through one vector of
 // four lanes (x, y, z, 0) and the sums stay in registers: per component the same operations in the
 // same order as the scalar form (Domain::minimum_image's division and rounding, f_i l_j, then
-// (l_q l_q)(l_q l_q) / |l|^2), so the same bits, at a fraction of its time (docs/PERFORMANCE.md,
+// (l_q l_q)(l_q l_q) / |l|^2), so the same bits, at a fraction of its time (docs/notes/performance-journal.md,
 // "Issue 15, eighth part").
 Mat3 stress_pass(const State& st, CellResponse* response) {
   using simd::Record;

@@ -71,7 +71,7 @@ void reorder(State& s, const std::vector<Index>& order);
 /// each in key order), from the positions at the rebuild. order[slot] is the pair's index; empty
 /// when that is the key order. A vector of contacts then mostly holds one case: the force loop
 /// skips the vectors out of reach and the rough law the cases none of its lanes is in
-/// (docs/PERFORMANCE.md, issue 15, fifth part). The order of each sphere's sum changes with it,
+/// (docs/notes/performance-journal.md, "Issue 15, fifth part"). The order of each sphere's sum changes with it,
 /// not its terms.
 std::vector<Index> case_order(const State& s, const std::vector<Index>& first, const std::vector<Index>& second);
 

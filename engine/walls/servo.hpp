@@ -1,5 +1,5 @@
 #pragma once
-/// Servo control laws (docs/PHYSICS.md, "Servo control"): from the stress error and the
+/// Servo control laws (docs/PHYSICS.md, "Walls"): from the stress error and the
 /// contacts' response to the next velocity or strain rate. Pure functions; the orchestrator sums
 /// the response of the contacts and applies the answer.
 ///

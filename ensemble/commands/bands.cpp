@@ -2,7 +2,7 @@
 // stage, as CSV or JSON (ensemble/stats/bands.hpp).
 #include "ensemble/commands/command.hpp"
 
-#include "ensemble/stats/bands.hpp"
+#include "ensemble/analysis/analysis.hpp"
 
 #include <iostream>
 #include <memory>

@@ -40,7 +40,7 @@ struct BenchResult {
   double peak_rss_mb = 0.0;           ///< peak resident memory of the process [MB]
 };
 
-/// The scenario of docs/PERFORMANCE.md ("The benchmark scenario"), for `sdem bench` and the
+/// The scenario of docs/PERFORMANCE.md, "The benchmark scenario", for `sdem bench` and the
 /// benchmark programs in bench/: the material, the contact model of the options' law, and the
 /// run settings (time step, skin, threads, local damping; no overlap guard, as in the peers' runs).
 Material bench_material();

@@ -2,7 +2,7 @@
 // (ensemble/stats/compare.hpp).
 #include "ensemble/commands/command.hpp"
 
-#include "ensemble/stats/compare.hpp"
+#include "ensemble/analysis/analysis.hpp"
 
 #include <iostream>
 #include <memory>

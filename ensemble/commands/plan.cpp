@@ -2,7 +2,7 @@
 // CPU time they cost (ensemble/stats/stopping.hpp).
 #include "ensemble/commands/command.hpp"
 
-#include "ensemble/stats/stopping.hpp"
+#include "ensemble/analysis/analysis.hpp"
 
 #include <iostream>
 #include <memory>

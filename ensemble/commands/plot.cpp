@@ -2,8 +2,8 @@
 // each case, its stages as one curve.
 #include "ensemble/commands/command.hpp"
 
+#include "ensemble/analysis/analysis.hpp"
 #include "ensemble/report/band_plot.hpp"
-#include "ensemble/stats/bands.hpp"
 
 #include <cstdio>
 #include <iostream>

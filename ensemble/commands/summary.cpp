@@ -2,7 +2,7 @@
 // scalar's mean, sd and confidence interval (ensemble/stats/summary.hpp).
 #include "ensemble/commands/command.hpp"
 
-#include "ensemble/stats/summary.hpp"
+#include "ensemble/analysis/analysis.hpp"
 
 #include <iostream>
 #include <memory>

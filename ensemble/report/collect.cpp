@@ -1,8 +1,8 @@
 #include "ensemble/report/collect.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/analysis/analysis.hpp"
 #include "ensemble/quantities/quantities.hpp"
-#include "ensemble/stats/compare.hpp"
 #include "ensemble/store/inspect.hpp"
 
 #include <algorithm>

@@ -1,9 +1,9 @@
 #include "ensemble/scheduler/scheduler.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/analysis/analysis.hpp"
 #include "ensemble/realisation/checkpoint.hpp"
 #include "ensemble/realisation/realisation.hpp"
-#include "ensemble/stats/stopping.hpp"
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"
 

@@ -2,9 +2,10 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
+#include "ensemble/quantities/quantities.hpp"
 #include "ensemble/stats/simultaneous.hpp"
 #include "ensemble/stats/stats.hpp"
-#include "ensemble/store/store.hpp"
+#include "ensemble/store/queries.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -174,24 +175,14 @@ BandBlock band_of_points(const CurveBlock& curve, BandKind kind, double level) {
 
 }  // namespace
 
-BandSet compute_bands(const std::string& db_path, const std::string& quantity, double level, BandKind kind,
-                      std::optional<int> stage) {
-  check_record_quantity(quantity);
-  check_level(level);
-  auto db = open_results(db_path);
+BandSet make_bands(const std::string& quantity, double level, BandKind kind, std::map<int, CaseInfo> cases,
+                   const std::vector<CurveBlock>& curves, std::optional<int> stage) {
   BandSet out;
   out.quantity = quantity;
   out.kind = kind;
   out.level = level;
-  out.cases = case_info(*db);
-  if (stage) {
-    const int stages =
-        static_cast<int>(nlohmann::json::parse(read_stored_study(*db, db_path).spec).at("stages").size());
-    if (*stage < 0 || *stage >= stages)
-      throw InputError("--stage: must be in [0, " + std::to_string(stages - 1) +
-                       "], an index of the study's stages (got " + std::to_string(*stage) + ")");
-  }
-  for (const CurveBlock& curve : load_curves(*db, quantity))
+  out.cases = std::move(cases);
+  for (const CurveBlock& curve : curves)
     if (!stage || curve.stage == *stage) out.blocks.push_back(band_of(curve, kind, level));
   return out;
 }

@@ -51,9 +51,9 @@ void check_level(double level, const std::string& option = "--level");
 /// The band of one curve block.
 BandBlock band_of(const CurveBlock& curve, BandKind kind, double level);
 
-/// Bands of every case (and stage; only `stage` when given).
-BandSet compute_bands(const std::string& db_path, const std::string& quantity, double level, BandKind kind,
-                      std::optional<int> stage = std::nullopt);
+/// Bands of every case's curves (and stage; only `stage` when given); `cases` as the database has them.
+BandSet make_bands(const std::string& quantity, double level, BandKind kind, std::map<int, CaseInfo> cases,
+                   const std::vector<CurveBlock>& curves, std::optional<int> stage = std::nullopt);
 /// CSV `case,stage,x,n,mean,sd,lower,upper` (empty fields where undefined) or JSON
 /// {"quantity", "kind", "level", "cases": [{"case", "stage", "parameters", "done", "failed", "method",
 /// "critical_value", "points": [{"x", "n", "mean", "sd", "lower", "upper"}]}]} (null where

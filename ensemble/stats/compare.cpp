@@ -2,9 +2,10 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
+#include "ensemble/quantities/quantities.hpp"
 #include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/stats.hpp"
-#include "ensemble/store/store.hpp"
+#include "ensemble/store/queries.hpp"
 
 #include <algorithm>
 #include <map>
@@ -13,29 +14,11 @@
 
 namespace sdem {
 
-PairedComparison paired_differences(sql::Database& db, const std::string& quantity, int case_a, int case_b,
-                                    double level) {
+PairedComparison paired_differences(const PairedValues& values, int case_a, int case_b, double level, bool curve) {
   check_level(level);
-  const bool curve = find_record_quantity(quantity) != nullptr;
-  // (stage, x) -> case -> replicate -> value
-  std::map<std::pair<int, double>, std::map<int, std::map<int, double>>> v;
-  if (curve) {
-    for (int c : {case_a, case_b})
-      for (const CurveBlock& b : load_curves(db, quantity, c))
-        for (std::size_t j = 0; j < b.x.size(); ++j)
-          for (const auto& [r, value] : b.values[j]) v[{b.stage, b.x[j]}][c][r] = value;
-  } else {
-    const auto by_case = load_scalar(db, quantity);
-    if (by_case.empty())
-      throw InputError("--quantity: '" + quantity +
-                       "' is neither a recorded quantity nor a scalar of this database "
-                       "(docs/DATABASE.md lists them)");
-    for (int c : {case_a, case_b})
-      if (const auto it = by_case.find(c); it != by_case.end()) v[{0, 0.0}][c] = it->second;
-  }
   PairedComparison result;
   result.curve = curve;
-  for (const auto& [key, by_case] : v) {
+  for (const auto& [key, by_case] : values) {
     const auto a = by_case.find(case_a), b = by_case.find(case_b);
     std::vector<double> d;
     if (a != by_case.end() && b != by_case.end())
@@ -48,16 +31,7 @@ PairedComparison paired_differences(sql::Database& db, const std::string& quanti
   return result;
 }
 
-void write_comparison(const std::string& db_path, const std::string& quantity, int case_a, int case_b, double level,
-                      std::ostream& out) {
-  check_level(level);
-  auto db = open_results(db_path);
-  const auto cases = case_info(*db);
-  for (int c : {case_a, case_b})
-    if (!cases.count(c))
-      throw InputError("--case: no case " + std::to_string(c) + " in " + db_path + " (its cases are 0 to " +
-                       std::to_string(cases.empty() ? -1 : cases.rbegin()->first) + ")");
-  const PairedComparison p = paired_differences(*db, quantity, case_a, case_b, level);
+void write_comparison(const PairedComparison& p, std::ostream& out) {
   out << (p.curve ? "stage,x," : "") << "n,mean_difference,sd,lower,upper\n";
   for (const PairedDifference& d : p.points) {
     const SampleStats& s = d.stats;

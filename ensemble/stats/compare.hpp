@@ -4,8 +4,8 @@
 /// Student-t interval of the mean difference; for a recorded quantity per grid point, for a
 /// scalar once.
 #include "ensemble/stats/stats.hpp"
-#include "ensemble/store/sqlite.hpp"
 
+#include <map>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -21,11 +21,13 @@ struct PairedComparison {
   bool curve = false;  ///< a recorded quantity (one point per grid point), not a scalar
   std::vector<PairedDifference> points;
 };
-/// The paired differences B - A; InputError for a quantity that is neither recorded nor a scalar.
-PairedComparison paired_differences(sql::Database& db, const std::string& quantity, int case_a, int case_b,
-                                    double level);
+/// A quantity's values to compare: (stage, x) -> case -> replicate -> value ((0, 0) for a scalar).
+using PairedValues = std::map<std::pair<int, double>, std::map<int, std::map<int, double>>>;
 
-void write_comparison(const std::string& db_path, const std::string& quantity, int case_a, int case_b, double level,
-                      std::ostream& out);
+/// The paired differences B - A at each (stage, x) of `values`.
+PairedComparison paired_differences(const PairedValues& values, int case_a, int case_b, double level, bool curve);
+
+/// CSV: `[stage,x,]n,mean_difference,sd,lower,upper`.
+void write_comparison(const PairedComparison& comparison, std::ostream& out);
 
 }  // namespace sdem

@@ -2,10 +2,11 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
+#include "ensemble/quantities/quantities.hpp"
 #include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/simultaneous.hpp"
 #include "ensemble/stats/stats.hpp"
-#include "ensemble/store/store.hpp"
+#include "ensemble/store/queries.hpp"
 #include "ensemble/study/reader.hpp"
 
 #include <algorithm>
@@ -13,32 +14,17 @@
 #include <limits>
 
 namespace sdem {
-namespace {
-
-// A scalar's values of one case, in replicate order.
-std::vector<double> scalar_values(sql::Database& db, const std::string& name, int case_index) {
-  const auto by_case = load_scalar(db, name, case_index);  // kept: a loop over a temporary's element dangles
-  std::vector<double> v;
-  if (const auto it = by_case.find(case_index); it != by_case.end())
-    for (const auto& [replicate, value] : it->second) v.push_back(value);
-  return v;
+std::vector<CurveBlock> criterion_blocks(std::vector<CurveBlock> all) {
+  std::vector<CurveBlock> loading;
+  for (const CurveBlock& b : all)
+    if (b.stage >= 1) loading.push_back(b);
+  return loading.empty() ? all : loading;
 }
 
-// The blocks a curve criterion looks at: the loading stages (stage >= 1); the isotropic point
-// only when the study has no loading stage.
-std::vector<CurveBlock> criterion_blocks(sql::Database& db, const std::string& quantity, int case_index) {
-  std::vector<CurveBlock> all = load_curves(db, quantity, case_index), loading;
-  for (CurveBlock& b : all)
-    if (b.stage >= 1) loading.push_back(std::move(b));
-  return loading.empty() ? load_curves(db, quantity, case_index) : loading;
-}
-
-}  // namespace
-
-StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int minimum, int case_index) {
+StoppingState evaluate_stopping(const StoppingRule& rule, int minimum, int case_index, const CaseInfo& counts,
+                                const std::vector<CurveBlock>& blocks, const std::vector<double>& scalar) {
   StoppingState s;
   s.case_index = case_index;
-  const CaseInfo counts = case_counts(db, case_index);
   s.done = counts.done;
   s.failed = counts.failed;
   const BandKind kind = parse_band_kind(rule.kind, "/stopping/kind");
@@ -46,7 +32,7 @@ StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int
   s.half_width = kUndefined;
   if (find_record_quantity(rule.quantity)) {
     double widest = -1.0;
-    for (const CurveBlock& c : criterion_blocks(db, rule.quantity, case_index)) {
+    for (const CurveBlock& c : blocks) {
       const BandBlock b = band_of(c, kind, rule.level);
       scale = std::max(scale, b.max_abs_mean());
       for (const BandPoint& p : b.points) {
@@ -60,7 +46,7 @@ StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int
     }
     if (widest >= 0.0 && std::isfinite(widest)) s.half_width = widest;
   } else {
-    const SampleStats st = sample_stats(scalar_values(db, rule.quantity, case_index), rule.level);
+    const SampleStats st = sample_stats(scalar, rule.level);
     scale = std::abs(st.mean);
     s.half_width = st.n >= 2 ? st.half_width() : kUndefined;
   }
@@ -68,15 +54,6 @@ StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int
   s.met = s.done >= minimum && !std::isnan(s.half_width) && s.half_width <= s.target;
   s.exhausted = !s.met && s.done + s.failed >= rule.max_realisations;
   return s;
-}
-
-std::map<int, StoppingState> stopping_states(sql::Database& db) {
-  std::map<int, StoppingState> out;
-  std::vector<std::string> errors;
-  const StudySpec spec = parse_study(nlohmann::json::parse(read_stored_study(db, "the database").spec), errors);
-  if (!errors.empty() || !spec.stopping) return out;
-  for (const auto& [c, info] : case_info(db)) out[c] = evaluate_stopping(db, *spec.stopping, spec.realisations, c);
-  return out;
 }
 
 std::string describe(const StoppingState& s) {
@@ -124,92 +101,90 @@ int needed(double sd, double target, const Critical& critical) {
 
 }  // namespace
 
-void write_plan(const PlanOptions& o, std::ostream& out) {
+void check_plan_options(const PlanOptions& o) {
   if (o.format != "table" && o.format != "json")
     throw InputError("--format: must be table or json (got " + o.format + ")");
   if ((o.half_width > 0.0) == (o.relative_half_width > 0.0))
     throw InputError("--half-width / --relative-half-width: give exactly one, > 0");
   if (o.relative_half_width >= 1.0) throw InputError("--relative-half-width: must be in (0, 1)");
   check_level(o.level);
+  if (parse_band_kind(o.kind) == BandKind::prediction) throw InputError("--kind: must be mean or simultaneous");
+  if (!find_record_quantity(o.quantity) && !find_scalar_quantity(o.quantity))
+    throw InputError("--quantity: '" + o.quantity + "' is neither a recorded quantity nor a scalar (docs/DATABASE.md)");
+}
+
+nlohmann::json plan_row(const PlanOptions& o, int c, const CaseInfo& info, double seconds,
+                        const std::vector<CurveBlock>& blocks, const std::vector<double>& scalar) {
   const BandKind kind = parse_band_kind(o.kind);
-  if (kind == BandKind::prediction) throw InputError("--kind: must be mean or simultaneous");
-  auto db = open_results(o.database);
   const bool curve = find_record_quantity(o.quantity) != nullptr;
-  if (!curve) {
-    if (!find_scalar_quantity(o.quantity))
-      throw InputError("--quantity: '" + o.quantity +
-                       "' is neither a recorded quantity nor a scalar (docs/DATABASE.md)");
-  }
-  nlohmann::json rows = nlohmann::json::array();
-  for (const auto& [c, info] : case_info(*db)) {
-    const double seconds = mean_realisation_seconds(*db, c);
-    nlohmann::json row = {{"case", c}, {"stage", nullptr}, {"x", nullptr}, {"n", info.done}};
-    double sd = kUndefined, critical = kUndefined;
-    int n_needed = -1;
-    if (curve) {
-      const std::vector<CurveBlock> blocks = criterion_blocks(*db, o.quantity, c);
-      double scale = 0.0;
-      for (const CurveBlock& b : blocks) scale = std::max(scale, band_of(b, BandKind::mean, o.level).max_abs_mean());
-      const double target = o.half_width > 0.0 ? o.half_width : o.relative_half_width * scale;
-      for (const CurveBlock& b : blocks) {
-        const BandBlock band = band_of(b, kind, o.level);
-        // The process length of the stage from the pilot (not estimable below 3 replicates:
-        // then Bonferroni) and the number of points with a spread.
-        double length = std::numeric_limits<double>::infinity();
-        int m = 0;
-        if (kind == BandKind::simultaneous) {
-          std::vector<int> cols;
-          Eigen::MatrixXd y;
-          const std::size_t n = b.values.empty() ? 0 : b.values[0].size();
-          bool rectangular = n >= 3;
-          for (const auto& v : b.values) rectangular = rectangular && v.size() == n;
-          if (rectangular) {
-            std::vector<double> col(n);
-            for (std::size_t j = 0; j < b.values.size(); ++j) {
-              for (std::size_t i = 0; i < n; ++i) col[i] = b.values[j][i].second;
-              if (!zero_spread(col.data(), n)) cols.push_back(static_cast<int>(j));
-            }
-            y.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols.size()));
-            for (std::size_t k = 0; k < cols.size(); ++k)
-              for (std::size_t i = 0; i < n; ++i) y(i, k) = b.values[cols[k]][i].second;
-            m = static_cast<int>(cols.size());
-            if (m > 0) length = residual_length(y);
-          } else {
-            m = static_cast<int>(b.values.size());
+  nlohmann::json row = {{"case", c}, {"stage", nullptr}, {"x", nullptr}, {"n", info.done}};
+  double sd = kUndefined, critical = kUndefined;
+  int n_needed = -1;
+  if (curve) {
+    double scale = 0.0;
+    for (const CurveBlock& b : blocks) scale = std::max(scale, band_of(b, BandKind::mean, o.level).max_abs_mean());
+    const double target = o.half_width > 0.0 ? o.half_width : o.relative_half_width * scale;
+    for (const CurveBlock& b : blocks) {
+      const BandBlock band = band_of(b, kind, o.level);
+      // The process length of the stage from the pilot (not estimable below 3 replicates:
+      // then Bonferroni) and the number of points with a spread.
+      double length = std::numeric_limits<double>::infinity();
+      int m = 0;
+      if (kind == BandKind::simultaneous) {
+        std::vector<int> cols;
+        Eigen::MatrixXd y;
+        const std::size_t n = b.values.empty() ? 0 : b.values[0].size();
+        bool rectangular = n >= 3;
+        for (const auto& v : b.values) rectangular = rectangular && v.size() == n;
+        if (rectangular) {
+          std::vector<double> col(n);
+          for (std::size_t j = 0; j < b.values.size(); ++j) {
+            for (std::size_t i = 0; i < n; ++i) col[i] = b.values[j][i].second;
+            if (!zero_spread(col.data(), n)) cols.push_back(static_cast<int>(j));
           }
-        }
-        const auto crit = [&](int n) {
-          return kind == BandKind::mean ? student_t_quantile(o.level, n - 1.0)
-                                        : simultaneous_critical_value(n, std::max(m, 1), length, o.level).value;
-        };
-        for (const BandPoint& p : band.points) {
-          if (p.n < 2) continue;
-          const int need = needed(p.sd, target, crit);
-          if (need > n_needed) {
-            n_needed = need;
-            sd = p.sd;
-            critical = band.critical_value;
-            row["stage"] = b.stage;
-            row["x"] = p.x;
-          }
+          y.resize(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(cols.size()));
+          for (std::size_t k = 0; k < cols.size(); ++k)
+            for (std::size_t i = 0; i < n; ++i) y(i, k) = b.values[cols[k]][i].second;
+          m = static_cast<int>(cols.size());
+          if (m > 0) length = residual_length(y);
+        } else {
+          m = static_cast<int>(b.values.size());
         }
       }
-    } else {
-      const SampleStats s = sample_stats(scalar_values(*db, o.quantity, c), o.level);
-      if (s.n >= 2) {
-        sd = s.sd;
-        critical = student_t_quantile(o.level, s.n - 1.0);
-        const double target = o.half_width > 0.0 ? o.half_width : o.relative_half_width * std::abs(s.mean);
-        n_needed = needed(s.sd, target, [&](int n) { return student_t_quantile(o.level, n - 1.0); });
+      const auto crit = [&](int n) {
+        return kind == BandKind::mean ? student_t_quantile(o.level, n - 1.0)
+                                      : simultaneous_critical_value(n, std::max(m, 1), length, o.level).value;
+      };
+      for (const BandPoint& p : band.points) {
+        if (p.n < 2) continue;
+        const int need = needed(p.sd, target, crit);
+        if (need > n_needed) {
+          n_needed = need;
+          sd = p.sd;
+          critical = band.critical_value;
+          row["stage"] = b.stage;
+          row["x"] = p.x;
+        }
       }
     }
-    row["sd"] = json_number(sd);
-    row["critical_value"] = json_number(critical);
-    const bool known = n_needed >= 2 && n_needed <= kMaxPlanned;
-    row["n_needed"] = known ? nlohmann::json(n_needed) : nlohmann::json();
-    row["cpu_seconds"] = known ? json_number(std::max(0, n_needed - info.done) * seconds) : nlohmann::json();
-    rows.push_back(row);
+  } else {
+    const SampleStats s = sample_stats(scalar, o.level);
+    if (s.n >= 2) {
+      sd = s.sd;
+      critical = student_t_quantile(o.level, s.n - 1.0);
+      const double target = o.half_width > 0.0 ? o.half_width : o.relative_half_width * std::abs(s.mean);
+      n_needed = needed(s.sd, target, [&](int n) { return student_t_quantile(o.level, n - 1.0); });
+    }
   }
+  row["sd"] = json_number(sd);
+  row["critical_value"] = json_number(critical);
+  const bool known = n_needed >= 2 && n_needed <= kMaxPlanned;
+  row["n_needed"] = known ? nlohmann::json(n_needed) : nlohmann::json();
+  row["cpu_seconds"] = known ? json_number(std::max(0, n_needed - info.done) * seconds) : nlohmann::json();
+  return row;
+}
+
+void write_plan_rows(const PlanOptions& o, const nlohmann::json& rows, std::ostream& out) {
   if (o.format == "json") {
     out << rows.dump(2) << '\n';
     return;

@@ -2,7 +2,7 @@
 /// The stopping rule of a study (docs/STUDY.md, "stopping") evaluated on a case's stored
 /// realisations, and `sdem plan`: how many realisations a target half-width needs, from a pilot
 /// database. docs/STATISTICS.md.
-#include "ensemble/store/sqlite.hpp"
+#include "ensemble/store/queries.hpp"
 #include "ensemble/study/study.hpp"
 
 #include <nlohmann/json.hpp>
@@ -10,6 +10,7 @@
 #include <map>
 #include <ostream>
 #include <string>
+#include <vector>
 
 namespace sdem {
 
@@ -27,9 +28,13 @@ struct StoppingState {
   bool stopped() const noexcept { return met || exhausted; }
 };
 
-StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int minimum, int case_index);
-/// Every case's state when the database's study has a stopping rule; empty otherwise.
-std::map<int, StoppingState> stopping_states(sql::Database& db);
+/// The blocks a curve criterion looks at: the loading stages (stage >= 1); the isotropic point
+/// only when the study has no loading stage.
+std::vector<CurveBlock> criterion_blocks(std::vector<CurveBlock> all);
+/// A case against the rule: its counts, and the quantity's criterion blocks (a recorded quantity)
+/// or its values in replicate order (a scalar); `minimum` is the study's realisations.
+StoppingState evaluate_stopping(const StoppingRule& rule, int minimum, int case_index, const CaseInfo& counts,
+                                const std::vector<CurveBlock>& blocks, const std::vector<double>& scalar);
 std::string describe(const StoppingState& s);
 nlohmann::json to_json(const StoppingState& s);
 
@@ -42,6 +47,14 @@ struct PlanOptions {
   double level = 0.95;
   std::string format = "table";  ///< table or json
 };
-void write_plan(const PlanOptions& options, std::ostream& out);
+/// InputError for options `plan` cannot work with.
+void check_plan_options(const PlanOptions& options);
+/// One case's row: {"case", "stage", "x", "n", "sd", "critical_value", "n_needed", "cpu_seconds"},
+/// from its counts, the mean seconds of a done realisation, and the quantity's criterion blocks
+/// (a recorded quantity) or values (a scalar).
+nlohmann::json plan_row(const PlanOptions& options, int case_index, const CaseInfo& info, double seconds,
+                        const std::vector<CurveBlock>& blocks, const std::vector<double>& scalar);
+/// The rows as a table or JSON (options.format).
+void write_plan_rows(const PlanOptions& options, const nlohmann::json& rows, std::ostream& out);
 
 }  // namespace sdem

@@ -3,7 +3,6 @@
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
 #include "ensemble/stats/bands.hpp"
-#include "ensemble/store/inspect.hpp"
 
 #include <algorithm>
 #include <map>
@@ -54,19 +53,19 @@ void write_csv(const StudySummary& s, std::ostream& out) {
 
 }  // namespace
 
-StudySummary summarise(sql::Database& db, double level) {
+StudySummary summarise(const std::map<int, CaseInfo>& cases, const ScalarValues& scalars,
+                       const std::vector<FailedRealisation>& failed, const std::map<int, StoppingState>& stopping,
+                       std::vector<RunRecord> runs, double level) {
   check_level(level);
   StudySummary out;
   out.level = level;
-  const auto scalars = load_scalars(db);
   std::vector<std::string> order;  // names as they first appear, by case then name
   for (const auto& [c, by_name] : scalars)
     for (const auto& [name, values] : by_name)
       if (std::find(order.begin(), order.end(), name) == order.end()) order.push_back(name);
   std::map<int, std::vector<FailedRealisation>> failures;
-  for (FailedRealisation& f : load_failures(db)) failures[f.case_index].push_back(std::move(f));
-  const std::map<int, StoppingState> stopping = stopping_states(db);
-  for (const auto& [c, info] : case_info(db)) {
+  for (const FailedRealisation& f : failed) failures[f.case_index].push_back(f);
+  for (const auto& [c, info] : cases) {
     CaseSummary cs;
     cs.case_index = c;
     cs.info = info;
@@ -78,7 +77,7 @@ StudySummary summarise(sql::Database& db, double level) {
           cs.scalars.push_back({name, sample_stats(v->second, level)});
     out.cases.push_back(std::move(cs));
   }
-  out.runs = read_runs(db);
+  out.runs = std::move(runs);
   return out;
 }
 
@@ -119,13 +118,9 @@ nlohmann::json summary_json(const StudySummary& s) {
   return doc;
 }
 
-void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, std::ostream& warnings,
-                   double level) {
+void write_summary(const StudySummary& s, const std::string& format, std::ostream& out, std::ostream& warnings) {
   if (format != "table" && format != "csv" && format != "json")
     throw InputError("--format: must be table, csv or json (got " + format + ")");
-  check_level(level);
-  auto db = open_results(db_path);
-  const StudySummary s = summarise(*db, level);
   for (const std::string& w : summary_warnings(s)) warnings << w << '\n';
   if (format == "json")
     out << summary_json(s).dump(2) << '\n';

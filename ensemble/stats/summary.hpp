@@ -10,6 +10,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <map>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -36,16 +37,21 @@ struct StudySummary {
   std::vector<RunRecord> runs;     ///< the runs table
 };
 
-/// The summary of a database's results at confidence `level`.
-StudySummary summarise(sql::Database& db, double level);
+/// Every scalar of every case, in replicate order: case -> name -> values (queries.hpp, load_scalars).
+using ScalarValues = std::map<int, std::map<std::string, std::vector<double>>>;
+
+/// The summary at confidence `level` of a database's cases, scalars, failures, stopping states
+/// (empty without a stopping rule) and runs.
+StudySummary summarise(const std::map<int, CaseInfo>& cases, const ScalarValues& scalars,
+                       const std::vector<FailedRealisation>& failed, const std::map<int, StoppingState>& stopping,
+                       std::vector<RunRecord> runs, double level);
 /// The warnings a summary gives (failed realisations, a case of one realisation), a line each.
 std::vector<std::string> summary_warnings(const StudySummary& summary);
 /// [{"case", "parameters", "done", "failed", "scalars": {name: {"n", "mean", "sd", "lower",
 /// "upper"}}, "failures", "stopping"?}], null where undefined.
 nlohmann::json summary_json(const StudySummary& summary);
 
-/// The command: format "table", "csv" or "json"; warnings to `warnings`.
-void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, std::ostream& warnings,
-                   double level = 0.95);
+/// As `sdem summary` prints it: format "table", "csv" or "json"; the warnings to `warnings`.
+void write_summary(const StudySummary& summary, const std::string& format, std::ostream& out, std::ostream& warnings);
 
 }  // namespace sdem

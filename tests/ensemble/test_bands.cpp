@@ -3,6 +3,7 @@
 // failures counted, long parameters surviving CSV and JSON (parsed back by a CSV reader written
 // here), refusals with exit 2, version-1 databases refused, the stopping rule deterministic for
 // any thread count and after a kill, and sdem plan against a direct search.
+#include "ensemble/analysis/analysis.hpp"
 #include "ensemble/report/band_plot.hpp"
 #include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/stats.hpp"

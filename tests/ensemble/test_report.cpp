@@ -18,7 +18,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+// GCC 12 at -O1 with the sanitizers warns -Wmaybe-uninitialized inside libstdc++'s <regex> (its
+// NFA states' std::function members, a false positive): silenced for that header alone.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <regex>
+#pragma GCC diagnostic pop
 #include <sstream>
 #include <string>
 #include <vector>

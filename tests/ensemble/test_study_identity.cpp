@@ -107,11 +107,20 @@ TEST_CASE("A database written by an earlier main reads in every command and resu
        {"summary --db " + db, "summary --db " + db + " --format json", "bands --db " + db + " --quantity porosity",
         "bands --db " + db + " --quantity case_III_share --kind simultaneous --format json",
         "compare --db " + db + " --quantity porosity_initial --case 0 --case 1",
-        "plan --db " + db + " --quantity porosity_initial --relative-half-width 0.01"}) {
+        "plan --db " + db + " --quantity porosity_initial --relative-half-width 0.01",
+        "report --db " + db + " --out " + db + ".html",
+        "plot --db " + db + " --quantity porosity --out " + db + ".png"}) {
     const test::CliResult r = test::run_sdem(command);
     INFO(command << "\n" << r.out);
     CHECK(r.code == 0);
   }
+  // Merged into a new database, it gives its 6 realisations, once.
+  const std::string merged = db + ".merged";
+  for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(merged + suffix);
+  const test::CliResult m = test::run_sdem("merge " + merged + " " + db);
+  INFO(m.out);
+  CHECK(m.code == 0);
+  CHECK(m.out.find("6 realisation(s) added, 0 already there") != std::string::npos);
   const test::CliResult run = test::run_sdem("run " + study.string() + " --db " + db);
   INFO(run.out);
   CHECK(run.code == 0);

@@ -1,0 +1,44 @@
+#pragma once
+/// The statistics of a results database: each function reads what it needs through the store's
+/// queries (ensemble/store/queries.hpp) and computes with ensemble/stats/, which holds no I/O. What
+/// the commands, the report and the scheduler's stopping decisions call.
+#include "ensemble/stats/bands.hpp"
+#include "ensemble/stats/compare.hpp"
+#include "ensemble/stats/stopping.hpp"
+#include "ensemble/stats/summary.hpp"
+#include "ensemble/store/sqlite.hpp"
+#include "ensemble/study/study.hpp"
+
+#include <map>
+#include <optional>
+#include <ostream>
+#include <string>
+
+namespace sdem {
+
+/// Bands of every case (and stage; only `stage` when given) of the database at `db_path`.
+BandSet compute_bands(const std::string& db_path, const std::string& quantity, double level, BandKind kind,
+                      std::optional<int> stage = std::nullopt);
+
+/// The paired differences B - A; InputError for a quantity that is neither recorded nor a scalar.
+PairedComparison paired_differences(sql::Database& db, const std::string& quantity, int case_a, int case_b,
+                                    double level);
+/// `sdem compare`: InputError for a case the database does not have.
+void write_comparison(const std::string& db_path, const std::string& quantity, int case_a, int case_b, double level,
+                      std::ostream& out);
+
+/// A case against the study's stopping rule, from its stored realisations.
+StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int minimum, int case_index);
+/// Every case's state when the database's study has a stopping rule; empty otherwise.
+std::map<int, StoppingState> stopping_states(sql::Database& db);
+
+/// The summary of a database's results at confidence `level`.
+StudySummary summarise(sql::Database& db, double level);
+/// `sdem summary`.
+void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, std::ostream& warnings,
+                   double level = 0.95);
+
+/// `sdem plan`: per case of a pilot database the realisations a target half-width needs.
+void write_plan(const PlanOptions& options, std::ostream& out);
+
+}  // namespace sdem
