@@ -1,6 +1,7 @@
 #include "ensemble/io/packing.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/io/text.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -77,8 +78,7 @@ Packing read_packing(std::istream& in, const std::string& name) {
 }
 
 Packing read_packing_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path + ": cannot open the packing file");
+  std::istringstream in(read_file_bounded(path, kMaxPackingBytes, "a packing file"));
   return read_packing(in, path);
 }
 

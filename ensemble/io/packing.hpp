@@ -24,6 +24,9 @@ struct Packing {
 
 /// Parses a packing; `name` is used in error messages (InputError: "name:LINE: what; fix").
 Packing read_packing(std::istream& in, const std::string& name);
+/// The most a packing file may hold: 1e6 spheres of 8 columns at full precision, with room [bytes].
+inline constexpr std::size_t kMaxPackingBytes = std::size_t{512} << 20;
+/// A packing file: a regular file of at most kMaxPackingBytes (io/text.hpp, read_file_bounded).
 Packing read_packing_file(const std::string& path);
 
 /// The packing as text that read_packing reads back to the same doubles (17 significant digits):

@@ -2,6 +2,11 @@
 
 #include "engine/core/error.hpp"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdarg>
@@ -57,6 +62,50 @@ void write_file_whole(const std::string& path, const std::string& bytes) {
     std::remove(part.c_str());
     throw RunFailure(path + ": cannot move the finished file into place: " + why);
   }
+}
+
+}  // namespace sdem
+
+namespace sdem {
+namespace {
+
+const char* kind_of(mode_t mode) {
+  if (S_ISDIR(mode)) return "a directory";
+  if (S_ISFIFO(mode)) return "a named pipe";
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "not a regular file";
+}
+
+}  // namespace
+
+std::string read_file_bounded(const std::string& path, std::size_t limit, const std::string& what) {
+  const std::string rule = what + " is a regular file of at most " + std::to_string(limit) + " bytes";
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0)
+    throw InputError(path + ": cannot read it (" + std::strerror(errno) + "); " + rule);
+  if (!S_ISREG(st.st_mode)) throw InputError(path + ": " + kind_of(st.st_mode) + "; " + rule);
+  // O_NONBLOCK: a FIFO put in its place since the stat does not block the open.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) throw InputError(path + ": cannot open it (" + std::strerror(errno) + "); " + rule);
+  std::string bytes;
+  char buffer[65536];
+  while (bytes.size() <= limit) {
+    const std::size_t want = std::min(sizeof buffer, limit + 1 - bytes.size());
+    const ssize_t got = ::read(fd, buffer, want);
+    if (got < 0 && errno == EINTR) continue;
+    if (got < 0) {
+      const std::string why = std::strerror(errno);
+      ::close(fd);
+      throw InputError(path + ": reading it failed (" + why + ")");
+    }
+    if (got == 0) break;
+    bytes.append(buffer, static_cast<std::size_t>(got));
+  }
+  ::close(fd);
+  if (bytes.size() > limit) throw InputError(path + ": more than " + std::to_string(limit) + " bytes; " + rule);
+  return bytes;
 }
 
 }  // namespace sdem

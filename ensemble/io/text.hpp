@@ -19,5 +19,10 @@ nlohmann::json json_number(double value);
 /// Writes `bytes` to `path` whole or not at all: into `path.part`, then renamed into place; the
 /// part file is removed on failure (RunFailure naming the file and the OS error).
 void write_file_whole(const std::string& path, const std::string& bytes);
+/// The whole of a regular file of at most `limit` bytes, reading no more than limit + 1 of it:
+/// InputError naming the path, what it is (`what`: "a study file") and the limit for anything
+/// else (a directory, a FIFO, a device such as /dev/zero, a larger file) or a file that cannot
+/// be opened. Nothing waits: a FIFO is refused before it is opened.
+std::string read_file_bounded(const std::string& path, std::size_t limit, const std::string& what);
 
 }  // namespace sdem

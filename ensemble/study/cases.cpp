@@ -3,6 +3,7 @@
 #include "ensemble/study/reader.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/io/text.hpp"
 #include "ensemble/study/json_reader.hpp"
 
 #include <algorithm>
@@ -171,16 +172,7 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
 }
 
 StudySpec read_study_file(const std::string& path, std::vector<StudyCase>* cases) {
-  if (std::filesystem::is_directory(path)) throw InputError(path + ": is a directory, not a study file");
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path + ": cannot open the study file");
-  std::string text;
-  {
-    std::ostringstream buffer;
-    buffer << in.rdbuf();
-    text = buffer.str();
-  }
-  return read_study_text(text, path, cases);
+  return read_study_text(read_file_bounded(path, kMaxStudyBytes, "a study file"), path, cases);
 }
 
 StudySpec read_study_text(const std::string& text, const std::string& source, std::vector<StudyCase>* cases) {

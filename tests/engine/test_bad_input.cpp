@@ -37,7 +37,8 @@ TEST_CASE("Packing reader: a bad line names the file and line", "[input][packing
   CHECK_THROWS_MATCHES(parse("# box 0 1 0 -1 0 1\n1 0.1 0.2 0.3 0.01\n"), InputError,
                        Catch::Message("pack.txt:1: box: upper bound of y must exceed the lower bound"));
   CHECK_THROWS_MATCHES(read_packing_file("/nonexistent/p.txt"), InputError,
-                       Catch::Message("/nonexistent/p.txt: cannot open the packing file"));
+                       Catch::Message("/nonexistent/p.txt: cannot read it (No such file or directory); a packing file "
+                                      "is a regular file of at most 536870912 bytes"));
   const Packing ok = parse(head + "1 0.1 0.2 0.3 0.01\n2 0.5 0.2 0.3 0.02\n");
   CHECK(ok.radius.size() == 2);
   CHECK(ok.has_box);

@@ -43,7 +43,8 @@ TEST_CASE("Bad input exits 2 with a message naming the option or line", "[cli][i
                    "--coefficients: unknown coefficient source 'fit'");
   expect_bad_input("law --mu 150 --sigma 1e-5 --radius 0.005 --modulus 1e9 --coefficients gw-solver",
                    "--mu: must be in [0.5, 100] for the gw-solver coefficients (got 150)");
-  expect_bad_input("bench --packing /nonexistent.txt", "/nonexistent.txt: cannot open the packing file");
+  expect_bad_input("bench --packing /nonexistent.txt",
+                   "/nonexistent.txt: cannot read it (No such file or directory); a packing file is a regular file");
   expect_bad_input("bench --packing " SDEM_TEST_DATA "/bad_line.txt --steps 1",
                    "bad_line.txt:4: 'x0.2' is not a number");
   expect_bad_input("bench --packing " SDEM_TEST_DATA "/two_spheres.txt --steps 1 --law soft",
