@@ -94,20 +94,17 @@ struct StageTypeKeys {
              "the kind of stage (the first is `isotropic`, and only the first)");
   }
 };
-struct IsotropicStageKeys {
+/// A stage whose keys are "type" and its spec's parameters.
+template <class Spec>
+struct StageKeysOf {
   template <class Self, class V>
   static void for_each_parameter(Self& s, V&& v) {
     StageTypeKeys::for_each_parameter(s, v);
-    IsotropicSpec::for_each_parameter(s, v);
+    Spec::for_each_parameter(s, v);
   }
 };
-struct LoadingStageKeys {
-  template <class Self, class V>
-  static void for_each_parameter(Self& s, V&& v) {
-    StageTypeKeys::for_each_parameter(s, v);
-    LoadingSpec::for_each_parameter(s, v);
-  }
-};
+using IsotropicStageKeys = StageKeysOf<IsotropicSpec>;
+using LoadingStageKeys = StageKeysOf<LoadingSpec>;
 struct StiffnessStageKeys {
   template <class Self, class V>
   static void for_each_parameter(Self& s, V&& v) {
