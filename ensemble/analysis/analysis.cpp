@@ -103,7 +103,8 @@ std::map<int, StoppingState> stopping_states(sql::Database& db) {
 
 StudySummary summarise(sql::Database& db, double level) {
   check_level(level);
-  return summarise(case_info(db), load_scalars(db), load_failures(db), stopping_states(db), read_runs(db), level);
+  return summarise(case_info(db), load_scalars(db), load_failures(db), stopping_states(db), read_runs(db), level,
+                   load_stage_costs(db));
 }
 
 void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, std::ostream& warnings,

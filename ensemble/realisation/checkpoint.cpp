@@ -15,7 +15,8 @@ namespace sdem {
 namespace {
 
 constexpr char kMagic[8] = {'S', 'D', 'E', 'M', 'C', 'K', 'P', 'T'};
-constexpr std::uint32_t kFormat = 3;  // 3: a stage cursor per kind of stage; 2: R*, m*, stiffness and damping per pair
+constexpr std::uint32_t kFormat =
+    4;  // 4: seconds per stage; 3: a stage cursor per kind of stage; 2: R*, m*, stiffness and damping per pair
 
 std::uint64_t fnv1a(const std::string& bytes) {
   std::uint64_t h = 1469598103934665603ull;

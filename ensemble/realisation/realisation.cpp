@@ -42,12 +42,18 @@ void save_partial(ArchiveWriter& a, const RealisationResult& out) {
   a.value<std::uint64_t>(out.records.size());
   for (const LabRecord& r : out.records) LabRecord::for_each_field(r, archive_field(a));
   a.vector(out.stages);
+  a.vector(out.stage_seconds);
 }
 
 void load_partial(ArchiveReader& a, RealisationResult& out) {
   out.records.resize(a.get<std::uint64_t>());
   for (LabRecord& r : out.records) LabRecord::for_each_field(r, archive_field(a));
   a.vector(out.stages);
+  a.vector(out.stage_seconds);
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
 }
 
 }  // namespace
@@ -96,6 +102,8 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   // come or a signal asks, and stop after saving on a signal.
   std::size_t first_stage = 0;
   double worked = 0.0;                           // wall-clock time of earlier sessions of this realisation [s]
+  double stage_worked = 0.0;                     // of the running stage in earlier sessions [s]
+  auto stage_t0 = t0;                            // when the running stage began in this session
   auto last = std::chrono::steady_clock::now();  // of the last checkpoint
   if (checkpoints) {
     const CheckpointKey key{case_index, replicate, seed};
@@ -105,8 +113,10 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
         lab.load(a);
         load_partial(a, out);
         a.value(worked);
+        a.value(stage_worked);
         if (!a.done() || lab.cursor().stage < 0 || lab.cursor().stage >= static_cast<int>(spec.stages.size()) ||
-            out.stages.size() != static_cast<std::size_t>(lab.cursor().stage))
+            out.stages.size() != static_cast<std::size_t>(lab.cursor().stage) ||
+            out.stage_seconds.size() != out.stages.size())
           throw std::runtime_error("inconsistent content");
         first_stage = static_cast<std::size_t>(lab.cursor().stage);
         out.resumed_stage = lab.cursor().stage;
@@ -128,6 +138,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
           lab.save(a);
           save_partial(a, out);
           a.value(worked + std::chrono::duration<double>(now - t0).count());
+          a.value(stage_worked + std::chrono::duration<double>(now - stage_t0).count());
           write_checkpoint(*checkpoints, key, a.bytes());
           last = std::chrono::steady_clock::now();
           if (stop) throw Interrupted("interrupted; checkpoint written");
@@ -144,9 +155,12 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
       out.stages.push_back(lab.stiffness(stiff->spec, sink));
     else
       out.stages.push_back(lab.triaxial(std::get<TriaxialStage>(stage).spec, sink));
+    out.stage_seconds.push_back(stage_worked + seconds_since(stage_t0));
+    stage_worked = 0.0;
+    stage_t0 = std::chrono::steady_clock::now();
   }
   out.peak_overlap = lab.peak_overlap();
-  out.seconds = worked + std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  out.seconds = worked + seconds_since(t0);
   return out;
 }
 

@@ -18,6 +18,9 @@ namespace sdem {
 struct RealisationResult : LabOutcome {
   double seconds = 0.0;    ///< wall-clock time, over every session of a resumed realisation [s]
   int resumed_stage = -1;  ///< the stage a checkpoint was resumed in (-1: not resumed)
+  /// Wall-clock time of each stage, parallel to `stages` (a resumed stage: over every session;
+  /// the specimen's generation counts to the first stage) [s].
+  std::vector<double> stage_seconds;
 };
 
 /// With `checkpoints`, a valid checkpoint of this realisation is resumed (its records are

@@ -107,6 +107,27 @@ void write_provenance_section(Page& page, const ReportData& d, const ReportPlots
                 "<code>" + html_escape(r.sdem_version) + "</code>", "<code>" + html_escape(r.command) + "</code>"});
     page.table_close();
   }
+  // Where the time went: per case and stage, what a realisation cost (the stage_costs table).
+  h << "<h3 id=\"costs\">Where the time went</h3>\n";
+  bool any_cost = false;
+  for (const CaseSummary& cs : d.summary.cases) any_cost = any_cost || !cs.costs.empty();
+  if (!any_cost) {
+    h << "<p>Not recorded: a database written before sdem kept its <code>stage_costs</code> table.</p>\n";
+  } else {
+    h << "<p>Per case and stage, over its done realisations: the mean steps and wall-clock seconds of one "
+         "realisation, the slowest, and the stage's share of a realisation's time.</p>\n";
+    page.table_open("costs", {"case", "stage", "n", "mean steps", "mean s", "max s", "share"});
+    for (const CaseSummary& cs : d.summary.cases) {
+      double total = 0.0;
+      for (const StageCost& k : cs.costs) total += k.mean_seconds;
+      for (const StageCost& k : cs.costs)
+        page.row({std::to_string(cs.case_index), std::to_string(k.stage) + " " + html_escape(k.type),
+                  std::to_string(k.n), format_text("%.0f", k.mean_steps), number_cell(k.mean_seconds),
+                  number_cell(k.max_seconds),
+                  format_text("%.1f %%", total > 0.0 ? 100.0 * k.mean_seconds / total : 0.0)});
+    }
+    page.table_close();
+  }
   {
     std::vector<std::vector<std::string>> rows;
     for (const FailedRealisation& f : d.failures)

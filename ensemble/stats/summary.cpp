@@ -10,6 +10,19 @@
 namespace sdem {
 namespace {
 
+// Where a case's time went: per stage the mean steps and seconds of a realisation, and the share.
+void write_costs(const std::vector<StageCost>& costs, std::ostream& out) {
+  if (costs.empty()) return;
+  double total = 0.0;
+  for (const StageCost& c : costs) total += c.mean_seconds;
+  out << format_text("  %-32s %4s %13s %13s %13s %6s\n", "stage (time per realisation)", "n", "mean steps", "mean s",
+                     "max s", "share");
+  for (const StageCost& c : costs)
+    out << format_text("  %-32s %4d %13.0f %13.3g %13.3g %5.1f%%\n",
+                       format_text("%d %s", c.stage, c.type.c_str()).c_str(), c.n, c.mean_steps, c.mean_seconds,
+                       c.max_seconds, total > 0.0 ? 100.0 * c.mean_seconds / total : 0.0);
+}
+
 void write_table(const StudySummary& s, std::ostream& out) {
   const std::string level_text = format_text("%g %%", 100.0 * s.level);
   for (const CaseSummary& c : s.cases) {
@@ -27,6 +40,7 @@ void write_table(const StudySummary& s, std::ostream& out) {
       out << format_text("  %-32s %4zu %13.6g %13s   %s\n", v.name.c_str(), st.n, st.mean,
                          st.n < 2 ? "-" : format_text("%.6g", st.sd).c_str(), interval.c_str());
     }
+    write_costs(c.costs, out);
   }
   if (s.runs.empty()) {
     out << "runs: none recorded (a database written before sdem kept its runs table)\n";
@@ -49,13 +63,21 @@ void write_csv(const StudySummary& s, std::ostream& out) {
       out << c.case_index << ',' << csv_field(c.info.parameters) << ',' << c.info.done << ',' << c.info.failed << ','
           << csv_field(v.name) << ',' << v.stats.n << ',' << csv_number(v.stats.mean) << ',' << csv_number(v.stats.sd)
           << ',' << csv_number(v.stats.lower) << ',' << csv_number(v.stats.upper) << '\n';
+  // The stages' costs as rows of the same shape: "stage K TYPE steps" and "... seconds" (mean
+  // over n, no interval).
+  for (const CaseSummary& c : s.cases)
+    for (const StageCost& k : c.costs)
+      for (const auto& [what, value] : {std::pair{"steps", k.mean_steps}, std::pair{"seconds", k.mean_seconds}})
+        out << c.case_index << ',' << csv_field(c.info.parameters) << ',' << c.info.done << ',' << c.info.failed << ','
+            << csv_field(format_text("stage %d %s %s", k.stage, k.type.c_str(), what)) << ',' << k.n << ','
+            << csv_number(value) << ",,,\n";
 }
 
 }  // namespace
 
 StudySummary summarise(const std::map<int, CaseInfo>& cases, const ScalarValues& scalars,
                        const std::vector<FailedRealisation>& failed, const std::map<int, StoppingState>& stopping,
-                       std::vector<RunRecord> runs, double level) {
+                       std::vector<RunRecord> runs, double level, const std::vector<StageCost>& costs) {
   check_level(level);
   StudySummary out;
   out.level = level;
@@ -75,6 +97,8 @@ StudySummary summarise(const std::map<int, CaseInfo>& cases, const ScalarValues&
       for (const std::string& name : order)
         if (const auto v = it->second.find(name); v != it->second.end())
           cs.scalars.push_back({name, sample_stats(v->second, level)});
+    for (const StageCost& k : costs)
+      if (k.case_index == c) cs.costs.push_back(k);
     out.cases.push_back(std::move(cs));
   }
   out.runs = std::move(runs);
@@ -107,6 +131,16 @@ nlohmann::json summary_json(const StudySummary& s) {
     for (const FailedRealisation& f : c.failures) jf.push_back({{"replicate", f.replicate}, {"error", f.error}});
     jc["failures"] = jf;
     if (c.stopping) jc["stopping"] = to_json(*c.stopping);
+    nlohmann::json js = nlohmann::json::array();
+    for (const StageCost& k : c.costs)
+      js.push_back({{"stage", k.stage},
+                    {"type", k.type},
+                    {"n", k.n},
+                    {"mean_steps", k.mean_steps},
+                    {"mean_seconds", k.mean_seconds},
+                    {"max_seconds", k.max_seconds},
+                    {"total_seconds", k.total_seconds}});
+    jc["stages"] = js;
     for (const ScalarSummary& v : c.scalars)
       jc["scalars"][v.name] = {{"n", v.stats.n},
                                {"mean", json_number(v.stats.mean)},

@@ -29,6 +29,7 @@ struct CaseSummary {
   std::vector<FailedRealisation> failures;
   std::optional<StoppingState> stopping;  ///< when the study has a stopping rule
   std::vector<ScalarSummary> scalars;     ///< the scalars this case has, in name order
+  std::vector<StageCost> costs;           ///< steps and seconds of each stage (empty: not recorded)
 };
 
 struct StudySummary {
@@ -44,11 +45,12 @@ using ScalarValues = std::map<int, std::map<std::string, std::vector<double>>>;
 /// (empty without a stopping rule) and runs.
 StudySummary summarise(const std::map<int, CaseInfo>& cases, const ScalarValues& scalars,
                        const std::vector<FailedRealisation>& failed, const std::map<int, StoppingState>& stopping,
-                       std::vector<RunRecord> runs, double level);
+                       std::vector<RunRecord> runs, double level, const std::vector<StageCost>& costs = {});
 /// The warnings a summary gives (failed realisations, a case of one realisation), a line each.
 std::vector<std::string> summary_warnings(const StudySummary& summary);
 /// [{"case", "parameters", "done", "failed", "scalars": {name: {"n", "mean", "sd", "lower",
-/// "upper"}}, "failures", "stopping"?}], null where undefined.
+/// "upper"}}, "failures", "stopping"?, "stages": [{"stage", "type", "n", "mean_steps",
+/// "mean_seconds", "max_seconds", "total_seconds"}]}], null where undefined.
 nlohmann::json summary_json(const StudySummary& summary);
 
 /// As `sdem summary` prints it: format "table", "csv" or "json"; the warnings to `warnings`.

@@ -92,6 +92,30 @@ std::vector<FailedRealisation> load_failures(sql::Database& db) {
   return out;
 }
 
+std::vector<StageCost> load_stage_costs(sql::Database& db) {
+  std::vector<StageCost> out;
+  {
+    sql::Statement has(db, "SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = 'stage_costs'");
+    if (!has.step()) return out;
+  }
+  sql::Statement q(db,
+                   "SELECT case_index, stage, MIN(type), COUNT(*), AVG(steps), AVG(seconds), MAX(seconds), "
+                   "SUM(seconds) FROM stage_costs GROUP BY case_index, stage ORDER BY case_index, stage");
+  while (q.step()) {
+    StageCost c;
+    c.case_index = static_cast<int>(q.column_int(0));
+    c.stage = static_cast<int>(q.column_int(1));
+    c.type = q.column_text(2);
+    c.n = static_cast<int>(q.column_int(3));
+    c.mean_steps = q.column_double(4);
+    c.mean_seconds = q.column_double(5);
+    c.max_seconds = q.column_double(6);
+    c.total_seconds = q.column_double(7);
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
 double mean_realisation_seconds(sql::Database& db, int case_index) {
   sql::Statement q(db, "SELECT AVG(seconds) FROM realisations WHERE case_index = ? AND status = 'done'");
   q.bind(1, case_index);

@@ -63,6 +63,20 @@ std::vector<FailedRealisation> load_failures(sql::Database& db);
 /// Mean wall-clock seconds of a case's done realisations (0 when none) [s].
 double mean_realisation_seconds(sql::Database& db, int case_index);
 
+/// What one stage of a case cost, over its done realisations (the stage_costs table).
+struct StageCost {
+  int case_index = 0;
+  int stage = 0;     ///< index in the study's stages
+  std::string type;  ///< isotropic, oedometer, triaxial, stiffness
+  int n = 0;         ///< realisations with a row
+  double mean_steps = 0.0;
+  double mean_seconds = 0.0;   ///< [s]
+  double max_seconds = 0.0;    ///< [s]
+  double total_seconds = 0.0;  ///< [s]
+};
+/// By case, then stage; empty for a database written before sdem kept the table.
+std::vector<StageCost> load_stage_costs(sql::Database& db);
+
 /// The recorded quantities the records table holds.
 std::set<std::string> stored_quantities(sql::Database& db);
 

@@ -75,6 +75,18 @@ CREATE TABLE IF NOT EXISTS scalars (
   value REAL NOT NULL,
   PRIMARY KEY (case_index, replicate, name)
 ) STRICT;
+-- Where a realisation's time went: one row per stage of a done realisation. Added in schema 2
+-- without a version change, as `runs` was: a database written before has no rows (and, until a
+-- run writes to it, no table).
+CREATE TABLE IF NOT EXISTS stage_costs (
+  case_index INTEGER NOT NULL,
+  replicate INTEGER NOT NULL,
+  stage INTEGER NOT NULL,      -- index of the stage in the study's stages (0 = the first)
+  type TEXT NOT NULL,          -- the stage's type: isotropic, oedometer, triaxial, stiffness
+  steps INTEGER NOT NULL,      -- time steps of the stage
+  seconds REAL NOT NULL,       -- wall-clock time of the stage, over every session of a resumed one [s]
+  PRIMARY KEY (case_index, replicate, stage)
+) STRICT;
 -- Two-pass standard deviations (mean first, then the squared deviations): the one-pass form
 -- sum x^2 - n mean^2 cancels to noise when every replicate agrees. Views are recreated on open.
 DROP VIEW IF EXISTS curve_stats;

@@ -42,6 +42,7 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const s
   const DatabaseFacts facts = inspect_database(path);
   refuse_unless_sdem(path, facts, start_new ? "not deleted" : "not changed");
   const std::string text = to_json(spec).dump();
+  for (const Stage& st : spec.stages) stage_types_.emplace_back(stage_type(st));
   if (start_new) {
     for (const char* suffix : {"", "-wal", "-shm", "-journal"}) std::filesystem::remove(path + std::string(suffix));
   } else if (facts.sdem) {
@@ -131,6 +132,15 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
     sql::Statement sc(*db_, "INSERT INTO scalars VALUES (?, ?, ?, ?)");
     for (const auto& [name, value] : realisation_scalars(*result))
       sc.bind(1, case_index).bind(2, replicate).bind(3, name).bind(4, value).run();
+    sql::Statement cost(*db_, "INSERT INTO stage_costs VALUES (?, ?, ?, ?, ?, ?)");
+    for (std::size_t k = 0; k < result->stages.size() && k < stage_types_.size(); ++k)
+      cost.bind(1, case_index)
+          .bind(2, replicate)
+          .bind(3, static_cast<int>(k))
+          .bind(4, stage_types_[k])
+          .bind(5, static_cast<std::int64_t>(result->stages[k].steps))
+          .bind(6, k < result->stage_seconds.size() ? result->stage_seconds[k] : 0.0)
+          .run();
   }
   std::uint64_t steps = 0;
   if (result)

@@ -33,7 +33,7 @@ class ResultStore {
   std::set<std::pair<int, int>> finished();
 
   /// Writes one realisation in one transaction: its status, and for a done one its records,
-  /// histograms and scalars.
+  /// histograms, scalars and the steps and seconds of each stage (stage_costs).
   void write(int case_index, int replicate, std::uint64_t seed, const RealisationResult* result,
              const std::string& error, double seconds);
 
@@ -50,6 +50,7 @@ class ResultStore {
  private:
   DatabaseLock lock_;  // first member: taken before anything is read, released last
   std::unique_ptr<sql::Database> db_;
+  std::vector<std::string> stage_types_;  // of the study's stages, in order
   int writes_ = 0;
 };
 

@@ -14,7 +14,6 @@
 namespace sdem {
 
 inline constexpr std::array<std::string_view, 3> kCellNames = {"walls", "periodic-lateral", "periodic"};
-inline constexpr std::array<std::string_view, 4> kStageTypes = {"isotropic", "oedometer", "triaxial", "stiffness"};
 
 /// The top level of a study.
 struct TopLevelKeys {

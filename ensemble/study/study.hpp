@@ -9,9 +9,11 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <variant>
 #include <vector>
 
@@ -30,6 +32,10 @@ struct StiffnessStage {
   StiffnessSpec spec;
 };
 using Stage = std::variant<IsotropicStage, OedometerStage, TriaxialStage, StiffnessStage>;
+/// The `type` of each alternative of Stage, in its order.
+inline constexpr std::array<std::string_view, 4> kStageTypes = {"isotropic", "oedometer", "triaxial", "stiffness"};
+static_assert(kStageTypes.size() == std::variant_size_v<Stage>);
+inline std::string_view stage_type(const Stage& stage) { return kStageTypes[stage.index()]; }
 
 /// One parameter of the sweep: a JSON pointer into the normalised study and its values.
 struct SweepParameter {

@@ -15,16 +15,16 @@ json stage_json(const Stage& st) {
   json out = json::object();
   if (const auto* iso = std::get_if<IsotropicStage>(&st)) {
     write_keys<IsotropicStageKeys>(iso->spec, out);
-    out["type"] = "isotropic";
+    out["type"] = stage_type(st);
   } else if (const auto* stiff = std::get_if<StiffnessStage>(&st)) {
     write_keys<StiffnessStageKeys>(stiff->spec, out);
-    out["type"] = "stiffness";
+    out["type"] = stage_type(st);
     out["pressures"] = stiff->spec.pressures;
   } else {
     const bool oed = std::holds_alternative<OedometerStage>(st);
     const LoadingSpec& o = oed ? std::get<OedometerStage>(st).spec : std::get<TriaxialStage>(st).spec;
     write_keys<LoadingStageKeys>(o, out);
-    out["type"] = oed ? "oedometer" : "triaxial";
+    out["type"] = stage_type(st);
     if (o.final_axial_stress) out.erase("final_strain");  // a leg ends at one of the two
   }
   return out;

@@ -175,6 +175,15 @@ TEST_CASE("A realisation interrupted at random moments and resumed gives the uni
                           &interruptions, &stages);
       INFO("chain " << chain << ": " << interruptions << " interruptions");
       require_same(reference, resumed);
+      // The stages' seconds, each summed over the sessions it ran in, partition the realisation's.
+      REQUIRE(resumed.stage_seconds.size() == spec.stages.size());
+      double stage_sum = 0.0;
+      for (double t : resumed.stage_seconds) {
+        CHECK(t > 0.0);
+        stage_sum += t;
+      }
+      CHECK(stage_sum <= resumed.seconds * (1.0 + 1e-9));
+      CHECK(stage_sum >= 0.95 * resumed.seconds - 0.01);
       fs::remove_all(dir);
     }
     INFO(interruptions << " interruptions");
