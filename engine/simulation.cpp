@@ -66,6 +66,14 @@ void Simulation::set_time_step(double dt) {
   config_.time_step = dt;  // fixed from now on
 }
 
+void Simulation::set_threads(int threads) {
+  if (threads < 0) throw InputError("threads: must be >= 0 (0 = all cores; got " + std::to_string(threads) + ")");
+  config_.threads = threads;
+  if ((threads > 0 ? threads : std::max(1, tbb::info::default_concurrency())) == parallel_->threads()) return;
+  parallel_ = std::make_unique<Parallel>(threads);  // the pair ranges are planned again for it
+  packed_.stale = true;
+}
+
 void Simulation::set_local_damping(double lambda) {
   if (!(lambda >= 0.0 && lambda < 1.0))
     throw InputError("local_damping: must be in [0, 1) (got " + to_text(lambda) + ")");

@@ -101,6 +101,11 @@ class Simulation {
   /// Sets dt [s]; refuses one above the stable estimate (InputError naming `time_step`).
   void set_time_step(double dt);
   void set_local_damping(double lambda);
+  /// The worker threads of the next steps (between two steps; 0 = all cores). The results do
+  /// not depend on it, bit for bit: the scheduler lends a run's idle threads to its last
+  /// realisations.
+  void set_threads(int threads);
+  int threads() const noexcept { return parallel_->threads(); }
   /// Sets friction of every material pair (preparation stages may differ from the test).
   void set_friction(double friction);
   /// Replaces the materials (same count; validated).

@@ -15,7 +15,9 @@ namespace sdem {
 /// rebuild (issue 15): each contact's results are the same bits, each sphere's sum of them runs in
 /// another order (round-off; tests/engine/test_case_order.cpp). 6: the rough law's polynomials in
 /// Horner form with fused multiply-adds (one rounding per step instead of two, in every build),
-/// cases II and III ordered apart (issue 15, sixth part).
-inline constexpr int kPhysicsVersion = 6;
+/// cases II and III ordered apart (issue 15, sixth part). 7: the default loading rate follows the
+/// mean stress so that I stays at max_inertial_number along every loading and unloading leg, not
+/// only at its start (issue 34).
+inline constexpr int kPhysicsVersion = 7;
 
 }  // namespace sdem

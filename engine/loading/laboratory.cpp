@@ -197,6 +197,7 @@ LabRecord Laboratory::record(const std::string& stage, double nominal_strain, do
   r.cases = contact_cases(sim_->state());
   r.unbalanced = unbalanced_force_ratio(sim_->state());
   r.kinetic_energy = kinetic_energy(sim_->state());
+  r.elastic_energy = elastic_energy(sim_->state());
   r.largest_overlap = max_relative_overlap(sim_->state());
   const double p = r.stress_contacts.trace() / 3.0;
   r.inertial_number = p > 0.0 ? std::abs(strain_rate) * mean_diameter_ * std::sqrt(density_ / p) : 0.0;
@@ -293,8 +294,8 @@ namespace {
 
 // The loading rate: a user's axial_strain_rate is the nominal rate (constant wall speed,
 // relative to the height at the start of the first loading stage); by default the true rate
-// v_rel / H at which I = edot d sqrt(rho / p) equals the limit (GDR MiDi 2004), held constant by
-// wall speeds proportional to the current height.
+// v_rel / H at which I = edot d sqrt(rho / p) equals the limit (GDR MiDi 2004) at the mean
+// stress p, followed as p changes (follow_stress), by wall speeds proportional to the height.
 double default_rate(const LoadingSpec& spec, double mean_diameter, double density, double pressure) {
   if (spec.axial_strain_rate > 0.0) return spec.axial_strain_rate;
   return spec.max_inertial_number / (mean_diameter * std::sqrt(density / pressure));
@@ -302,12 +303,19 @@ double default_rate(const LoadingSpec& spec, double mean_diameter, double densit
 
 // Steps of a loading leg between two points it can be resumed from.
 constexpr std::uint64_t kLegSafePointEvery = 100;
+// Steps between two updates of the default rate's target (from the Love-Weber mean stress).
+constexpr std::uint64_t kRateUpdateEvery = 100;
+// The default rate moves towards its target by at most these relative changes per step [-]:
+// slowly up (0.1 %: 10 % over an update interval), ten times as fast down (the stress can
+// drop quickly on unloading and after a peak).
+constexpr double kRateRise = 1e-3;
+constexpr double kRateFall = 1e-2;
 
 // A stress-ended leg may travel at most this axial strain before it fails [-].
 constexpr double kMaxStressLegStrain = 0.5;
-// The slowest an unloading leg at the default rate gets, against its start rate [-]: I stays at
-// the limit down to a mean stress of 1 % of the leg's start.
-constexpr double kMinUnloadingRate = 0.1;
+// The slowest the default rate gets, against the leg's start rate [-]: I stays at the limit down
+// to a mean stress of 1 % of the leg's start.
+constexpr double kSlowestRate = 0.1;
 
 }  // namespace
 
@@ -326,14 +334,15 @@ LoadingCursor Laboratory::begin_leg(const std::string& stage, const LoadingSpec&
   LoadingCursor leg;
   leg.rate0 = default_rate(spec, mean_diameter_, density_, p);
   leg.rate = leg.rate0;
+  leg.target = leg.rate0;
   leg.p_last = p;
   leg.dir = by_stress ? (*spec.final_axial_stress >= axes_.stress(2) ? 1.0 : -1.0)
                       : (spec.final_strain > start_strain ? 1.0 : -1.0);
   leg.duration = std::numeric_limits<double>::infinity();
   if (!by_stress) {
     // Duration: nominal strain e = (H0 - H) / H0; at a constant true rate H = H_s exp(-rate t).
-    // (An unloading leg at the default rate may slow down to kMinUnloadingRate x its start rate.)
-    const double slowest = true_rate && leg.dir < 0 ? kMinUnloadingRate * leg.rate0 : leg.rate0;
+    // (A leg at the default rate may slow down to kSlowestRate x its start rate.)
+    const double slowest = true_rate ? kSlowestRate * leg.rate0 : leg.rate0;
     leg.duration = true_rate ? std::abs(std::log((1.0 - start_strain) / (1.0 - spec.final_strain))) / slowest
                              : std::abs(spec.final_strain - start_strain) / slowest;
     const double steps_needed = std::ceil(leg.duration / sim_->time_step());
@@ -408,7 +417,10 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   const std::uint64_t stress_every = axes_.walled(2) ? 1 : 10;
   double e = strain();
   for (std::uint64_t s = leg.step;; ++s) {
-    if (true_rate && dir < 0 && s % 100 == 0 && s > 0) follow_unloading(spec, leg);
+    if (true_rate) {
+      if (s % kRateUpdateEvery == 0 && s > 0) follow_stress(spec, leg);
+      leg.rate = std::clamp(leg.target, leg.rate * (1.0 - kRateFall), leg.rate * (1.0 + kRateRise));
+    }
     drive();
     step(stage, out);
     e = strain();
@@ -445,20 +457,19 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
   strain_reached_ = by_stress ? e : spec.final_strain;
   grid_origin_ = by_stress ? 0.0 : spec.final_strain;
   out.steps = sim.steps_done() - start;
-  out.quasi_static = out.peak_inertial_number <= spec.max_inertial_number * (1.0 + kInertialTolerance);
+  out.quasi_static = out.peak_inertial_number <=
+                     spec.max_inertial_number * (1.0 + (true_rate ? kLoadingInertialBand : kInertialTolerance));
   return out;
 }
 
-void Laboratory::follow_unloading(const LoadingSpec& spec, LoadingCursor& leg) const {
-  // Unloading at the default rate: as the stress drops, the rate follows I = max_inertial_number
-  // from the current mean stress (every 100 steps), down to kMinUnloadingRate x the start rate.
-  // The stress of the next check is extrapolated from the last two (p_now^2 / p_last), so that
-  // I stays below the limit until then.
+void Laboratory::follow_stress(const LoadingSpec& spec, LoadingCursor& leg) const {
+  // The default rate follows I = max_inertial_number at the mean stress expected until the next
+  // update: the stress now, or where it is falling, extrapolated from the last two (p_now^2 /
+  // p_last), so that I stays below the limit until then; never below kSlowestRate x the start.
   const double p_now = std::max(sample_stress().trace() / 3.0, 1.0);
   const double p_next = std::min(p_now, p_now * p_now / leg.p_last);
   leg.p_last = p_now;
-  leg.rate =
-      std::max(kMinUnloadingRate * leg.rate0, std::min(leg.rate, default_rate(spec, mean_diameter_, density_, p_next)));
+  leg.target = std::max(kSlowestRate * leg.rate0, default_rate(spec, mean_diameter_, density_, p_next));
 }
 
 }  // namespace sdem

@@ -32,6 +32,11 @@ inline constexpr std::int64_t kMaxStageSteps = 1'000'000'000'000LL;
 /// A stage is quasi-static while its peak inertial number stays within this relative margin of
 /// its max_inertial_number (the rate is set to the limit itself; rounding may cross it) [-].
 inline constexpr double kInertialTolerance = 1e-9;
+/// A loading leg at the default rate is quasi-static while its peak inertial number (at the
+/// records) stays within this relative margin of max_inertial_number: the rate follows the stress
+/// every 100 steps, so I can pass the target by a little between two updates (where the stress
+/// falls) [-]. docs/PHYSICS.md, "Loading rate".
+inline constexpr double kLoadingInertialBand = 0.02;
 
 enum class CellKind {
   walls,             ///< (a) a box of six rigid walls
@@ -54,6 +59,7 @@ struct LabRecord {
   CaseStatistics cases;
   double unbalanced = 0.0;
   double kinetic_energy = 0.0;   ///< [J]
+  double elastic_energy = 0.0;   ///< stored in the contacts (measure.hpp, elastic_energy) [J]
   double inertial_number = 0.0;  ///< edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H [-]
   double largest_overlap = 0.0;  ///< largest overlap / smaller radius at this instant [-]
   /// Stiffness stage only (NaN elsewhere), from two-sided strain probes at this record's state [Pa].
@@ -85,6 +91,7 @@ struct LabRecord {
     f(r.cases.bin_mean_force);
     f(r.unbalanced);
     f(r.kinetic_energy);
+    f(r.elastic_energy);
     f(r.inertial_number);
     f(r.largest_overlap);
     f(r.bulk_modulus);
@@ -141,8 +148,8 @@ struct IsotropicSpec {
 };
 
 struct LoadingSpec {
-  double axial_strain_rate = 0.0;            ///< nominal rate, constant wall speed [1/s]; 0 = a constant true rate
-                                             ///< v_rel / H at which the inertial number is max_inertial_number
+  double axial_strain_rate = 0.0;            ///< nominal rate, constant wall speed [1/s]; 0 = the true rate
+                                             ///< v_rel / H that keeps the inertial number at max_inertial_number
   double final_strain = 0.2;                 ///< axial strain at the end, cumulative since the first loading stage;
                                              ///< below the stage's start it unloads [-]
   std::optional<double> final_axial_stress;  ///< if set, the stage ends here instead, loading or unloading
@@ -169,7 +176,8 @@ struct LoadingSpec {
              "previous one|)");
     v.number("axial_strain_rate", s.axial_strain_rate, "1/s", Bound::at_least(0.0, " (0 = from max_inertial_number)"),
              "a nominal rate (constant wall speeds, relative to the height at the start of the first loading stage); "
-             "0 = a constant true rate at which I = max_inertial_number at the start of the stage");
+             "0 = the true rate that keeps I = max_inertial_number as the stress changes (followed every 100 steps, "
+             "changing by at most 0.1 % a step up and 1 % down, and never below 0.1 of the leg's start rate)");
     v.number("confining", s.confining, "Pa", Bound::above(0.0),
              "sigma_3 of the lateral walls or cell lengths (triaxial)");
     v.number("max_inertial_number", s.max_inertial_number, "-", Bound::above(0.0),
@@ -221,6 +229,7 @@ struct IsotropicCursor {
 struct LoadingCursor {
   double rate = 0.0;        ///< the drive's rate now [1/s]
   double rate0 = 0.0;       ///< at the start of the leg [1/s]
+  double target = 0.0;      ///< the rate the default drive moves towards (I = max_inertial_number) [1/s]
   double p_last = 0.0;      ///< mean stress at the last rate update [Pa]
   double dir = 0.0;         ///< +1 loads (compresses), -1 unloads [-]
   double edot = 0.0;        ///< the leg's true strain rate, compression + [1/s]
@@ -298,8 +307,8 @@ class Laboratory {
   StageSummary axial_loading(const std::string& stage, const LoadingSpec& spec, const RecordSink& sink, bool triaxial);
   /// A leg's rate, direction, duration and first grid point, from the state at its start.
   LoadingCursor begin_leg(const std::string& stage, const LoadingSpec& spec, double start_strain) const;
-  /// An unloading leg at the default rate: the rate that keeps I at the limit as the stress drops.
-  void follow_unloading(const LoadingSpec& spec, LoadingCursor& leg) const;
+  /// A leg at the default rate: the target rate that keeps I at the limit as the stress changes.
+  void follow_stress(const LoadingSpec& spec, LoadingCursor& leg) const;
   Mat3 sample_stress() const;
   void reset_reference();
   void check_finite(const std::string& stage) const;

@@ -4,6 +4,7 @@
 #include "engine/state.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <vector>
@@ -245,6 +246,58 @@ double kinetic_energy(const State& st) {
   for (std::size_t i = 0; i < p.size(); ++i) {
     e += 0.5 * p.mass[i] * p.velocity[i].squaredNorm() + 0.5 * p.inertia[i] * p.angular_velocity[i].squaredNorm();
   }
+  return e;
+}
+
+namespace {
+
+// The normal force integrated over [a, b] [J]: x = a + (b - a) u^2 and 8-point Gauss-Legendre in
+// u on [0, 1], which takes away the root singularity of a force that starts at `a` (Hertz's
+// delta^(3/2) becomes a polynomial, integrated exactly).
+double integrate_normal(const State& st, const ContactConstants& c, double a, double b) {
+  static constexpr std::array<double, 4> kNode = {0.1834346424956498, 0.5255324099163290, 0.7966664774136267,
+                                                  0.9602898564975363};
+  static constexpr std::array<double, 4> kWeight = {0.3626837833783620, 0.3137066458778873, 0.2223810344533745,
+                                                    0.1012285362903763};
+  if (!(b > a)) return 0.0;
+  const double width = b - a;
+  double sum = 0.0;
+  for (int i = 0; i < 4; ++i)
+    for (const double u : {0.5 * (1.0 - kNode[i]), 0.5 * (1.0 + kNode[i])})
+      sum += kWeight[i] * u * std::max(0.0, normal_response(st, c, a + width * u * u).force);
+  return width * sum;  // 0.5 (Gauss on [0, 1]) x 2 u du
+}
+
+// One contact's elastic energy [J]: the normal force from the law's reach to `overlap`, in pieces
+// between the case boundaries (0 and sigma), and the tangential spring.
+double contact_energy(const State& st, const ContactConstants& c, double overlap, const Vec3& tangential,
+                      double tangential_stiffness) {
+  double e = 0.0, from = -c.reach;
+  for (double edge : {0.0, c.roughness, overlap}) {
+    const double to = std::min(edge, overlap);
+    if (to > from) {
+      e += integrate_normal(st, c, from, to);
+      from = to;
+    }
+  }
+  if (tangential_stiffness > 0.0) e += tangential.squaredNorm() / (2.0 * tangential_stiffness);
+  return e;
+}
+
+}  // namespace
+
+double elastic_energy(const State& st) {
+  double e = 0.0;
+  const ContactSet& c = st.pairs;
+  for (std::size_t k = 0; k < c.size(); ++k)
+    if (c.regime[k] != ContactCase::none)
+      e += contact_energy(st, pair_constants(st, c.first[k], c.second[k]), c.overlap[k], c.tangential[k],
+                          c.tangential_stiffness[k]);
+  const ContactSet& w = st.wall_pairs;
+  for (std::size_t k = 0; k < w.size(); ++k)
+    if (w.regime[k] != ContactCase::none)
+      e += contact_energy(st, wall_constants(st, w.first[k], w.second[k]), w.overlap[k], w.tangential[k],
+                          w.tangential_stiffness[k]);
   return e;
 }
 

@@ -76,6 +76,13 @@ double unbalanced_force_ratio(const State& s);
 /// Translational + rotational kinetic energy of the fluctuating motion [J].
 double kinetic_energy(const State& s);
 
+/// Elastic energy stored in the contacts, spheres' and walls' [J]: per contact the normal law's
+/// force integrated from where the law starts to act (a gap of its reach) to the overlap
+/// (8-point Gauss-Legendre in u, delta = a + (b - a) u^2, on each piece between the law's case
+/// boundaries 0 and sigma: exact for Hertz's delta^(3/2)), plus the tangential spring's
+/// |F_s|^2 / (2 k_t). Rolling springs are not counted. docs/PHYSICS.md, "Loading rate".
+double elastic_energy(const State& s);
+
 /// Total linear momentum of the fluctuating motion [kg m/s].
 Vec3 momentum(const State& s);
 

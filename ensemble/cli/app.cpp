@@ -45,7 +45,7 @@ int run(int argc, char** argv) {
   CommandContext ctx{argc, argv};
   for (const auto add : {add_bench_command, add_demo_command, add_law_command, add_gw_commands, add_validate_command,
                          add_run_command, add_summary_command, add_bands_command, add_plot_command, add_merge_command,
-                         add_plan_command, add_compare_command, add_report_command})
+                         add_plan_command, add_compare_command, add_equivalence_command, add_report_command})
     add(app, ctx);
   try {
     app.parse(argc, argv);  // runs the chosen command's callback

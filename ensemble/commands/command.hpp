@@ -19,19 +19,20 @@ struct CommandContext {
   int exit_status = kExitOk;
 };
 
-void add_run_command(CLI::App& app, CommandContext& ctx);       // commands/run.cpp
-void add_validate_command(CLI::App& app, CommandContext& ctx);  // commands/validate.cpp
-void add_summary_command(CLI::App& app, CommandContext& ctx);   // commands/summary.cpp
-void add_bands_command(CLI::App& app, CommandContext& ctx);     // commands/bands.cpp
-void add_plot_command(CLI::App& app, CommandContext& ctx);      // commands/plot.cpp
-void add_compare_command(CLI::App& app, CommandContext& ctx);   // commands/compare.cpp
-void add_plan_command(CLI::App& app, CommandContext& ctx);      // commands/plan.cpp
-void add_report_command(CLI::App& app, CommandContext& ctx);    // commands/report.cpp
-void add_merge_command(CLI::App& app, CommandContext& ctx);     // commands/merge.cpp
-void add_gw_commands(CLI::App& app, CommandContext& ctx);       // commands/gw.cpp: gw, gw-table
-void add_law_command(CLI::App& app, CommandContext& ctx);       // commands/law.cpp
-void add_bench_command(CLI::App& app, CommandContext& ctx);     // commands/bench.cpp
-void add_demo_command(CLI::App& app, CommandContext& ctx);      // commands/demo.cpp
+void add_run_command(CLI::App& app, CommandContext& ctx);          // commands/run.cpp
+void add_validate_command(CLI::App& app, CommandContext& ctx);     // commands/validate.cpp
+void add_summary_command(CLI::App& app, CommandContext& ctx);      // commands/summary.cpp
+void add_bands_command(CLI::App& app, CommandContext& ctx);        // commands/bands.cpp
+void add_plot_command(CLI::App& app, CommandContext& ctx);         // commands/plot.cpp
+void add_compare_command(CLI::App& app, CommandContext& ctx);      // commands/compare.cpp
+void add_equivalence_command(CLI::App& app, CommandContext& ctx);  // commands/equivalence.cpp
+void add_plan_command(CLI::App& app, CommandContext& ctx);         // commands/plan.cpp
+void add_report_command(CLI::App& app, CommandContext& ctx);       // commands/report.cpp
+void add_merge_command(CLI::App& app, CommandContext& ctx);        // commands/merge.cpp
+void add_gw_commands(CLI::App& app, CommandContext& ctx);          // commands/gw.cpp: gw, gw-table
+void add_law_command(CLI::App& app, CommandContext& ctx);          // commands/law.cpp
+void add_bench_command(CLI::App& app, CommandContext& ctx);        // commands/bench.cpp
+void add_demo_command(CLI::App& app, CommandContext& ctx);         // commands/demo.cpp
 
 /// An output file's path before any work: not a directory, its directory exists and is
 /// writable; InputError naming `option` otherwise.

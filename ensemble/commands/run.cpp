@@ -70,6 +70,9 @@ void run_study(RunOptions& o, CommandContext& ctx) {
                                          .c_str()
                                    : "",
                  res.seconds, res.write_seconds);
+  if (res.widest > 0 && !o.ensemble.quiet)
+    std::fprintf(stderr, "sdem run: the last realisations ran on up to %d threads each (the idle ones lent)\n",
+                 res.widest);
   ctx.exit_status = res.exit_status;
 }
 

@@ -77,6 +77,10 @@ std::vector<RecordQuantity> make_record_quantities() {
        [](R r) { return r.unbalanced; }},
       {"kinetic_energy", "J", "translational + rotational kinetic energy of the fluctuating motion", kControl, pos,
        [](R r) { return r.kinetic_energy; }},
+      {"elastic_energy", "J",
+       "elastic energy in the contacts: the normal force integrated from the law's reach to the overlap, plus "
+       "|F_s|^2 / (2 k_t)",
+       kControl, pos, [](R r) { return r.elastic_energy; }},
       {"inertial_number", "-", "edot d_mean sqrt(rho / p), edot the true strain rate v_rel / H", kControl, pos,
        [](R r) { return r.inertial_number; }},
       {"max_overlap", "-", "largest overlap / smaller radius at the record's instant (sphere pairs and wall contacts)",

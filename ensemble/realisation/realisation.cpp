@@ -59,7 +59,8 @@ double seconds_since(std::chrono::steady_clock::time_point t) {
 }  // namespace
 
 RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,
-                                  const RecordSink& on_record, const CheckpointSettings* checkpoints) {
+                                  const RecordSink& on_record, const CheckpointSettings* checkpoints,
+                                  const ThreadAllowance& threads) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::uint32_t key_case = spec.paired ? 0u : static_cast<std::uint32_t>(case_index);
   auto stream = [&](StreamId id) {
@@ -124,11 +125,17 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
         // A payload that passed the checksum but does not fit: start again from a fresh laboratory.
         std::fprintf(stderr, "sdem run: warning: ignoring checkpoint %s (%s); case %d replicate %d starts again\n",
                      checkpoint_path(*checkpoints, key).c_str(), e.what(), case_index, replicate);
-        return run_realisation(spec, seed, case_index, replicate, on_record, nullptr);
+        return run_realisation(spec, seed, case_index, replicate, on_record, nullptr, threads);
       }
     }
+  }
+  if (checkpoints || threads) {
     lab.set_safe_point(
-        [&, key] {
+        [&] {
+          if (threads)
+            if (const int n = threads(); n > 0) lab.simulation().set_threads(n);
+          if (!checkpoints) return;
+          const CheckpointKey key{case_index, replicate, seed};
           const bool stop = checkpoints->interrupt && checkpoints->interrupt->load();
           const auto now = std::chrono::steady_clock::now();
           const bool due = checkpoints->every_seconds > 0.0 &&
@@ -143,7 +150,7 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
           last = std::chrono::steady_clock::now();
           if (stop) throw Interrupted("interrupted; checkpoint written");
         },
-        checkpoints->interrupt);
+        checkpoints ? checkpoints->interrupt : nullptr);
   }
   for (std::size_t i = first_stage; i < spec.stages.size(); ++i) {
     const Stage& stage = spec.stages[i];

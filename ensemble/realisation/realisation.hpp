@@ -9,6 +9,7 @@
 #include "ensemble/realisation/checkpoint.hpp"
 #include "ensemble/study/study.hpp"
 
+#include <functional>
 #include <vector>
 
 namespace sdem {
@@ -27,7 +28,12 @@ struct RealisationResult : LabOutcome {
 /// identical to an uninterrupted run's, bit for bit), checkpoints are saved as the settings say,
 /// and a set interrupt flag saves one and throws Interrupted. The caller removes the checkpoint
 /// once the result is committed.
+///
+/// `threads`, when given, is asked at the laboratory's resumable points how many threads the
+/// simulation may use from there (0: keep them); the results do not depend on it.
+using ThreadAllowance = std::function<int()>;
 RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,
-                                  const RecordSink& on_record = {}, const CheckpointSettings* checkpoints = nullptr);
+                                  const RecordSink& on_record = {}, const CheckpointSettings* checkpoints = nullptr,
+                                  const ThreadAllowance& threads = {});
 
 }  // namespace sdem

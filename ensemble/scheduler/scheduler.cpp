@@ -13,6 +13,9 @@
 #include <atomic>
 #include <deque>
 #include <exception>
+#include <iterator>
+#include <mutex>
+#include <set>
 
 #include <unistd.h>
 
@@ -26,6 +29,62 @@ namespace {
 struct Job {  // trivial: TBB passes small trivial tokens by value
   int case_index;
   int replicate;
+  long ordinal;  // its place in the plan (0, 1, ...)
+};
+
+// The tail of a run: once the plan has nothing left to start, the threads of the run that no
+// realisation holds are lent to the ones still running (each asks at its resumable points, and
+// sets its simulation's thread count; the results do not depend on it). Running realisation k
+// (in plan order) of n may use total / n threads, one more for the first total % n, and never
+// fewer than the study's simulation/threads.
+class ThreadLender {
+ public:
+  ThreadLender(int total, int base) : total_(total), base_(base) {}
+
+  /// The plan handed out a realisation (it starts when a thread is free).
+  void issue() {
+    std::lock_guard<std::mutex> lock(m_);
+    ++waiting_;
+  }
+  void start(long ordinal) {
+    std::lock_guard<std::mutex> lock(m_);
+    running_.insert(ordinal);
+    --waiting_;
+  }
+  void finish(long ordinal) {
+    std::lock_guard<std::mutex> lock(m_);
+    running_.erase(ordinal);
+  }
+  /// Nothing more will start.
+  void close() {
+    std::lock_guard<std::mutex> lock(m_);
+    closed_ = true;
+  }
+  /// The threads realisation `ordinal` may use now (0: keep its own): the study's until nothing
+  /// is left to start, then a share of the run's.
+  int allowance(long ordinal) {
+    std::lock_guard<std::mutex> lock(m_);
+    if (base_ <= 0 || running_.empty()) return 0;
+    if (!closed_ || waiting_ > 0) return base_;
+    const int n = static_cast<int>(running_.size());
+    const int k = static_cast<int>(std::distance(running_.begin(), running_.find(ordinal)));
+    const int share = std::max(base_, total_ / n + (k < total_ % n ? 1 : 0));
+    widest_ = std::max(widest_, share);
+    return share;
+  }
+  /// The most threads lent to one realisation (0: none lent).
+  int widest() {
+    std::lock_guard<std::mutex> lock(m_);
+    return widest_ > base_ ? widest_ : 0;
+  }
+
+ private:
+  std::mutex m_;
+  int total_, base_;
+  std::set<long> running_;
+  int waiting_ = 0;  // handed out, not started
+  bool closed_ = false;
+  int widest_ = 0;
 };
 
 struct Outcome {
@@ -114,7 +173,7 @@ class Plan {
           ++out.skipped;
           continue;
         }
-        fixed_.push_back({c.index, r});
+        fixed_.push_back({c.index, r, 0});
       }
     }
   }
@@ -130,7 +189,7 @@ class Plan {
     for (std::size_t k = 0; k < cases_.size(); ++k) {  // round robin over the cases still running
       const std::size_t c = (cursor_ + k) % cases_.size();
       if (stopped_[c] || next_replicate_[c] >= per_case) continue;
-      job = {static_cast<int>(c), next_replicate_[c]++};
+      job = {static_cast<int>(c), next_replicate_[c]++, 0};
       cursor_ = c + 1;
       ++out.planned;
       return true;
@@ -244,13 +303,20 @@ struct Writer {
 
 // One realisation on a worker thread: its result, its failure, or its interruption.
 std::shared_ptr<Outcome> run_job(const Job& job, const StudySpec& spec, const std::vector<StudyCase>& cases,
-                                 const CheckpointSettings& checkpoints) {
+                                 const CheckpointSettings& checkpoints, ThreadLender& lender) {
   auto oc = std::make_shared<Outcome>();
   oc->job = job;
   const auto s0 = std::chrono::steady_clock::now();
+  lender.start(job.ordinal);
+  struct Finish {
+    ThreadLender& lender;
+    long ordinal;
+    ~Finish() { lender.finish(ordinal); }
+  } finish{lender, job.ordinal};
   try {
     oc->result = std::make_unique<RealisationResult>(
-        run_realisation(cases[job.case_index].spec, spec.seed, job.case_index, job.replicate, {}, &checkpoints));
+        run_realisation(cases[job.case_index].spec, spec.seed, job.case_index, job.replicate, {}, &checkpoints,
+                        [&lender, ordinal = job.ordinal] { return lender.allowance(ordinal); }));
   } catch (const Interrupted&) {
     oc->interrupted = true;
   } catch (const std::exception& e) {
@@ -282,19 +348,32 @@ EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const 
   std::atomic<bool> write_failed{false};
   std::exception_ptr write_error;
   tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
-  const int tokens = std::max(1, arena.max_concurrency());
+  const int threads = std::max(1, arena.max_concurrency());
+  ThreadLender lender(threads, spec.threads);
+  // Tokens: a finished realisation holds its token until the writer, which takes them in plan
+  // order, has stored it; twice the threads let the next ones start meanwhile (the arena still
+  // runs at most `threads` at once). With a stopping rule one per thread: realisations started
+  // ahead of a stop are discarded.
+  const int tokens = spec.stopping ? threads : 2 * threads;
+  long ordinal = 0;
   arena.execute([&] {
     tbb::parallel_pipeline(
         static_cast<std::size_t>(tokens),
         tbb::make_filter<void, Job>(tbb::filter_mode::serial_in_order,
                                     [&](tbb::flow_control& fc) {
-                                      Job job{0, 0};
-                                      if (write_failed || (o.interrupt && o.interrupt->load()) || !plan.next(job, out))
+                                      Job job{0, 0, 0};
+                                      if (write_failed || (o.interrupt && o.interrupt->load()) ||
+                                          !plan.next(job, out)) {
+                                        lender.close();
                                         fc.stop();
+                                      } else {
+                                        job.ordinal = ordinal++;
+                                        lender.issue();
+                                      }
                                       return job;
                                     }) &
             tbb::make_filter<Job, std::shared_ptr<Outcome>>(
-                tbb::filter_mode::parallel, [&](Job job) { return run_job(job, spec, cases, checkpoints); }) &
+                tbb::filter_mode::parallel, [&](Job job) { return run_job(job, spec, cases, checkpoints, lender); }) &
             tbb::make_filter<std::shared_ptr<Outcome>, void>(tbb::filter_mode::serial_in_order,
                                                              [&](std::shared_ptr<Outcome> oc) {
                                                                if (write_failed) return;
@@ -307,6 +386,7 @@ EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const 
                                                              }));
   });
   if (write_error) std::rethrow_exception(write_error);
+  out.widest = lender.widest();
   out.seconds = progress.elapsed();
   if (progress.live() || out.done + out.failed + out.discarded == 0) progress.report(true);
   return out;

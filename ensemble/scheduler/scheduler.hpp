@@ -35,6 +35,7 @@ struct EnsembleOutcome {
   int resumed = 0;      ///< continued from a checkpoint
   double seconds = 0.0;
   double write_seconds = 0.0;  ///< time spent writing results
+  int widest = 0;              ///< the most threads lent to one of the last realisations (0: none lent)
   /// The run's exit status, decided once: the one written to its `runs` row and the one `sdem run`
   /// returns (kExitInterrupted when a realisation stopped or the interrupt came before the row was
   /// ended; a signal after that changes neither).

@@ -63,14 +63,6 @@ void write_csv(const StudySummary& s, std::ostream& out) {
       out << c.case_index << ',' << csv_field(c.info.parameters) << ',' << c.info.done << ',' << c.info.failed << ','
           << csv_field(v.name) << ',' << v.stats.n << ',' << csv_number(v.stats.mean) << ',' << csv_number(v.stats.sd)
           << ',' << csv_number(v.stats.lower) << ',' << csv_number(v.stats.upper) << '\n';
-  // The stages' costs as rows of the same shape: "stage K TYPE steps" and "... seconds" (mean
-  // over n, no interval).
-  for (const CaseSummary& c : s.cases)
-    for (const StageCost& k : c.costs)
-      for (const auto& [what, value] : {std::pair{"steps", k.mean_steps}, std::pair{"seconds", k.mean_seconds}})
-        out << c.case_index << ',' << csv_field(c.info.parameters) << ',' << c.info.done << ',' << c.info.failed << ','
-            << csv_field(format_text("stage %d %s %s", k.stage, k.type.c_str(), what)) << ',' << k.n << ','
-            << csv_number(value) << ",,,\n";
 }
 
 }  // namespace

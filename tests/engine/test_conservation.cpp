@@ -1,6 +1,7 @@
 // Conservation laws of an elastic frictionless dense periodic gas: energy (kinetic + Hertz
 // elastic) drifts less than 1e-4 relative over 10,000 steps; momentum is conserved to round-off.
 // The stable time step against the instability of a dense frictional lattice.
+#include "engine/contact/laws.hpp"
 #include "engine/measure/measure.hpp"
 #include "tests/support.hpp"
 
@@ -47,6 +48,43 @@ TEST_CASE("Elastic frictionless periodic gas conserves energy and momentum", "[i
   CHECK(std::abs(energy() - e0) / e0 < 1e-4);
   CHECK(worst < 1e-4);
   CHECK(momentum(sim.state()).norm() < 1e-12 * p_scale);
+}
+
+TEST_CASE("elastic_energy: Hertz's closed form, and kinetic + elastic energy conserved under the rough law",
+          "[integrate][conservation][energy]") {
+  // The frictionless elastic gas above, first with Hertz (the measure against (8/15) E* sqrt(R*)
+  // delta^(5/2) at every contact), then with the rough law, whose force has no closed-form
+  // integral: the conservation of kinetic + measured elastic energy checks the quadrature.
+  for (const bool rough : {false, true}) {
+    INFO((rough ? "rough-gw" : "hertz"));
+    Domain d;
+    d.periodic = {true, true, true};
+    const double box = 0.12;
+    d.length = Vec3(box, box, box);
+    Material m = test::elastic_material(1.0, 0.0);
+    Particles p = test::random_gas(400, box, 0.004, 0.006, m.density, 11, d);
+    if (rough)
+      for (std::size_t i = 0; i < p.size(); ++i) p.roughness[i] = 0.01 * p.radius[i];
+    RandomStream vs(11, 0, 0, StreamId::velocities);
+    for (std::size_t i = 0; i < p.size(); ++i) p.velocity[i] = Vec3(vs.normal(), vs.normal(), vs.normal());
+    SimulationConfig c;
+    c.time_step = 2e-7;
+    Simulation sim(std::move(p), d, {m}, make_contact_model(rough ? "rough-gw" : "hertz", false, "law"), c);
+    sim.compute_forces();
+    auto energy = [&] { return kinetic_energy(sim.state()) + elastic_energy(sim.state()); };
+    const double e0 = energy();
+    double worst = 0.0, stored = 0.0;
+    for (int s = 0; s < 10000; ++s) {
+      sim.step();
+      if (s % 100 != 99) continue;
+      const double el = elastic_energy(sim.state());
+      stored = std::max(stored, el);
+      if (!rough) CHECK(el == Approx(test::hertz_elastic_energy(sim)).epsilon(1e-6).margin(1e-15));
+      worst = std::max(worst, std::abs(energy() - e0) / e0);
+    }
+    CHECK(stored > 1e-4 * e0);  // contacts held energy at the samples
+    CHECK(worst < 1e-4);
+  }
 }
 
 namespace {

@@ -75,7 +75,8 @@ TEST_CASE("Isotropic compression reaches p0, and walls and contacts agree", "[la
   CHECK(lab.simulation().material_pairs()(0, 1).friction == 0.0);
 }
 
-TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "[laboratory][oedometer][slow]") {
+TEST_CASE("Oedometer: no lateral strain, the true rate keeps I at the limit as the stress grows",
+          "[laboratory][oedometer][slow]") {
   const CellKind cell = GENERATE(CellKind::periodic_lateral, CellKind::periodic, CellKind::walls);
   INFO("cell " << static_cast<int>(cell));
   Laboratory lab = make_lab(cell, 400, 5);
@@ -86,39 +87,57 @@ TEST_CASE("Oedometer: no lateral strain, axial strain at the prescribed rate", "
   const Vec3 lateral = sample_box(lab.simulation().state()).length;
   LoadingSpec load;
   load.final_strain = 0.02;
-  load.record_every = 0.005;
+  load.record_every = 0.002;
   std::vector<LabRecord> records;
   const double t0 = lab.simulation().time();
+  const double p0 = contact_stress(lab.simulation().state()).trace() / 3.0;
   const StageSummary s = lab.oedometer(load, [&](const LabRecord& r) { records.push_back(r); });
-  REQUIRE(records.size() == 4);
-  // The default loading holds the true strain rate v_rel / H constant: H = H0 exp(-rate t), so
-  // -ln(1 - e) grows linearly in time (not e itself, as at a constant wall speed).
-  const double rate = -std::log(1.0 - records.front().axial_strain) / (records.front().time - t0);
+  REQUIRE(records.size() == 10);
   double mass = 0.0, volume = 0.0;  // the particles' density (the specimen's, not the contact material's)
   for (std::size_t i = 0; i < lab.simulation().particles().size(); ++i) {
     mass += lab.simulation().particles().mass[i];
     volume += 4.0 / 3.0 * kPi * std::pow(lab.simulation().particles().radius[i], 3);
   }
   const double rho = mass / volume;
+  // The true rate at which I = edot d sqrt(rho / p) is the limit, at mean stress p.
+  auto rate_at = [&](double p) { return load.max_inertial_number / (lab.mean_diameter() * std::sqrt(rho / p)); };
+  double time = t0, log_strain = 0.0, p_before = p0;
   for (std::size_t i = 0; i < records.size(); ++i) {
-    CHECK(records[i].nominal_strain == Approx(0.005 * (i + 1)).margin(1e-12));
-    CHECK(records[i].axial_strain == Approx(records[i].nominal_strain).epsilon(1e-3));
-    if (i + 1 < records.size())  // the last step lands on the final strain
-      CHECK(-std::log(1.0 - records[i].axial_strain) == Approx(rate * (records[i].time - t0)).epsilon(1e-6));
-    else
-      CHECK(records[i].axial_strain == Approx(load.final_strain).margin(1e-12));
-    // The inertial number from the true rate: I = rate d sqrt(rho / p) with the record's p.
-    const double p = records[i].stress_contacts.trace() / 3.0;
-    CHECK(records[i].inertial_number == Approx(rate * lab.mean_diameter() * std::sqrt(rho / p)).epsilon(1e-5));
+    INFO("record " << i);
+    const LabRecord& r = records[i];
+    CHECK(r.nominal_strain == Approx(0.002 * (i + 1)).margin(1e-12));
+    const double p = r.stress_contacts.trace() / 3.0;
+    // The record is taken at the first step past its grid point (a step's strain is ~1e-6 here).
+    CHECK(r.axial_strain == Approx(r.nominal_strain).margin(5e-6));
+    // The mean true rate v_rel / H between two records, -d ln(1 - e) / dt, lies between the
+    // rates of the limit at the stresses at its ends (the stress grows: the rate follows it
+    // from below, rising by at most 0.1 % a step).
+    const double mean_rate = (-std::log(1.0 - r.axial_strain) - log_strain) / (r.time - time);
+    if (i + 1 < records.size()) {  // the last step lands on the final strain
+      CHECK(mean_rate >= 0.95 * rate_at(std::min(p_before, p)));
+      CHECK(mean_rate <= 1.02 * rate_at(std::max(p_before, p)));
+      // and I, from the rate of its step and the record's own stress, at the limit.
+      CHECK(r.inertial_number == Approx(load.max_inertial_number).epsilon(0.02));
+    }
+    // The quasi-static measures of docs/PHYSICS.md, "Loading rate", within their bounds.
+    CHECK(r.kinetic_energy < 0.02 * r.elastic_energy);
+    CHECK(r.unbalanced < 0.02);
+    if (cell != CellKind::periodic)
+      CHECK(std::abs(r.stress_walls(2, 2) - r.stress_contacts(2, 2)) < 0.02 * r.stress_contacts(2, 2));
+    if (i + 1 == records.size()) CHECK(r.axial_strain == Approx(load.final_strain).margin(1e-12));
+    time = r.time;
+    log_strain = -std::log(1.0 - r.axial_strain);
+    p_before = p;
   }
-  // ... and the rate is the one at which I equals the limit at the start of the stage.
-  CHECK(records.front().inertial_number == Approx(1e-3).epsilon(0.2));
+  // The stress grew by half at least, so a rate held from the start would have left I well
+  // below the limit at the end: rate_at(p_end) / rate_at(p0) = sqrt(p_end / p0).
+  CHECK(records.back().stress_contacts.trace() / 3.0 > 1.5 * p0);
   CHECK(sample_box(lab.simulation().state()).length[0] == lateral[0]);  // lateral strain exactly zero
   CHECK(sample_box(lab.simulation().state()).length[1] == lateral[1]);
   // 1D consolidation: the volumetric strain equals the axial strain.
   CHECK(records.back().volumetric_strain == Approx(records.back().axial_strain).epsilon(1e-9));
-  CHECK(records.back().stress_contacts(2, 2) > 1e5);  // it loads
-  CHECK(s.peak_inertial_number <= 1.2e-3);
+  CHECK(s.peak_inertial_number <= load.max_inertial_number * (1.0 + kLoadingInertialBand));
+  CHECK(s.quasi_static);
 }
 
 TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[laboratory][triaxial]") {

@@ -104,11 +104,14 @@ RealisationResult run_interrupted(const StudySpec& spec, double seconds, const s
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
       if (by_time && !last && !finished) flag = true;
     });
+    // A session resumes exactly when a checkpoint is there (an interruption inside a stiffness
+    // stage, between two resumable points, stops without writing one).
+    const bool saved = fs::exists(checkpoint_path(s, CheckpointKey{0, 0, 7}));
     try {
       RealisationResult r = run_realisation(spec, 7, 0, 0, on_record, &s);
       finished = true;
       timer.join();
-      CHECK(r.resumed_stage >= 0);  // the last session continued a checkpoint
+      CHECK((r.resumed_stage >= 0) == saved);
       return r;
     } catch (const Interrupted&) {
       finished = true;

@@ -7,11 +7,13 @@
 #include "tests/cli_support.hpp"
 
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
 
 #include <sys/wait.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -71,6 +73,52 @@ TEST_CASE("Smoke study: 1 and 2 threads give identical results", "[ensemble][det
       "SELECT case_index, replicate, record_index, bin, count, printf('%.17g', mean_force), 0, 0 "
       "FROM histograms ORDER BY 1, 2, 3, 4";
   CHECK(rows(a, hist) == rows(b, hist));
+}
+
+TEST_CASE("A realisation whose thread count changes as it runs gives the same bits as on one thread",
+          "[ensemble][determinism][threads]") {
+  // The scheduler lends a run's idle threads to its last realisations (ThreadLender): a
+  // realisation's thread count then changes at its resumable points. Here it cycles 1, 2, 3.
+  std::vector<StudyCase> cases;
+  read_study_file(kSmokeStudy, &cases);
+  const StudySpec& spec = cases.at(1).spec;  // rough
+  const RealisationResult one = run_realisation(spec, 42, 1, 0);
+  int asked = 0;
+  const RealisationResult changing =
+      run_realisation(spec, 42, 1, 0, {}, nullptr, [&asked] { return 1 + (asked++ / 5) % 3; });
+  CHECK(asked > 15);  // every count was used for a while
+  REQUIRE(one.records.size() == changing.records.size());
+  for (std::size_t i = 0; i < one.records.size(); ++i)
+    for (const RecordQuantity& q : record_quantities()) {
+      INFO("record " << i << " " << q.name);
+      const double a = q.read(one.records[i]), b = q.read(changing.records[i]);
+      CHECK((std::memcmp(&a, &b, sizeof a) == 0));
+    }
+  CHECK(one.records.back().step == changing.records.back().step);
+}
+
+TEST_CASE("A run's last realisations are lent the idle threads, with the bits of a one-thread run",
+          "[ensemble][determinism][threads][slow]") {
+  // 3 realisations on 2 threads: the third runs alone at the end and is lent the second thread.
+  const std::string study = ens_temp("lend.json"), a = ens_temp("lend1.db"), b = ens_temp("lend2.db");
+  {
+    std::ifstream in(kSmokeStudy);
+    nlohmann::json doc = nlohmann::json::parse(in);
+    doc["sweep"] = {{"/roughness/relative", {0.01}}};
+    doc["realisations"] = 3;
+    std::ofstream(study) << doc.dump();
+  }
+  REQUIRE(run("run " + study + " --db " + a + " --threads 1 --quiet") == 0);
+  const test::CliResult lent = test::run_sdem("run " + study + " --db " + b + " --threads 2");
+  REQUIRE(lent.code == 0);
+  INFO(lent.out);
+  // The third starts when the first of the other two ends: unless both end within 100 steps
+  // of each other, it is lent the thread that comes free.
+  CHECK_THAT(lent.out, Catch::Contains("ran on up to 2 threads each"));
+  const std::string records =
+      "SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 "
+      "FROM records ORDER BY 1, 2, 3, 6";
+  CHECK(rows(a, records) == rows(b, records));
 }
 
 TEST_CASE("A run killed mid-transaction resumes without loss or duplicates", "[ensemble][resume][slow]") {

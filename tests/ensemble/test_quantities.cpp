@@ -78,6 +78,7 @@ TEST_CASE("Every recorded quantity reads its own field of a record", "[quantitie
   r.cases.mean_normal_force = {21.0, 22.0, 23.0};
   r.unbalanced = 1e-3;
   r.kinetic_energy = 2e-3;
+  r.elastic_energy = 5e-2;
   r.inertial_number = 3e-4;
   r.largest_overlap = 0.04;
   r.bulk_modulus = 31.0;
@@ -112,6 +113,7 @@ TEST_CASE("Every recorded quantity reads its own field of a record", "[quantitie
       {"case_III_force", 23.0},
       {"unbalanced", 1e-3},
       {"kinetic_energy", 2e-3},
+      {"elastic_energy", 5e-2},
       {"inertial_number", 3e-4},
       {"max_overlap", 0.04},
       {"bulk_modulus", 31.0},

@@ -77,7 +77,7 @@ std::vector<std::string> stage_types_of(const std::string& study) {
 
 }  // namespace
 
-TEST_CASE("stage_costs: a row per stage of each done realisation, adding up to the realisation; merge copies them",
+TEST_CASE("stage_costs: a row per stage of each done realisation adding up to the realisation, copied once by merge",
           "[ensemble][costs]") {
   const std::vector<std::string> types = stage_types_of(kTinyCosts);
   const std::string s0 = costs_temp("s0.db"), s1 = costs_temp("s1.db"), merged = costs_temp("merged.db");
@@ -108,9 +108,6 @@ TEST_CASE("stage_costs: a row per stage of each done realisation, adding up to t
     }
     CHECK(share > 0.0);
   }
-  const test::CliResult csv = test::run_sdem("summary --format csv --db " + merged);
-  REQUIRE(csv.code == 0);
-  CHECK_THAT(csv.out, Catch::Contains(",stage 0 " + types[0] + " seconds,"));
 }
 
 TEST_CASE("summary and report read a database written before stage_costs", "[ensemble][costs][compat]") {

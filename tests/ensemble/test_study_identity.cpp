@@ -10,6 +10,7 @@
 // reads in every command, and resumes as finished; after a change of the physics identity the
 // resume refuses it with the physics message.
 #include "engine/core/physics_version.hpp"
+#include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"
 #include "tests/cli_support.hpp"
 
@@ -114,17 +115,33 @@ TEST_CASE("A database written by an earlier main reads in every command and resu
     INFO(command << "\n" << r.out);
     CHECK(r.code == 0);
   }
-  // Merged into a new database, it gives its 6 realisations, once.
+  // Merged into a new database, it gives its 6 realisations, once, and a run of its study finds
+  // it finished, while the fixture has this build's physics identity; once the physics has
+  // changed on purpose, both are refused, naming the identities (the results would mix).
+  const int physics = [&] {
+    auto h = open_results(db);
+    sql::Statement q(*h, "SELECT physics FROM study");
+    REQUIRE(q.step());
+    return static_cast<int>(q.column_int(0));
+  }();
   const std::string merged = db + ".merged";
   for (const char* suffix : {"", "-wal", "-shm", ".lock"}) fs::remove(merged + suffix);
   const test::CliResult m = test::run_sdem("merge " + merged + " " + db);
-  INFO(m.out);
-  CHECK(m.code == 0);
-  CHECK(m.out.find("6 realisation(s) added, 0 already there") != std::string::npos);
   const test::CliResult run = test::run_sdem("run " + study.string() + " --db " + db);
-  INFO(run.out);
-  CHECK(run.code == 0);
-  CHECK(run.out.find("0 to run") != std::string::npos);
+  INFO(m.out << "\n" << run.out);
+  if (physics == kPhysicsVersion) {
+    CHECK(m.code == 0);
+    CHECK(m.out.find("6 realisation(s) added, 0 already there") != std::string::npos);
+    CHECK(run.code == 0);
+    CHECK(run.out.find("0 to run") != std::string::npos);
+  } else {
+    const std::string identities =
+        "physics identity " + std::to_string(physics) + ", this build has " + std::to_string(kPhysicsVersion);
+    CHECK(m.code == 2);
+    CHECK(m.out.find(identities) != std::string::npos);
+    CHECK(run.code == 2);
+    CHECK(run.out.find(identities) != std::string::npos);
+  }
 }
 
 TEST_CASE("A database of another physics identity is refused by a resume with the physics message",

@@ -1,0 +1,111 @@
+#include "ensemble/analysis/equivalence.hpp"
+
+#include "engine/core/error.hpp"
+#include "ensemble/store/inspect.hpp"
+#include "ensemble/store/queries.hpp"
+
+#include <cmath>
+#include <map>
+
+namespace sdem {
+namespace {
+
+// After preparation: scalars of the isotropic stage's end record.
+constexpr const char* kPreparation[] = {"porosity_initial", "coordination_initial", "case_I_share_initial",
+                                        "case_II_share_initial", "case_III_share_initial"};
+// Along the loading: compared as logs at the grid points.
+constexpr const char* kLoading[] = {"axial_stress", "mean_stress"};
+
+// One case's values of every compared quantity: (quantity, x) -> replicate -> value.
+using EquivalenceValues = std::map<std::pair<std::string, double>, ReplicateValues>;
+
+EquivalenceValues equivalence_values(sql::Database& db, int case_index, const std::vector<double>& strains) {
+  EquivalenceValues out;
+  for (const char* name : kPreparation)
+    if (const auto by_case = load_scalar(db, name, case_index); by_case.count(case_index))
+      out[{name, 0.0}] = by_case.at(case_index);
+  for (const char* name : kLoading)
+    for (const CurveBlock& b : load_curves(db, name, case_index)) {
+      if (b.stage == 0) continue;  // the isotropic stage's record
+      for (std::size_t j = 0; j < b.x.size(); ++j)
+        for (double e : strains)
+          if (std::abs(b.x[j] - e) < 1e-9 && !out.count({name, e}))
+            for (const auto& [r, v] : b.values[j]) out[{name, e}][r] = v;
+    }
+  return out;
+}
+
+SettingVerdict verdict(const EquivalenceValues& baseline, const EquivalenceValues& setting, int case_index,
+                       std::string label, const EquivalenceOptions& o) {
+  SettingVerdict s;
+  s.case_index = case_index;
+  s.label = std::move(label);
+  for (const auto& [key, base] : baseline) {
+    const auto it = setting.find(key);
+    const bool log = key.second > 0.0;
+    s.checks.push_back(equivalence_check(key.first, key.second, log, base,
+                                         it == setting.end() ? ReplicateValues{} : it->second, o.alpha, o.margin));
+  }
+  return s;
+}
+
+void check_case(const std::map<int, CaseInfo>& cases, int c, const std::string& db, const char* option) {
+  if (!cases.count(c))
+    throw InputError(std::string(option) + ": no case " + std::to_string(c) + " in " + db + " (its cases are 0 to " +
+                     std::to_string(cases.empty() ? -1 : cases.rbegin()->first) + ")");
+}
+
+}  // namespace
+
+std::vector<SettingVerdict> equivalence_verdicts(const EquivalenceOptions& o) {
+  auto db = open_results(o.db);
+  const auto cases = case_info(*db);
+  std::vector<SettingVerdict> out;
+  if (!o.against.empty()) {
+    auto base = open_results(o.against);
+    const auto base_cases = case_info(*base);
+    std::vector<int> which = o.cases;
+    if (which.empty())
+      for (const auto& [c, info] : cases) which.push_back(c);
+    for (int c : which) {
+      check_case(cases, c, o.db, "--case");
+      check_case(base_cases, c, o.against, "--case");
+      out.push_back(verdict(equivalence_values(*base, c, o.strains), equivalence_values(*db, c, o.strains), c,
+                            cases.at(c).parameters, o));
+      SettingVerdict& v = out.back();
+      v.tested = true;
+      v.equivalent = !v.checks.empty();
+      for (const EquivalenceCheck& k : v.checks) v.equivalent = v.equivalent && k.equivalent;
+    }
+    return out;
+  }
+  check_case(cases, o.baseline, o.db, "--baseline");
+  std::vector<int> which = o.cases;
+  if (which.empty())
+    for (const auto& [c, info] : cases)
+      if (c != o.baseline) which.push_back(c);
+  const EquivalenceValues baseline = equivalence_values(*db, o.baseline, o.strains);
+  for (int c : which) {
+    check_case(cases, c, o.db, "--case");
+    if (c == o.baseline) throw InputError("--case: " + std::to_string(c) + " is the baseline (--baseline)");
+    out.push_back(verdict(baseline, equivalence_values(*db, c, o.strains), c, cases.at(c).parameters, o));
+  }
+  apply_fixed_sequence(out);
+  return out;
+}
+
+void write_equivalence(const EquivalenceOptions& o, std::ostream& out) {
+  if (o.format != "table" && o.format != "json")
+    throw InputError("--format: must be table or json (got " + o.format + ")");
+  const std::vector<SettingVerdict> v = equivalence_verdicts(o);
+  std::string label;
+  if (o.against.empty()) {
+    auto db = open_results(o.db);
+    label = "case " + std::to_string(o.baseline) + " " + case_info(*db).at(o.baseline).parameters + " of " + o.db;
+  } else {
+    label = "the same case of " + o.against;
+  }
+  write_equivalence(v, label, o.alpha, o.margin, o.format, out);
+}
+
+}  // namespace sdem
