@@ -197,6 +197,7 @@ void add_bench_command(CLI::App& app, CommandContext&) {
                 "Write the final state there as a packing file (to settle a packing for another law)");
   b->add_flag("--json", o->json, "Print one JSON object instead of text");
   b->callback([o] {
+    o->bench.threads = usable_threads(o->bench.threads, "--threads", "sdem bench");
     const BenchResult r = run_bench(o->bench);
     if (o->json)
       std::cout << to_json(r).dump() << '\n';

@@ -2,6 +2,8 @@
 
 #include "ensemble/commands/command.hpp"
 
+#include "ensemble/io/provenance.hpp"
+
 #include "ensemble/io/process.hpp"
 
 #include "engine/core/error.hpp"
@@ -145,6 +147,7 @@ void add_demo_command(CLI::App& app, CommandContext& ctx) {
   d->add_flag("--no-plot", *no_plot, "Do not call gnuplot");
   d->callback([o, no_plot, &ctx] {
     o->plot = !*no_plot;
+    o->threads = usable_threads(o->threads, "--threads", "sdem demo");
     ctx.exit_status = run_demo(*o) == 0 ? kExitOk : kExitFailure;
   });
 }

@@ -2,6 +2,8 @@
 
 #include "ensemble/commands/command.hpp"
 
+#include "ensemble/io/provenance.hpp"
+
 #include "ensemble/io/text.hpp"
 
 #include "engine/core/error.hpp"
@@ -171,7 +173,10 @@ void add_gw_commands(CLI::App& app, CommandContext&) {
   gt->add_option("--out", gwt->out, "Table file to write")->required();
   gt->add_flag("--quiet", gwt->quiet, "No progress on stderr");
   g->callback([gwo] { write_gw(*gwo, std::cout); });
-  gt->callback([gwt] { write_gw_table(*gwt); });
+  gt->callback([gwt] {
+    gwt->threads = usable_threads(gwt->threads, "--threads", "sdem gw-table");
+    write_gw_table(*gwt);
+  });
 }
 
 }  // namespace sdem::cli

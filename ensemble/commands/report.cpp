@@ -1,6 +1,8 @@
 // sdem report: the whole study on one self-contained HTML page (ensemble/report/).
 #include "ensemble/commands/command.hpp"
 
+#include "ensemble/io/provenance.hpp"
+
 #include "ensemble/report/report.hpp"
 
 #include <cstdio>
@@ -26,6 +28,7 @@ void add_report_command(CLI::App& app, CommandContext&) {
   rp->add_option("--threads", o->report.threads, "gnuplot processes at once (0 = all cores)")->capture_default_str();
   rp->callback([o] {
     check_output_path(o->report.out, "--out");
+    o->report.threads = usable_threads(o->report.threads, "--threads", "sdem report");
     o->report.kind = parse_band_kind(o->kind);
     const ReportOutcome res = write_report(o->report);
     std::printf("report: %s (%d plots, %d tables)\n", o->report.out.c_str(), res.plots, res.tables);

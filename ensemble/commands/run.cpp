@@ -49,6 +49,7 @@ void run_study(RunOptions& o, CommandContext& ctx) {
   o.ensemble.study = o.study;
   o.ensemble.command = command_line(ctx.argc, ctx.argv);
   if (!o.shard.empty()) std::tie(o.ensemble.shard, o.ensemble.shards) = parse_shard(o.shard);
+  o.ensemble.threads = usable_threads(o.ensemble.threads, "--threads", "sdem run");
   o.ensemble.interrupt = install_interrupt_handler();
   const EnsembleOutcome res = run_ensemble(o.ensemble);
   if (res.exit_status == kExitInterrupted) {

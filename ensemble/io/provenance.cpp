@@ -1,5 +1,8 @@
 #include "ensemble/io/provenance.hpp"
 
+#include "engine/core/error.hpp"
+
+#include <cstdio>
 #include <ctime>
 #include <fstream>
 #include <thread>
@@ -38,13 +41,31 @@ MachineInfo this_machine() {
     if (start != std::string::npos) m.cpu = line.substr(start);
     break;
   }
+  m.cores = usable_cores();
+  return m;
+}
+
+int usable_cores() {
   cpu_set_t set;
   CPU_ZERO(&set);
-  if (::sched_getaffinity(0, sizeof set, &set) == 0)
-    m.cores = CPU_COUNT(&set);
-  else
-    m.cores = static_cast<int>(std::thread::hardware_concurrency());
-  return m;
+  const int n = ::sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set)
+                                                                : static_cast<int>(std::thread::hardware_concurrency());
+  return n > 0 ? n : 1;
+}
+
+int usable_threads(int requested, const std::string& option, const std::string& who) {
+  if (requested < 0)
+    throw InputError(option + ": must be >= 0 (0 = all the CPUs this process may use; got " +
+                     std::to_string(requested) + ")");
+  const int cores = usable_cores();
+  if (requested == 0) return cores;
+  if (requested > cores) {
+    std::fprintf(stderr,
+                 "%s: warning: %s %d is more than the %d CPU(s) this process may use (its affinity mask); using %d\n",
+                 who.c_str(), option.c_str(), requested, cores, cores);
+    return cores;
+  }
+  return requested;
 }
 
 std::string command_line(int argc, const char* const* argv) {

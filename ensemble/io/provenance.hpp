@@ -24,6 +24,13 @@ struct MachineInfo {
 };
 MachineInfo this_machine();
 
+/// The CPUs this process may use: its affinity mask (taskset, Slurm's cgroup), at least 1.
+int usable_cores();
+/// The threads of `option` (e.g. "--threads") that `who` (e.g. "sdem run") uses: negative is
+/// refused (InputError); 0 means all usable_cores(); more than usable_cores() is capped at it, with
+/// a warning on stderr that names both (docs/RELIABILITY.md).
+int usable_threads(int requested, const std::string& option, const std::string& who);
+
 /// The command line as a shell would re-run it: arguments with spaces or shell characters quoted
 /// with '...'.
 std::string command_line(int argc, const char* const* argv);

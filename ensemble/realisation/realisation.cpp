@@ -84,6 +84,8 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   config.time_step_safety = spec.time_step_safety;
   config.skin = spec.skin;
   config.threads = spec.threads;
+  if (threads)
+    if (const int n = threads(); n > 0) config.threads = n;  // the scheduler's, within the CPUs
   Laboratory lab(std::move(specimen), spec.cell, {spec.material, spec.wall_material}, 1, model, config);
   lab.set_overlap_limit(spec.overlap_limit);
 

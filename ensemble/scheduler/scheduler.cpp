@@ -2,6 +2,7 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/analysis/analysis.hpp"
+#include "ensemble/io/provenance.hpp"
 #include "ensemble/realisation/checkpoint.hpp"
 #include "ensemble/realisation/realisation.hpp"
 #include "ensemble/store/store.hpp"
@@ -32,11 +33,12 @@ struct Job {  // trivial: TBB passes small trivial tokens by value
   long ordinal;  // its place in the plan (0, 1, ...)
 };
 
-// The tail of a run: once the plan has nothing left to start, the threads of the run that no
-// realisation holds are lent to the ones still running (each asks at its resumable points, and
-// sets its simulation's thread count; the results do not depend on it). Running realisation k
-// (in plan order) of n may use total / n threads, one more for the first total % n, and never
-// fewer than the study's simulation/threads.
+// The threads of the run's realisations: each runs on `base` (the study's simulation/threads,
+// capped at the CPUs); once the plan has nothing left to start, the threads no realisation
+// holds are lent to the ones still running (each asks at its resumable points and sets its
+// simulation's thread count; the results do not depend on it). Running realisation k (in plan
+// order) of n then may use total / n of the run's `total` threads, one more for the first
+// total % n, and never fewer than `base`.
 class ThreadLender {
  public:
   ThreadLender(int total, int base) : total_(total), base_(base) {}
@@ -60,12 +62,11 @@ class ThreadLender {
     std::lock_guard<std::mutex> lock(m_);
     closed_ = true;
   }
-  /// The threads realisation `ordinal` may use now (0: keep its own): the study's until nothing
-  /// is left to start, then a share of the run's.
+  /// The threads realisation `ordinal` may use now: `base` until nothing is left to start, then
+  /// a share of the run's.
   int allowance(long ordinal) {
     std::lock_guard<std::mutex> lock(m_);
-    if (base_ <= 0 || running_.empty()) return 0;
-    if (!closed_ || waiting_ > 0) return base_;
+    if (!closed_ || waiting_ > 0 || running_.empty()) return base_;
     const int n = static_cast<int>(running_.size());
     const int k = static_cast<int>(std::distance(running_.begin(), running_.find(ordinal)));
     const int share = std::max(base_, total_ / n + (k < total_ % n ? 1 : 0));
@@ -95,8 +96,14 @@ struct Outcome {
   double seconds = 0.0;
 };
 
+struct RunThreads {
+  int at_once = 1;  // realisations run at once
+  int inner = 1;    // threads of each one's simulation (until the tail lends it more)
+};
+RunThreads run_threads(const EnsembleOptions& o, const StudySpec& spec);
+
 EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const std::vector<StudyCase>& cases,
-                         const std::string& db_path, ResultStore& store);
+                         const std::string& db_path, ResultStore& store, const RunThreads& threads);
 
 }  // namespace
 
@@ -121,7 +128,8 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   // short of a kill (then they stay NULL).
   RunStart row;
   row.command = o.command.empty() ? "sdem run " + o.study : o.command;
-  row.threads = o.threads > 0 ? o.threads : tbb::this_task_arena::max_concurrency();
+  const RunThreads threads = run_threads(o, spec);
+  row.threads = threads.at_once;
   if (o.shards > 1) row.shard = std::to_string(o.shard) + "/" + std::to_string(o.shards);
   const std::int64_t run_id = store.begin_run(row);
   const auto end_run = [&](int status) {
@@ -131,7 +139,7 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
     }
   };
   try {
-    EnsembleOutcome out = run_plan(o, spec, cases, db_path, store);
+    EnsembleOutcome out = run_plan(o, spec, cases, db_path, store, threads);
     out.exit_status = out.interrupted > 0 || (o.interrupt && o.interrupt->load()) ? kExitInterrupted
                       : out.failed > 0                                            ? kExitFailure
                                                                                   : kExitOk;
@@ -326,8 +334,36 @@ std::shared_ptr<Outcome> run_job(const Job& job, const StudySpec& spec, const st
   return oc;
 }
 
+// Threads: realisations at once x each one's simulation/threads within the CPUs this process
+// may use, capped with a warning (the stored study stays as it is: the same file is the same
+// study on a node with fewer cores; the results do not depend on the threads).
+RunThreads run_threads(const EnsembleOptions& o, const StudySpec& spec) {
+  const int cores = usable_cores();
+  RunThreads t;
+  t.inner = spec.threads > 0 ? spec.threads : cores;
+  if (t.inner > cores) {
+    if (!o.quiet)
+      std::fprintf(stderr,
+                   "sdem run: warning: simulation/threads %d is more than the %d CPU(s) this process may use (its "
+                   "affinity mask); each realisation runs on %d (the study is unchanged)\n",
+                   t.inner, cores, cores);
+    t.inner = cores;
+  }
+  t.at_once = o.threads > 0 ? std::min(o.threads, cores) : cores;
+  if (t.at_once * t.inner > cores) {
+    const int fit = std::max(1, cores / t.inner);
+    if (!o.quiet)
+      std::fprintf(stderr,
+                   "sdem run: warning: %d realisation(s) at once x simulation/threads %d is more than the %d "
+                   "CPU(s) this process may use; running %d at once\n",
+                   t.at_once, t.inner, cores, fit);
+    t.at_once = fit;
+  }
+  return t;
+}
+
 EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const std::vector<StudyCase>& cases,
-                         const std::string& db_path, ResultStore& store) {
+                         const std::string& db_path, ResultStore& store, const RunThreads& threads) {
   CheckpointSettings checkpoints;
   checkpoints.directory = checkpoint_directory(db_path);
   checkpoints.every_seconds = o.checkpoint_every;
@@ -347,14 +383,13 @@ EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const 
   // stops the input, and is rethrown below.
   std::atomic<bool> write_failed{false};
   std::exception_ptr write_error;
-  tbb::task_arena arena(o.threads > 0 ? o.threads : tbb::task_arena::automatic);
-  const int threads = std::max(1, arena.max_concurrency());
-  ThreadLender lender(threads, spec.threads);
+  tbb::task_arena arena(threads.at_once);
+  ThreadLender lender(threads.at_once * threads.inner, threads.inner);
   // Tokens: a finished realisation holds its token until the writer, which takes them in plan
   // order, has stored it; twice the threads let the next ones start meanwhile (the arena still
   // runs at most `threads` at once). With a stopping rule one per thread: realisations started
   // ahead of a stop are discarded.
-  const int tokens = spec.stopping ? threads : 2 * threads;
+  const int tokens = spec.stopping ? threads.at_once : 2 * threads.at_once;
   long ordinal = 0;
   arena.execute([&] {
     tbb::parallel_pipeline(
