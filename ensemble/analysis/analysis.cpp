@@ -50,7 +50,11 @@ BandSet compute_bands(const std::string& db_path, const std::string& quantity, d
       throw InputError("--stage: must be in [0, " + std::to_string(stages - 1) +
                        "], an index of the study's stages (got " + std::to_string(*stage) + ")");
   }
-  return make_bands(quantity, level, kind, case_info(*db), load_curves(*db, quantity), stage);
+  DatabaseScope scope;
+  const std::map<int, CaseInfo> cases = case_status(*db, &scope);
+  BandSet bands = make_bands(quantity, level, kind, cases, load_curves(*db, quantity), stage);
+  bands.scope = scope;
+  return bands;
 }
 
 PairedComparison paired_differences(sql::Database& db, const std::string& quantity, int case_a, int case_b,
@@ -101,10 +105,27 @@ std::map<int, StoppingState> stopping_states(sql::Database& db) {
   return out;
 }
 
+std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope) {
+  std::map<int, CaseInfo> cases = case_info(db);
+  std::vector<std::string> errors;
+  const StudySpec spec = parse_study(nlohmann::json::parse(read_stored_study(db, "the database").spec), errors);
+  DatabaseScope s;
+  if (errors.empty()) {
+    const std::optional<int> max = spec.stopping ? std::optional<int>(spec.stopping->max_realisations) : std::nullopt;
+    fill_completeness(cases, spec.realisations, max, stored_realisations(db), read_runs(db), stopping_states(db), s);
+  }
+  if (scope) *scope = s;
+  return cases;
+}
+
 StudySummary summarise(sql::Database& db, double level) {
   check_level(level);
-  return summarise(case_info(db), load_scalars(db), load_failures(db), stopping_states(db), read_runs(db), level,
-                   load_stage_costs(db));
+  DatabaseScope scope;
+  const std::map<int, CaseInfo> cases = case_status(db, &scope);
+  StudySummary s = summarise(cases, load_scalars(db), load_failures(db), stopping_states(db), read_runs(db), level,
+                             load_stage_costs(db));
+  s.scope = scope;
+  return s;
 }
 
 void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, std::ostream& warnings,

@@ -4,6 +4,7 @@
 /// the commands, the report and the scheduler's stopping decisions call.
 #include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/compare.hpp"
+#include "ensemble/stats/completeness.hpp"
 #include "ensemble/stats/stopping.hpp"
 #include "ensemble/stats/summary.hpp"
 #include "ensemble/store/sqlite.hpp"
@@ -31,6 +32,10 @@ void write_comparison(const std::string& db_path, const std::string& quantity, i
 StoppingState evaluate_stopping(sql::Database& db, const StoppingRule& rule, int minimum, int case_index);
 /// Every case's state when the database's study has a stopping rule; empty otherwise.
 std::map<int, StoppingState> stopping_states(sql::Database& db);
+
+/// case_info with what the stored study asks of each case in this database (completeness.hpp),
+/// and the database's scope (a shard's own, a merge missing a shard).
+std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope);
 
 /// The summary of a database's results at confidence `level`.
 StudySummary summarise(sql::Database& db, double level);

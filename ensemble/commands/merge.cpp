@@ -2,7 +2,9 @@
 // (ensemble/store/merge.hpp).
 #include "ensemble/commands/command.hpp"
 
+#include "ensemble/analysis/analysis.hpp"
 #include "ensemble/io/provenance.hpp"
+#include "ensemble/store/inspect.hpp"
 #include "ensemble/store/merge.hpp"
 
 #include <cstdio>
@@ -23,6 +25,12 @@ void add_merge_command(CLI::App& app, CommandContext& ctx) {
   mg->callback([o, &ctx] {
     const MergeOutcome m = merge_databases(o->out, o->in, command_line(ctx.argc, ctx.argv));
     std::printf("%s: %d realisation(s) added, %d already there\n", o->out.c_str(), m.added, m.duplicates);
+    // What the merged database still lacks (a shard not merged, an interrupted shard).
+    auto db = open_results(o->out);
+    DatabaseScope scope;
+    const auto cases = case_status(*db, &scope);
+    for (const std::string& w : completeness_warnings(cases, scope))
+      std::fprintf(stderr, "sdem merge: warning: %s\n", w.c_str());
   });
 }
 

@@ -155,8 +155,11 @@ void write_summary_section(Page& page, const ReportData& d, const ReportPlots& /
   for (const CaseSummary& cs : d.summary.cases) {
     const int c = cs.case_index;
     h << "<h3 id=\"summary-case-" << c << "\">Case " << c << " <code>"
-      << html_escape(nlohmann::json::parse(cs.info.parameters).dump()) << "</code>: " << cs.info.done << " done, "
-      << cs.info.failed << " failed</h3>\n";
+      << html_escape(nlohmann::json::parse(cs.info.parameters).dump())
+      << "</code>: " << html_escape(describe_counts(cs.info)) << "</h3>\n";
+    if (!cs.info.absent.empty())
+      h << "<p class=\"muted\">Absent: " << html_escape(describe_absent(cs.info, d.summary.scope.shards, 50))
+        << "</p>\n";
     if (cs.stopping) h << "<p class=\"muted\">Stopping rule: " << html_escape(to_json(*cs.stopping).dump()) << "</p>\n";
     if (cs.scalars.empty()) {
       h << "<p>No realisation of this case is done.</p>\n";

@@ -189,6 +189,7 @@ BandSet make_bands(const std::string& quantity, double level, BandKind kind, std
 
 std::vector<std::string> band_warnings(const BandSet& bands) {
   std::vector<std::string> out;
+  for (const std::string& w : completeness_warnings(bands.cases, bands.scope)) out.push_back(w);
   for (const auto& [c, info] : bands.cases)
     if (info.failed > 0)
       out.push_back("case " + std::to_string(c) + ": " + std::to_string(info.failed) + " of " +
@@ -239,6 +240,9 @@ void write_bands(const BandSet& bands, const std::string& format, std::ostream& 
                      {"parameters", params},
                      {"done", info != bands.cases.end() ? info->second.done : 0},
                      {"failed", info != bands.cases.end() ? info->second.failed : 0},
+                     {"asked", info != bands.cases.end() && info->second.asked >= 0 ? nlohmann::json(info->second.asked)
+                                                                                    : nlohmann::json()},
+                     {"not_run", info != bands.cases.end() ? info->second.not_run() : 0},
                      {"method", b.method.empty() ? nlohmann::json() : nlohmann::json(b.method)},
                      {"critical_value", json_number(b.critical_value)},
                      {"points", points}});

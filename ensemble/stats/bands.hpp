@@ -2,6 +2,7 @@
 /// Confidence bands of a recorded quantity along the strain grid, per case and stage: the
 /// pointwise Student-t interval of the mean, the prediction band for a new specimen, or a
 /// simultaneous band over the stage's whole curve (simultaneous.hpp). docs/STATISTICS.md.
+#include "ensemble/stats/completeness.hpp"
 #include "ensemble/store/queries.hpp"
 
 #include <map>
@@ -41,6 +42,7 @@ struct BandSet {
   double level = 0.95;
   std::map<int, CaseInfo> cases;
   std::vector<BandBlock> blocks;  ///< by case, then stage
+  DatabaseScope scope;            ///< a shard's own database, a merge missing a shard
 };
 
 /// Throws InputError unless `quantity` is a recorded quantity (records table).

@@ -26,8 +26,8 @@ void write_costs(const std::vector<StageCost>& costs, std::ostream& out) {
 void write_table(const StudySummary& s, std::ostream& out) {
   const std::string level_text = format_text("%g %%", 100.0 * s.level);
   for (const CaseSummary& c : s.cases) {
-    out << "case " << c.case_index << " " << c.info.parameters << ": " << c.info.done << " done, " << c.info.failed
-        << " failed\n";
+    out << "case " << c.case_index << " " << c.info.parameters << ": " << describe_counts(c.info) << '\n';
+    if (!c.info.absent.empty()) out << "  absent: " << describe_absent(c.info, s.scope.shards, 50) << '\n';
     if (c.stopping) out << "  stopping: " << describe(*c.stopping) << '\n';
     for (const FailedRealisation& f : c.failures)
       out << "  failed: replicate " << f.replicate << ": " << f.error << '\n';
@@ -57,10 +57,11 @@ void write_table(const StudySummary& s, std::ostream& out) {
 }
 
 void write_csv(const StudySummary& s, std::ostream& out) {
-  out << "case,parameters,done,failed,scalar,n,mean,sd,lower,upper\n";
+  out << "case,parameters,done,failed,asked,not_run,scalar,n,mean,sd,lower,upper\n";
   for (const CaseSummary& c : s.cases)
     for (const ScalarSummary& v : c.scalars)
       out << c.case_index << ',' << csv_field(c.info.parameters) << ',' << c.info.done << ',' << c.info.failed << ','
+          << (c.info.asked >= 0 ? std::to_string(c.info.asked) : std::string()) << ',' << c.info.not_run() << ','
           << csv_field(v.name) << ',' << v.stats.n << ',' << csv_number(v.stats.mean) << ',' << csv_number(v.stats.sd)
           << ',' << csv_number(v.stats.lower) << ',' << csv_number(v.stats.upper) << '\n';
 }
@@ -99,6 +100,9 @@ StudySummary summarise(const std::map<int, CaseInfo>& cases, const ScalarValues&
 
 std::vector<std::string> summary_warnings(const StudySummary& s) {
   std::vector<std::string> out;
+  std::map<int, CaseInfo> cases;
+  for (const CaseSummary& c : s.cases) cases[c.case_index] = c.info;
+  for (const std::string& w : completeness_warnings(cases, s.scope)) out.push_back(std::string("sdem: warning: ") + w);
   for (const CaseSummary& c : s.cases) {
     if (c.info.failed > 0)
       out.push_back(
@@ -118,6 +122,13 @@ nlohmann::json summary_json(const StudySummary& s) {
                          {"parameters", nlohmann::json::parse(c.info.parameters)},
                          {"done", c.info.done},
                          {"failed", c.info.failed},
+                         {"asked", c.info.asked >= 0 ? nlohmann::json(c.info.asked) : nlohmann::json()},
+                         {"asked_max", c.info.asked_max >= 0 ? nlohmann::json(c.info.asked_max) : nlohmann::json()},
+                         {"not_run", c.info.not_run()},
+                         {"absent", c.info.absent},
+                         {"shard", s.scope.shard >= 0 ? nlohmann::json(std::to_string(s.scope.shard) + "/" +
+                                                                       std::to_string(s.scope.shards))
+                                                      : nlohmann::json()},
                          {"scalars", nlohmann::json::object()}};
     nlohmann::json jf = nlohmann::json::array();
     for (const FailedRealisation& f : c.failures) jf.push_back({{"replicate", f.replicate}, {"error", f.error}});

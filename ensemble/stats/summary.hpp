@@ -3,6 +3,7 @@
 /// the intervals), the stopping rule's outcome when the study has one, and for each
 /// per-realisation scalar the mean, standard deviation and confidence interval of the mean
 /// (Student t; undefined for one realisation). The report shows the same StudySummary.
+#include "ensemble/stats/completeness.hpp"
 #include "ensemble/stats/stats.hpp"
 #include "ensemble/stats/stopping.hpp"
 #include "ensemble/store/queries.hpp"
@@ -36,6 +37,7 @@ struct StudySummary {
   double level = 0.95;
   std::vector<CaseSummary> cases;  ///< by case index
   std::vector<RunRecord> runs;     ///< the runs table
+  DatabaseScope scope;             ///< a shard's own database, a merge missing a shard
 };
 
 /// Every scalar of every case, in replicate order: case -> name -> values (queries.hpp, load_scalars).

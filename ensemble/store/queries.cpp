@@ -92,6 +92,13 @@ std::vector<FailedRealisation> load_failures(sql::Database& db) {
   return out;
 }
 
+std::set<std::pair<int, int>> stored_realisations(sql::Database& db) {
+  std::set<std::pair<int, int>> out;
+  sql::Statement q(db, "SELECT case_index, replicate FROM realisations");
+  while (q.step()) out.insert({static_cast<int>(q.column_int(0)), static_cast<int>(q.column_int(1))});
+  return out;
+}
+
 std::vector<StageCost> load_stage_costs(sql::Database& db) {
   std::vector<StageCost> out;
   {

@@ -5,6 +5,7 @@
 /// (inspect.hpp) and the merge, the only SQL of sdem.
 #include "ensemble/store/sqlite.hpp"
 
+#include <algorithm>
 #include <map>
 #include <set>
 #include <string>
@@ -23,11 +24,25 @@ struct StoredStudy {
 /// InputError naming `path` when the database holds no study.
 StoredStudy read_stored_study(sql::Database& db, const std::string& path);
 
-/// What the database says of a case: its sweep parameters and its realisations.
+/// What the database says of a case: its sweep parameters and its realisations; and, where the
+/// analysis fills it in (stats/completeness.hpp), what the study asks of it in this database.
 struct CaseInfo {
   std::string parameters;  ///< JSON object {pointer: value}
   int done = 0;
   int failed = 0;
+  int asked = -1;                 ///< realisations asked of this case here (a shard: its share; a stopping
+                                  ///< rule: its minimum); -1: not known
+  int asked_max = -1;             ///< a stopping rule's max_realisations; else = asked
+  bool stopping = false;          ///< the study has a stopping rule
+  bool stopped = false;           ///< ... and this case has stopped (complete)
+  std::vector<int> absent;        ///< replicates asked for and not in the database (a fixed plan), ascending
+  std::vector<int> absent_shard;  ///< the shard each absent replicate belongs to (-1: not sharded)
+  /// Realisations asked for and not yet run (0 when not known).
+  int not_run() const noexcept {
+    if (asked < 0) return 0;
+    if (stopping) return stopped ? 0 : std::max(1, asked - done - failed);  // one more at least
+    return static_cast<int>(absent.size());
+  }
 };
 std::map<int, CaseInfo> case_info(sql::Database& db);
 /// One case's done and failed realisations (its parameters left empty).
@@ -76,6 +91,9 @@ struct StageCost {
 };
 /// By case, then stage; empty for a database written before sdem kept the table.
 std::vector<StageCost> load_stage_costs(sql::Database& db);
+
+/// Every (case, replicate) in the realisations table, done or failed.
+std::set<std::pair<int, int>> stored_realisations(sql::Database& db);
 
 /// The recorded quantities the records table holds.
 std::set<std::string> stored_quantities(sql::Database& db);

@@ -272,10 +272,12 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
   REQUIRE(rows.size() == 1 + expected.size());
   std::set<std::string> names;
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    REQUIRE(rows[i].size() == 10);
+    REQUIRE(rows[i].size() == 12);
     CHECK(rows[i][1] == parameters);
-    names.insert(rows[i][4]);
-    CHECK(std::stoi(rows[i][5]) == 2);
+    CHECK(rows[i][4] == "2");  // asked
+    CHECK(rows[i][5] == "0");  // not yet run
+    names.insert(rows[i][6]);
+    CHECK(std::stoi(rows[i][7]) == 2);
   }
   CHECK(names == expected);
   const Split js = run_split("summary --db " + db + " --format json");

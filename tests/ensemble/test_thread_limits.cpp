@@ -52,7 +52,7 @@ test::CliResult under_taskset(const std::string& cpus_list, const std::string& a
 
 }  // namespace
 
-TEST_CASE("--threads above the CPUs this process may use is capped with a warning", "[cli][threads][reliability]") {
+TEST_CASE("A --threads above the CPUs this process may use is capped with a warning", "[cli][threads][reliability]") {
   const int n = cpus();  // nproc reads the affinity mask, as sdem does
   const std::string db = limits_temp("many.db");
   const test::CliResult r = test::run_sdem("run " + kTinyLimits + " --db " + db + " --threads 100000");
@@ -67,7 +67,7 @@ TEST_CASE("--threads above the CPUs this process may use is capped with a warnin
   CHECK_THAT(rp.out, Catch::Contains("sdem report: warning: --threads 100000"));
 }
 
-TEST_CASE("Under taskset, realisations x simulation/threads fit the mask; the stored study is the file's",
+TEST_CASE("Under taskset, realisations x simulation/threads fit the mask, and the stored study is the file's",
           "[cli][threads][reliability]") {
   if (test::run_shell("command -v taskset >/dev/null 2>&1").code != 0) {
     test::skip("taskset (util-linux) is not installed");
@@ -75,8 +75,7 @@ TEST_CASE("Under taskset, realisations x simulation/threads fit the mask; the st
   }
   // One CPU: 4 realisations at once become 1.
   const std::string one = limits_temp("one.db");
-  const test::CliResult a =
-      under_taskset("0", "run " + kTinyLimits + " --db " + one + " --threads 4");
+  const test::CliResult a = under_taskset("0", "run " + kTinyLimits + " --db " + one + " --threads 4");
   INFO(a.out);
   REQUIRE(a.code == 0);
   CHECK_THAT(a.out, Catch::Contains("--threads 4 is more than the 1 CPU(s) this process may use"));
@@ -89,8 +88,7 @@ TEST_CASE("Under taskset, realisations x simulation/threads fit the mask; the st
     doc["simulation"]["threads"] = 3;
     std::ofstream(study) << doc.dump();
   }
-  const test::CliResult b =
-      under_taskset("0", "run " + study + " --db " + inner + " --threads 1");
+  const test::CliResult b = under_taskset("0", "run " + study + " --db " + inner + " --threads 1");
   INFO(b.out);
   REQUIRE(b.code == 0);
   CHECK_THAT(b.out, Catch::Contains("simulation/threads 3 is more than the 1 CPU(s)"));
