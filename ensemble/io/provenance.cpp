@@ -49,7 +49,7 @@ int usable_cores() {
   cpu_set_t set;
   CPU_ZERO(&set);
   const int n = ::sched_getaffinity(0, sizeof set, &set) == 0 ? CPU_COUNT(&set)
-                                                                : static_cast<int>(std::thread::hardware_concurrency());
+                                                              : static_cast<int>(std::thread::hardware_concurrency());
   return n > 0 ? n : 1;
 }
 
