@@ -75,6 +75,12 @@ Database::Database(const std::string& path, OpenMode mode) : path_(path) {
     throw InputError(path + ": cannot open the database: " + msg);
   }
   sqlite3_busy_timeout(db_, 10000);
+  // Defensive: what a damaged or hostile file holds in its schema (views, triggers, defaults)
+  // cannot call functions with side effects, SQL cannot corrupt the file on purpose (writable
+  // schema, raw page writes), and each b-tree cell is checked as its page is read.
+  sqlite3_db_config(db_, SQLITE_DBCONFIG_DEFENSIVE, 1, nullptr);
+  sqlite3_db_config(db_, SQLITE_DBCONFIG_TRUSTED_SCHEMA, 0, nullptr);
+  sqlite3_exec(db_, "PRAGMA cell_size_check = ON", nullptr, nullptr, nullptr);
 }
 
 Database::~Database() { sqlite3_close(db_); }

@@ -539,3 +539,26 @@ TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes che
   CHECK(!fs::exists(stale));
   CHECK(table_rows(db) == expected);
 }
+
+TEST_CASE("Databases are opened defensively: no trusted schema, defensive mode, cells checked",
+          "[store][reliability]") {
+  // SQLite reports its own settings of the connection sdem opened, read-write and read-only.
+  const auto path = (std::filesystem::temp_directory_path() / "sdem_defensive.db").string();
+  std::filesystem::remove(path);
+  for (const auto mode : {sdem::sql::OpenMode::read_write, sdem::sql::OpenMode::read_only}) {
+    if (mode == sdem::sql::OpenMode::read_write) {
+      sdem::sql::Database create(path);
+      create.exec("CREATE TABLE t (x INTEGER)");
+    }
+    sdem::sql::Database db(path, mode);
+    int defensive = -1;
+    sqlite3_db_config(db.handle(), SQLITE_DBCONFIG_DEFENSIVE, -1, &defensive);
+    CHECK(defensive == 1);
+    sdem::sql::Statement trusted(db, "PRAGMA trusted_schema");
+    REQUIRE(trusted.step());
+    CHECK(trusted.column_int(0) == 0);
+    sdem::sql::Statement cells(db, "PRAGMA cell_size_check");
+    REQUIRE(cells.step());
+    CHECK(cells.column_int(0) == 1);
+  }
+}
