@@ -59,7 +59,12 @@ std::vector<CurveBlock> load_curves(sql::Database& db, const std::string& quanti
       b.x.push_back(x);
       b.values.emplace_back();
     }
-    b.values.back().emplace_back(static_cast<int>(q.column_int(3)), q.column_double(4));
+    const int r = static_cast<int>(q.column_int(3));
+    if (!b.values.back().empty() && b.values.back().back().first == r)  // sdem writes one per grid point
+      throw InputError(db.path() + ": a damaged database: replicate " + std::to_string(r) + " of case " +
+                       std::to_string(c) + " has two records of " + quantity + " at stage " + std::to_string(s) +
+                       ", x " + to_text(x) + "; run the study again into a new database (--new)");
+    b.values.back().emplace_back(r, q.column_double(4));
   }
   return out;
 }
