@@ -36,17 +36,21 @@ void print_error() {
 
 }  // namespace
 
-int run(int argc, char** argv) {
-  CLI::App app{
-      "sdem: Monte Carlo stochastic-DEM ensembles of rough spheres.\n"
-      "Exit codes: 0 ok, 1 runtime failure, 2 bad input, 3 interrupted (run again to resume)."};
+void add_commands(CLI::App& app, CommandContext& ctx) {
   app.require_subcommand(1);
   app.set_version_flag("--version", version_line(), "The version, git commit, compiler and build flags");
-  CommandContext ctx{argc, argv};
   for (const auto add : {add_bench_command, add_demo_command, add_law_command, add_gw_commands, add_validate_command,
                          add_run_command, add_summary_command, add_bands_command, add_plot_command, add_merge_command,
                          add_plan_command, add_compare_command, add_equivalence_command, add_report_command})
     add(app, ctx);
+}
+
+int run(int argc, char** argv) {
+  CLI::App app{
+      "sdem: Monte Carlo stochastic-DEM ensembles of rough spheres.\n"
+      "Exit codes: 0 ok, 1 runtime failure, 2 bad input, 3 interrupted (run again to resume)."};
+  CommandContext ctx{argc, argv};
+  add_commands(app, ctx);
   try {
     app.parse(argc, argv);  // runs the chosen command's callback
   } catch (const CLI::ParseError& e) {

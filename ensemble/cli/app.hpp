@@ -7,5 +7,7 @@
 namespace sdem::cli {
 
 int run(int argc, char** argv);
+/// Every command on `app` (what run() parses; the command-line fuzzer reads their options).
+void add_commands(CLI::App& app, CommandContext& ctx);
 
 }  // namespace sdem::cli

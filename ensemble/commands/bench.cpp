@@ -73,7 +73,7 @@ std::unique_ptr<Simulation> make_bench_simulation(const Packing& pk, const Bench
 }
 
 BenchResult run_bench(const BenchOptions& o) {
-  if (o.steps == 0) throw InputError("--steps: must be > 0");
+  if (o.steps == 0 || o.steps > 1000000000) throw InputError("--steps: must be in [1, 1e9]");
   if (o.threads < 1) throw InputError("--threads: must be >= 1");
   if (!(o.sigma_r >= 0.0)) throw InputError("--sigma-r: must be >= 0");
   if (!(o.local_damping >= 0.0 && o.local_damping < 1.0)) throw InputError("--local-damping: must be in [0, 1)");
@@ -182,7 +182,7 @@ void add_bench_command(CLI::App& app, CommandContext&) {
   auto o = std::make_shared<Options>();
   auto* b = app.add_subcommand("bench", "Run the peer benchmark scenario on a packing file");
   b->add_option("--packing", o->bench.packing, "Packing file: id x y z radius [vx vy vz]")->required();
-  b->add_option("--steps", o->bench.steps, "Number of timed steps")->capture_default_str();
+  b->add_option("--steps", o->bench.steps, "Number of timed steps")->check(non_negative())->capture_default_str();
   b->add_option("--threads", o->bench.threads, "Worker threads")->capture_default_str();
   b->add_option("--dt", o->bench.time_step, "Time step [s]")->capture_default_str();
   b->add_option("--skin", o->bench.skin, "Verlet skin [m] (0 = engine default, r_min/4)")->capture_default_str();
@@ -198,6 +198,7 @@ void add_bench_command(CLI::App& app, CommandContext&) {
   b->add_flag("--json", o->json, "Print one JSON object instead of text");
   b->callback([o] {
     o->bench.threads = usable_threads(o->bench.threads, "--threads", "sdem bench");
+    if (!o->bench.write_packing.empty()) check_output_path(o->bench.write_packing, "--write-packing");
     const BenchResult r = run_bench(o->bench);
     if (o->json)
       std::cout << to_json(r).dump() << '\n';

@@ -34,6 +34,17 @@ void add_law_command(CLI::App& app, CommandContext& ctx);          // commands/l
 void add_bench_command(CLI::App& app, CommandContext& ctx);        // commands/bench.cpp
 void add_demo_command(CLI::App& app, CommandContext& ctx);         // commands/demo.cpp
 
+/// For an unsigned option: a negative value is refused with this message before CLI11 converts
+/// it (which would wrap it to a huge count).
+inline CLI::Validator non_negative() {
+  return CLI::Validator(
+      [](std::string& v) {
+        return v.find('-') != std::string::npos ? std::string("must be a whole number >= 0 (got ") + v + ")"
+                                                : std::string();
+      },
+      "N >= 0", "non-negative");
+}
+
 /// An output file's path before any work: not a directory, its directory exists and is
 /// writable; InputError naming `option` otherwise.
 void check_output_path(const std::string& path, const std::string& option);

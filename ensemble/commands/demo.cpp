@@ -22,8 +22,14 @@
 namespace sdem {
 
 int run_demo(const DemoOptions& o) {
-  if (o.particles < 8) throw InputError("--particles: must be >= 8");
-  if (!(o.target_stress > 0.0)) throw InputError("--stress: must be > 0 Pa");
+  // The demo's bounds: a one-minute illustration of the engine, not a study (a negative count
+  // reaches here as a huge unsigned one).
+  if (o.particles < 8 || o.particles > 100000)
+    throw InputError("--particles: must be in [8, 100000] (a demo; studies run more), got " +
+                     std::to_string(o.particles));
+  if (!(o.target_stress > 0.0 && o.target_stress <= 1e7))
+    throw InputError("--stress: must be in (0, 1e7] Pa (the demo's spheres have E = 100 MPa), got " +
+                     to_text(o.target_stress));
   Material m;
   m.youngs_modulus = 1e8;  // a soft material keeps the demo's time step large
   m.poisson_ratio = 0.3;
@@ -139,9 +145,9 @@ void add_demo_command(CLI::App& app, CommandContext& ctx) {
   auto o = std::make_shared<DemoOptions>();
   auto* d = app.add_subcommand("demo", "One engine run: isotropic compression in a box of servo walls");
   d->add_option("--out", o->out_dir, "Output directory (o->csv, o->png)")->capture_default_str();
-  d->add_option("--particles", o->particles, "Number of spheres")->capture_default_str();
+  d->add_option("--particles", o->particles, "Number of spheres")->check(non_negative())->capture_default_str();
   d->add_option("--stress", o->target_stress, "Target isotropic stress [Pa]")->capture_default_str();
-  d->add_option("--seed", o->seed, "Random seed")->capture_default_str();
+  d->add_option("--seed", o->seed, "Random seed")->check(non_negative())->capture_default_str();
   d->add_option("--threads", o->threads, "Worker threads")->capture_default_str();
   auto no_plot = std::make_shared<bool>(false);
   d->add_flag("--no-plot", *no_plot, "Do not call gnuplot");

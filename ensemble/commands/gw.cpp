@@ -152,7 +152,7 @@ void add_gw_commands(CLI::App& app, CommandContext&) {
   g->add_option("--alpha-prime", gwo->alpha_prime, "delta / sigma (eq. 19), >= -3 [-]")->required();
   g->add_flag("--profile", gwo->profile, "CSV of r*, p*, w* (Hertz and rough parts), in the P* normalisation's units");
   g->add_flag("--json", gwo->json, "One JSON object: p_star, normalisation, iterations, residual, ...");
-  g->add_option("--cells", gwo->cells, "Annuli of the radial grid")->capture_default_str();
+  g->add_option("--cells", gwo->cells, "Annuli of the radial grid")->check(non_negative())->capture_default_str();
   g->add_option("--extent", gwo->extent, "The grid ends where the gap reaches this [sigma]")->capture_default_str();
 
   auto gwt = std::make_shared<GwTableOptions>();
@@ -161,19 +161,26 @@ void add_gw_commands(CLI::App& app, CommandContext&) {
                                 "gw-solver coefficient source");
   gt->add_option("--mu-min", gwt->grid.mu_min, "Smallest mu [-]")->capture_default_str();
   gt->add_option("--mu-max", gwt->grid.mu_max, "Largest mu [-]")->capture_default_str();
-  gt->add_option("--mu-points", gwt->grid.mu_points, "Log-spaced mu nodes")->capture_default_str();
+  gt->add_option("--mu-points", gwt->grid.mu_points, "Log-spaced mu nodes")
+      ->check(non_negative())
+      ->capture_default_str();
   gt->add_option("--mu", gwt->grid.mu_list,
                  "Explicit mu nodes instead, comma-separated (e.g. the paper's 1,2,4,10,20,35,50)")
       ->delimiter(',');
-  gt->add_option("--points", gwt->grid.points, "alpha' nodes on [-3, 1]")->capture_default_str();
-  gt->add_option("--case1-points", gwt->grid.case1_points, "M: case I nodes alpha = j / M")->capture_default_str();
-  gt->add_option("--cells", gwt->cells, "Annuli of the solver's radial grid")->capture_default_str();
+  gt->add_option("--points", gwt->grid.points, "alpha' nodes on [-3, 1]")->check(non_negative())->capture_default_str();
+  gt->add_option("--case1-points", gwt->grid.case1_points, "M: case I nodes alpha = j / M")
+      ->check(non_negative())
+      ->capture_default_str();
+  gt->add_option("--cells", gwt->cells, "Annuli of the solver's radial grid")
+      ->check(non_negative())
+      ->capture_default_str();
   gt->add_option("--threads", gwt->threads, "Worker threads (the table does not depend on them)")
       ->capture_default_str();
   gt->add_option("--out", gwt->out, "Table file to write")->required();
   gt->add_flag("--quiet", gwt->quiet, "No progress on stderr");
   g->callback([gwo] { write_gw(*gwo, std::cout); });
   gt->callback([gwt] {
+    check_output_path(gwt->out, "--out");  // before the minutes of work
     gwt->threads = usable_threads(gwt->threads, "--threads", "sdem gw-table");
     write_gw_table(*gwt);
   });

@@ -75,7 +75,7 @@ void add_law_command(CLI::App& app, CommandContext&) {
       ->capture_default_str();
   auto* from = l->add_option("--from", o->from, "First overlap [m], negative for a gap (default -3.5 sigma)");
   auto* to = l->add_option("--to", o->to, "Last overlap [m] (default 3 sigma)");
-  l->add_option("--points", o->points, "Number of points")->capture_default_str();
+  l->add_option("--points", o->points, "Number of points")->check(non_negative())->capture_default_str();
   l->callback([o, from, to] {
     o->has_from = from->count() > 0;
     o->has_to = to->count() > 0;

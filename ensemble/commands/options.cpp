@@ -46,6 +46,10 @@ void check_output_path(const std::string& path, const std::string& option) {
   if (path.empty()) throw InputError(option + ": give a file path");
   const fs::path p(path);
   if (fs::is_directory(p)) throw InputError(option + ": " + path + " is a directory; give a file path");
+  const fs::file_status st = fs::symlink_status(p);
+  if (fs::exists(st) && !fs::is_regular_file(st))
+    throw InputError(option + ": " + path +
+                     " is not a regular file (a device, a pipe, a socket or a link); give the path of a file to write");
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
   if (!fs::is_directory(dir))
     throw InputError(option + ": the directory " + dir.string() + " does not exist; create it first");

@@ -45,6 +45,13 @@ std::string csv_number(double value) { return std::isnan(value) ? std::string() 
 nlohmann::json json_number(double value) { return std::isfinite(value) ? nlohmann::json(value) : nlohmann::json(); }
 
 void write_file_whole(const std::string& path, const std::string& bytes) {
+  // The rename below replaces what `path` names: never a device, a pipe or a socket (as root, a
+  // rename onto /dev/zero would replace the device node with the file).
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw InputError(path +
+                     ": not a regular file (a directory, a device, a pipe, a socket or a link); give "
+                     "the path of a file to write");
   const std::string part = path + ".part";
   {
     std::ofstream f(part, std::ios::binary | std::ios::trunc);

@@ -69,3 +69,29 @@ TEST_CASE("A packing that is not a regular file is refused at once", "[reliabili
   std::ofstream(dir / "two.txt") << "# box 0 1 0 1 0 1\n1 0.25 0.5 0.5 0.1\n2 0.75 0.5 0.5 0.1\n";
   CHECK(sdem::read_packing_file((dir / "two.txt").string()).radius.size() == 2);
 }
+
+TEST_CASE("An output path that names a pipe or a device is refused, and left as it is", "[reliability][output]") {
+  // As root a rename onto a device node replaces it: a write of sdem must never reach one. The
+  // test uses a named pipe of its own (and /dev/null, whose node it checks is still a device).
+  const fs::path d = fs::temp_directory_path() / "sdem_file_outputs";  // its own: tests run in parallel
+  fs::remove_all(d);
+  fs::create_directories(d);
+  const std::string fifo = (d / "out.fifo").string();
+  REQUIRE(::mkfifo(fifo.c_str(), 0600) == 0);
+  const std::string db = std::string(SDEM_TEST_DATA "/fixtures/smoke-main.sqlite");
+  for (const std::string& target : {fifo, std::string("/dev/null")}) {
+    for (const std::string& command :
+         {"report --db " + db + " --out " + target, "plot --db " + db + " --quantity porosity --out " + target,
+          "gw-table --mu-min 1 --mu-max 2 --mu-points 2 --out " + target}) {
+      const sdem::test::CliResult r = bounded(command);
+      INFO(command << "\n" << r.out);
+      CHECK(r.code == 2);
+      CHECK_THAT(r.out, Catch::Contains("not a regular file"));
+    }
+  }
+  struct stat st {};
+  REQUIRE(::stat(fifo.c_str(), &st) == 0);
+  CHECK(S_ISFIFO(st.st_mode));
+  REQUIRE(::stat("/dev/null", &st) == 0);
+  CHECK(S_ISCHR(st.st_mode));
+}
