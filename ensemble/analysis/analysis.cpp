@@ -105,14 +105,16 @@ std::map<int, StoppingState> stopping_states(sql::Database& db) {
   return out;
 }
 
-std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope) {
+std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope,
+                                    const std::map<int, StoppingState>* stopping) {
   std::map<int, CaseInfo> cases = case_info(db);
   std::vector<std::string> errors;
   const StudySpec spec = parse_study(nlohmann::json::parse(read_stored_study(db, "the database").spec), errors);
   DatabaseScope s;
   if (errors.empty()) {
     const std::optional<int> max = spec.stopping ? std::optional<int>(spec.stopping->max_realisations) : std::nullopt;
-    fill_completeness(cases, spec.realisations, max, stored_realisations(db), read_runs(db), stopping_states(db), s);
+    fill_completeness(cases, spec.realisations, max, stored_realisations(db), read_runs(db),
+                      stopping ? *stopping : stopping_states(db), s);
   }
   if (scope) *scope = s;
   return cases;
@@ -121,9 +123,10 @@ std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope) {
 StudySummary summarise(sql::Database& db, double level) {
   check_level(level);
   DatabaseScope scope;
-  const std::map<int, CaseInfo> cases = case_status(db, &scope);
-  StudySummary s = summarise(cases, load_scalars(db), load_failures(db), stopping_states(db), read_runs(db), level,
-                             load_stage_costs(db));
+  const std::map<int, StoppingState> stopping = stopping_states(db);  // once: it loads every case's curves
+  const std::map<int, CaseInfo> cases = case_status(db, &scope, &stopping);
+  StudySummary s =
+      summarise(cases, load_scalars(db), load_failures(db), stopping, read_runs(db), level, load_stage_costs(db));
   s.scope = scope;
   return s;
 }

@@ -35,7 +35,9 @@ std::map<int, StoppingState> stopping_states(sql::Database& db);
 
 /// case_info with what the stored study asks of each case in this database (completeness.hpp),
 /// and the database's scope (a shard's own, a merge missing a shard).
-std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope);
+/// `stopping`: the stopping states when the caller has them (stopping_states), else evaluated here.
+std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope,
+                                    const std::map<int, StoppingState>* stopping = nullptr);
 
 /// The summary of a database's results at confidence `level`.
 StudySummary summarise(sql::Database& db, double level);

@@ -51,12 +51,6 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
 
 namespace {
 
-bool has_table(sql::Database& db, const std::string& schema, const std::string& table) {
-  sql::Statement q(db, "SELECT 1 FROM " + schema + ".sqlite_schema WHERE type = 'table' AND name = ?");
-  q.bind(1, table);
-  return q.step();
-}
-
 MergeOutcome copy_shards(sql::Database& db, const std::vector<std::string>& inputs) {
   MergeOutcome result;
   for (const std::string& in : inputs) {
@@ -74,13 +68,13 @@ MergeOutcome copy_shards(sql::Database& db, const std::vector<std::string>& inpu
         result.duplicates += static_cast<int>(counts.column_int(1) - counts.column_int(0));
       }  // finalised before the table is dropped
       for (const char* table : {"realisations", "records", "histograms", "scalars", "stage_costs"}) {
-        if (!has_table(db, "src", table)) continue;  // stage_costs: a shard written before sdem kept it
+        if (!sql::has_table(db, table, "src")) continue;  // stage_costs: a shard written before sdem kept it
         db.exec(std::string("INSERT INTO main.") + table + " SELECT s.* FROM src." + table +
                 " s JOIN fresh f ON f.case_index = s.case_index AND f.replicate = s.replicate");
       }
       db.exec("DROP TABLE fresh");
       // The shards' provenance; rows already here (the same shard merged twice) are kept once.
-      if (has_table(db, "src", "runs")) {
+      if (sql::has_table(db, "runs", "src")) {
         sql::Statement copy(db,
                             "INSERT OR IGNORE INTO main.runs (uid, kind, sdem_version, host, cpu, cores, command, "
                             "started, ended, threads, shard, exit_status, source) "

@@ -106,10 +106,7 @@ std::set<std::pair<int, int>> stored_realisations(sql::Database& db) {
 
 std::vector<StageCost> load_stage_costs(sql::Database& db) {
   std::vector<StageCost> out;
-  {
-    sql::Statement has(db, "SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = 'stage_costs'");
-    if (!has.step()) return out;
-  }
+  if (!sql::has_table(db, "stage_costs")) return out;
   sql::Statement q(db,
                    "SELECT case_index, stage, MIN(type), COUNT(*), AVG(steps), AVG(seconds), MAX(seconds), "
                    "SUM(seconds) FROM stage_costs GROUP BY case_index, stage ORDER BY case_index, stage");

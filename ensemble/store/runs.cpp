@@ -43,10 +43,7 @@ void end_run(sql::Database& db, std::int64_t run_id, int exit_status) {
 
 std::vector<RunRecord> read_runs(sql::Database& db) {
   std::vector<RunRecord> out;
-  {
-    sql::Statement has(db, "SELECT 1 FROM sqlite_schema WHERE type = 'table' AND name = 'runs'");
-    if (!has.step()) return out;
-  }
+  if (!sql::has_table(db, "runs")) return out;
   sql::Statement q(db,
                    "SELECT run_id, kind, sdem_version, host, cpu, cores, command, started, ended, threads, shard, "
                    "exit_status, source FROM runs ORDER BY run_id");

@@ -154,4 +154,10 @@ void Transaction::commit() {
   done_ = true;
 }
 
+bool has_table(Database& db, const std::string& table, const std::string& schema) {
+  Statement q(db, "SELECT 1 FROM " + schema + ".sqlite_schema WHERE type = 'table' AND name = ?");
+  q.bind(1, table);
+  return q.step();
+}
+
 }  // namespace sdem::sql

@@ -71,4 +71,7 @@ class Transaction {
   bool done_ = false;
 };
 
+/// Whether `schema` ("main", or an attached database's name) has a table called `table`.
+bool has_table(Database& db, const std::string& table, const std::string& schema = "main");
+
 }  // namespace sdem::sql
