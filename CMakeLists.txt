@@ -166,12 +166,8 @@ if(SDEM_BUILD_TESTS)
   add_executable(sdem_fuzz_cli tests/fuzz/fuzz_cli.cpp)
   target_link_libraries(sdem_fuzz_cli PRIVATE sdem_ensemble sdem_warnings)
   target_compile_definitions(sdem_fuzz_cli PRIVATE SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  # 2,000 cases take 11-30 s in the release build and about 160 s under the sanitizer: 600 there
-  # (CI's 15-minute budget). The fuzzers start first (COST): they are the suites' longest tests.
-  if(SDEM_SANITIZE)
-    add_test(NAME fuzz_cli COMMAND sdem_fuzz_cli 600 1)
-  else()
-    add_test(NAME fuzz_cli COMMAND sdem_fuzz_cli 2000 1)
-  endif()
+  # 2,000 cases in each suite (about 30 s under the sanitizer). The fuzzers start first (COST):
+  # they are the suites' longest tests.
+  add_test(NAME fuzz_cli COMMAND sdem_fuzz_cli 2000 1)
   set_tests_properties(fuzz_cli fuzz_database fuzz_study PROPERTIES COST 1000)
 endif()

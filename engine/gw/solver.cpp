@@ -88,12 +88,13 @@ double hertz_gap(double alpha_prime, double rho) noexcept {
 namespace {
 
 void check_input(double mu, double alpha_prime, const SolverOptions& o) {
-  if (!(mu > 0.0) || !std::isfinite(mu)) throw InputError("mu: must be > 0 (got " + to_text(mu) + ")");
-  if (!(alpha_prime >= -3.0) || !std::isfinite(alpha_prime))
-    throw InputError("alpha': must be >= -3, where eq. 43 starts (got " + to_text(alpha_prime) + ")");
+  if (!(mu > 0.0 && mu <= kMaxMu)) throw InputError("mu: must be in (0, 1e12] (got " + to_text(mu) + ")");
+  if (!(alpha_prime >= -3.0 && alpha_prime <= kMaxAlphaPrime))
+    throw InputError("alpha': must be in [-3, 1e12]; eq. 43 starts at -3 (got " + to_text(alpha_prime) + ")");
   if (o.cells < 4 || o.cells > 4096)
     throw InputError("cells: must be in [4, 4096] (got " + std::to_string(o.cells) + ")");
-  if (!(o.extent >= 4.0)) throw InputError("extent: must be >= 4 sigma (got " + to_text(o.extent) + ")");
+  if (!(o.extent >= 4.0 && o.extent <= kMaxExtent))
+    throw InputError("extent: must be in [4, 1e6] sigma (got " + to_text(o.extent) + ")");
 }
 
 // Linear interpolation of a warm start's displacement onto this grid of cell width h (zero

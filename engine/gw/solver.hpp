@@ -41,6 +41,12 @@ std::string_view to_string(Model m);
 enum class Normalisation { sigma, delta };
 std::string_view to_string(Normalisation n);
 
+/// The solver's domain beyond the physics' bounds: where its arithmetic stays finite (a gap of
+/// alpha' + extent squared, mu times a summit integral). Far past any rough contact of interest.
+inline constexpr double kMaxMu = 1e12;          ///< [-]
+inline constexpr double kMaxAlphaPrime = 1e12;  ///< [-]
+inline constexpr double kMaxExtent = 1e6;       ///< [sigma]
+
 struct SolverOptions {
   int cells = 128;                   ///< annuli of the radial grid [-]
   double extent = 8.0;               ///< the grid ends where the geometric gap reaches this [sigma]
@@ -67,7 +73,8 @@ struct Solution {
 };
 
 /// Solves the model. `warm`, when given, is a solution at a nearby alpha' or mu whose
-/// displacement starts the iteration. InputError for mu <= 0, alpha' < -3 or bad options;
+/// displacement starts the iteration. InputError for mu outside (0, kMaxMu], alpha' outside
+/// [-3, kMaxAlphaPrime], extent outside [4, kMaxExtent] or cells outside [4, 4096];
 /// RunFailure if Newton does not converge.
 Solution solve(Model model, double mu, double alpha_prime, const SolverOptions& options = {},
                const Solution* warm = nullptr);

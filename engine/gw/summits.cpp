@@ -86,6 +86,7 @@ double summit_integral(double n, double h) {
 }
 
 SummitValues summits(double h) noexcept {
+  if (std::isnan(h)) return {h, h};  // not a table index (the callers' domains keep h finite)
   if (h >= kHigh) return {0.0, 0.0};
   if (h < kLow) return {asymptotic(1.5, h), asymptotic(0.5, h)};
   const SummitTable& t = table();

@@ -48,6 +48,9 @@ inline CLI::Validator non_negative() {
 /// An output file's path before any work: not a directory, its directory exists and is
 /// writable; InputError naming `option` otherwise.
 void check_output_path(const std::string& path, const std::string& option);
+/// An output directory made (with its parents) before any work; InputError naming `option` when
+/// it cannot be (a file in the way, a name too long, no permission).
+void make_output_directory(const std::string& path, const std::string& option);
 /// `--shard K/N`, strictly: whole decimal numbers, 0 <= K < N <= 1e6; InputError otherwise.
 /// `--shard auto`: K = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, N = SLURM_ARRAY_TASK_COUNT;
 /// InputError for a missing variable, a step other than 1 or a non-contiguous array.

@@ -67,7 +67,7 @@ int run_demo(const DemoOptions& o) {
   Simulation sim(std::move(particles), Domain{}, {m, wall_material}, ContactModel{}, config, walls);
   sim.compute_forces();
 
-  std::filesystem::create_directories(o.out_dir);
+  cli::make_output_directory(o.out_dir, "--out");
   const std::string csv_path = o.out_dir + "/demo.csv";
   std::ofstream csv(csv_path);
   if (!csv) throw InputError("--out: cannot write " + csv_path + ": " + std::strerror(errno));

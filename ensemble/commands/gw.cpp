@@ -33,13 +33,14 @@ const char* case_of_alpha_prime(double alpha_prime) {
 }  // namespace
 
 void write_gw(const GwOptions& o, std::ostream& out) {
-  if (!(o.mu > 0.0)) throw InputError("--mu: must be > 0 (got " + to_text(o.mu) + ")");
-  if (!(o.alpha_prime >= -3.0))
-    throw InputError("--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got " + to_text(o.alpha_prime) +
-                     ")");
+  if (!(o.mu > 0.0 && o.mu <= gw::kMaxMu)) throw InputError("--mu: must be in (0, 1e12] (got " + to_text(o.mu) + ")");
+  if (!(o.alpha_prime >= -3.0 && o.alpha_prime <= gw::kMaxAlphaPrime))
+    throw InputError("--alpha-prime: must be in [-3, 1e12]; eq. 43 acts from a gap of 3 sigma (got " +
+                     to_text(o.alpha_prime) + ")");
   if (o.cells < 8 || o.cells > 4096)
     throw InputError("--cells: must be in [8, 4096] (got " + std::to_string(o.cells) + ")");
-  if (!(o.extent >= 4.0)) throw InputError("--extent: must be >= 4 sigma (got " + to_text(o.extent) + ")");
+  if (!(o.extent >= 4.0 && o.extent <= gw::kMaxExtent))
+    throw InputError("--extent: must be in [4, 1e6] sigma (got " + to_text(o.extent) + ")");
   gw::SolverOptions so;
   so.cells = o.cells;
   so.extent = o.extent;

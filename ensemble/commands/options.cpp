@@ -41,20 +41,44 @@ std::pair<int, int> shard_from_slurm() {
 
 }  // namespace
 
+namespace {
+
+// A path as a message shows it: a hostile one may be 100,000 characters long.
+std::string shown(const std::string& path) {
+  constexpr std::size_t kShown = 120;
+  return path.size() <= kShown ? path : path.substr(0, kShown) + "... (" + std::to_string(path.size()) + " characters)";
+}
+
+}  // namespace
+
 void check_output_path(const std::string& path, const std::string& option) {
   namespace fs = std::filesystem;
   if (path.empty()) throw InputError(option + ": give a file path");
   const fs::path p(path);
-  if (fs::is_directory(p)) throw InputError(option + ": " + path + " is a directory; give a file path");
-  const fs::file_status st = fs::symlink_status(p);
+  std::error_code ec;  // a name too long, a file where a directory should be: the user's to fix
+  const fs::file_status st = fs::symlink_status(p, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw InputError(option + ": " + shown(path) + ": " + ec.message() + "; give the path of a file to write");
+  if (fs::is_directory(st)) throw InputError(option + ": " + shown(path) + " is a directory; give a file path");
   if (fs::exists(st) && !fs::is_regular_file(st))
-    throw InputError(option + ": " + path +
+    throw InputError(option + ": " + shown(path) +
                      " is not a regular file (a device, a pipe, a socket or a link); give the path of a file to write");
   const fs::path dir = p.has_parent_path() ? p.parent_path() : fs::path(".");
-  if (!fs::is_directory(dir))
-    throw InputError(option + ": the directory " + dir.string() + " does not exist; create it first");
+  if (!fs::is_directory(dir, ec))
+    throw InputError(option + ": the directory " + shown(dir.string()) + " does not exist; create it first");
   if (::access(dir.c_str(), W_OK) != 0)
-    throw InputError(option + ": cannot write into " + dir.string() + ": " + std::strerror(errno));
+    throw InputError(option + ": cannot write into " + shown(dir.string()) + ": " + std::strerror(errno));
+}
+
+void make_output_directory(const std::string& path, const std::string& option) {
+  namespace fs = std::filesystem;
+  if (path.empty()) throw InputError(option + ": give a directory path");
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec || !fs::is_directory(path, ec))
+    throw InputError(option + ": cannot make the directory " + shown(path) + ": " +
+                     (ec ? ec.message() : std::string("a file of that name is in the way")) +
+                     "; give the path of a directory to write into");
 }
 
 std::pair<int, int> parse_shard(const std::string& text) {

@@ -5,6 +5,9 @@
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"
 
+#include <filesystem>
+#include <system_error>
+
 namespace sdem {
 namespace {
 MergeOutcome copy_shards(sql::Database& db, const std::vector<std::string>& inputs);
@@ -15,6 +18,9 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
   if (inputs.empty()) throw InputError("merge: give at least one input database");
   std::string spec_text;
   for (const std::string& in : inputs) {
+    std::error_code ec;  // a file that does not exist is not the other one
+    if (std::filesystem::equivalent(in, out, ec))
+      throw InputError(in + ": is the output database itself; merge the shards into another file (OUT)");
     auto db = open_results(in);
     const DatabaseFacts facts = inspect_database(in);
     if (facts.physics != kPhysicsVersion)

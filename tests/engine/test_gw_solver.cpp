@@ -204,9 +204,15 @@ TEST_CASE("The solver converges from a warm start to the same state and refuses 
   CHECK(warm.p_star == Approx(cold.p_star).epsilon(1e-11));
   CHECK(warm.iterations < cold.iterations);
   CHECK(cold.residual <= SolverOptions{}.tolerance * 10);
-  CHECK_THROWS_MATCHES(solve(Model::modified, 0.0, 0.5), InputError, Catch::Message("mu: must be > 0 (got 0)"));
+  CHECK_THROWS_MATCHES(solve(Model::modified, 0.0, 0.5), InputError, Catch::Message("mu: must be in (0, 1e12] (got 0)"));
   CHECK_THROWS_MATCHES(solve(Model::modified, 1.0, -3.5), InputError,
-                       Catch::Message("alpha': must be >= -3, where eq. 43 starts (got -3.5)"));
+                       Catch::Message("alpha': must be in [-3, 1e12]; eq. 43 starts at -3 (got -3.5)"));
+  CHECK_THROWS_AS(solve(Model::modified, 1e308, 1.0), InputError);
+  CHECK_THROWS_AS(solve(Model::classic, 1.0, 1e308), InputError);
+  // The domain's edges solve, to the limits the rough law tends to: Hertz (P* -> 1 normalised by
+  // P_H(delta)) far into case I.
+  CHECK(solve(Model::modified, kMaxMu, 1.0).p_star > 0.0);
+  CHECK(solve(Model::modified, 1.0, kMaxAlphaPrime).p_star == Approx(1.0).epsilon(1e-3));
   SolverOptions bad;
   bad.cells = 2;
   CHECK_THROWS_MATCHES(solve(Model::modified, 1.0, 0.5, bad), InputError,

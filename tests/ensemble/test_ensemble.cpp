@@ -252,6 +252,16 @@ TEST_CASE("Merged shards equal a single run, and shards of another study are ref
   REQUIRE(run("run " + kTinyOtherStudy + " --db " + other + " --quiet") == 0);
   CHECK(run("merge " + ens_temp("m2.db") + " " + s0 + " " + other, &out) == 2);
   CHECK_THAT(out, Catch::Contains("holds the results of a different study"));
+  // The output named again as an input (the same file under another name too): refused at once,
+  // where it waited 10 s on its own lock (the command-line fuzzer found it).
+  const std::string before = rows(merged, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records").front();
+  CHECK(run("merge " + merged + " " + s0 + " " + merged, &out) == 2);
+  CHECK_THAT(out, Catch::Contains(merged + ": is the output database itself"));
+  const std::string alias = std::filesystem::path(merged).parent_path().string() + "/./" +
+                            std::filesystem::path(merged).filename().string();
+  CHECK(run("merge " + merged + " " + alias, &out) == 2);
+  CHECK_THAT(out, Catch::Contains("is the output database itself"));
+  CHECK(rows(merged, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records").front() == before);
 }
 
 TEST_CASE("A failing realisation is recorded with its reason, and the rest goes on", "[ensemble][failure]") {

@@ -94,4 +94,18 @@ TEST_CASE("An output path that names a pipe or a device is refused, and left as 
   CHECK(S_ISFIFO(st.st_mode));
   REQUIRE(::stat("/dev/null", &st) == 0);
   CHECK(S_ISCHR(st.st_mode));
+  // A path the file system refuses (a file where a directory should be, a name longer than
+  // NAME_MAX) is the user's to fix: exit 2 naming the option, not the library's "filesystem
+  // error" and exit 1 (the command-line fuzzer found both).
+  const std::string too_long(300, 'x');
+  for (const std::string& command :
+       {"demo --out " + fifo + "/below --particles 8", "demo --out " + fifo + " --particles 8",
+        "report --db " + db + " --out " + (d / too_long).string(),
+        "plot --db " + db + " --quantity porosity --out " + fifo + "/below.png"}) {
+    const sdem::test::CliResult r = bounded(command);
+    INFO(command << "\n" << r.out);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.out, Catch::Contains("--out: "));
+    CHECK_THAT(r.out, !Catch::Contains("filesystem error"));
+  }
 }

@@ -94,17 +94,23 @@ TEST_CASE("sdem gw-table writes a whole table that the law can read", "[cli][gw]
   // Bad options: exit 2, the option named, nothing written.
   std::filesystem::remove(out);
   sdem::test::expect_bad_input("gw-table --mu-min 5 --mu-max 2 --out " + out,
-                               "--mu-min, --mu-max: need 0 < mu-min < mu-max (got 5, 2)");
+                               "--mu-min, --mu-max: need 0 < mu-min < mu-max <= 1e12 (got 5, 2)");
   CHECK_FALSE(std::filesystem::exists(out));
   sdem::test::expect_bad_input("gw-table --mu 4,2 --out " + out,
-                               "--mu: the nodes must be > 0 and increasing (got 2 at position 2)");
+                               "--mu: the nodes must be in (0, 1e12] and increasing (got 2 at position 2)");
 }
 
 TEST_CASE("sdem gw refuses bad options with exit 2", "[cli][gw][input]") {
   using sdem::test::expect_bad_input;
-  expect_bad_input("gw --mu -1 --alpha-prime 0", "--mu: must be > 0 (got -1)");
+  expect_bad_input("gw --mu -1 --alpha-prime 0", "--mu: must be in (0, 1e12] (got -1)");
   expect_bad_input("gw --mu 1 --alpha-prime -4",
-                   "--alpha-prime: must be >= -3; eq. 43 acts from a gap of 3 sigma (got -4)");
+                   "--alpha-prime: must be in [-3, 1e12]; eq. 43 acts from a gap of 3 sigma (got -4)");
+  // Finite values past the solver's domain overflowed its gap to NaN and read outside the summit
+  // table (a crash the command-line fuzzer found).
+  expect_bad_input("gw --mu 1e308 --alpha-prime 1", "--mu: must be in (0, 1e12] (got 1e+308)");
+  expect_bad_input("gw --mu 1 --alpha-prime 1e308",
+                   "--alpha-prime: must be in [-3, 1e12]; eq. 43 acts from a gap of 3 sigma (got 1e+308)");
+  expect_bad_input("gw --mu 10 --alpha-prime 1 --extent 1e308", "--extent: must be in [4, 1e6] sigma (got 1e+308)");
   expect_bad_input("gw --mu 1 --alpha-prime 0 --model smooth", "--model: must be modified or classic (got smooth)");
   expect_bad_input("gw --mu 1 --alpha-prime 0 --cells 3", "--cells: must be in [8, 4096] (got 3)");
 }

@@ -1,8 +1,9 @@
 // Fuzzer of the command line: random argument vectors built from the commands' own option lists
 // (CLI11's description of the app `sdem` parses), with values that are valid, out of range,
 // missing, repeated, very long or not UTF-8, run in process in a private working directory on the
-// tiny test study and its database. Each must end with exit 0, 1 or 2 — with a message when not
-// 0 — never a crash, a hang (a per-case alarm) or, in the sanitizer build, a report. The commands
+// test studies and a database. Each must end with exit 0, 1 or 2 — with a message when not
+// 0, never a library's raw exception text — never a crash, a hang (a per-case alarm) or, in the
+// sanitizer build, a report. The commands
 // whose work grows without bound with a valid option (bench, demo, gw, gw-table: the number of
 // spheres, steps or grid cells is theirs to choose) are fuzzed with out-of-range values only.
 //   sdem_fuzz_cli [cases = 2000] [seed = 1]
@@ -18,6 +19,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <chrono>
+#include <map>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -35,12 +38,13 @@ namespace {
 
 constexpr unsigned kSecondsPerCase = 60;
 volatile std::sig_atomic_t g_case = -1;
+int g_stderr = 2;  // the fuzzer's own stderr (a case's goes to a file)
 
 void on_alarm(int) {
   char msg[96];
   const int n = std::snprintf(msg, sizeof msg, "fuzz_cli: case %d did not finish in %u s (a hang)\n",
                               static_cast<int>(g_case), kSecondsPerCase);
-  if (n > 0) (void)!::write(2, msg, static_cast<std::size_t>(n));
+  if (n > 0) (void)!::write(g_stderr, msg, static_cast<std::size_t>(n));
   std::_Exit(3);
 }
 
@@ -56,10 +60,18 @@ std::string read_bytes(const std::string& path) {
   return s.str();
 }
 
+struct Option {
+  std::string name;          // "--x", or a positional's name (no dashes)
+  bool valued = false;       // takes a value
+  bool required = false;
+  bool many = false;         // takes several values
+  std::string default_value; // as declared ("" when none)
+};
+
 struct Command {
   std::string name;
-  std::vector<std::string> options;  // "--x" names; positionals by their name (no dashes)
-  bool bounded = true;               // valid values cannot make it run long
+  std::vector<Option> options;
+  bool bounded = true;  // valid values cannot make it run long
 };
 
 // The commands and their options, as the app declares them.
@@ -75,24 +87,72 @@ std::vector<Command> commands_of_app() {
     for (const CLI::Option* o : sub->get_options({})) {
       if (o->get_name() == "--help") continue;
       const auto& longs = o->get_lnames();
-      c.options.push_back(longs.empty() ? o->get_name() : "--" + longs.front());
+      Option opt;
+      opt.name = longs.empty() ? o->get_name() : "--" + longs.front();
+      opt.valued = o->get_items_expected_max() > 0;
+      opt.required = o->get_required();
+      opt.many = o->get_items_expected_max() > 1;
+      opt.default_value = o->get_default_str();
+      c.options.push_back(std::move(opt));
     }
     out.push_back(std::move(c));
   }
   return out;
 }
 
-// A value for `option`: something sensible for its kind of argument, or something hostile.
-std::string value_for(const std::string& option, bool bounded, Rng& r, const std::string& study,
-                      const std::string& db) {
-  const bool path = option == "--db" || option == "STUDY" || option == "OUT" || option == "IN" || option == "--out" ||
-                    option == "--csv" || option == "--against" || option == "--packing" || option == "--write-packing";
-  if (path && !bounded) {  // no file a command without bounds could run to completion on
-    const char* bad[] = {"", "/", "missing/nowhere.db", "fifo"};
+bool is_path(const std::string& option) {
+  for (const char* p : {"--db", "STUDY", "OUT", "IN", "--out", "--csv", "--against", "--packing", "--write-packing"})
+    if (option == p) return true;
+  return false;
+}
+
+// The paths of the private directory a case may name.
+struct Files {
+  std::string study;  // the quick study, cheap to run afresh
+  std::string tiny;   // the tiny study, whose database db is
+  std::string db;     // a copy of the tiny study's database, fresh for each case
+};
+
+// A value a user could mean: the case's files, a name the command knows, the declared default.
+std::string sensible_value(const Command& cmd, const Option& o, Rng& r, const Files& f) {
+  const std::string& n = o.name;
+  if (n == "STUDY") return r.below(4) ? f.study : (r.below(2) ? f.tiny : f.db);
+  if (n == "--db" || n == "--against" || n == "IN") return r.below(8) ? f.db : f.study;
+  if (n == "OUT") return r.below(2) ? "merged.db" : f.db;
+  if (n == "--out") return cmd.name == "plot" ? "plot.png" : "report.html";
+  if (n == "--csv") return "records.csv";
+  if (n == "--quantity") {
+    const char* q[] = {"porosity", "mean_stress", "axial_stress", "case_III_share", "coordination", "no_such"};
+    return q[r.below(6)];
+  }
+  if (n == "--kind") {
+    const char* k[] = {"mean", "prediction", "simultaneous"};
+    return k[r.below(3)];
+  }
+  if (n == "--format") {
+    const char* k[] = {"table", "csv", "json"};
+    return k[r.below(3)];
+  }
+  if (n == "--case" || n == "--stage" || n == "--replicate" || n == "--baseline") return std::to_string(r.below(3));
+  if (n == "--shard") {
+    const char* k[] = {"1/2", "2/2", "3/2", "0/0", "auto"};
+    return k[r.below(5)];
+  }
+  if (n == "--threads") return std::to_string(r.below(3));
+  if (!o.default_value.empty() && r.below(3)) return o.default_value;
+  const char* small[] = {"0", "1", "2", "0.5", "0.05"};
+  return small[r.below(5)];
+}
+
+// Something hostile: out of range, not a number, empty, very long, not UTF-8, a FIFO, a directory.
+// A path for a command without bounds is one no command can write or read, as a file or as a
+// directory (demo's --out), even as root.
+std::string hostile_value(Rng& r, bool unwritable_path = false) {
+  if (unwritable_path) {
+    const char* bad[] = {"", "fifo", "fifo/below", "tiny.json/below"};
     return bad[r.below(4)];
   }
-  const std::size_t pick = r.below(bounded ? 14 : 9);
-  switch (pick) {
+  switch (r.below(10)) {
     case 0:
       return "-1";
     case 1:
@@ -111,17 +171,52 @@ std::string value_for(const std::string& option, bool bounded, Rng& r, const std
       return "-0.5";
     case 8:
       return "/";
-    case 9:
-      return path ? (option == "STUDY" ? study : db) : "0";
-    case 10:
-      return path ? db + ".out" : "1";
-    case 11:
-      return path ? study : "2";
-    case 12:
-      return path ? "missing/nowhere.db" : "0.5";
     default:
-      return path ? db : "3";
+      return "missing/nowhere.db";
   }
+}
+
+// One argument vector: the command's required options with sensible values, some others, and a
+// few of all of them made hostile, dropped, left without a value or repeated. A command without
+// bounds always gets one hostile value, for it to end soon.
+std::vector<std::string> arguments_for(const Command& cmd, Rng& r, const Files& f) {
+  std::vector<const Option*> chosen;
+  for (const Option& o : cmd.options)
+    if (o.required && r.below(12)) chosen.push_back(&o);
+  const std::size_t extra = r.below(4);
+  for (std::size_t k = 0; k < extra && !cmd.options.empty(); ++k) {
+    const Option& o = cmd.options[r.below(cmd.options.size())];
+    if (std::find(chosen.begin(), chosen.end(), &o) == chosen.end() || r.below(10) == 0) chosen.push_back(&o);
+  }
+  std::size_t forced_hostile = chosen.size();  // none
+  if (!cmd.bounded) {
+    std::vector<std::size_t> valued;
+    for (std::size_t k = 0; k < chosen.size(); ++k)
+      if (chosen[k]->valued) valued.push_back(k);
+    if (valued.empty())
+      for (const Option& o : cmd.options)
+        if (o.valued) {
+          chosen.push_back(&o);
+          valued.push_back(chosen.size() - 1);
+          break;
+        }
+    if (!valued.empty()) forced_hostile = valued[r.below(valued.size())];
+  }
+  std::vector<std::string> args = {cmd.name};
+  for (std::size_t k = 0; k < chosen.size(); ++k) {
+    const Option& o = *chosen[k];
+    const bool positional = o.name.rfind("--", 0) != 0;
+    if (!positional) args.push_back(o.name);
+    if (!o.valued) continue;
+    if (k != forced_hostile && r.below(16) == 0) continue;  // a value missing
+    const bool hostile = k == forced_hostile || (cmd.bounded ? r.below(4) == 0 : r.below(2) == 0) ||
+                         (!cmd.bounded && is_path(o.name));
+    const std::size_t values = o.many ? 1 + r.below(3) : 1;
+    for (std::size_t v = 0; v < values; ++v)
+      args.push_back(hostile ? hostile_value(r, !cmd.bounded && is_path(o.name)) : sensible_value(cmd, o, r, f));
+  }
+  if (r.below(20) == 0) args.push_back("--no-such-option");
+  return args;
 }
 
 int run_cli(std::vector<std::string> args) {
@@ -137,18 +232,25 @@ int run_cli(std::vector<std::string> args) {
 int main(int argc, char** argv) {
   const int cases = argc > 1 ? std::atoi(argv[1]) : 2000;
   const unsigned seed = argc > 2 ? static_cast<unsigned>(std::atoi(argv[2])) : 1u;
+  const bool verbose = std::getenv("SDEM_FUZZ_VERBOSE") != nullptr;  // each case, its exit and first line
   const fs::path dir = fs::temp_directory_path() / ("sdem_fuzz_cli_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "bin");
-  { std::ofstream(dir / "bin" / "gnuplot") << "#!/bin/sh\nexit 0\n"; }
+  {  // gnuplot stubbed: an empty drawing where the script sets its output, for the commands to go on
+    std::ofstream(dir / "bin" / "gnuplot")
+        << "#!/bin/sh\nout=$(sed -n \"s/^set output '\\(.*\\)'$/\\1/p\" \"$1\" | head -n 1 | sed \"s/''/'/g\")\n"
+           "if [ -n \"$out\" ]; then echo '<svg></svg>' > \"$out\"; fi\nexit 0\n";
+  }
   fs::permissions(dir / "bin" / "gnuplot", fs::perms::owner_all);
   const std::string path_env = (dir / "bin").string() + ":" + (std::getenv("PATH") ? std::getenv("PATH") : "");
   ::setenv("PATH", path_env.c_str(), 1);
   fs::current_path(dir);
   ::mkfifo("fifo", 0600);
-  // The tiny study, and its database (a copy per case).
+  // The tiny study's database (a copy per case), and the quick study that `run` may start afresh.
   const std::string study = (dir / "tiny.json").string(), base = (dir / "base.db").string();
+  const std::string quick = (dir / "quick.json").string();
   fs::copy_file(SDEM_SOURCE_DIR "/tests/data/studies/tiny.json", study);
+  fs::copy_file(SDEM_SOURCE_DIR "/tests/data/studies/quick.json", quick);
   {
     EnsembleOptions o;
     o.study = study;
@@ -161,7 +263,10 @@ int main(int argc, char** argv) {
   std::signal(SIGALRM, on_alarm);
   const std::string out_path = (dir / "out.txt").string();
   const int saved_out = ::dup(1), saved_err = ::dup(2);
+  g_stderr = saved_err;
   int findings = 0, counts[4] = {0, 0, 0, 0};
+  std::map<std::string, double> seconds;  // where the fuzzer's time goes, by command
+  std::map<std::string, int> runs;
   Rng r{RandomStream(seed, 0, 0, StreamId::velocities)};
   for (int c = 0; c < cases; ++c) {
     g_case = c;
@@ -169,17 +274,7 @@ int main(int argc, char** argv) {
     for (const char* s : {"", "-wal", "-shm", "-journal", ".lock", ".out", ".out.lock"}) fs::remove(db + s);
     fs::copy_file(base, db);
     const Command& cmd = commands[r.below(commands.size())];
-    std::vector<std::string> args = {cmd.name};
-    const std::size_t n = r.below(5);
-    for (std::size_t k = 0; k < n && !cmd.options.empty(); ++k) {
-      const std::string& o = cmd.options[r.below(cmd.options.size())];
-      const bool positional = o.rfind("--", 0) != 0;
-      if (!positional) args.push_back(o);
-      if (r.below(8) == 0 && !positional) continue;  // a value missing (or a flag)
-      args.push_back(value_for(o, cmd.bounded, r, study, db));
-      if (r.below(10) == 0) args.insert(args.end(), {o, args.back()});  // repeated
-    }
-    if (r.below(20) == 0) args.push_back("--no-such-option");
+    const std::vector<std::string> args = arguments_for(cmd, r, Files{quick, study, db});
     {  // what runs now, for a crash to be traced (the directory stays after one)
       std::string line = "case " + std::to_string(c) + ":";
       for (const std::string& a : args) line += " [" + a.substr(0, 200) + "]";
@@ -192,7 +287,11 @@ int main(int argc, char** argv) {
     ::dup2(fd, 2);
     ::close(fd);
     ::alarm(kSecondsPerCase);
+    const auto t0 = std::chrono::steady_clock::now();
     const int code = run_cli(args);
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds[cmd.name] += took;
+    ++runs[cmd.name];
     ::alarm(0);
     std::cout.flush();
     std::fflush(stdout);
@@ -200,15 +299,22 @@ int main(int argc, char** argv) {
     ::dup2(saved_out, 1);
     ::dup2(saved_err, 2);
     const std::string said = read_bytes(out_path);
-    if (code < 0 || code > 2 || (code != 0 && said.empty())) {
+    // A library's own exception text ("filesystem error: ...") is a bad input not turned into a
+    // message that names the option (or a failure reported as one).
+    const bool raw = said.find("filesystem error") != std::string::npos;
+    if (code < 0 || code > 2 || (code != 0 && said.empty()) || raw) {
       ++findings;
       std::fprintf(stderr, "fuzz_cli: FINDING case %d (%s): exit %d%s\n%s\n", c, read_bytes(dir / "last.txt").c_str(),
                    code, said.empty() ? ", no message" : "", said.substr(0, 2000).c_str());
     }
     ++counts[std::clamp(code, 0, 3)];
+    if (verbose) std::fprintf(stderr, "%s  -> exit %d in %.2f s: %s\n", read_bytes(dir / "last.txt").c_str(), code, took,
+                              said.substr(0, said.find('\n')).substr(0, 160).c_str());
   }
   fs::current_path(fs::temp_directory_path());
   fs::remove_all(dir);
+  for (const auto& [name, s] : seconds)
+    std::printf("fuzz_cli: %-12s %4d cases %7.2f s\n", name.c_str(), runs[name], s);
   std::printf("fuzz_cli: %d cases (seed %u): exit 0 %d, exit 1 %d, exit 2 %d; %d finding(s)\n", cases, seed, counts[0],
               counts[1], counts[2], findings);
   return findings == 0 ? 0 : 1;
