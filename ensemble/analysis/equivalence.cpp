@@ -3,6 +3,9 @@
 #include "engine/core/error.hpp"
 #include "ensemble/store/inspect.hpp"
 #include "ensemble/store/queries.hpp"
+#include "ensemble/study/reader.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <cmath>
 #include <map>
@@ -35,18 +38,42 @@ EquivalenceValues equivalence_values(sql::Database& db, int case_index, const st
   return out;
 }
 
+// A case share moves in steps of one contact: 1 / contacts of the baseline's mean specimen
+// (coordination Z = 2 contacts / N). 0 where either is unknown.
+double share_resolution(const EquivalenceValues& baseline, std::size_t particles) {
+  const auto z = baseline.find({"coordination_initial", 0.0});
+  if (z == baseline.end() || z->second.empty() || particles == 0) return 0.0;
+  double mean = 0.0;
+  for (const auto& [r, v] : z->second) mean += v;
+  mean /= static_cast<double>(z->second.size());
+  const double contacts = 0.5 * mean * static_cast<double>(particles);
+  return contacts >= 1.0 ? 1.0 / contacts : 0.0;
+}
+
 SettingVerdict verdict(const EquivalenceValues& baseline, const EquivalenceValues& setting, int case_index,
-                       std::string label, const EquivalenceOptions& o) {
+                       std::string label, const EquivalenceOptions& o, std::size_t particles) {
   SettingVerdict s;
   s.case_index = case_index;
   s.label = std::move(label);
+  const double share_step = share_resolution(baseline, particles);
   for (const auto& [key, base] : baseline) {
     const auto it = setting.find(key);
     const bool log = key.second > 0.0;
+    const bool share = key.first.find("_share") != std::string::npos;
     s.checks.push_back(equivalence_check(key.first, key.second, log, base,
-                                         it == setting.end() ? ReplicateValues{} : it->second, o.alpha, o.margin));
+                                         it == setting.end() ? ReplicateValues{} : it->second, o.alpha, o.margin,
+                                         share ? share_step : 0.0));
   }
   return s;
+}
+
+// A case's number of spheres, from the stored study (0 where it does not parse).
+std::size_t particles_of(sql::Database& db, int case_index) {
+  std::vector<std::string> errors;
+  const StudySpec spec = parse_study(nlohmann::json::parse(read_stored_study(db, "the database").spec), errors);
+  if (!errors.empty()) return 0;
+  const std::vector<StudyCase> cases = expand_cases(spec);
+  return case_index >= 0 && case_index < static_cast<int>(cases.size()) ? cases[case_index].spec.count : 0;
 }
 
 void check_case(const std::map<int, CaseInfo>& cases, int c, const std::string& db, const char* option) {
@@ -71,7 +98,7 @@ std::vector<SettingVerdict> equivalence_verdicts(const EquivalenceOptions& o) {
       check_case(cases, c, o.db, "--case");
       check_case(base_cases, c, o.against, "--case");
       out.push_back(verdict(equivalence_values(*base, c, o.strains), equivalence_values(*db, c, o.strains), c,
-                            cases.at(c).parameters, o));
+                            cases.at(c).parameters, o, particles_of(*base, c)));
       SettingVerdict& v = out.back();
       v.tested = true;
       v.equivalent = !v.checks.empty();
@@ -88,7 +115,8 @@ std::vector<SettingVerdict> equivalence_verdicts(const EquivalenceOptions& o) {
   for (int c : which) {
     check_case(cases, c, o.db, "--case");
     if (c == o.baseline) throw InputError("--case: " + std::to_string(c) + " is the baseline (--baseline)");
-    out.push_back(verdict(baseline, equivalence_values(*db, c, o.strains), c, cases.at(c).parameters, o));
+    out.push_back(verdict(baseline, equivalence_values(*db, c, o.strains), c, cases.at(c).parameters, o,
+                          particles_of(*db, o.baseline)));
   }
   apply_fixed_sequence(out);
   return out;

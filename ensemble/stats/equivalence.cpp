@@ -3,12 +3,14 @@
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace sdem {
 
 EquivalenceCheck equivalence_check(const std::string& quantity, double x, bool log, const ReplicateValues& baseline,
-                                   const ReplicateValues& setting, double alpha, double margin_fraction) {
+                                   const ReplicateValues& setting, double alpha, double margin_fraction,
+                                   double resolution) {
   if (!(alpha > 0.0 && alpha < 0.5)) throw InputError("--alpha: must be in (0, 0.5) (got " + to_text(alpha) + ")");
   if (!(margin_fraction > 0.0))
     throw InputError("--margin: must be > 0, a fraction of the baseline's sd (got " + to_text(margin_fraction) + ")");
@@ -26,10 +28,11 @@ EquivalenceCheck equivalence_check(const std::string& quantity, double x, bool l
       if (!std::isfinite(v)) return c;  // a non-positive value on a log scale: not equivalent
   const SampleStats b = sample_stats(base);
   c.baseline_sd = b.sd;
-  c.margin = margin_fraction * b.sd;
+  c.resolution = std::isfinite(resolution) && resolution > 0.0 ? resolution : 0.0;
+  c.margin = std::max(margin_fraction * b.sd, c.resolution);
   c.n = diff.size();
   if (diff.size() < 2 || !std::isfinite(b.sd)) return c;
-  if (b.sd == 0.0) {  // every baseline replicate the same (a smooth case's shares): equivalent only when equal
+  if (c.margin == 0.0) {  // every baseline replicate the same, and no resolution: equivalent only when equal
     c.mean_difference = c.lower = c.upper = 0.0;
     for (double v : diff) c.equivalent = c.equivalent || v != 0.0;
     c.equivalent = !c.equivalent;
@@ -83,6 +86,7 @@ nlohmann::json equivalence_json(const std::vector<SettingVerdict>& settings, con
                               {"lower", json_number(c.lower)},
                               {"upper", json_number(c.upper)},
                               {"baseline_sd", json_number(c.baseline_sd)},
+                              {"resolution", c.resolution},
                               {"margin", json_number(c.margin)},
                               {"equivalent", c.equivalent}});
     doc["settings"].push_back(js);

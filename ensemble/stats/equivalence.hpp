@@ -25,7 +25,8 @@ struct EquivalenceCheck {
   double lower = kUndefined;            ///< the (1 - 2 alpha) interval of the mean difference
   double upper = kUndefined;
   double baseline_sd = kUndefined;  ///< the baseline's replicate sd (of the logs when `log`)
-  double margin = kUndefined;       ///< fraction x baseline_sd
+  double resolution = 0.0;          ///< the smallest difference a specimen can show (a share's one contact; 0: none)
+  double margin = kUndefined;       ///< max(fraction x baseline_sd, resolution)
   bool equivalent = false;          ///< lower > -margin and upper < margin
 };
 
@@ -42,10 +43,13 @@ struct SettingVerdict {
 using ReplicateValues = std::map<int, double>;
 
 /// TOST on the replicates both maps have. `margin_fraction` of the baseline's sd (over all its
-/// replicates) is the margin; fewer than 2 pairs, or a non-positive value on a log scale, is not
-/// equivalent.
+/// replicates) is the margin, or `resolution` where that is larger: a quantity that moves in
+/// steps (a share, by one contact of the specimen) cannot be asked to agree more closely than
+/// one step, and a baseline of zero spread would otherwise leave a margin of zero. Fewer than 2
+/// pairs, or a non-positive value on a log scale, is not equivalent.
 EquivalenceCheck equivalence_check(const std::string& quantity, double x, bool log, const ReplicateValues& baseline,
-                                   const ReplicateValues& setting, double alpha, double margin_fraction);
+                                   const ReplicateValues& setting, double alpha, double margin_fraction,
+                                   double resolution = 0.0);
 
 /// The fixed sequence: each setting in order is tested until one is not equivalent; the rest
 /// are marked untested. Returns the index of the last equivalent setting in the order, or -1.

@@ -146,3 +146,65 @@ TEST_CASE("The stable time step bounds the fastest mode of a dense frictional la
   CHECK(pair_bound > 5.0 * dt);
   CHECK(fcc_energy_growth(0.5 * pair_bound / dt, 20000) > 1e3);
 }
+
+namespace {
+
+// The worst |E - E0| over `steps` steps of a frictionless elastic system (no damping, restitution
+// 1) under the automatic time step at `factor` of the stable estimate, relative to its kinetic
+// energy at the start [-]: a compressed FCC lattice (all contacts persistent) or a gas (contacts
+// made and broken). Hertz, or the rough law at sigma = 0.01 r.
+double energy_error(bool lattice, double modulus, bool rough, double factor, int steps) {
+  Domain d;
+  d.periodic = {true, true, true};
+  Material m = test::elastic_material(1.0, 0.0);
+  m.youngs_modulus = modulus;
+  Particles p;
+  RandomStream vs(5, 0, 0, StreamId::velocities);
+  double speed = 1.0;
+  if (lattice) {
+    const double r = 0.005, overlap = 0.005 * r;
+    const int n = 3;
+    p = test::fcc_lattice(n, r, overlap, m.density);
+    d.length = Vec3::Constant(n * (2.0 * r - overlap) * std::sqrt(2.0));
+    speed = 1e-3;
+  } else {
+    d.length = Vec3::Constant(0.12);
+    p = test::random_gas(600, 0.12, 0.004, 0.006, m.density, 5, d);
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.velocity[i] = speed * Vec3(vs.normal(), vs.normal(), vs.normal());
+    if (rough) p.roughness[i] = 0.01 * p.radius[i];
+  }
+  SimulationConfig c;
+  c.time_step_safety = factor;
+  Simulation sim(std::move(p), d, {m}, make_contact_model(rough ? "rough-gw" : "hertz", false, "law"), c);
+  sim.compute_forces();
+  auto energy = [&] { return kinetic_energy(sim.state()) + elastic_energy(sim.state()); };
+  const double e0 = energy(), k0 = kinetic_energy(sim.state());
+  double worst = 0.0;
+  for (int s = 0; s < steps; ++s) {
+    sim.step();
+    if (lattice || s % 10 == 9) worst = std::max(worst, std::abs(energy() - e0) / k0);
+  }
+  return worst;
+}
+
+}  // namespace
+
+TEST_CASE("The time-step margin: energy of elastic systems at 0.25 and 0.5 of the stable step",
+          "[integrate][time_step][conservation]") {
+  // Velocity Verlet conserves a shadow energy that differs from the true one by O(dt^2): the
+  // error at twice the factor is 4x (the lattice, whose contacts persist, to within 10 %), and at
+  // the largest factor studied (0.5, docs/PHYSICS.md "Time-step margin") it stays a small
+  // fraction of the motion's energy for E = 1 and 70 GPa, Hertz and the rough law; a gas, whose
+  // contacts open and close, stays within 1 % of its energy.
+  for (const double modulus : {1e9, 7e10})
+    for (const bool rough : {false, true}) {
+      INFO("E " << modulus << (rough ? " rough-gw" : " hertz"));
+      const double quarter = energy_error(true, modulus, rough, 0.25, 1500);
+      const double half = energy_error(true, modulus, rough, 0.5, 1500);
+      CHECK(half / quarter == Approx(4.0).epsilon(0.1));
+      CHECK(half < 0.02);
+      CHECK(energy_error(false, modulus, rough, 0.5, 1500) < 0.01);
+    }
+}

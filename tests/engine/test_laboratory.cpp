@@ -107,8 +107,11 @@ TEST_CASE("Oedometer: no lateral strain, the true rate keeps I at the limit as t
     const LabRecord& r = records[i];
     CHECK(r.nominal_strain == Approx(0.002 * (i + 1)).margin(1e-12));
     const double p = r.stress_contacts.trace() / 3.0;
-    // The record is taken at the first step past its grid point (a step's strain is ~1e-6 here).
-    CHECK(r.axial_strain == Approx(r.nominal_strain).margin(5e-6));
+    // The record is taken at the first step past its grid point: within one step's strain, the
+    // rate of the limit times dt (~2.5e-6 here).
+    const double one_step = rate_at(p) * lab.simulation().time_step();
+    CHECK(r.axial_strain >= r.nominal_strain - 1e-12);
+    CHECK(r.axial_strain <= r.nominal_strain + 1.2 * one_step);
     // The mean true rate v_rel / H between two records, -d ln(1 - e) / dt, lies between the
     // rates of the limit at the stresses at its ends (the stress grows: the rate follows it
     // from below, rising by at most 0.1 % a step).
@@ -162,7 +165,9 @@ TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[l
     const Mat3& lateral = walls ? r.stress_walls : r.stress_contacts;
     CHECK(lateral(0, 0) == Approx(1e5).epsilon(0.01));
     CHECK(lateral(1, 1) == Approx(1e5).epsilon(0.01));
-    CHECK(r.axial_strain == Approx(r.nominal_strain).epsilon(1e-3));
+    // At the first step past its grid point: within one step's strain at the nominal rate.
+    CHECK(r.axial_strain >= r.nominal_strain - 1e-12);
+    CHECK(r.axial_strain <= r.nominal_strain + 1.2 * load.axial_strain_rate * lab.simulation().time_step());
   }
   CHECK(records.back().stress_contacts(2, 2) > 1.1e5);  // deviatoric load builds up
 }
@@ -400,83 +405,89 @@ TEST_CASE("Stiffness probes of an FCC lattice give the closed-form lattice modul
   // (symmetrised), with k_n = 2 E* sqrt(R* delta), k_t = 8 G* sqrt(R* delta) and
   // F_n = 4/3 E* sqrt(R*) delta^(3/2). Without the F_n terms these are C11 = 4 l^2 (k_n + k_t) / a^3
   // and C12 = 2 l^2 (k_n - k_t) / a^3; the F_n terms are of order delta / l.
-  const double r = 0.005, E = 1e9, nu = 0.25;
-  const int n = 3;
-  Specimen sp;
-  sp.particles = test::fcc_lattice(n, r, 1e-6, 2650.0);
-  sp.box_hi = Vec3::Constant(n * (2.0 * r - 1e-6) * std::sqrt(2.0));
-  Material m = test::elastic_material(0.5, 0.5);
-  m.youngs_modulus = E;
-  m.poisson_ratio = nu;
-  Laboratory lab(std::move(sp), CellKind::periodic, {m, m}, 1, ContactModel{}, SimulationConfig{});
-  StiffnessSpec spec;
-  spec.pressures = {5e4, 1e5, 2e5, 4e5, 8e5};
-  spec.amplitude = 1e-6;
-  const double estar = E / (2.0 * (1.0 - nu * nu));
-  const double gstar = 1.0 / (2.0 * 2.0 * (2.0 - nu) * (1.0 + nu) / E);
-  std::vector<Vec3> directions;
-  for (int q = 0; q < 3; ++q)
-    for (double u : {-1.0, 1.0})
-      for (double v : {-1.0, 1.0}) {
-        Vec3 d = Vec3::Zero();
-        d[(q + 1) % 3] = u;
-        d[(q + 2) % 3] = v;
-        directions.push_back(d.normalized());
+  // At the default time-step factor and at the largest studied (docs/PHYSICS.md, "Time-step
+  // margin"): the probes' moduli do not depend on it.
+  for (const double safety : {0.2, 0.5}) {
+    const double r = 0.005, E = 1e9, nu = 0.25;
+    const int n = 3;
+    Specimen sp;
+    sp.particles = test::fcc_lattice(n, r, 1e-6, 2650.0);
+    sp.box_hi = Vec3::Constant(n * (2.0 * r - 1e-6) * std::sqrt(2.0));
+    Material m = test::elastic_material(0.5, 0.5);
+    m.youngs_modulus = E;
+    m.poisson_ratio = nu;
+    SimulationConfig config;
+    config.time_step_safety = safety;
+    Laboratory lab(std::move(sp), CellKind::periodic, {m, m}, 1, ContactModel{}, config);
+    StiffnessSpec spec;
+    spec.pressures = {5e4, 1e5, 2e5, 4e5, 8e5};
+    spec.amplitude = 1e-6;
+    const double estar = E / (2.0 * (1.0 - nu * nu));
+    const double gstar = 1.0 / (2.0 * 2.0 * (2.0 - nu) * (1.0 + nu) / E);
+    std::vector<Vec3> directions;
+    for (int q = 0; q < 3; ++q)
+      for (double u : {-1.0, 1.0})
+        for (double v : {-1.0, 1.0}) {
+          Vec3 d = Vec3::Zero();
+          d[(q + 1) % 3] = u;
+          d[(q + 2) % 3] = v;
+          directions.push_back(d.normalized());
+        }
+    std::vector<LabRecord> rec;
+    lab.stiffness(spec, [&](const LabRecord& x) {
+      rec.push_back(x);
+      const ContactSet& c = lab.simulation().pair_contacts();
+      double delta = 0.0;
+      for (std::size_t k = 0; k < c.size(); ++k) delta = std::max(delta, c.overlap[k]);
+      const double l = 2.0 * r - delta, a = lab.simulation().domain().length[0] / n, rs = 0.5 * r;
+      const double kn = 2.0 * estar * std::sqrt(rs * delta), kt = 8.0 * gstar * std::sqrt(rs * delta);
+      const double fn = 4.0 / 3.0 * estar * std::sqrt(rs) * std::pow(delta, 1.5);
+      const double volume = a * a * a / 4.0;  // per sphere; each contact is shared by two spheres
+      Mat3 sigma = Mat3::Zero();
+      for (const Vec3& d : directions) sigma += 0.5 * fn * l * d * d.transpose() / volume;
+      auto response = [&](const Mat3& eps) {
+        Mat3 ds = sigma * eps.trace();
+        for (const Vec3& d : directions) {
+          const Vec3 en = eps * d;
+          const double stretch = d.dot(en);
+          const Vec3 df = kn * l * stretch * d + (kt * l - fn) * (en - stretch * d);
+          ds += 0.5 * (df * l * d.transpose() - fn * l * d * en.transpose()) / volume;
+        }
+        return Mat3(0.5 * (ds + ds.transpose()));
+      };
+      const Mat3 volumetric = Mat3::Identity(), shear = Vec3(1.0, -1.0, 0.0).asDiagonal(),
+                 axial = Vec3(0.0, 0.0, 1.0).asDiagonal();
+      const double bulk = response(volumetric).trace() / 3.0 / 3.0;
+      const Mat3 s = response(shear);
+      const double shear_modulus = (s(0, 0) - s(1, 1)) / (2.0 * 2.0);
+      const double constrained = response(axial)(2, 2);
+      INFO("time_step_safety " << safety << ", pressure " << x.nominal_strain << " Pa, delta " << delta << " m");
+      CHECK(x.bulk_modulus == Approx(bulk).epsilon(0.002));
+      CHECK(x.shear_modulus == Approx(shear_modulus).epsilon(0.002));
+      CHECK(x.constrained_modulus == Approx(constrained).epsilon(0.002));
+      // Without the initial-stress terms (C11, C12 only) the lattice moduli differ by order delta / l.
+      const double c11 = 4.0 * l * l * (kn + kt) / (a * a * a), c12 = 2.0 * l * l * (kn - kt) / (a * a * a);
+      CHECK(x.constrained_modulus == Approx(c11).epsilon(0.01 + 2.0 * delta / l));
+      CHECK(x.shear_modulus == Approx(0.5 * (c11 - c12)).epsilon(0.01 + 2.0 * delta / l));
+    });
+    REQUIRE(rec.size() == 5);
+    // Hertz: K ~ sqrt(delta), p ~ delta^(3/2), so every modulus grows as p^(1/3).
+    for (double LabRecord::*modulus :
+         {&LabRecord::bulk_modulus, &LabRecord::shear_modulus, &LabRecord::constrained_modulus}) {
+      double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
+      for (const LabRecord& x : rec) {
+        const double u = std::log(x.stress_contacts.trace() / 3.0), v = std::log(x.*modulus);
+        sx += u;
+        sy += v;
+        sxx += u * u;
+        sxy += u * v;
       }
-  std::vector<LabRecord> rec;
-  lab.stiffness(spec, [&](const LabRecord& x) {
-    rec.push_back(x);
-    const ContactSet& c = lab.simulation().pair_contacts();
-    double delta = 0.0;
-    for (std::size_t k = 0; k < c.size(); ++k) delta = std::max(delta, c.overlap[k]);
-    const double l = 2.0 * r - delta, a = lab.simulation().domain().length[0] / n, rs = 0.5 * r;
-    const double kn = 2.0 * estar * std::sqrt(rs * delta), kt = 8.0 * gstar * std::sqrt(rs * delta);
-    const double fn = 4.0 / 3.0 * estar * std::sqrt(rs) * std::pow(delta, 1.5);
-    const double volume = a * a * a / 4.0;  // per sphere; each contact is shared by two spheres
-    Mat3 sigma = Mat3::Zero();
-    for (const Vec3& d : directions) sigma += 0.5 * fn * l * d * d.transpose() / volume;
-    auto response = [&](const Mat3& eps) {
-      Mat3 ds = sigma * eps.trace();
-      for (const Vec3& d : directions) {
-        const Vec3 en = eps * d;
-        const double stretch = d.dot(en);
-        const Vec3 df = kn * l * stretch * d + (kt * l - fn) * (en - stretch * d);
-        ds += 0.5 * (df * l * d.transpose() - fn * l * d * en.transpose()) / volume;
-      }
-      return Mat3(0.5 * (ds + ds.transpose()));
-    };
-    const Mat3 volumetric = Mat3::Identity(), shear = Vec3(1.0, -1.0, 0.0).asDiagonal(),
-               axial = Vec3(0.0, 0.0, 1.0).asDiagonal();
-    const double bulk = response(volumetric).trace() / 3.0 / 3.0;
-    const Mat3 s = response(shear);
-    const double shear_modulus = (s(0, 0) - s(1, 1)) / (2.0 * 2.0);
-    const double constrained = response(axial)(2, 2);
-    INFO("pressure " << x.nominal_strain << " Pa, delta " << delta << " m");
-    CHECK(x.bulk_modulus == Approx(bulk).epsilon(0.002));
-    CHECK(x.shear_modulus == Approx(shear_modulus).epsilon(0.002));
-    CHECK(x.constrained_modulus == Approx(constrained).epsilon(0.002));
-    // Without the initial-stress terms (C11, C12 only) the lattice moduli differ by order delta / l.
-    const double c11 = 4.0 * l * l * (kn + kt) / (a * a * a), c12 = 2.0 * l * l * (kn - kt) / (a * a * a);
-    CHECK(x.constrained_modulus == Approx(c11).epsilon(0.01 + 2.0 * delta / l));
-    CHECK(x.shear_modulus == Approx(0.5 * (c11 - c12)).epsilon(0.01 + 2.0 * delta / l));
-  });
-  REQUIRE(rec.size() == 5);
-  // Hertz: K ~ sqrt(delta), p ~ delta^(3/2), so every modulus grows as p^(1/3).
-  for (double LabRecord::*modulus :
-       {&LabRecord::bulk_modulus, &LabRecord::shear_modulus, &LabRecord::constrained_modulus}) {
-    double sx = 0.0, sy = 0.0, sxx = 0.0, sxy = 0.0;
-    for (const LabRecord& x : rec) {
-      const double u = std::log(x.stress_contacts.trace() / 3.0), v = std::log(x.*modulus);
-      sx += u;
-      sy += v;
-      sxx += u * u;
-      sxy += u * v;
+      const double k = static_cast<double>(rec.size());
+      CHECK((k * sxy - sx * sy) / (k * sxx - sx * sx) == Approx(1.0 / 3.0).margin(0.005));
     }
-    const double k = static_cast<double>(rec.size());
-    CHECK((k * sxy - sx * sy) / (k * sxx - sx * sx) == Approx(1.0 / 3.0).margin(0.005));
+    // The probes return: the cell and the stress are where the last probe started.
+    CHECK(lab.simulation().domain().length[0] == Approx(lab.simulation().domain().length[2]).epsilon(1e-12));
   }
-  // The probes return: the cell and the stress are where the last probe started.
-  CHECK(lab.simulation().domain().length[0] == Approx(lab.simulation().domain().length[2]).epsilon(1e-12));
 }
 
 TEST_CASE("Stiffness of a random packing: isotropic (M = K + 4G/3) and independent of the amplitude",

@@ -69,6 +69,23 @@ TEST_CASE("TOST: the 90 % Student-t interval of the mean difference inside the m
   scaled[2] = -1.0;
   CHECK_FALSE(equivalence_check("q", 0.1, true, as_replicates(base), as_replicates(scaled), 0.05, 0.5).equivalent);
   CHECK_THROWS(equivalence_check("q", 0.0, false, as_replicates(base), as_replicates(setting), 0.6, 0.5));
+  // A baseline of zero spread (every contact in case III): without a resolution only equal values
+  // are equivalent; with a share's step of one contact in 2,000, one contact of one specimen of 50
+  // moving to case II is far inside (mean difference 1e-5: the time-step study's case), and a
+  // shift of 2 % of the contacts in every specimen is not.
+  std::vector<double> ones(50, 1.0), one_moved(50, 1.0), shifted(50, 0.98);
+  one_moved[17] = 1.0 - 1.0 / 2000.0;
+  const ReplicateValues b1 = as_replicates(ones);
+  CHECK_FALSE(equivalence_check("s", 0.0, false, b1, as_replicates(one_moved), 0.05, 0.5).equivalent);
+  const EquivalenceCheck stepped = equivalence_check("s", 0.0, false, b1, as_replicates(one_moved), 0.05, 0.5, 1.0 / 2000);
+  CHECK(stepped.margin == Approx(5e-4));
+  CHECK(stepped.mean_difference == Approx(-1e-5));
+  CHECK(stepped.equivalent);
+  CHECK_FALSE(equivalence_check("s", 0.0, false, b1, as_replicates(shifted), 0.05, 0.5, 1.0 / 2000).equivalent);
+  CHECK(equivalence_check("s", 0.0, false, b1, b1, 0.05, 0.5).equivalent);  // equal: equivalent without one
+  // Where half the sd is larger, the resolution does not matter.
+  CHECK(equivalence_check("q", 0.0, false, as_replicates(base), as_replicates(setting), 0.05, 0.22, 1e-3).margin ==
+        Approx(0.22));
 }
 
 TEST_CASE("The fixed sequence stops at the first setting not shown equivalent", "[stats][equivalence]") {

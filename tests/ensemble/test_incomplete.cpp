@@ -35,7 +35,7 @@ std::string three_per_case() {
 }
 
 json summary_of(const std::string& db) {
-  const test::CliResult r = test::run_shell(std::string(SDEM_BINARY) + " summary --format json --db " + db);
+  const sdem::test::CliResult r = sdem::test::run_shell(std::string(SDEM_BINARY) + " summary --format json --db " + db);
   REQUIRE(r.code == 0);
   return json::parse(r.out);
 }
@@ -49,11 +49,11 @@ TEST_CASE("A merge of 2 of 3 shards says per case which realisations are absent 
   for (int k = 0; k < 3; ++k) {
     shard[k] = incomplete_temp("s" + std::to_string(k) + ".db");
     REQUIRE(
-        test::run_sdem("run " + study + " --db " + shard[k] + " --shard " + std::to_string(k) + "/3 --quiet").code ==
+        sdem::test::run_sdem("run " + study + " --db " + shard[k] + " --shard " + std::to_string(k) + "/3 --quiet").code ==
         0);
   }
   const std::string merged = incomplete_temp("merged.db");
-  const test::CliResult m = test::run_sdem("merge " + merged + " " + shard[0] + " " + shard[2]);
+  const sdem::test::CliResult m = sdem::test::run_sdem("merge " + merged + " " + shard[0] + " " + shard[2]);
   INFO(m.out);
   REQUIRE(m.code == 0);
   CHECK_THAT(m.out, Catch::Contains("no run of shard 1/3 was merged"));
@@ -68,17 +68,17 @@ TEST_CASE("A merge of 2 of 3 shards says per case which realisations are absent 
     CHECK(c.at("not_run").get<int>() == static_cast<int>(absent.size()));
     CHECK(c.at("absent").get<std::vector<int>>() == absent);
   }
-  const test::CliResult table = test::run_sdem("summary --db " + merged);
+  const sdem::test::CliResult table = sdem::test::run_sdem("summary --db " + merged);
   CHECK_THAT(table.out, Catch::Contains("1 not yet run (asked: 3)"));
   CHECK_THAT(table.out, Catch::Contains("absent: replicate 1 (shard 1/3)"));
   CHECK_THAT(table.out, Catch::Contains("case 0 is incomplete"));
-  const test::CliResult bands = test::run_sdem("bands --db " + merged + " --quantity porosity --format json");
+  const sdem::test::CliResult bands = sdem::test::run_sdem("bands --db " + merged + " --quantity porosity --format json");
   REQUIRE(bands.code == 0);
   CHECK_THAT(bands.out, Catch::Contains("case 1 is incomplete"));
-  const test::CliResult csv = test::run_sdem("summary --format csv --db " + merged);
+  const sdem::test::CliResult csv = sdem::test::run_sdem("summary --format csv --db " + merged);
   CHECK_THAT(csv.out, Catch::Contains("case,parameters,done,failed,asked,not_run,scalar"));
   // The shard's own database says what it is, and asks only its share.
-  const test::CliResult own = test::run_sdem("summary --db " + shard[1]);
+  const sdem::test::CliResult own = sdem::test::run_sdem("summary --db " + shard[1]);
   CHECK_THAT(own.out, Catch::Contains("this database is shard 1/3 of its study"));
   int share = 0;
   for (const auto& c : summary_of(shard[1])) {
@@ -92,8 +92,8 @@ TEST_CASE("A merge of 2 of 3 shards says per case which realisations are absent 
   }
   CHECK(share == 2);
   // All three merged: complete, no warning.
-  REQUIRE(test::run_sdem("merge " + merged + " " + shard[1]).code == 0);
-  const test::CliResult full = test::run_sdem("summary --db " + merged);
+  REQUIRE(sdem::test::run_sdem("merge " + merged + " " + shard[1]).code == 0);
+  const sdem::test::CliResult full = sdem::test::run_sdem("summary --db " + merged);
   CHECK_THAT(full.out, !Catch::Contains("is incomplete"));
   CHECK_THAT(full.out, !Catch::Contains("no run of shard"));
   for (const auto& c : summary_of(merged)) CHECK(c.at("not_run").get<int>() == 0);
@@ -104,7 +104,7 @@ TEST_CASE("A run killed before its end makes summary and the report say how many
   const std::string study = three_per_case(), db = incomplete_temp("killed.db");
   // The store's test hook ends the process inside the 4th write (kill -9 in the middle of a
   // transaction): 3 realisations committed, the 4th and those after it not.
-  const test::CliResult killed = test::run_shell("SDEM_TEST_CRASH_IN_WRITE=4 " + std::string(SDEM_BINARY) + " run " +
+  const sdem::test::CliResult killed = sdem::test::run_shell("SDEM_TEST_CRASH_IN_WRITE=4 " + std::string(SDEM_BINARY) + " run " +
                                                  study + " --db " + db + " --threads 1 --quiet 2>&1");
   REQUIRE(killed.code != 0);
   int not_run = 0, stored = 0;
@@ -114,10 +114,10 @@ TEST_CASE("A run killed before its end makes summary and the report say how many
   }
   CHECK(stored == 3);
   CHECK(not_run == 6 - 3);
-  const test::CliResult table = test::run_sdem("summary --db " + db);
+  const sdem::test::CliResult table = sdem::test::run_sdem("summary --db " + db);
   CHECK_THAT(table.out, Catch::Contains("is incomplete"));
   const std::string html = db + ".html";
-  REQUIRE(test::run_sdem("report --db " + db + " --out " + html).code == 0);
+  REQUIRE(sdem::test::run_sdem("report --db " + db + " --out " + html).code == 0);
   std::ifstream in(html);
   const std::string page((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   CHECK_THAT(page, Catch::Contains("not yet run"));
