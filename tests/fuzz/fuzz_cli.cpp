@@ -7,6 +7,7 @@
 // whose work grows without bound with a valid option (bench, demo, gw, gw-table: the number of
 // spheres, steps or grid cells is theirs to choose) are fuzzed with out-of-range values only.
 //   sdem_fuzz_cli [cases = 2000] [seed = 1]
+#include "tests/fuzz/fuzz_support.hpp"
 #include "engine/core/error.hpp"
 #include "ensemble/cli/app.hpp"
 #include "ensemble/realisation/random_stream.hpp"
@@ -32,33 +33,11 @@
 #include <vector>
 
 using namespace sdem;
+using fuzz::Rng;
+using fuzz::read_bytes;
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr unsigned kSecondsPerCase = 60;
-volatile std::sig_atomic_t g_case = -1;
-int g_stderr = 2;  // the fuzzer's own stderr (a case's goes to a file)
-
-void on_alarm(int) {
-  char msg[96];
-  const int n = std::snprintf(msg, sizeof msg, "fuzz_cli: case %d did not finish in %u s (a hang)\n",
-                              static_cast<int>(g_case), kSecondsPerCase);
-  if (n > 0) (void)!::write(g_stderr, msg, static_cast<std::size_t>(n));
-  std::_Exit(3);
-}
-
-struct Rng {
-  RandomStream s;
-  std::size_t below(std::size_t n) { return n ? static_cast<std::size_t>(s.bits() % n) : 0; }
-};
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 struct Option {
   std::string name;          // "--x", or a positional's name (no dashes)
@@ -260,16 +239,15 @@ int main(int argc, char** argv) {
     run_ensemble(o);
   }
   const std::vector<Command> commands = commands_of_app();
-  std::signal(SIGALRM, on_alarm);
+  fuzz::CaseAlarm alarm("fuzz_cli", 60);  // generous: the sanitizer build is slow
   const std::string out_path = (dir / "out.txt").string();
   const int saved_out = ::dup(1), saved_err = ::dup(2);
-  g_stderr = saved_err;
+  alarm.report_to(saved_err);
   int findings = 0, counts[4] = {0, 0, 0, 0};
   std::map<std::string, double> seconds;  // where the fuzzer's time goes, by command
   std::map<std::string, int> runs;
   Rng r{RandomStream(seed, 0, 0, StreamId::velocities)};
   for (int c = 0; c < cases; ++c) {
-    g_case = c;
     const std::string db = (dir / "case.db").string();
     for (const char* s : {"", "-wal", "-shm", "-journal", ".lock", ".out", ".out.lock"}) fs::remove(db + s);
     fs::copy_file(base, db);
@@ -286,13 +264,13 @@ int main(int argc, char** argv) {
     ::dup2(fd, 1);
     ::dup2(fd, 2);
     ::close(fd);
-    ::alarm(kSecondsPerCase);
+    alarm.start(static_cast<int>(c));
     const auto t0 = std::chrono::steady_clock::now();
     const int code = run_cli(args);
     const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     seconds[cmd.name] += took;
     ++runs[cmd.name];
-    ::alarm(0);
+    alarm.stop();
     std::cout.flush();
     std::fflush(stdout);
     std::fflush(stderr);

@@ -7,6 +7,7 @@
 // 0, 1 or 2 — with a message when not 0 — never a crash, a hang (a per-case alarm) or, in the
 // sanitizer build, a report; and a read command never changes the file it reads.
 //   sdem_fuzz_database [cases = 2000] [seed = 1]
+#include "tests/fuzz/fuzz_support.hpp"
 #include "engine/core/error.hpp"
 #include "ensemble/cli/app.hpp"
 #include "ensemble/realisation/random_stream.hpp"
@@ -32,36 +33,12 @@
 #include <vector>
 
 using namespace sdem;
+using fuzz::Rng;
+using fuzz::read_bytes;
+using fuzz::write_bytes;
 namespace fs = std::filesystem;
 
 namespace {
-
-constexpr unsigned kSecondsPerCase = 60;  // generous: the sanitizer build is slow
-volatile std::sig_atomic_t g_case = -1;
-
-void on_alarm(int) {
-  char msg[96];
-  const int n = std::snprintf(msg, sizeof msg, "fuzz_database: case %d did not finish in %u s (a hang)\n",
-                              static_cast<int>(g_case), kSecondsPerCase);
-  if (n > 0) (void)!::write(2, msg, static_cast<std::size_t>(n));
-  std::_Exit(3);
-}
-
-struct Rng {
-  RandomStream s;
-  std::size_t below(std::size_t n) { return n ? static_cast<std::size_t>(s.bits() % n) : 0; }
-};
-
-std::string read_bytes(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_bytes(const std::string& path, const std::string& bytes) {
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
-}
 
 // SQL on the copy through a plain connection (not sdem's defensive one: the damage is on purpose).
 void damage_sql(const std::string& path, const std::string& sql) {
@@ -186,15 +163,14 @@ int main(int argc, char** argv) {
   std::vector<StudyCase> tiny_cases;
   const StudySpec tiny_spec = read_study_file(tiny_study, &tiny_cases);
 
-  std::signal(SIGALRM, on_alarm);
+  fuzz::CaseAlarm alarm("fuzz_database", 60);  // generous: the sanitizer build is slow
   // Output of the commands to a file per case, to check that a failure says something.
   const std::string out_path = (dir / "out.txt").string();
   const int saved_out = ::dup(1), saved_err = ::dup(2);
   int findings = 0, counts[4] = {0, 0, 0, 0};
   Rng r{RandomStream(seed, 0, 0, StreamId::positions)};
   for (int c = 0; c < cases; ++c) {
-    g_case = c;
-    ::alarm(kSecondsPerCase);
+    alarm.start(static_cast<int>(c));
     const std::size_t which = r.below(bases.size());
     const std::string db = (dir / "case.db").string();
     for (const char* s : {"", "-wal", "-shm", "-journal"}) fs::remove(db + s);
@@ -264,7 +240,7 @@ int main(int argc, char** argv) {
     std::fflush(stderr);
     ::dup2(saved_out, 1);
     ::dup2(saved_err, 2);
-    ::alarm(0);
+    alarm.stop();
     const bool said = !read_bytes(out_path).empty();
     const bool reader = command <= 7;  // merge reads its input too; only the resume may write it
     bool finding = false;

@@ -4,6 +4,7 @@
 // InputError that names where the problem is (a JSON pointer "/..." or a line) — never another
 // exception, a crash, a hang (a per-case alarm) or, in the sanitizer build, a report.
 //   sdem_fuzz_study [cases = 10000] [seed = 1] [studies directory = SDEM_SOURCE_DIR/studies]
+#include "tests/fuzz/fuzz_support.hpp"
 #include "engine/core/error.hpp"
 #include "ensemble/realisation/random_stream.hpp"
 #include "ensemble/study/reader.hpp"
@@ -23,26 +24,11 @@
 #include <vector>
 
 using namespace sdem;
+using fuzz::Rng;
+using fuzz::read_bytes;
 using nlohmann::json;
 
 namespace {
-
-constexpr unsigned kSecondsPerCase = 20;  // generous: the sanitizer build is slow
-volatile std::sig_atomic_t g_case = -1;
-
-void on_alarm(int) {
-  char msg[96];
-  const int n = std::snprintf(msg, sizeof msg, "fuzz_study: case %d did not finish in %u s (a hang)\n",
-                              static_cast<int>(g_case), kSecondsPerCase);
-  if (n > 0) (void)!::write(2, msg, static_cast<std::size_t>(n));
-  std::_Exit(3);
-}
-
-struct Rng {
-  RandomStream s;
-  std::size_t below(std::size_t n) { return n ? static_cast<std::size_t>(s.bits() % n) : 0; }
-  bool chance(double p) { return s.uniform() < p; }
-};
 
 // Every value of a document with its pointer.
 void collect(const json& v, const std::string& at, std::vector<std::string>& out) {
@@ -205,7 +191,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fuzz_study: no studies in %s\n", dir.c_str());
     return 2;
   }
-  std::signal(SIGALRM, on_alarm);
+  fuzz::CaseAlarm alarm("fuzz_study", 20);  // generous: the sanitizer build is slow
   long valid = 0, refused = 0, findings = 0;
   const auto t0 = std::chrono::steady_clock::now();
   for (long c = 0; c < cases; ++c) {
@@ -218,8 +204,7 @@ int main(int argc, char** argv) {
     } else {
       mutated = bytes(text, r);
     }
-    g_case = static_cast<int>(c);
-    ::alarm(kSecondsPerCase);
+    alarm.start(static_cast<int>(c));
     try {
       read_study_text(mutated, name);
       ++valid;
@@ -235,7 +220,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "fuzz_study: case %ld (%s): not an InputError: %s\n--- study ---\n%s\n---\n", c,
                    name.c_str(), e.what(), mutated.substr(0, 2000).c_str());
     }
-    ::alarm(0);
+    alarm.stop();
   }
   const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("fuzz_study: %ld mutated studies (seed %llu) in %.1f s: %ld valid, %ld refused cleanly, %ld findings\n",
