@@ -23,7 +23,7 @@ constexpr std::uint64_t kTimeStepCheckEvery = 100;
 struct SimulationConfig {
   double time_step = 0.0;         ///< dt [s]; 0 = time_step_safety x the stable estimate, at the start and every
                                   ///< kTimeStepCheckEvery steps
-  double time_step_safety = 0.5;  ///< fraction of the stable estimate used when dt = 0 [-]
+  double time_step_safety = 0.2;  ///< fraction of the stable estimate used when dt = 0 [-]
   double skin = 0.0;              ///< Verlet skin [m]; 0 = 0.25 x the smallest radius
   Vec3 gravity = Vec3::Zero();    ///< body acceleration [m/s^2]
   double local_damping = 0.0;     ///< Cundall's non-viscous damping coefficient in [0, 1) [-]

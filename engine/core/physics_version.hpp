@@ -17,8 +17,9 @@ namespace sdem {
 /// Horner form with fused multiply-adds (one rounding per step instead of two, in every build),
 /// cases II and III ordered apart (issue 15, sixth part). 7: the default loading rate follows the
 /// mean stress so that I stays at max_inertial_number along every loading and unloading leg, not
-/// only at its start (issue 34). 8: the automatic time step at 0.5 of the stable estimate (was
-/// 0.2), re-evaluated every 100 steps (was 1000) (issue 34, item 3).
+/// only at its start (issue 34). 8: the automatic time step re-evaluated every 100 steps (was
+/// 1000), so that a time_step_safety up to 0.5 stays stable as the contacts stiffen (issue 34,
+/// item 3; the default stays 0.2).
 inline constexpr int kPhysicsVersion = 8;
 
 }  // namespace sdem

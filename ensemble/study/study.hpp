@@ -80,7 +80,7 @@ struct StudySpec {
   double solid_fraction = 0.35;
 
   std::vector<Stage> stages;
-  double time_step_safety = 0.5;  ///< [-]
+  double time_step_safety = 0.2;  ///< [-]
   double skin = 0.0;              ///< [m]; 0 = r_min / 4
   int threads = 1;                ///< threads inside one realisation
   double overlap_limit = 0.25;    ///< the overlap guard (key max_overlap): fraction of the smaller radius (0, 1] [-]

@@ -133,7 +133,7 @@ TEST_CASE("The per-step measurement passes give their definitions' bits", "[meas
       INFO((rough ? "rough-gw" : "hertz") << (lateral ? ", periodic x y and walls on z" : ", periodic cell"));
       const auto made = compressed_gas(rough, lateral, 250, 21, 1e4);
       Simulation& sim = *made;
-      sim.run(6000);
+      sim.run(8000);  // far enough that the rough gas has contacts past touching
       check_bits(sim.state());
       sim.run(2000);
       check_bits(sim.state());
