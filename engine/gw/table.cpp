@@ -286,8 +286,8 @@ Table Table::compute(const TableGrid& g, const SolverOptions& solver, const std:
   if (!g.mu_list.empty()) {
     for (std::size_t i = 0; i < g.mu_list.size(); ++i)
       if (!(g.mu_list[i] > 0.0 && g.mu_list[i] <= kMaxMu) || (i > 0 && !(g.mu_list[i] > g.mu_list[i - 1])))
-        throw InputError("--mu: the nodes must be in (0, 1e12] and increasing (got " + to_text(g.mu_list[i]) + " at position " +
-                         std::to_string(i + 1) + ")");
+        throw InputError("--mu: the nodes must be in (0, 1e12] and increasing (got " + to_text(g.mu_list[i]) +
+                         " at position " + std::to_string(i + 1) + ")");
     if (g.mu_list.size() < 2) throw InputError("--mu: give at least two nodes");
   } else if (!(g.mu_min > 0.0) || !(g.mu_max > g.mu_min) || !(g.mu_max <= kMaxMu))
     throw InputError("--mu-min, --mu-max: need 0 < mu-min < mu-max <= 1e12 (got " + to_text(g.mu_min) + ", " +

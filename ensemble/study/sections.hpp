@@ -119,7 +119,8 @@ struct SimulationKeys {
   template <class Self, class V>
   static void for_each_parameter(Self& s, V&& v) {
     v.number("time_step_safety", s.time_step_safety, "-", Bound::within(0.0, 1.0, "(]"),
-             "fraction of the stable time step (docs/PHYSICS.md, \"Integration\" and \"Time-step margin\"; re-evaluated every 100 steps)");
+             "fraction of the stable time step (docs/PHYSICS.md, \"Integration\" and \"Time-step margin\"; "
+             "re-evaluated every 100 steps)");
     v.number("skin", s.skin, "m", Bound::at_least(0.0, " (0 = r_min / 4)"), "neighbour-list skin (0 = r_min / 4)");
     v.count("threads", s.threads, 1, 1024,
             "threads inside one realisation. An ensemble is fastest with 1 (`sdem run --threads N` runs N "

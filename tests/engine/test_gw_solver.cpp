@@ -204,7 +204,8 @@ TEST_CASE("The solver converges from a warm start to the same state and refuses 
   CHECK(warm.p_star == Approx(cold.p_star).epsilon(1e-11));
   CHECK(warm.iterations < cold.iterations);
   CHECK(cold.residual <= SolverOptions{}.tolerance * 10);
-  CHECK_THROWS_MATCHES(solve(Model::modified, 0.0, 0.5), InputError, Catch::Message("mu: must be in (0, 1e12] (got 0)"));
+  CHECK_THROWS_MATCHES(solve(Model::modified, 0.0, 0.5), InputError,
+                       Catch::Message("mu: must be in (0, 1e12] (got 0)"));
   CHECK_THROWS_MATCHES(solve(Model::modified, 1.0, -3.5), InputError,
                        Catch::Message("alpha': must be in [-3, 1e12]; eq. 43 starts at -3 (got -3.5)"));
   CHECK_THROWS_AS(solve(Model::modified, 1e308, 1.0), InputError);

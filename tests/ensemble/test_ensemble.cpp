@@ -257,8 +257,8 @@ TEST_CASE("Merged shards equal a single run, and shards of another study are ref
   const std::string before = rows(merged, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records").front();
   CHECK(run("merge " + merged + " " + s0 + " " + merged, &out) == 2);
   CHECK_THAT(out, Catch::Contains(merged + ": is the output database itself"));
-  const std::string alias = std::filesystem::path(merged).parent_path().string() + "/./" +
-                            std::filesystem::path(merged).filename().string();
+  const std::string alias =
+      std::filesystem::path(merged).parent_path().string() + "/./" + std::filesystem::path(merged).filename().string();
   CHECK(run("merge " + merged + " " + alias, &out) == 2);
   CHECK_THAT(out, Catch::Contains("is the output database itself"));
   CHECK(rows(merged, "SELECT COUNT(*), 0, 0, 0, 0, 0, 0, 0 FROM records").front() == before);

@@ -77,7 +77,8 @@ TEST_CASE("TOST: the 90 % Student-t interval of the mean difference inside the m
   one_moved[17] = 1.0 - 1.0 / 2000.0;
   const ReplicateValues b1 = as_replicates(ones);
   CHECK_FALSE(equivalence_check("s", 0.0, false, b1, as_replicates(one_moved), 0.05, 0.5).equivalent);
-  const EquivalenceCheck stepped = equivalence_check("s", 0.0, false, b1, as_replicates(one_moved), 0.05, 0.5, 1.0 / 2000);
+  const EquivalenceCheck stepped =
+      equivalence_check("s", 0.0, false, b1, as_replicates(one_moved), 0.05, 0.5, 1.0 / 2000);
   CHECK(stepped.margin == Approx(5e-4));
   CHECK(stepped.mean_difference == Approx(-1e-5));
   CHECK(stepped.equivalent);

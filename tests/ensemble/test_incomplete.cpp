@@ -48,9 +48,8 @@ TEST_CASE("A merge of 2 of 3 shards says per case which realisations are absent 
   std::vector<std::string> shard(3);
   for (int k = 0; k < 3; ++k) {
     shard[k] = incomplete_temp("s" + std::to_string(k) + ".db");
-    REQUIRE(
-        sdem::test::run_sdem("run " + study + " --db " + shard[k] + " --shard " + std::to_string(k) + "/3 --quiet").code ==
-        0);
+    REQUIRE(sdem::test::run_sdem("run " + study + " --db " + shard[k] + " --shard " + std::to_string(k) + "/3 --quiet")
+                .code == 0);
   }
   const std::string merged = incomplete_temp("merged.db");
   const sdem::test::CliResult m = sdem::test::run_sdem("merge " + merged + " " + shard[0] + " " + shard[2]);
@@ -72,7 +71,8 @@ TEST_CASE("A merge of 2 of 3 shards says per case which realisations are absent 
   CHECK_THAT(table.out, Catch::Contains("1 not yet run (asked: 3)"));
   CHECK_THAT(table.out, Catch::Contains("absent: replicate 1 (shard 1/3)"));
   CHECK_THAT(table.out, Catch::Contains("case 0 is incomplete"));
-  const sdem::test::CliResult bands = sdem::test::run_sdem("bands --db " + merged + " --quantity porosity --format json");
+  const sdem::test::CliResult bands =
+      sdem::test::run_sdem("bands --db " + merged + " --quantity porosity --format json");
   REQUIRE(bands.code == 0);
   CHECK_THAT(bands.out, Catch::Contains("case 1 is incomplete"));
   const sdem::test::CliResult csv = sdem::test::run_sdem("summary --format csv --db " + merged);
@@ -104,8 +104,9 @@ TEST_CASE("A run killed before its end makes summary and the report say how many
   const std::string study = three_per_case(), db = incomplete_temp("killed.db");
   // The store's test hook ends the process inside the 4th write (kill -9 in the middle of a
   // transaction): 3 realisations committed, the 4th and those after it not.
-  const sdem::test::CliResult killed = sdem::test::run_shell("SDEM_TEST_CRASH_IN_WRITE=4 " + std::string(SDEM_BINARY) + " run " +
-                                                 study + " --db " + db + " --threads 1 --quiet 2>&1");
+  const sdem::test::CliResult killed =
+      sdem::test::run_shell("SDEM_TEST_CRASH_IN_WRITE=4 " + std::string(SDEM_BINARY) + " run " + study + " --db " + db +
+                            " --threads 1 --quiet 2>&1");
   REQUIRE(killed.code != 0);
   int not_run = 0, stored = 0;
   for (const auto& c : summary_of(db)) {

@@ -7,11 +7,11 @@
 // whose work grows without bound with a valid option (bench, demo, gw, gw-table: the number of
 // spheres, steps or grid cells is theirs to choose) are fuzzed with out-of-range values only.
 //   sdem_fuzz_cli [cases = 2000] [seed = 1]
-#include "tests/fuzz/fuzz_support.hpp"
 #include "engine/core/error.hpp"
 #include "ensemble/cli/app.hpp"
 #include "ensemble/realisation/random_stream.hpp"
 #include "ensemble/scheduler/scheduler.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -21,30 +21,30 @@
 
 #include <algorithm>
 #include <chrono>
-#include <map>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <sstream>
 #include <string>
 #include <vector>
 
 using namespace sdem;
-using fuzz::Rng;
 using fuzz::read_bytes;
+using fuzz::Rng;
 namespace fs = std::filesystem;
 
 namespace {
 
 struct Option {
-  std::string name;          // "--x", or a positional's name (no dashes)
-  bool valued = false;       // takes a value
+  std::string name;     // "--x", or a positional's name (no dashes)
+  bool valued = false;  // takes a value
   bool required = false;
-  bool many = false;         // takes several values
-  std::string default_value; // as declared ("" when none)
+  bool many = false;          // takes several values
+  std::string default_value;  // as declared ("" when none)
 };
 
 struct Command {
@@ -188,8 +188,8 @@ std::vector<std::string> arguments_for(const Command& cmd, Rng& r, const Files& 
     if (!positional) args.push_back(o.name);
     if (!o.valued) continue;
     if (k != forced_hostile && r.below(16) == 0) continue;  // a value missing
-    const bool hostile = k == forced_hostile || (cmd.bounded ? r.below(4) == 0 : r.below(2) == 0) ||
-                         (!cmd.bounded && is_path(o.name));
+    const bool hostile =
+        k == forced_hostile || (cmd.bounded ? r.below(4) == 0 : r.below(2) == 0) || (!cmd.bounded && is_path(o.name));
     const std::size_t values = o.many ? 1 + r.below(3) : 1;
     for (std::size_t v = 0; v < values; ++v)
       args.push_back(hostile ? hostile_value(r, !cmd.bounded && is_path(o.name)) : sensible_value(cmd, o, r, f));
@@ -286,13 +286,13 @@ int main(int argc, char** argv) {
                    code, said.empty() ? ", no message" : "", said.substr(0, 2000).c_str());
     }
     ++counts[std::clamp(code, 0, 3)];
-    if (verbose) std::fprintf(stderr, "%s  -> exit %d in %.2f s: %s\n", read_bytes(dir / "last.txt").c_str(), code, took,
-                              said.substr(0, said.find('\n')).substr(0, 160).c_str());
+    if (verbose)
+      std::fprintf(stderr, "%s  -> exit %d in %.2f s: %s\n", read_bytes(dir / "last.txt").c_str(), code, took,
+                   said.substr(0, said.find('\n')).substr(0, 160).c_str());
   }
   fs::current_path(fs::temp_directory_path());
   fs::remove_all(dir);
-  for (const auto& [name, s] : seconds)
-    std::printf("fuzz_cli: %-12s %4d cases %7.2f s\n", name.c_str(), runs[name], s);
+  for (const auto& [name, s] : seconds) std::printf("fuzz_cli: %-12s %4d cases %7.2f s\n", name.c_str(), runs[name], s);
   std::printf("fuzz_cli: %d cases (seed %u): exit 0 %d, exit 1 %d, exit 2 %d; %d finding(s)\n", cases, seed, counts[0],
               counts[1], counts[2], findings);
   return findings == 0 ? 0 : 1;

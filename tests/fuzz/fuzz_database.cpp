@@ -7,13 +7,13 @@
 // 0, 1 or 2 — with a message when not 0 — never a crash, a hang (a per-case alarm) or, in the
 // sanitizer build, a report; and a read command never changes the file it reads.
 //   sdem_fuzz_database [cases = 2000] [seed = 1]
-#include "tests/fuzz/fuzz_support.hpp"
 #include "engine/core/error.hpp"
 #include "ensemble/cli/app.hpp"
 #include "ensemble/realisation/random_stream.hpp"
 #include "ensemble/scheduler/scheduler.hpp"
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 #include <sqlite3.h>
 
@@ -33,8 +33,8 @@
 #include <vector>
 
 using namespace sdem;
-using fuzz::Rng;
 using fuzz::read_bytes;
+using fuzz::Rng;
 using fuzz::write_bytes;
 namespace fs = std::filesystem;
 

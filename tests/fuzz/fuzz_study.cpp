@@ -4,10 +4,10 @@
 // InputError that names where the problem is (a JSON pointer "/..." or a line) — never another
 // exception, a crash, a hang (a per-case alarm) or, in the sanitizer build, a report.
 //   sdem_fuzz_study [cases = 10000] [seed = 1] [studies directory = SDEM_SOURCE_DIR/studies]
-#include "tests/fuzz/fuzz_support.hpp"
 #include "engine/core/error.hpp"
 #include "ensemble/realisation/random_stream.hpp"
 #include "ensemble/study/reader.hpp"
+#include "tests/fuzz/fuzz_support.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -24,8 +24,8 @@
 #include <vector>
 
 using namespace sdem;
-using fuzz::Rng;
 using fuzz::read_bytes;
+using fuzz::Rng;
 using nlohmann::json;
 
 namespace {
