@@ -112,11 +112,11 @@ std::vector<SettingVerdict> equivalence_verdicts(const EquivalenceOptions& o) {
     for (const auto& [c, info] : cases)
       if (c != o.baseline) which.push_back(c);
   const EquivalenceValues baseline = equivalence_values(*db, o.baseline, o.strains);
+  const std::size_t particles = particles_of(*db, o.baseline);
   for (int c : which) {
     check_case(cases, c, o.db, "--case");
     if (c == o.baseline) throw InputError("--case: " + std::to_string(c) + " is the baseline (--baseline)");
-    out.push_back(verdict(baseline, equivalence_values(*db, c, o.strains), c, cases.at(c).parameters, o,
-                          particles_of(*db, o.baseline)));
+    out.push_back(verdict(baseline, equivalence_values(*db, c, o.strains), c, cases.at(c).parameters, o, particles));
   }
   apply_fixed_sequence(out);
   return out;

@@ -35,6 +35,7 @@
 using namespace sdem;
 using fuzz::read_bytes;
 using fuzz::Rng;
+using fuzz::run_cli;
 namespace fs = std::filesystem;
 
 namespace {
@@ -196,14 +197,6 @@ std::vector<std::string> arguments_for(const Command& cmd, Rng& r, const Files& 
   }
   if (r.below(20) == 0) args.push_back("--no-such-option");
   return args;
-}
-
-int run_cli(std::vector<std::string> args) {
-  args.insert(args.begin(), "sdem");
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  return cli::run(static_cast<int>(args.size()), argv.data());
 }
 
 }  // namespace

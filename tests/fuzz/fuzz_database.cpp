@@ -35,6 +35,7 @@
 using namespace sdem;
 using fuzz::read_bytes;
 using fuzz::Rng;
+using fuzz::run_cli;
 using fuzz::write_bytes;
 namespace fs = std::filesystem;
 
@@ -124,15 +125,6 @@ std::string mutate(const std::string& path, Rng& r) {
                            "INSERT INTO realisations VALUES (-5, 7, 'done', NULL, 1, 'fast', -3, 'now');");
       return "hostile rows";
   }
-}
-
-int run_cli(const std::vector<std::string>& args) {
-  std::vector<std::string> storage = args;
-  storage.insert(storage.begin(), "sdem");
-  std::vector<char*> argv;
-  for (std::string& a : storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  return cli::run(static_cast<int>(storage.size()), argv.data());
 }
 
 }  // namespace

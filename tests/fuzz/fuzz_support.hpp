@@ -1,6 +1,7 @@
 #pragma once
-// What the fuzzers (tests/fuzz) share: their random choices, whole-file reads and writes, and the
-// per-case alarm that turns a hang into a finding.
+// What the fuzzers (tests/fuzz) share: their random choices, whole-file reads and writes, a
+// command run in process, and the per-case alarm that turns a hang into a finding.
+#include "ensemble/cli/app.hpp"
 #include "ensemble/realisation/random_stream.hpp"
 
 #include <unistd.h>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 namespace sdem::fuzz {
 
@@ -30,6 +32,15 @@ inline std::string read_bytes(const std::string& path) {
 
 inline void write_bytes(const std::string& path, const std::string& bytes) {
   std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+}
+
+/// `sdem ARGS...` in process: cli::run's exit code.
+inline int run_cli(std::vector<std::string> args) {
+  args.insert(args.begin(), "sdem");
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  return cli::run(static_cast<int>(args.size()), argv.data());
 }
 
 /// A case that runs past its seconds ends the fuzzer with exit 3 and a line naming it (written
