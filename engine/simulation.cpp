@@ -256,6 +256,10 @@ void Simulation::plan_ranges() {
 // Servo control (walls/servo.hpp): the response of the contacts summed here, the laws there.
 void Simulation::update_servos() {
   State& s = state_;
+  // The servos' gain is per unit of time (walls/servo.hpp): under the automatic step dt is
+  // time_step_safety x the stable estimate, so dt / the reference step is the ratio of the factors
+  // (exactly 1 at the default 0.2). A fixed time step keeps the gain per step.
+  const double gain_scale = config_.time_step == 0.0 ? config_.time_step_safety / kServoReferenceSafety : 1.0;
   for (std::size_t w = 0; w < s.walls.size(); ++w) {
     Wall& wall = s.walls[w];
     if (wall.control != WallControl::stress) continue;
@@ -265,7 +269,7 @@ void Simulation::update_servos() {
       k_sum += s.wall_pairs.stiffness[k];
       gamma_sum += s.wall_pairs.damping[k];
     }
-    wall.velocity = servo_wall_velocity(wall, wall_stress(s, w), wall_area(s, w), k_sum, gamma_sum, s.dt);
+    wall.velocity = servo_wall_velocity(wall, wall_stress(s, w), wall_area(s, w), k_sum, gamma_sum, s.dt, gain_scale);
   }
   if (std::none_of(s.cell_servo.begin(), s.cell_servo.end(), [](const CellServo& c) { return c.active; })) return;
   const CellLoad load = cell_load(s);  // one pass: Love-Weber stress and the axes' response
@@ -274,8 +278,8 @@ void Simulation::update_servos() {
   for (int q = 0; q < 3; ++q) {
     const CellServo& servo = s.cell_servo[q];
     if (!servo.active || !s.domain.periodic[q]) continue;
-    s.domain.strain_rate[q] =
-        servo_cell_rate(servo, sigma(q, q), s.domain.strain_rate[q], response.stiffness[q], response.damping[q], s.dt);
+    s.domain.strain_rate[q] = servo_cell_rate(servo, sigma(q, q), s.domain.strain_rate[q], response.stiffness[q],
+                                              response.damping[q], s.dt, gain_scale);
   }
 }
 

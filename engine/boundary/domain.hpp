@@ -41,7 +41,7 @@ struct CellServo {
   bool active = false;
   double target_stress = 0.0;    ///< sigma_kk target, compression positive [Pa]
   double max_strain_rate = 1.0;  ///< |d(ln L)/dt| limit [1/s]
-  double relaxation = 0.5;       ///< fraction of the stress error corrected per step [-]
+  double relaxation = 0.5;       ///< fraction of the stress error corrected per reference step (walls/servo.hpp) [-]
 };
 
 }  // namespace sdem

@@ -19,7 +19,9 @@ namespace sdem {
 /// mean stress so that I stays at max_inertial_number along every loading and unloading leg, not
 /// only at its start (issue 34). 8: the automatic time step re-evaluated every 100 steps (was
 /// 1000), so that a time_step_safety up to 0.5 stays stable as the contacts stiffen (issue 34,
-/// item 3; the default stays 0.2).
-inline constexpr int kPhysicsVersion = 8;
+/// item 3; the default stays 0.2). 9: the servos' gain per unit of time, not per step: a step
+/// removes relaxation x time_step_safety / 0.2 of the stress error (at most all of it), the same
+/// bits at the default 0.2, a faster servo in steps above it (issue 34, item 3).
+inline constexpr int kPhysicsVersion = 9;
 
 }  // namespace sdem

@@ -140,7 +140,8 @@ struct IsotropicSpec {
              "cap on I = edot d sqrt(rho / p) while the cell compresses, edot = max_k |dL_k/dt| / L_k over the moving "
              "axes, p the target pressure");
     v.number("relaxation", s.relaxation, "-", Bound::within(0.0, 1.0, "(]"),
-             "servo gain: the fraction of the stress error removed per step");
+             "servo gain: the fraction of the stress error removed per step at time_step_safety 0.2 (in time: per 0.2 "
+             "of the stable time step; a step of another factor f removes relaxation x f / 0.2, at most all)");
     v.number("local_damping", s.local_damping, "-", Bound::within(0.0, 1.0, "[)"), "Cundall damping during the stage");
     v.number("friction", s.friction, "-", Bound::at_least(0.0, " (or -1: the material's)").or_value(-1.0),
              "friction of the spheres during preparation (-1 keeps the material's)");
@@ -183,7 +184,8 @@ struct LoadingSpec {
     v.number("max_inertial_number", s.max_inertial_number, "-", Bound::above(0.0),
              "the default rate's inertial number, and the limit above which a stage is flagged");
     v.number("local_damping", s.local_damping, "-", Bound::within(0.0, 1.0, "[)"), "Cundall damping during loading");
-    v.number("relaxation", s.relaxation, "-", Bound::within(0.0, 1.0, "(]"), "lateral servo gain (triaxial)");
+    v.number("relaxation", s.relaxation, "-", Bound::within(0.0, 1.0, "(]"),
+             "lateral servo gain (triaxial), as the isotropic stage's: per 0.2 of the stable time step");
   }
 };
 

@@ -19,7 +19,7 @@ struct Wall {
   WallControl control = WallControl::velocity;
   double target_stress = 0.0;  ///< normal stress target, compression positive [Pa]
   double max_speed = 1.0;      ///< servo speed limit [m/s]
-  double relaxation = 0.5;     ///< servo: fraction of the force error corrected per step [-]
+  double relaxation = 0.5;     ///< servo: fraction of the force error corrected per reference step (servo.hpp) [-]
   Index material = 0;          ///< index into the simulation's materials
   double roughness = 0.0;      ///< sigma of the wall surface [m]
 };

@@ -2,11 +2,13 @@
 // 1 %, never faster than their speed limit; the boundary stress then agrees with the
 // Love-Weber stress from the contacts (static equilibrium of the box).
 #include "engine/measure/measure.hpp"
+#include "engine/walls/servo.hpp"
 #include "tests/support.hpp"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <utility>
 
 using namespace sdem;
 
@@ -134,4 +136,56 @@ TEST_CASE("The contact response the servos read is the law's own, for pairs and 
     CHECK(active > 300);  // the cloud has been compressed into a packing
     CHECK(active_walls > 20);
   }
+}
+
+// A proportional servo that must follow a moving specimen lags behind its target by a steady
+// error. Plant: the wall presses a linear spring k [N/m] whose far end recedes at u [m/s] (a
+// specimen dilating laterally). With the wall moving inward at v, the stress changes each step by
+// k (v - u) dt / A; the servo removes the fraction f = relaxation x gain_scale of the error, so in
+// the steady state f e = k u dt / A, e = k u dt_ref / (relaxation A) with dt_ref = dt / gain_scale:
+// the same error at every time step once gain_scale follows dt (walls/servo.hpp). The cell servo,
+// the same law on a strain rate against a stiffness K [Pa], lags by e = K edot dt_ref / relaxation.
+TEST_CASE("A servo's steady lag behind a receding specimen does not grow with the time step", "[walls][servo]") {
+  const double k = 2e7, area = 0.01, u = 1e-3, relaxation = 0.2, dt_ref = 1e-6;
+  const double expected = k * u * dt_ref / (relaxation * area);  // [Pa]
+  auto wall_lag = [&](double dt, double gain_scale) {
+    Wall w;
+    w.control = WallControl::stress;
+    w.target_stress = 5e6;
+    w.max_speed = 1.0;
+    w.relaxation = relaxation;
+    w.normal_sign = +1;  // inward = +velocity
+    double stress = w.target_stress;
+    for (int s = 0; s < 20000; ++s) {
+      w.velocity = servo_wall_velocity(w, stress, area, k, 0.0, dt, gain_scale);
+      stress += k * (w.normal_sign * w.velocity - u) * dt / area;
+    }
+    return w.target_stress - stress;
+  };
+  auto cell_lag = [&](double dt, double gain_scale) {
+    CellServo c;
+    c.active = true;
+    c.target_stress = 5e6;
+    c.max_strain_rate = 10.0;
+    c.relaxation = relaxation;
+    const double stiffness = 1e9, edot = 1e-3;  // [Pa], the specimen's own rate of relaxing sigma_kk [1/s]
+    double stress = c.target_stress, rate = 0.0;
+    for (int s = 0; s < 20000; ++s) {
+      rate = servo_cell_rate(c, stress, rate, stiffness, 0.0, dt, gain_scale);
+      stress += stiffness * (-rate - edot) * dt;  // compression (rate < 0) raises sigma_kk
+    }
+    return std::pair{c.target_stress - stress, stiffness * edot * dt_ref / relaxation};
+  };
+  for (const double safety : {0.2, 0.3, 0.5}) {
+    INFO("safety " << safety);
+    const double scale = safety / kServoReferenceSafety, dt = dt_ref * scale;
+    CHECK(wall_lag(dt, scale) == Approx(expected).epsilon(1e-6));
+    const auto [lag, cell_expected] = cell_lag(dt, scale);
+    CHECK(lag == Approx(cell_expected).epsilon(1e-6));
+    // A gain per step (the rule before physics identity 9) lags in proportion to dt.
+    CHECK(wall_lag(dt, 1.0) == Approx(expected * scale).epsilon(1e-6));
+  }
+  // The fraction is capped at the whole error: a gain scale that would overshoot removes it all.
+  CHECK(servo_fraction(0.4, 5.0) == 1.0);
+  CHECK(servo_fraction(0.2, 1.0) == 0.2);
 }
