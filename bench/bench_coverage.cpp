@@ -1,7 +1,8 @@
 // Coverage of sdem's bands on synthetic curves with a known mean (docs/STATISTICS.md): for
 // n in {2, 3, 5, 10, 30, 100}, the share of replications whose simultaneous band covers the whole
 // mean curve, the pointwise coverage of the mean band and of the prediction band, and the
-// simultaneous method used; then the coverage at the stop of the study's stopping rule.
+// simultaneous method used; then the coverage at the stop of the study's stopping rule, and of a
+// study grown once to the n planned from its pilot.
 //   build/bench_coverage [replications = 4000] [points = 41]
 #include "ensemble/stats/coverage.hpp"
 
@@ -46,6 +47,19 @@ int main(int argc, char** argv) {
                     curve_points > 1 ? "curve, simultaneous" : "scalar, mean", minimum, h, r.mean_n, r.coverage,
                     r.standard_error(), r.exhausted);
       }
+    }
+  }
+  // A study grown once after its pilot (sdem plan's n from the pilot's sd), the interval over
+  // every replicate: the same scalar targets, pilots of 3, 5 and 10.
+  std::printf(
+      "\n| grown from a pilot of | target half-width | mean n after growing | coverage | +- se | planned past 200 |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (int pilot : {3, 5, 10}) {
+    for (double target : {0.016, 0.011, 0.0055}) {
+      const sdem::StoppingCoverage r =
+          sdem::growth_coverage(sdem::CoverageModel{}, pilot, 200, target, replications / 2, 0.95, 77);
+      std::printf("| %d | %.4g | %.1f | %.4f | %.4f | %.3f |\n", pilot, target, r.mean_n, r.coverage,
+                  r.standard_error(), r.exhausted);
     }
   }
   return 0;

@@ -104,7 +104,7 @@ std::optional<std::string> read_checkpoint(const CheckpointSettings& s, const Ch
     a.text(build);
     if (build != SDEM_BUILD_ID) return reject("written by another build: " + build);
     a.text(study);
-    if (study != s.study) return reject("another study");
+    if (study != s.study) return reject("another case: the study changed beyond its counts and notes");
     if (a.get<int>() != k.case_index || a.get<int>() != k.replicate || a.get<std::uint64_t>() != k.seed)
       return reject("another realisation");
     const auto n = a.get<std::uint64_t>();

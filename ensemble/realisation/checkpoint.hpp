@@ -17,7 +17,8 @@ struct CheckpointSettings {
   std::string directory;                         ///< where the files go (created on the first write)
   double every_seconds = 0.0;                    ///< wall-clock time between saves; 0: only when interrupted [s]
   const std::atomic<bool>* interrupt = nullptr;  ///< set by SIGTERM/SIGINT: save now and stop
-  std::string study;                             ///< the normalised study, as the database stores it
+  std::string study;                             ///< the stamp: run_realisation sets its case's identity
+                                                 ///< (study/growth.hpp, case_identity)
 };
 
 /// What identifies one realisation's checkpoint.

@@ -4,6 +4,8 @@
 #include "ensemble/io/text.hpp"
 #include "ensemble/io/vtk.hpp"
 #include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/study/growth.hpp"
+#include "ensemble/study/reader.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -11,6 +13,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -54,6 +57,15 @@ void load_partial(ArchiveReader& a, RealisationResult& out) {
 
 double seconds_since(std::chrono::steady_clock::time_point t) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+// A checkpoint is stamped with its case's identity, not the whole study's: growing the study
+// (more realisations, edited notes) leaves it valid (study/growth.hpp).
+std::optional<CheckpointSettings> stamped_settings(const CheckpointSettings* checkpoints, const StudySpec& spec) {
+  if (!checkpoints) return std::nullopt;
+  CheckpointSettings s = *checkpoints;
+  s.study = case_identity(to_json(spec));
+  return s;
 }
 
 }  // namespace
@@ -108,6 +120,8 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   double stage_worked = 0.0;                     // of the running stage in earlier sessions [s]
   auto stage_t0 = t0;                            // when the running stage began in this session
   auto last = std::chrono::steady_clock::now();  // of the last checkpoint
+  const std::optional<CheckpointSettings> stamped = stamped_settings(checkpoints, spec);
+  if (stamped) checkpoints = &*stamped;
   if (checkpoints) {
     const CheckpointKey key{case_index, replicate, seed};
     if (const auto payload = read_checkpoint(*checkpoints, key)) {

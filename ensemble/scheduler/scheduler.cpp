@@ -6,6 +6,7 @@
 #include "ensemble/realisation/checkpoint.hpp"
 #include "ensemble/realisation/realisation.hpp"
 #include "ensemble/store/store.hpp"
+#include "ensemble/study/growth.hpp"
 #include "ensemble/study/reader.hpp"
 
 #include <tbb/parallel_pipeline.h>
@@ -105,6 +106,20 @@ RunThreads run_threads(const EnsembleOptions& o, const StudySpec& spec);
 EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const std::vector<StudyCase>& cases,
                          const std::string& db_path, ResultStore& store, const RunThreads& threads);
 
+// A shard's database holds only that shard's realisations. One started by an sdem that assigned
+// them otherwise (before shard_of) would, resumed, run another shard's share and leave the merge
+// two copies: refused before anything is written.
+void refuse_foreign_realisations(ResultStore& store, const EnsembleOptions& o, const std::string& db_path) {
+  for (const auto& [c, r] : store.finished())
+    if (shard_of(c, r, o.shards) != o.shard)
+      throw InputError(db_path + ": holds case " + std::to_string(c) + " replicate " + std::to_string(r) +
+                       ", which belongs to shard " + std::to_string(shard_of(c, r, o.shards)) + " of " +
+                       std::to_string(o.shards) + ", not " + std::to_string(o.shard) +
+                       " (a shard database of an earlier sdem, which assigned the realisations by (case x "
+                       "realisations + replicate) mod N, or another shard's): finish it with the sdem that "
+                       "started it, or give another --db");
+}
+
 }  // namespace
 
 EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
@@ -124,6 +139,7 @@ EnsembleOutcome run_ensemble(const EnsembleOptions& o) {
   if (!(o.checkpoint_every >= 0.0))
     throw InputError("--checkpoint-every: must be >= 0 s (0 = checkpoints only when interrupted)");
   ResultStore store(db_path, spec, cases, o.start_new);
+  if (o.shards > 1) refuse_foreign_realisations(store, o, db_path);
   // The run's row in `runs` (provenance): its end and exit status are written however it ends,
   // short of a kill (then they stay NULL).
   RunStart row;
@@ -175,7 +191,7 @@ class Plan {
         continue;
       }
       for (int r = 0; r < spec.realisations; ++r) {
-        if ((static_cast<long long>(c.index) * spec.realisations + r) % o.shards != o.shard) continue;
+        if (shard_of(c.index, r, o.shards) != o.shard) continue;
         ++out.planned;
         if (finished.count({c.index, r})) {
           ++out.skipped;
@@ -368,7 +384,7 @@ EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const 
   checkpoints.directory = checkpoint_directory(db_path);
   checkpoints.every_seconds = o.checkpoint_every;
   checkpoints.interrupt = o.interrupt;
-  checkpoints.study = to_json(spec).dump();
+  // checkpoints.study: each realisation stamps its own with its case's identity (run_realisation).
   if (o.start_new) {
     const int removed = remove_checkpoints(checkpoints.directory);
     if (removed > 0 && !o.quiet) std::fprintf(stderr, "sdem run: --new: %d checkpoint(s) removed\n", removed);
@@ -376,6 +392,9 @@ EnsembleOutcome run_plan(const EnsembleOptions& o, const StudySpec& spec, const 
   EnsembleOutcome out;
   Plan plan(o, spec, cases, store, out);
   const Progress progress(o, spec, out, plan.fixed_size());
+  if (!store.growth().empty() && !o.quiet)
+    std::fprintf(stderr, "sdem run: %s: the study grew (%s); the stored study is updated, only what it adds runs\n",
+                 db_path.c_str(), store.growth().c_str());
   progress.announce(db_path, cases.size());
   Writer write{o, spec, checkpoints, store, plan, progress, out};
   // plan (serial) -> realisations (parallel) -> writer (serial, in order). The writer never

@@ -1,6 +1,7 @@
 #include "ensemble/stats/completeness.hpp"
 
 #include "ensemble/io/text.hpp"
+#include "ensemble/study/growth.hpp"
 
 #include <algorithm>
 #include <cstdio>
@@ -57,7 +58,7 @@ void fill_completeness(std::map<int, CaseInfo>& cases, int realisations, std::op
     }
     info.asked = 0;
     for (int r = 0; r < realisations; ++r) {
-      const int owner = n > 0 ? static_cast<int>((static_cast<long long>(c) * realisations + r) % n) : -1;
+      const int owner = n > 0 ? shard_of(c, r, n) : -1;
       if (scope.shard >= 0 && owner != scope.shard) continue;  // another shard's
       ++info.asked;
       if (!stored.count({c, r})) {

@@ -129,4 +129,46 @@ StoppingCoverage stopping_coverage(const CoverageModel& model, int minimum, int 
   return out;
 }
 
+StoppingCoverage growth_coverage(const CoverageModel& model, int pilot, int maximum, double half_width,
+                                 int replications, double level, std::uint64_t seed) {
+  StoppingCoverage out;
+  out.replications = replications;
+  CoverageModel scalar = model;
+  scalar.points = 1;
+  Eigen::RowVectorXd curve(1);
+  long covered = 0, exhausted = 0, total_n = 0;
+  std::vector<double> y;
+  for (int rep = 0; rep < replications; ++rep) {
+    RandomStream rs(seed, 4u + (model.skewed ? 1u : 0u), static_cast<std::uint32_t>(rep), StreamId::other);
+    y.clear();
+    auto draw = [&] {
+      draw_curve(scalar, rs, curve);
+      y.push_back(curve(0));
+    };
+    auto mean_sd = [&](double& mean, double& sd) {
+      const double n = static_cast<double>(y.size());
+      mean = 0.0;
+      for (double v : y) mean += v / n;
+      double ss = 0.0;
+      for (double v : y) ss += (v - mean) * (v - mean);
+      sd = std::sqrt(ss / (n - 1.0));
+    };
+    for (int i = 0; i < pilot; ++i) draw();
+    double mean = 0.0, sd = 0.0;
+    mean_sd(mean, sd);
+    int n = pilot;  // the plan: the smallest N with t_{N-1} s / sqrt(N) <= h
+    while (n < maximum && student_t_quantile(level, n - 1.0) * sd / std::sqrt(static_cast<double>(n)) > half_width) ++n;
+    if (student_t_quantile(level, n - 1.0) * sd / std::sqrt(static_cast<double>(n)) > half_width) ++exhausted;
+    while (static_cast<int>(y.size()) < n) draw();
+    mean_sd(mean, sd);
+    const double h = student_t_quantile(level, n - 1.0) * sd / std::sqrt(static_cast<double>(n));
+    if (std::abs(mean - true_mean(0.0)) <= h) ++covered;
+    total_n += n;
+  }
+  out.coverage = static_cast<double>(covered) / replications;
+  out.mean_n = static_cast<double>(total_n) / replications;
+  out.exhausted = static_cast<double>(exhausted) / replications;
+  return out;
+}
+
 }  // namespace sdem

@@ -49,4 +49,12 @@ struct StoppingCoverage {
 StoppingCoverage stopping_coverage(const CoverageModel& model, int minimum, int maximum, double half_width,
                                    int replications, double level, std::uint64_t seed);
 
+/// A study grown once after a look at its pilot (docs/STATISTICS.md, "Growing a study"): one
+/// scalar (the curve's first point), `pilot` replicates, then grown to the n `sdem plan` gives for
+/// the target half-width from the pilot's sd (the smallest N >= pilot with
+/// t_{N-1} s_pilot / sqrt(N) <= half_width, at most `maximum`), and the t-interval over all N
+/// replicates, the pilot's included. `exhausted`: the share planned beyond `maximum`.
+StoppingCoverage growth_coverage(const CoverageModel& model, int pilot, int maximum, double half_width,
+                                 int replications, double level, std::uint64_t seed);
+
 }  // namespace sdem

@@ -3,6 +3,7 @@
 #include "engine/core/error.hpp"
 #include "engine/core/physics_version.hpp"
 #include "ensemble/store/store.hpp"
+#include "ensemble/study/growth.hpp"
 #include "ensemble/study/reader.hpp"
 
 #include <filesystem>
@@ -10,13 +11,38 @@
 
 namespace sdem {
 namespace {
+
 MergeOutcome copy_shards(sql::Database& db, const std::vector<std::string>& inputs);
+
+// The study of the merged database: shards of one study may stand at different stages of its
+// growth (docs/STUDY.md, "Growing a study"); the merge holds the largest, the one every other
+// input's study grew into. Inputs of two studies are refused, naming the pointer where they differ.
+std::string merged_study(const std::vector<std::string>& inputs, const std::vector<std::string>& texts) {
+  std::vector<nlohmann::json> docs;
+  for (const std::string& t : texts) docs.push_back(nlohmann::json::parse(t));
+  for (std::size_t i = 1; i < docs.size(); ++i)
+    if (const std::string where = difference_beyond_growth(docs.front(), docs[i]); !where.empty())
+      throw InputError(inputs[i] + ": holds the results of a different study than " + inputs.front() +
+                       " (their stored studies differ at " + where + "); merge only shards of one study");
+  // One study at several stages of its growth: the merge holds the largest (every count the
+  // largest of the inputs'; the notes of the first input that has them all).
+  for (std::size_t i = 0; i < docs.size(); ++i) {
+    bool largest = true;
+    for (std::size_t j = 0; j < docs.size() && largest; ++j)
+      largest = compare_studies(docs[j], docs[i]).kind != StudyComparison::Kind::different;
+    if (largest) return texts[i];
+  }
+  throw InputError(inputs.front() +
+                   ": the inputs hold one study grown in two directions (one has more realisations, another a "
+                   "larger stopping/max_realisations); run each shard at the grown study before merging");
+}
+
 }  // namespace
 
 MergeOutcome merge_databases(const std::string& out, const std::vector<std::string>& inputs,
                              const std::string& command) {
   if (inputs.empty()) throw InputError("merge: give at least one input database");
-  std::string spec_text;
+  std::vector<std::string> texts;  // each input's stored study
   for (const std::string& in : inputs) {
     std::error_code ec;  // a file that does not exist is not the other one
     if (std::filesystem::equivalent(in, out, ec))
@@ -29,13 +55,9 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
                        ": results of two physics would mix; merge with the sdem that wrote it");
     sql::Statement q(*db, "SELECT spec FROM study WHERE id = 1");
     if (!q.step()) throw InputError(in + ": holds no study");
-    const std::string stored = upgrade_stored_study(q.column_text(0));
-    if (spec_text.empty())
-      spec_text = stored;
-    else if (stored != spec_text)
-      throw InputError(in + ": holds the results of a different study than " + inputs.front() +
-                       "; merge only shards of one study");
+    texts.push_back(upgrade_stored_study(q.column_text(0)));
   }
+  const std::string spec_text = merged_study(inputs, texts);
   std::vector<std::string> errors;
   const StudySpec spec = parse_study(nlohmann::json::parse(spec_text), errors);
   if (!errors.empty()) throw InputError(inputs.front() + ": the stored study does not parse: " + errors.front());
@@ -88,6 +110,11 @@ MergeOutcome copy_shards(sql::Database& db, const std::vector<std::string>& inpu
                             "shard, exit_status, COALESCE(source, ?) FROM src.runs ORDER BY run_id");
         copy.bind(1, in).run();
       }
+      // How each shard's study grew, once per change (the same shard merged twice, or two merges).
+      if (sql::has_table(db, "study_changes", "src"))
+        db.exec(
+            "INSERT OR IGNORE INTO main.study_changes (run_uid, changed, change, previous_spec) "
+            "SELECT run_uid, changed, change, previous_spec FROM src.study_changes ORDER BY change_id");
       t.commit();
     }
     db.exec("DETACH DATABASE src");

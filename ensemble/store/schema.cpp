@@ -87,6 +87,17 @@ CREATE TABLE IF NOT EXISTS stage_costs (
   seconds REAL NOT NULL,       -- wall-clock time of the stage, over every session of a resumed one [s]
   PRIMARY KEY (case_index, replicate, stage)
 ) STRICT;
+-- How the stored study grew (docs/STUDY.md, "Growing a study"): one row per run that raised a
+-- count or edited the notes of the study this database holds, with the text it replaced. Added in
+-- schema 2 without a version change, as `runs` was: a database whose study never grew has no rows.
+CREATE TABLE IF NOT EXISTS study_changes (
+  change_id INTEGER PRIMARY KEY,
+  run_uid TEXT NOT NULL,       -- runs.uid of the run that made the change
+  changed TEXT NOT NULL,       -- UTC, ISO 8601
+  change TEXT NOT NULL,        -- e.g. 'realisations 2 -> 4; notes edited'
+  previous_spec TEXT NOT NULL, -- the normalised study it replaced
+  UNIQUE (run_uid, change)
+) STRICT;
 -- Two-pass standard deviations (mean first, then the squared deviations): the one-pass form
 -- sum x^2 - n mean^2 cancels to noise when every replicate agrees. Views are recreated on open.
 DROP VIEW IF EXISTS curve_stats;

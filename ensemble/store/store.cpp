@@ -3,6 +3,7 @@
 #include "engine/core/error.hpp"
 #include "engine/core/physics_version.hpp"
 #include "ensemble/io/provenance.hpp"
+#include "ensemble/study/growth.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -55,12 +56,19 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const s
                        std::to_string(kPhysicsVersion) +
                        " (the laws or the integrator changed on purpose): its results "
                        "would mix; give another --db, or --new to start again");
-    if (!facts.spec.empty() && upgrade_stored_study(facts.spec) != text)
-      throw InputError(path +
-                       ": this database holds the results of a different study (the stored normalised "
-                       "study differs from " +
-                       spec.name + "); give another --db, or --new to replace it");
+    if (!facts.spec.empty()) {
+      const std::string stored = upgrade_stored_study(facts.spec);
+      if (stored != text) {
+        const StudyComparison c = compare_studies(nlohmann::json::parse(stored), nlohmann::json::parse(text));
+        if (c.kind == StudyComparison::Kind::different)
+          throw InputError(path + ": this database holds the results of a different study: " + c.refusal +
+                           "; give another --db, or --new to replace it");
+        growth_ = c.change;
+        previous_ = stored;
+      }
+    }
   }
+  text_ = text;
   db_ = std::make_unique<sql::Database>(path);
   db_->exec("PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON;");
   db_->exec(schema_sql());
@@ -159,7 +167,29 @@ void ResultStore::write(int case_index, int replicate, std::uint64_t seed, const
   t.commit();
 }
 
-std::int64_t ResultStore::begin_run(const RunStart& run) { return sdem::begin_run(*db_, run); }
+std::int64_t ResultStore::begin_run(const RunStart& run) {
+  if (growth_.empty()) return sdem::begin_run(*db_, run);
+  // The run's row, the grown study and the record of the change, all or nothing: a kill before
+  // the commit leaves the stored study as it was, and the next run grows it again.
+  sql::Transaction t(*db_);
+  const std::int64_t id = sdem::begin_run(*db_, run);
+  sql::Statement uid(*db_, "SELECT uid FROM runs WHERE run_id = ?");
+  uid.bind(1, id);
+  uid.step();
+  const std::string run_uid = uid.column_text(0);
+  sql::Statement(*db_, "UPDATE study SET spec = ?, hash = ? WHERE id = 1")
+      .bind(1, text_)
+      .bind(2, hash_text(text_))
+      .run();
+  sql::Statement(*db_, "INSERT INTO study_changes (run_uid, changed, change, previous_spec) VALUES (?, ?, ?, ?)")
+      .bind(1, run_uid)
+      .bind(2, now_utc())
+      .bind(3, growth_)
+      .bind(4, previous_)
+      .run();
+  t.commit();
+  return id;
+}
 
 void ResultStore::end_run(std::int64_t run_id, int exit_status) { sdem::end_run(*db_, run_id, exit_status); }
 

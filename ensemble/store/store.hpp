@@ -27,6 +27,8 @@ class ResultStore {
   /// a directory, a file that is not SQLite or is damaged, an SQLite database that is not
   /// sdem's, another schema version or physics identity, another study's database (unless
   /// `start_new`, which deletes an sdem database and its -wal/-shm/-journal first, never anything else).
+  /// A study that only grew (study/growth.hpp: a count raised, the notes edited) is the same
+  /// study: begin_run stores the new text and records the change in `study_changes`.
   ResultStore(const std::string& path, const StudySpec& spec, const std::vector<StudyCase>& cases, bool start_new);
 
   /// Realisations already in the database (done or failed): (case, replicate).
@@ -37,8 +39,11 @@ class ResultStore {
   void write(int case_index, int replicate, std::uint64_t seed, const RealisationResult* result,
              const std::string& error, double seconds);
 
-  /// Inserts this run's `runs` row (ended and exit_status NULL until end_run) and returns its id.
+  /// Inserts this run's `runs` row (ended and exit_status NULL until end_run) and returns its id;
+  /// for a grown study, in the same transaction, the new study text and its `study_changes` row.
   std::int64_t begin_run(const RunStart& run);
+  /// What this run changes in the stored study ("" when nothing): "realisations 2 -> 4".
+  const std::string& growth() const noexcept { return growth_; }
   /// Writes the end time and exit status (kExitOk...) of the row begin_run made.
   void end_run(std::int64_t run_id, int exit_status);
 
@@ -52,6 +57,9 @@ class ResultStore {
   std::unique_ptr<sql::Database> db_;
   std::vector<std::string> stage_types_;  // of the study's stages, in order
   int writes_ = 0;
+  std::string text_;      // the study's normalised text, as this run stores it
+  std::string growth_;    // the change begin_run records; empty when the study is the stored one
+  std::string previous_;  // the stored text the change replaces
 };
 
 }  // namespace sdem

@@ -239,7 +239,8 @@ TEST_CASE("Merged shards equal a single run, and shards of another study are ref
   REQUIRE(run("run " + kTinyStudy + " --db " + s2 + " --shard 2/3 --quiet") == 0);
   std::string out;
   REQUIRE(run("merge " + merged + " " + s0 + " " + s1 + " " + s2 + " " + s1, &out) == 0);  // s1 twice
-  CHECK_THAT(out, Catch::Contains("4 realisation(s) added, 1 already there"));
+  // 2 cases x 2 replicates; shard 1 of 3 holds (case + replicate) mod 3 = 1: (0, 1) and (1, 0).
+  CHECK_THAT(out, Catch::Contains("4 realisation(s) added, 2 already there"));
   for (const std::string& q :
        {std::string("SELECT case_index, replicate, record_index, stage, x, quantity, printf('%.17g', value), 0 FROM "
                     "records ORDER BY 1, 2, 3, 6"),

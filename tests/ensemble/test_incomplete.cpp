@@ -60,7 +60,7 @@ TEST_CASE("A merge of 2 of 3 shards says per case which realisations are absent 
     const int ci = c.at("case").get<int>();
     std::vector<int> absent;
     for (int r = 0; r < 3; ++r)
-      if ((ci * 3 + r) % 3 == 1) absent.push_back(r);
+      if ((ci + r) % 3 == 1) absent.push_back(r);  // shard_of: (case + replicate) mod N
     INFO("case " << ci);
     CHECK(c.at("asked").get<int>() == 3);
     CHECK(c.at("done").get<int>() + c.at("failed").get<int>() == 3 - static_cast<int>(absent.size()));

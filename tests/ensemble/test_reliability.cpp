@@ -7,6 +7,7 @@
 #include "ensemble/store/store.hpp"
 
 #include "tests/cli_support.hpp"
+#include "tests/db_support.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -83,24 +84,7 @@ int wait_exit(pid_t pid) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
-// Rows of sdem's tables, values at full precision, for row-for-row comparisons.
-std::vector<std::string> table_rows(const std::string& db) {
-  auto h = open_results(db);
-  std::vector<std::string> out;
-  for (const char* q :
-       {"SELECT case_index || '|' || replicate || '|' || status || '|' || seed || '|' || steps FROM realisations ORDER "
-        "BY 1",
-        "SELECT case_index || '|' || replicate || '|' || record_index || '|' || stage || '|' || x || '|' || quantity "
-        "|| '|' || printf('%.17g', value) FROM records ORDER BY case_index, replicate, record_index, quantity",
-        "SELECT case_index || '|' || replicate || '|' || name || '|' || printf('%.17g', value) FROM scalars "
-        "ORDER BY case_index, replicate, name",
-        "SELECT case_index || '|' || replicate || '|' || record_index || '|' || bin || '|' || count FROM histograms "
-        "ORDER BY case_index, replicate, record_index, bin"}) {
-    sql::Statement s(*h, q);
-    while (s.step()) out.push_back(s.column_text(0));
-  }
-  return out;
-}
+using test::table_rows;
 
 std::string integrity(const std::string& db) {
   sql::Database d(db, sql::OpenMode::read_only);
