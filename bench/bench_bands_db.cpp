@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  ResultStore store(out, spec, expand_cases(spec), true);
+  std::vector<StudyCase> cases = expand_cases(spec);
+  ResultStore store(out, spec, cases, true);
   for (int c = 0; c < cases; ++c)
     for (int r = 0; r < replicates; ++r) {
       RandomStream rs(1, static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(r), StreamId::other);

@@ -69,10 +69,7 @@ SettingVerdict verdict(const EquivalenceValues& baseline, const EquivalenceValue
 
 // A case's number of spheres, from the stored study (0 where it does not parse).
 std::size_t particles_of(sql::Database& db, int case_index) {
-  std::vector<std::string> errors;
-  const StudySpec spec = parse_study(nlohmann::json::parse(read_stored_study(db, "the database").spec), errors);
-  if (!errors.empty()) return 0;
-  const std::vector<StudyCase> cases = expand_cases(spec);
+  const std::vector<StudyCase> cases = stored_cases(db);
   return case_index >= 0 && case_index < static_cast<int>(cases.size()) ? cases[case_index].spec.count : 0;
 }
 

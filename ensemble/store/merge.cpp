@@ -2,6 +2,7 @@
 
 #include "engine/core/error.hpp"
 #include "engine/core/physics_version.hpp"
+#include "ensemble/store/queries.hpp"
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/growth.hpp"
 #include "ensemble/study/reader.hpp"
@@ -17,7 +18,13 @@ MergeOutcome copy_shards(sql::Database& db, const std::vector<std::string>& inpu
 // The study of the merged database: shards of one study may stand at different stages of its
 // growth (docs/STUDY.md, "Growing a study"); the merge holds the largest, the one every other
 // input's study grew into. Inputs of two studies are refused, naming the pointer where they differ.
-std::string merged_study(const std::vector<std::string>& inputs, const std::vector<std::string>& texts) {
+// An input's cases table: index and parameters.
+std::vector<std::pair<int, nlohmann::json>> stored_case_parameters(const std::string& path) {
+  auto db = open_results(path);
+  return case_parameters(*db);
+}
+
+std::size_t merged_study(const std::vector<std::string>& inputs, const std::vector<std::string>& texts) {
   std::vector<nlohmann::json> docs;
   for (const std::string& t : texts) docs.push_back(nlohmann::json::parse(t));
   for (std::size_t i = 1; i < docs.size(); ++i)
@@ -30,7 +37,7 @@ std::string merged_study(const std::vector<std::string>& inputs, const std::vect
     bool largest = true;
     for (std::size_t j = 0; j < docs.size() && largest; ++j)
       largest = compare_studies(docs[j], docs[i]).kind != StudyComparison::Kind::different;
-    if (largest) return texts[i];
+    if (largest) return i;
   }
   throw InputError(inputs.front() +
                    ": the inputs hold one study grown in two directions (one has more realisations, another a "
@@ -57,11 +64,20 @@ MergeOutcome merge_databases(const std::string& out, const std::vector<std::stri
     if (!q.step()) throw InputError(in + ": holds no study");
     texts.push_back(upgrade_stored_study(q.column_text(0)));
   }
-  const std::string spec_text = merged_study(inputs, texts);
+  const std::size_t largest = merged_study(inputs, texts);
+  const std::string& spec_text = texts[largest];
   std::vector<std::string> errors;
   const StudySpec spec = parse_study(nlohmann::json::parse(spec_text), errors);
   if (!errors.empty()) throw InputError(inputs.front() + ": the stored study does not parse: " + errors.front());
-  ResultStore store(out, spec, expand_cases(spec), false);  // refuses an OUT of another study
+  std::vector<StudyCase> cases = expand_cases(spec);
+  keep_case_indices(cases, stored_case_parameters(inputs[largest]));  // the indices the shards gave them
+  for (const std::string& in : inputs)
+    for (const auto& [index, parameters] : stored_case_parameters(in))
+      if (index >= static_cast<int>(cases.size()) || cases[index].parameters != parameters)
+        throw InputError(in + ": its case " + std::to_string(index) + " " + parameters.dump() + " is case " +
+                         (index < static_cast<int>(cases.size()) ? cases[index].parameters.dump() : "none") + " in " +
+                         inputs[largest] + "; merge only shards of one study");
+  ResultStore store(out, spec, cases, false);  // refuses an OUT of another study
   sql::Database& db = store.database();
   RunStart row;
   row.kind = "merge";

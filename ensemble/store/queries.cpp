@@ -1,6 +1,7 @@
 #include "ensemble/store/queries.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/study/growth.hpp"
 #include "ensemble/study/reader.hpp"
 
 namespace sdem {
@@ -28,6 +29,22 @@ std::map<int, CaseInfo> case_info(sql::Database& db) {
     (q.column_text(1) == "done" ? c.done : c.failed) = static_cast<int>(q.column_int(2));
   }
   return out;
+}
+
+std::vector<std::pair<int, nlohmann::json>> case_parameters(sql::Database& db) {
+  std::vector<std::pair<int, nlohmann::json>> out;
+  sql::Statement q(db, "SELECT case_index, parameters FROM cases ORDER BY case_index");
+  while (q.step()) out.emplace_back(static_cast<int>(q.column_int(0)), nlohmann::json::parse(q.column_text(1)));
+  return out;
+}
+
+std::vector<StudyCase> stored_cases(sql::Database& db) {
+  std::vector<std::string> errors;
+  const StudySpec spec = parse_study(nlohmann::json::parse(read_stored_study(db, "the database").spec), errors);
+  if (!errors.empty()) return {};
+  std::vector<StudyCase> cases = expand_cases(spec);
+  keep_case_indices(cases, case_parameters(db));
+  return cases;
 }
 
 CaseInfo case_counts(sql::Database& db, int case_index) {

@@ -4,6 +4,9 @@
 /// and holds no SQL). With the writer (store.hpp), the runs table (runs.hpp), the inspection
 /// (inspect.hpp) and the merge, the only SQL of sdem.
 #include "ensemble/store/sqlite.hpp"
+#include "ensemble/study/reader.hpp"
+
+#include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <map>
@@ -45,6 +48,11 @@ struct CaseInfo {
   }
 };
 std::map<int, CaseInfo> case_info(sql::Database& db);
+/// The `cases` table: each case's index and parameters, by index.
+std::vector<std::pair<int, nlohmann::json>> case_parameters(sql::Database& db);
+/// The stored study's cases with the indices the database gave them (keep_case_indices: a grown
+/// sweep's cases are not in the sweep's order); empty when the stored study does not parse.
+std::vector<StudyCase> stored_cases(sql::Database& db);
 /// One case's done and failed realisations (its parameters left empty).
 CaseInfo case_counts(sql::Database& db, int case_index);
 

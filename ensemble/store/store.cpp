@@ -3,8 +3,10 @@
 #include "engine/core/error.hpp"
 #include "engine/core/physics_version.hpp"
 #include "ensemble/io/provenance.hpp"
+#include "ensemble/store/queries.hpp"
 #include "ensemble/study/growth.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -34,8 +36,7 @@ int crash_in_write() {
 
 }  // namespace
 
-ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const std::vector<StudyCase>& cases,
-                         bool start_new)
+ResultStore::ResultStore(const std::string& path, const StudySpec& spec, std::vector<StudyCase>& cases, bool start_new)
     : lock_((refuse_if_in_use(path),
              refuse_unless_sdem(path, inspect_database(path), start_new ? "not deleted" : "not changed"), path)) {
   // Everything is checked read-only before anything is written or deleted: once before the lock
@@ -74,7 +75,15 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, const s
   db_->exec(schema_sql());
   db_->exec("PRAGMA user_version = " + std::to_string(kSchemaVersion));
   sql::Statement q(*db_, "SELECT spec FROM study WHERE id = 1");
-  if (q.step()) return;
+  if (q.step()) {
+    // A case keeps the index the database gave it; the cases a grown sweep adds take the next.
+    const std::vector<std::pair<int, nlohmann::json>> stored = case_parameters(*db_);
+    keep_case_indices(cases, stored);
+    for (const StudyCase& sc : cases)
+      if (std::none_of(stored.begin(), stored.end(), [&](const auto& s) { return s.first == sc.index; }))
+        new_cases_.emplace_back(sc.index, sc.parameters.dump());
+    return;
+  }
   sql::Transaction t(*db_);
   sql::Statement ins(*db_, "INSERT INTO study VALUES (1, ?, ?, ?, ?, ?, ?)");
   ins.bind(1, spec.name)
@@ -187,6 +196,8 @@ std::int64_t ResultStore::begin_run(const RunStart& run) {
       .bind(3, growth_)
       .bind(4, previous_)
       .run();
+  sql::Statement ins(*db_, "INSERT INTO cases VALUES (?, ?)");
+  for (const auto& [index, parameters] : new_cases_) ins.bind(1, index).bind(2, parameters).run();
   t.commit();
   return id;
 }

@@ -27,9 +27,11 @@ class ResultStore {
   /// a directory, a file that is not SQLite or is damaged, an SQLite database that is not
   /// sdem's, another schema version or physics identity, another study's database (unless
   /// `start_new`, which deletes an sdem database and its -wal/-shm/-journal first, never anything else).
-  /// A study that only grew (study/growth.hpp: a count raised, the notes edited) is the same
-  /// study: begin_run stores the new text and records the change in `study_changes`.
-  ResultStore(const std::string& path, const StudySpec& spec, const std::vector<StudyCase>& cases, bool start_new);
+  /// A study that only grew (study/growth.hpp: a count raised, values added to the sweep, the
+  /// notes edited) is the same study: begin_run stores the new text, inserts the new cases and
+  /// records the change in `study_changes`. `cases` take the indices the database gave them
+  /// (keep_case_indices; new cases the next free ones), sorted by index.
+  ResultStore(const std::string& path, const StudySpec& spec, std::vector<StudyCase>& cases, bool start_new);
 
   /// Realisations already in the database (done or failed): (case, replicate).
   std::set<std::pair<int, int>> finished();
@@ -60,6 +62,7 @@ class ResultStore {
   std::string text_;      // the study's normalised text, as this run stores it
   std::string growth_;    // the change begin_run records; empty when the study is the stored one
   std::string previous_;  // the stored text the change replaces
+  std::vector<std::pair<int, std::string>> new_cases_;  // index and parameters of the cases it adds
 };
 
 }  // namespace sdem

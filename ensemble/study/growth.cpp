@@ -1,7 +1,9 @@
 #include "ensemble/study/growth.hpp"
 
+#include "engine/core/error.hpp"
 #include "ensemble/study/reader.hpp"
 
+#include <algorithm>
 #include <set>
 
 namespace sdem {
@@ -60,21 +62,88 @@ json without_growth(json doc) {
   return doc;
 }
 
+bool holds(const json& list, const json& value) { return std::find(list.begin(), list.end(), value) != list.end(); }
+
+bool has_repeats(const json& list) {
+  for (std::size_t i = 0; i < list.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (list[i] == list[j]) return true;
+  return false;
+}
+
+// Every value of `small` is in `large`.
+bool within(const json& small, const json& large) {
+  for (const json& v : small)
+    if (!holds(large, v)) return false;
+  return true;
+}
+
+// Two sweeps over the same keys, each a list of values.
+bool same_keys(const json& a, const json& b) {
+  if (!a.is_object() || !b.is_object() || a.size() != b.size()) return false;
+  for (const auto& [key, list] : a.items())
+    if (!b.contains(key) || !list.is_array() || !b[key].is_array()) return false;
+  return true;
+}
+
+// Sweeps over the same keys whose lists, key by key, one holds the other's values: the same sweep
+// at two stages of its growth (in either direction, or both).
+bool sweeps_nested(const json& a, const json& b) {
+  if (!same_keys(a, b)) return false;
+  for (const auto& [key, list] : a.items())
+    if (!within(list, b[key]) && !within(b[key], list)) return false;
+  return true;
+}
+
+// The sweep's growth from `stored` to `now` (whose sweeps are nested): a note per key that gained
+// values, or the refusal of a value removed, of repeated values, or of a paired: false study.
+std::string sweep_growth(const json& stored, const json& now, std::string& change) {
+  const json& a = stored.at("sweep");
+  const json& b = now.at("sweep");
+  for (const auto& [key, old] : a.items()) {
+    const json& list = b.at(key);
+    const std::string where = "/sweep/" + escape_pointer_token(key);
+    for (const json& v : old)
+      if (!holds(list, v))
+        return where + ": the value " + shown(v) +
+               " is gone; a study grows by cases but never loses one (its results stay in the database): put it "
+               "back, or give another --db (or --new to replace it)";
+    if (list.size() == old.size()) continue;
+    if (has_repeats(old) || has_repeats(list))
+      return where +
+             ": a value appears twice, so a case is not known by its parameters alone; a study with a "
+             "repeated sweep value cannot grow by cases (give another --db, or --new)";
+    if (!now.value("paired", true))
+      return where +
+             ": paired is false, so each case draws from streams keyed by its index, which a fresh run of "
+             "the grown study would give differently; a study with paired: false cannot grow by cases "
+             "(give another --db, or --new)";
+    change += (change.empty() ? "" : "; ") + std::string("sweep ") + key + " " + std::to_string(old.size()) + " -> " +
+              std::to_string(list.size()) + " values";
+  }
+  return "";
+}
+
 }  // namespace
 
 std::string difference_beyond_growth(const json& a, const json& b) {
-  return first_difference(without_growth(a), without_growth(b));
+  json x = without_growth(a), y = without_growth(b);
+  if (x.contains("sweep") && y.contains("sweep") && sweeps_nested(x["sweep"], y["sweep"])) x["sweep"] = y["sweep"];
+  return first_difference(x, y);
 }
 
 StudyComparison compare_studies(const json& stored, const json& now) {
   StudyComparison out;
   if (stored == now) return out;
   out.kind = StudyComparison::Kind::different;
-  if (const std::string where = difference_beyond_growth(stored, now); !where.empty()) {
+  // The sweeps' values are compared below (a value removed is named there); the rest here.
+  json x = without_growth(stored), y = without_growth(now);
+  if (same_keys(x["sweep"], y["sweep"])) x["sweep"] = y["sweep"];
+  if (const std::string where = first_difference(x, y); !where.empty()) {
     out.refusal = "the stored normalised study differs at " + where + " (stored " + value_at(stored, where) +
                   ", the file " + value_at(now, where) +
-                  "); only a raised count (/realisations, /stopping/max_realisations) and /notes may change in a "
-                  "study that has results";
+                  "); only a raised count (/realisations, /stopping/max_realisations), values added to a /sweep list "
+                  "and /notes may change in a study that has results";
     return out;
   }
   std::string change;
@@ -92,6 +161,11 @@ StudyComparison compare_studies(const json& stored, const json& now) {
     }
     if (is > was) note(std::string(pointer).substr(1) + " " + std::to_string(was) + " -> " + std::to_string(is));
   }
+  if (stored.contains("sweep") && stored["sweep"] != now["sweep"])
+    if (std::string refusal = sweep_growth(stored, now, change); !refusal.empty()) {
+      out.refusal = refusal;
+      return out;
+    }
   if (stored.value("notes", json()) != now.value("notes", json())) note("notes edited");
   out.kind = StudyComparison::Kind::grown;
   out.change = change;
@@ -106,6 +180,26 @@ std::string case_identity(const json& case_spec) {
   json c = without_growth(case_spec);
   c.erase("sweep");
   return c.dump();
+}
+
+void keep_case_indices(std::vector<StudyCase>& cases, const std::vector<std::pair<int, json>>& stored) {
+  int next = 0;
+  for (const auto& [index, parameters] : stored) next = std::max(next, index + 1);
+  std::vector<bool> found(stored.size(), false);
+  for (StudyCase& c : cases) {
+    const auto it = std::find_if(stored.begin(), stored.end(), [&](const auto& s) { return s.second == c.parameters; });
+    if (it == stored.end()) {
+      c.index = next++;
+      continue;
+    }
+    c.index = it->first;
+    found[static_cast<std::size_t>(it - stored.begin())] = true;
+  }
+  for (std::size_t k = 0; k < stored.size(); ++k)
+    if (!found[k])
+      throw InputError("case " + std::to_string(stored[k].first) + " " + stored[k].second.dump() +
+                       " of the database is not a case of the study; a study grows by cases but never loses one");
+  std::sort(cases.begin(), cases.end(), [](const StudyCase& a, const StudyCase& b) { return a.index < b.index; });
 }
 
 }  // namespace sdem

@@ -1,11 +1,16 @@
 #pragma once
 /// How a study file relates to the study a database already holds (docs/STUDY.md, "Growing a
 /// study"). A study is known by its normalised text; a few changes keep it the same study and
-/// only add work or words: a count raised (`realisations`, `stopping/max_realisations`) and
-/// `notes` edited. Lowering a count, or changing anything else, makes it a different study.
+/// only add work or words: a count raised (`realisations`, `stopping/max_realisations`), values
+/// added to a sweep's lists (new cases) and `notes` edited. Lowering a count, removing a value, or
+/// changing anything else makes it a different study.
+#include "ensemble/study/reader.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace sdem {
 
@@ -36,6 +41,12 @@ std::string first_difference(const nlohmann::json& a, const nlohmann::json& b);
 /// spec). A checkpoint is stamped with it, so growing a study leaves the checkpoints of its
 /// running realisations valid.
 std::string case_identity(const nlohmann::json& case_spec);
+
+/// A case is known by its parameters, and keeps its index for life: the cases of a grown study
+/// take the indices the database gave them (`stored`: its cases table, index and parameters), a
+/// new case the next free index, in the sweep's order; the cases are then sorted by index (so
+/// cases[k].index == k). InputError when a stored case is not among them.
+void keep_case_indices(std::vector<StudyCase>& cases, const std::vector<std::pair<int, nlohmann::json>>& stored);
 
 /// The shard (0 to shards - 1) that runs replicate r of case c: (c + r) mod shards. It depends on
 /// neither the number of realisations nor of cases, so growing a study never moves a realisation

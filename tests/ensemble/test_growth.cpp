@@ -17,9 +17,11 @@
 #include <catch2/catch.hpp>
 
 #include <unistd.h>
+#include <algorithm>
 #include <atomic>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -273,4 +275,138 @@ TEST_CASE("A checkpoint outlives the growth of its study, not a change of its ca
   interrupt(small[1].spec);
   flag = false;
   CHECK(run_realisation(changed[1].spec, 7, 1, 0, {}, &s).resumed_stage == -1);  // started again
+}
+
+namespace {
+
+// The result rows of a database with each case named by its parameters instead of its index, sorted:
+// two databases whose cases sit at different indices compare case by case.
+std::vector<std::string> rows_by_parameters(const std::string& db) {
+  std::map<std::string, std::string> name;
+  {
+    auto h = open_results(db);
+    sql::Statement q(*h, "SELECT case_index, parameters FROM cases");
+    while (q.step()) name[q.column_text(0)] = q.column_text(1);
+  }
+  std::vector<std::string> out;
+  for (const std::string& row : test::table_rows(db)) {
+    const std::size_t bar = row.find('|');
+    out.push_back(name.at(row.substr(0, bar)) + row.substr(bar));
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+json with_sweep(const json& values, int realisations = 2) {
+  json doc = with_realisations(realisations);
+  doc["sweep"] = {{"/roughness/relative", values}};
+  return doc;
+}
+
+std::map<int, std::string> case_table(const std::string& db) {
+  std::map<int, std::string> out;
+  auto h = open_results(db);
+  sql::Statement q(*h, "SELECT case_index, parameters FROM cases");
+  while (q.step()) out[static_cast<int>(q.column_int(0))] = q.column_text(1);
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("A value added to a sweep runs only its case, and every case equals a fresh run's", "[growth]") {
+  const std::string dir = growth_dir("cases");
+  const std::string two = write_study(dir, "two.json", with_sweep({0.0, 0.01}));
+  const std::string db = dir + "/grown.db";
+  REQUIRE(test::run_sdem("run " + two + " --db " + db + " --quiet").code == 0);
+  for (const json& three : {json{0.0, 0.01, 0.005}, json{0.0, 0.005, 0.01}}) {
+    INFO("sweep " << three.dump());
+    const std::string grown_db = dir + "/grown" + std::to_string(three[1].get<double>() > 0.0) + ".db";
+    fs::copy_file(db, grown_db, fs::copy_options::overwrite_existing);
+    const std::string file = write_study(dir, "three.json", with_sweep(three));
+    const test::CliResult r = test::run_sdem("run " + file + " --db " + grown_db);
+    INFO(r.out);
+    REQUIRE(r.code == 0);
+    CHECK_THAT(r.out, Catch::Contains("the study grew (sweep /roughness/relative 2 -> 3 values)"));
+    CHECK_THAT(r.out, Catch::Contains("3 case(s) x 2 realisation(s), 2 to run"));
+    CHECK_THAT(r.out, Catch::Contains("2 done, 0 failed, 4 already there"));
+    // The old cases keep their indices; the new one takes the next, wherever it sits in the sweep.
+    const std::map<int, std::string> cases = case_table(grown_db);
+    CHECK(cases == std::map<int, std::string>{{0, R"({"/roughness/relative":0.0})"},
+                                              {1, R"({"/roughness/relative":0.01})"},
+                                              {2, R"({"/roughness/relative":0.005})"}});
+    const std::string fresh = dir + "/fresh.db";
+    REQUIRE(test::run_sdem("run " + file + " --db " + fresh + " --new --quiet").code == 0);
+    CHECK(rows_by_parameters(grown_db) == rows_by_parameters(fresh));
+    CHECK(stored_spec(grown_db) == normalised(file));
+    // Then more realisations of every case: the indices stay.
+    const std::string more = write_study(dir, "more.json", with_sweep(three, 3));
+    REQUIRE(test::run_sdem("run " + more + " --db " + grown_db + " --quiet").code == 0);
+    REQUIRE(test::run_sdem("run " + more + " --db " + fresh + " --new --quiet").code == 0);
+    CHECK(case_table(grown_db) == cases);
+    CHECK(rows_by_parameters(grown_db) == rows_by_parameters(fresh));
+    // summary and bands read the grown database by its own indices.
+    const test::CliResult summary = test::run_sdem("summary --db " + grown_db);
+    CHECK(summary.code == 0);
+    CHECK_THAT(summary.out, Catch::Contains(R"(case 2 {"/roughness/relative":0.005})"));
+  }
+  // With a second swept parameter (the slower: the sweep's keys go in their sorted order), a value
+  // inserted in the middle of the faster list adds two cases, which a fresh run puts between the
+  // old ones.
+  json doc = with_sweep({0.0, 0.01});
+  doc["sweep"]["/material/friction"] = {0.3, 0.5};
+  const std::string product = dir + "/product.db";
+  REQUIRE(test::run_sdem("run " + write_study(dir, "p1.json", doc) + " --db " + product + " --quiet").code == 0);
+  doc["sweep"]["/roughness/relative"] = {0.0, 0.005, 0.01};
+  const std::string p2 = write_study(dir, "p2.json", doc);
+  const test::CliResult r = test::run_sdem("run " + p2 + " --db " + product);
+  CHECK_THAT(r.out, Catch::Contains("6 case(s) x 2 realisation(s), 4 to run"));
+  const std::string fresh = dir + "/fresh_product.db";
+  REQUIRE(test::run_sdem("run " + p2 + " --db " + fresh + " --quiet").code == 0);
+  CHECK(rows_by_parameters(product) == rows_by_parameters(fresh));
+  CHECK(case_table(product).at(0) == case_table(fresh).at(0));
+  CHECK(case_table(product).at(1) == case_table(fresh).at(2));  // (0.3, 0.01): index 1 for life
+  CHECK(case_table(product).at(4) == case_table(fresh).at(1));  // (0.3, 0.005): the next free index
+}
+
+TEST_CASE("Removing a case, sweeping a new key or growing an unpaired study's cases is refused", "[growth]") {
+  const std::string dir = growth_dir("refusals");
+  const std::string db = dir + "/study.db";
+  REQUIRE(test::run_sdem("run " + write_study(dir, "two.json", with_sweep({0.0, 0.01})) + " --db " + db + " --quiet")
+              .code == 0);
+  const std::vector<std::string> before = test::table_rows(db);
+  test::expect_bad_input("run " + write_study(dir, "one.json", with_sweep({0.0, 0.005})) + " --db " + db,
+                         "/sweep/~1roughness~1relative: the value 0.01 is gone");
+  json doc = with_sweep({0.0, 0.01});
+  doc["sweep"]["/material/friction"] = {0.3, 0.5};
+  test::expect_bad_input("run " + write_study(dir, "key.json", doc) + " --db " + db,
+                         "differs at /sweep/~1material~1friction");
+  json unpaired = with_sweep({0.0, 0.01});
+  unpaired["paired"] = false;
+  const std::string db2 = dir + "/unpaired.db";
+  REQUIRE(test::run_sdem("run " + write_study(dir, "u2.json", unpaired) + " --db " + db2 + " --quiet").code == 0);
+  unpaired["sweep"]["/roughness/relative"] = {0.0, 0.01, 0.005};
+  test::expect_bad_input("run " + write_study(dir, "u3.json", unpaired) + " --db " + db2,
+                         "paired is false, so each case draws from streams keyed by its index");
+  unpaired["realisations"] = 3;  // more replicates of an unpaired study are fine
+  unpaired["sweep"]["/roughness/relative"] = {0.0, 0.01};
+  CHECK(test::run_sdem("run " + write_study(dir, "u4.json", unpaired) + " --db " + db2 + " --quiet").code == 0);
+  CHECK(test::table_rows(db) == before);
+}
+
+TEST_CASE("Shards grown by a case merge into a fresh run's cases", "[growth][shard]") {
+  const std::string dir = growth_dir("case_shards");
+  const std::string two = write_study(dir, "two.json", with_sweep({0.0, 0.01}));
+  const std::string three = write_study(dir, "three.json", with_sweep({0.0, 0.005, 0.01}));
+  std::vector<std::string> shards;
+  for (int k = 0; k < 2; ++k) {
+    shards.push_back(dir + "/s" + std::to_string(k) + ".db");
+    const std::string shard = " --shard " + std::to_string(k) + "/2 --quiet";
+    REQUIRE(test::run_sdem("run " + two + " --db " + shards[k] + shard).code == 0);
+    REQUIRE(test::run_sdem("run " + three + " --db " + shards[k] + shard).code == 0);
+  }
+  const std::string merged = dir + "/merged.db", fresh = dir + "/fresh.db";
+  REQUIRE(test::run_sdem("merge " + merged + " " + shards[0] + " " + shards[1]).code == 0);
+  REQUIRE(test::run_sdem("run " + three + " --db " + fresh + " --quiet").code == 0);
+  CHECK(rows_by_parameters(merged) == rows_by_parameters(fresh));
+  CHECK(case_table(merged) == case_table(shards[0]));
 }
