@@ -5,7 +5,7 @@
 // realisation and a random wiggle, as in the coverage experiment.
 //   bench_bands_db OUT.db [cases = 4] [replicates = 2500] [points = 100]
 // Then, e.g.: /usr/bin/time -v build/sdem bands --db OUT.db --quantity porosity --kind simultaneous
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 #include "ensemble/store/store.hpp"
 #include "ensemble/study/reader.hpp"
 
@@ -39,8 +39,8 @@ int main(int argc, char** argv) {
     return 1;
   }
   const auto t0 = std::chrono::steady_clock::now();
-  std::vector<StudyCase> cases = expand_cases(spec);
-  ResultStore store(out, spec, cases, true);
+  std::vector<StudyCase> study_cases = expand_cases(spec);
+  ResultStore store(out, spec, study_cases, true);
   for (int c = 0; c < cases; ++c)
     for (int r = 0; r < replicates; ++r) {
       RandomStream rs(1, static_cast<std::uint32_t>(c), static_cast<std::uint32_t>(r), StreamId::other);

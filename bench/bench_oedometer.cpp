@@ -6,7 +6,7 @@
 // Prints the time and steps of each stage, and the final record. The overlap guard is the shipped
 // study's (simulation/max_overlap 0.75).
 #include "engine/loading/laboratory.hpp"
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 
 #include <chrono>
 #include <cstdio>

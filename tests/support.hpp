@@ -1,7 +1,7 @@
 #pragma once
 // Helpers shared by the tests: small set-ups built directly on the engine API.
 #include "engine/simulation.hpp"
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 
 #include <cmath>
 #include <vector>

@@ -9,7 +9,7 @@
 #include "engine/core/error.hpp"
 #include "engine/measure/measure.hpp"
 #include "engine/simulation.hpp"
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 
 #include <cerrno>
 #include <cmath>

@@ -1,9 +1,9 @@
 #include "ensemble/realisation/realisation.hpp"
 
 #include "engine/core/error.hpp"
+#include "ensemble/io/random_stream.hpp"
 #include "ensemble/io/text.hpp"
 #include "ensemble/io/vtk.hpp"
-#include "ensemble/realisation/random_stream.hpp"
 #include "ensemble/study/growth.hpp"
 #include "ensemble/study/reader.hpp"
 

@@ -1,6 +1,6 @@
 #include "ensemble/stats/coverage.hpp"
 
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 #include "ensemble/stats/simultaneous.hpp"
 #include "ensemble/stats/stats.hpp"
 

@@ -117,8 +117,12 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
   json base = to_json(spec);
   base["sweep"] = json::object();
   base.erase("links");
+  base.erase("design");
+  // The design's points, each in each case of the sweep (the point varying fastest).
+  const std::vector<json> points =
+      spec.design ? design_points(*spec.design, spec.seed) : std::vector<json>{json::object()};
   const auto links = ordered_links(spec, base);
-  std::size_t total = 1;
+  std::size_t total = points.size();
   for (const SweepParameter& p : spec.sweep) {
     if (p.values.empty() || total > static_cast<std::size_t>(kMaxCases) / p.values.size())
       throw InputError("/sweep: more than " + std::to_string(kMaxCases) + " cases (or a parameter without values)");
@@ -130,7 +134,16 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
     json doc = base;
     StudyCase sc;
     sc.index = static_cast<int>(c);
-    std::size_t rest = c;
+    std::size_t rest = c / points.size();
+    for (const auto& [path, value] : points[c % points.size()].items()) {
+      const json::json_pointer ptr(path);
+      if (!base.contains(ptr)) {
+        errors.push_back("/design: \"" + path + "\" names no key of the study (see docs/STUDY.md for the keys)");
+        continue;
+      }
+      doc[ptr] = value;
+      sc.parameters[path] = value;
+    }
     for (std::size_t i = spec.sweep.size(); i-- > 0;) {
       const SweepParameter& p = spec.sweep[i];
       const json& value = p.values[rest % p.values.size()];

@@ -95,6 +95,59 @@ bool sweeps_nested(const json& a, const json& b) {
   return true;
 }
 
+// Two designs alike but for their number of points.
+bool designs_alike(const json& a, const json& b) {
+  if (!a.is_object() || !b.is_object() || !a.contains("points") || !b.contains("points")) return false;
+  json x = a, y = b;
+  x.erase("points");
+  y.erase("points");
+  return x == y && a["points"].type() == b["points"].type();
+}
+
+// One design at two stages of its growth: a table whose points the other's extend, or a Sobol' or
+// Halton design with more points (the first N of a sequence do not depend on N). A Latin
+// hypercube's points all change with N: only equal ones.
+bool designs_nested(const json& a, const json& b) {
+  if (!designs_alike(a, b)) return false;
+  const json &pa = a["points"], &pb = b["points"];
+  if (pa.is_array()) {
+    const json& shorter = pa.size() <= pb.size() ? pa : pb;
+    const json& longer = pa.size() <= pb.size() ? pb : pa;
+    return std::equal(shorter.begin(), shorter.end(), longer.begin());
+  }
+  return a.value("kind", "") != "latin-hypercube" || pa == pb;
+}
+
+std::size_t point_count(const json& design) {
+  const json& p = design["points"];
+  return p.is_array() ? p.size() : p.get<std::size_t>();
+}
+
+// The design's growth from `stored` to `now` (alike): a note, or the refusal of fewer points, of a
+// Latin hypercube grown, of a table whose old points changed, or of a paired: false study.
+std::string design_growth(const json& stored, const json& now, std::string& change) {
+  const json &a = stored.at("design"), &b = now.at("design");
+  const std::size_t was = point_count(a), is = point_count(b);
+  if (is < was)
+    return "/design/points: the database holds this design with " + std::to_string(was) +
+           " points and the file gives " + std::to_string(is) +
+           "; a study grows by cases but never loses one (give another --db, or --new)";
+  if (a.value("kind", "") == "latin-hypercube")
+    return "/design/points: a Latin hypercube of " + std::to_string(is) + " points shares no point with the one of " +
+           std::to_string(was) +
+           " (every stratum changes), so it cannot grow; use a Sobol' or Halton design to grow by points, or give "
+           "another --db (or --new)";
+  if (!designs_nested(a, b))
+    return "/design/points: the first " + std::to_string(was) +
+           " points differ from the stored design's; a table grows only by points appended after the old ones";
+  if (!now.value("paired", true))
+    return "/design/points: paired is false, so each case draws from streams keyed by its index, which a fresh run "
+           "of the grown study would give differently; a study with paired: false cannot grow by cases";
+  change += (change.empty() ? "" : "; ") + std::string("design ") + std::to_string(was) + " -> " + std::to_string(is) +
+            " points";
+  return "";
+}
+
 // The sweep's growth from `stored` to `now` (whose sweeps are nested): a note per key that gained
 // values, or the refusal of a value removed, of repeated values, or of a paired: false study.
 std::string sweep_growth(const json& stored, const json& now, std::string& change) {
@@ -129,6 +182,8 @@ std::string sweep_growth(const json& stored, const json& now, std::string& chang
 std::string difference_beyond_growth(const json& a, const json& b) {
   json x = without_growth(a), y = without_growth(b);
   if (x.contains("sweep") && y.contains("sweep") && sweeps_nested(x["sweep"], y["sweep"])) x["sweep"] = y["sweep"];
+  if (x.contains("design") && y.contains("design") && designs_nested(x["design"], y["design"]))
+    x["design"] = y["design"];
   return first_difference(x, y);
 }
 
@@ -139,6 +194,8 @@ StudyComparison compare_studies(const json& stored, const json& now) {
   // The sweeps' values are compared below (a value removed is named there); the rest here.
   json x = without_growth(stored), y = without_growth(now);
   if (same_keys(x["sweep"], y["sweep"])) x["sweep"] = y["sweep"];
+  if (x.contains("design") && y.contains("design") && designs_alike(x["design"], y["design"]))
+    x["design"] = y["design"];
   if (const std::string where = first_difference(x, y); !where.empty()) {
     out.refusal = "the stored normalised study differs at " + where + " (stored " + value_at(stored, where) +
                   ", the file " + value_at(now, where) +
@@ -166,6 +223,11 @@ StudyComparison compare_studies(const json& stored, const json& now) {
       out.refusal = refusal;
       return out;
     }
+  if (stored.contains("design") && stored["design"] != now["design"])
+    if (std::string refusal = design_growth(stored, now, change); !refusal.empty()) {
+      out.refusal = refusal;
+      return out;
+    }
   if (stored.value("notes", json()) != now.value("notes", json())) note("notes edited");
   out.kind = StudyComparison::Kind::grown;
   out.change = change;
@@ -179,6 +241,7 @@ int shard_of(int case_index, int replicate, int shards) {
 std::string case_identity(const json& case_spec) {
   json c = without_growth(case_spec);
   c.erase("sweep");
+  c.erase("design");
   return c.dump();
 }
 

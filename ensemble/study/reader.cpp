@@ -6,6 +6,7 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/quantities/quantities.hpp"
+#include "ensemble/study/design_reader.hpp"
 #include "ensemble/study/keys.hpp"
 #include "ensemble/study/sections.hpp"
 
@@ -17,24 +18,6 @@ namespace sdem {
 namespace {
 
 using nlohmann::json;
-
-// Keys of the study as a whole, which one case cannot change: why, or "" when the key may vary.
-std::string unsweepable(const std::string& pointer) {
-  static const std::vector<std::pair<std::string, std::string>> fixed = {
-      {"/name", "the study has one name"},
-      {"/notes", "the study has one set of notes"},
-      {"/seed", "every case draws from the study seed (paired replicates); give another study for another seed"},
-      {"/realisations", "the number of replicates is the study's; use \"stopping\" to let cases stop at different n"},
-      {"/database", "all cases go into the study's one database"},
-      {"/paired", "pairing is a property of the design, for all cases at once"},
-      {"/stopping", "the stopping rule is the study's"},
-      {"/sweep", "a sweep cannot sweep itself"},
-      {"/links", "the links are the study's"},
-  };
-  for (const auto& [key, why] : fixed)
-    if (pointer == key || pointer.rfind(key + "/", 0) == 0) return why;
-  return {};
-}
 
 // An engine check's InputError ("FIELD: what") as an error at `path`/FIELD.
 template <class F>
@@ -288,16 +271,6 @@ void read_stopping(KeyReader& r, const json& doc, StudySpec& s) {
 }
 
 // A JSON pointer as written in a study: a string starting with '/', valid by RFC 6901.
-bool valid_pointer(const std::string& p) {
-  if (p.empty() || p[0] != '/') return false;
-  try {
-    (void)json::json_pointer(p);
-  } catch (const json::exception&) {
-    return false;
-  }
-  return true;
-}
-
 void read_links(KeyReader& r, const json& doc, StudySpec& s) {
   if (!doc.contains("links")) return;
   const json& links = doc.at("links");
@@ -377,6 +350,35 @@ void read_sweep(KeyReader& r, const json& doc, StudySpec& s) {
 
 }  // namespace
 
+// Keys of the study as a whole, which one case cannot change: why, or "" when the key may vary.
+std::string unsweepable(const std::string& pointer) {
+  static const std::vector<std::pair<std::string, std::string>> fixed = {
+      {"/name", "the study has one name"},
+      {"/notes", "the study has one set of notes"},
+      {"/seed", "every case draws from the study seed (paired replicates); give another study for another seed"},
+      {"/realisations", "the number of replicates is the study's; use \"stopping\" to let cases stop at different n"},
+      {"/database", "all cases go into the study's one database"},
+      {"/paired", "pairing is a property of the design, for all cases at once"},
+      {"/stopping", "the stopping rule is the study's"},
+      {"/sweep", "a sweep cannot sweep itself"},
+      {"/links", "the links are the study's"},
+      {"/design", "the design is the study's"},
+  };
+  for (const auto& [key, why] : fixed)
+    if (pointer == key || pointer.rfind(key + "/", 0) == 0) return why;
+  return {};
+}
+
+bool valid_pointer(const std::string& p) {
+  if (p.empty() || p[0] != '/') return false;
+  try {
+    (void)json::json_pointer(p);
+  } catch (const json::exception&) {
+    return false;
+  }
+  return true;
+}
+
 std::string escape_pointer_token(const std::string& s) {
   std::string out;
   for (char c : s) out += c == '~' ? std::string("~0") : c == '/' ? std::string("~1") : std::string(1, c);
@@ -411,6 +413,7 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   read_stopping(r, doc, s);
   read_links(r, doc, s);
   read_sweep(r, doc, s);
+  read_design(r, doc, s);
   return s;
 }
 

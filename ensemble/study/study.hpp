@@ -6,6 +6,7 @@
 #include "engine/core/material.hpp"
 #include "engine/loading/laboratory.hpp"
 #include "engine/setup/specimen.hpp"
+#include "ensemble/study/design.hpp"
 
 #include <nlohmann/json.hpp>
 
@@ -86,6 +87,8 @@ struct StudySpec {
   double overlap_limit = 0.25;    ///< the overlap guard (key max_overlap): fraction of the smaller radius (0, 1] [-]
 
   std::vector<SweepParameter> sweep;
+  /// Optional design (docs/STUDY.md, "design"): its points, each in each case of the sweep.
+  std::optional<Design> design;
   std::optional<StoppingRule> stopping;
   /// Linked keys ("links": {"/target": "/source"}): in every case the target takes the source's
   /// value, after the sweep (docs/STUDY.md, "links"). Sorted by target.

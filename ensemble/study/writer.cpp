@@ -98,6 +98,22 @@ json to_json(const StudySpec& s) {
     st.erase(r.half_width > 0.0 ? "relative_half_width" : "half_width");  // the one given
     out["stopping"] = st;
   }
+  if (s.design) {  // written only when present, like "stopping"
+    const Design& d = *s.design;
+    json design = json::object();
+    if (d.kind == Design::Kind::points) {
+      design["points"] = d.table;
+    } else {
+      design["kind"] = design_kind_name(d.kind);
+      design["points"] = d.points;
+      json ranges = json::object();
+      for (const DesignRange& r : d.ranges)
+        ranges[r.path] = {{"range", {r.low, r.high}}, {"scale", r.log ? "log" : "linear"}};
+      design["ranges"] = ranges;
+      design["scramble"] = d.scramble;
+    }
+    out["design"] = design;
+  }
   if (!s.links.empty()) {  // written only when present, like "stopping"
     json links = json::object();
     for (const auto& [target, source] : s.links) links[target] = source;

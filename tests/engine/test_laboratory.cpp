@@ -2,7 +2,7 @@
 // and an FCC lattice whose porosity and stress are known exactly.
 #include "engine/core/error.hpp"
 #include "engine/loading/laboratory.hpp"
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 #include "tests/support.hpp"
 
 #include <catch2/catch.hpp>

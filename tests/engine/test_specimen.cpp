@@ -3,7 +3,7 @@
 // random streams.
 #include "engine/core/error.hpp"
 #include "engine/setup/specimen.hpp"
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 
 #include <catch2/catch.hpp>
 

@@ -11,7 +11,7 @@
 #include "engine/contact/rough_gw.hpp"
 #include "tests/support.hpp"
 
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 
 #include <catch2/catch.hpp>
 

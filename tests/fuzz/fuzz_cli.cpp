@@ -9,7 +9,7 @@
 //   sdem_fuzz_cli [cases = 2000] [seed = 1]
 #include "engine/core/error.hpp"
 #include "ensemble/cli/app.hpp"
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 #include "ensemble/scheduler/scheduler.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 

@@ -5,7 +5,7 @@
 // exception, a crash, a hang (a per-case alarm) or, in the sanitizer build, a report.
 //   sdem_fuzz_study [cases = 10000] [seed = 1] [studies directory = SDEM_SOURCE_DIR/studies]
 #include "engine/core/error.hpp"
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 #include "ensemble/study/reader.hpp"
 #include "tests/fuzz/fuzz_support.hpp"
 

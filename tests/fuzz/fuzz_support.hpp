@@ -2,7 +2,7 @@
 // What the fuzzers (tests/fuzz) share: their random choices, whole-file reads and writes, a
 // command run in process, and the per-case alarm that turns a hang into a finding.
 #include "ensemble/cli/app.hpp"
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 
 #include <unistd.h>
 

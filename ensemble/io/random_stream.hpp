@@ -8,7 +8,7 @@
 namespace sdem {
 
 /// Named streams of a realisation (the values are part of the key: never renumber them).
-enum class StreamId : std::uint32_t { sizes = 1, positions = 2, roughness = 3, velocities = 4, other = 5 };
+enum class StreamId : std::uint32_t { sizes = 1, positions = 2, roughness = 3, velocities = 4, other = 5, design = 6 };
 
 class RandomStream {
  public:

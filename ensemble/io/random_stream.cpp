@@ -1,4 +1,4 @@
-#include "ensemble/realisation/random_stream.hpp"
+#include "ensemble/io/random_stream.hpp"
 
 #include <Random123/philox.h>
 
