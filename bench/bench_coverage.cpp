@@ -4,7 +4,12 @@
 // simultaneous method used; then the coverage at the stop of the study's stopping rule, and of a
 // study grown once to the n planned from its pilot.
 //   build/bench_coverage [replications = 4000] [points = 41]
+#include "ensemble/io/random_stream.hpp"
+#include "ensemble/stats/components.hpp"
 #include "ensemble/stats/coverage.hpp"
+
+#include <cmath>
+#include <vector>
 
 #include <cstdio>
 #include <cstdlib>
@@ -60,6 +65,36 @@ int main(int argc, char** argv) {
           sdem::growth_coverage(sdem::CoverageModel{}, pilot, 200, target, replications / 2, 0.95, 77);
       std::printf("| %d | %.4g | %.1f | %.4f | %.4f | %.3f |\n", pilot, target, r.mean_n, r.coverage,
                   r.standard_error(), r.exhausted);
+    }
+  }
+  // Variance components of a nested replication (y = 0.4 + a_p + e_pd, Gaussian): the coverage of
+  // the two intervals, and how often the between estimate is negative (reported as 0).
+  std::printf(
+      "\n| packings | draws | sigma_b^2 / sigma_w^2 | within covers | between covers | +- se | negative between |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (int packings : {4, 10, 30}) {
+    for (int draws : {2, 3, 5}) {
+      for (double ratio : {0.25, 1.0, 4.0}) {
+        const double sw = 0.01, sb = sw * std::sqrt(ratio);
+        sdem::RandomStream rs(7, static_cast<std::uint32_t>(packings * 100 + draws),
+                              static_cast<std::uint32_t>(ratio * 100), sdem::StreamId::other);
+        const int reps = replications / 2;
+        int within = 0, between = 0, negative = 0;
+        std::vector<std::vector<double>> y(packings, std::vector<double>(draws));
+        for (int k = 0; k < reps; ++k) {
+          for (auto& p : y) {
+            const double a = sb * rs.normal();
+            for (double& v : p) v = 0.4 + a + sw * rs.normal();
+          }
+          const sdem::VarianceComponents c = sdem::nested_components(y);
+          within += c.within_lower <= sw * sw && sw * sw <= c.within_upper;
+          between += c.between_lower <= sb * sb && sb * sb <= c.between_upper;
+          negative += c.between_truncated;
+        }
+        const double pw = double(within) / reps, pb = double(between) / reps;
+        std::printf("| %d | %d | %g | %.4f | %.4f | %.4f | %.3f |\n", packings, draws, ratio, pw, pb,
+                    std::sqrt(0.95 * 0.05 / reps), double(negative) / reps);
+      }
     }
   }
   return 0;

@@ -120,6 +120,41 @@ std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope,
   return cases;
 }
 
+namespace {
+
+// With a nested replication (the stored study's "replication"), each case's variance components:
+// of every scalar, and of every recorded quantity at every grid point.
+void add_components(sql::Database& db, StudySummary& s) {
+  const nlohmann::json study = nlohmann::json::parse(read_stored_study(db, "the database").spec);
+  if (!study.contains("replication")) return;
+  s.packings = study["replication"].value("packings", 0);
+  s.draws = study["replication"].value("roughness_draws", 0);
+  if (s.packings < 1 || s.draws < 1) {
+    s.packings = 0;
+    return;
+  }
+  const std::set<std::string> quantities = stored_quantities(db);
+  for (CaseSummary& c : s.cases) {
+    for (const ScalarSummary& v : c.scalars) {
+      const auto by_case = load_scalar(db, v.name, c.case_index);
+      const auto it = by_case.find(c.case_index);
+      c.components.emplace_back(
+          v.name, components_by_replicate(it == by_case.end() ? std::map<int, double>{} : it->second, s.packings,
+                                          s.draws, s.level));
+    }
+    for (const std::string& q : quantities)
+      for (const CurveBlock& b : load_curves(db, q, c.case_index))
+        for (std::size_t i = 0; i < b.x.size(); ++i) {
+          std::map<int, double> by_replicate;
+          for (const auto& [r, value] : b.values[i]) by_replicate[r] = value;
+          c.curve_components[q].emplace_back(b.stage, b.x[i],
+                                             components_by_replicate(by_replicate, s.packings, s.draws, s.level));
+        }
+  }
+}
+
+}  // namespace
+
 StudySummary summarise(sql::Database& db, double level) {
   check_level(level);
   DatabaseScope scope;
@@ -128,6 +163,7 @@ StudySummary summarise(sql::Database& db, double level) {
   StudySummary s =
       summarise(cases, load_scalars(db), load_failures(db), stopping, read_runs(db), level, load_stage_costs(db));
   s.scope = scope;
+  add_components(db, s);
   return s;
 }
 

@@ -6,8 +6,9 @@
 
 namespace sdem {
 
-RandomStream::RandomStream(std::uint64_t study_seed, std::uint32_t case_index, std::uint32_t replicate,
-                           StreamId stream) noexcept {
+RandomStream::RandomStream(std::uint64_t study_seed, std::uint32_t case_index, std::uint32_t replicate, StreamId stream,
+                           std::uint64_t substream) noexcept
+    : substream_(substream) {
   key_[0] = study_seed;
   key_[1] = (static_cast<std::uint64_t>(case_index) << 40) ^ (static_cast<std::uint64_t>(replicate) << 8) ^
             static_cast<std::uint64_t>(stream);
@@ -16,7 +17,7 @@ RandomStream::RandomStream(std::uint64_t study_seed, std::uint32_t case_index, s
 std::uint64_t RandomStream::bits() noexcept {
   if (available_ == 0) {
     r123::Philox4x64 gen;
-    r123::Philox4x64::ctr_type ctr = {{counter_++, 0, 0, 0}};
+    r123::Philox4x64::ctr_type ctr = {{counter_++, substream_, 0, 0}};
     r123::Philox4x64::key_type key = {{key_[0], key_[1]}};
     const auto out = gen(ctr, key);
     for (int i = 0; i < 4; ++i) buffer_[i] = out.v[i];

@@ -12,7 +12,10 @@ enum class StreamId : std::uint32_t { sizes = 1, positions = 2, roughness = 3, v
 
 class RandomStream {
  public:
-  RandomStream(std::uint64_t study_seed, std::uint32_t case_index, std::uint32_t replicate, StreamId stream) noexcept;
+  /// `substream` (the second word of the counter) tells apart streams of one key: the roughness
+  /// draws of one packing (replication). Substream 0 is the stream of the key alone, as before.
+  RandomStream(std::uint64_t study_seed, std::uint32_t case_index, std::uint32_t replicate, StreamId stream,
+               std::uint64_t substream = 0) noexcept;
 
   /// 64 random bits.
   std::uint64_t bits() noexcept;
@@ -24,6 +27,7 @@ class RandomStream {
  private:
   std::uint64_t key_[2];
   std::uint64_t counter_ = 0;
+  std::uint64_t substream_ = 0;
   std::uint64_t buffer_[4] = {0, 0, 0, 0};
   int available_ = 0;
   double spare_normal_ = 0.0;

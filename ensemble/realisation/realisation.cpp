@@ -68,15 +68,17 @@ std::optional<CheckpointSettings> stamped_settings(const CheckpointSettings* che
   return s;
 }
 
-}  // namespace
-
-RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,
-                                  const RecordSink& on_record, const CheckpointSettings* checkpoints,
-                                  const ThreadAllowance& threads) {
-  const auto t0 = std::chrono::steady_clock::now();
+// The specimen of replicate `replicate` of a case: its sizes, positions and roughness factors
+// from their own streams.
+Specimen realisation_specimen(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate) {
   const std::uint32_t key_case = spec.paired ? 0u : static_cast<std::uint32_t>(case_index);
+  // Nested replication: replicate r is packing r / R (sizes and positions keyed by it) with
+  // roughness draw r mod R (the roughness factors' substream); without it, packing r, draw 0.
+  const int draws = spec.replication ? spec.replication->roughness_draws : 1;
+  const auto packing = static_cast<std::uint32_t>(replicate / draws);
+  const auto draw = static_cast<std::uint64_t>(replicate % draws);
   auto stream = [&](StreamId id) {
-    auto s = std::make_shared<RandomStream>(seed, key_case, static_cast<std::uint32_t>(replicate), id);
+    auto s = std::make_shared<RandomStream>(seed, key_case, packing, id, id == StreamId::roughness ? draw : 0);
     return UniformSource([s] { return s->uniform(); });
   };
   SpecimenSpec sp;
@@ -88,8 +90,16 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
   const bool lateral = spec.cell != CellKind::walls;
   sp.periodic = {lateral, lateral, spec.cell == CellKind::periodic};
   sp.density = spec.material.density;
-  Specimen specimen =
-      generate_specimen(sp, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
+  return generate_specimen(sp, stream(StreamId::sizes), stream(StreamId::positions), stream(StreamId::roughness));
+}
+
+}  // namespace
+
+RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int case_index, int replicate,
+                                  const RecordSink& on_record, const CheckpointSettings* checkpoints,
+                                  const ThreadAllowance& threads) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Specimen specimen = realisation_specimen(spec, seed, case_index, replicate);
 
   const ContactModel model = make_contact_model(spec.law, spec.rolling, "/contact");
   SimulationConfig config;

@@ -145,6 +145,32 @@ void write_provenance_section(Page& page, const ReportData& d, const ReportPlots
   h << "</section>\n";
 }
 
+namespace {
+
+// A nested replication's variance components of each scalar (docs/STATISTICS.md).
+void write_components_table(Page& page, const ReportData& d, const CaseSummary& cs) {
+  if (d.summary.packings == 0 || cs.components.empty()) return;
+  page.html << "<p>Variance components, " << d.summary.packings << " packings x " << d.summary.draws
+            << " roughness draws (one-way nested random effects, ANOVA estimates; " << d.level_percent
+            << " % intervals: exact within a packing, modified large-sample between packings).</p>\n";
+  page.table_open("components",
+                  {"scalar", "between packings", "interval", "within a packing", "interval", "share between"},
+                  " data-case=\"" + std::to_string(cs.case_index) + "\"");
+  for (const auto& [name, v] : cs.components) {
+    if (!v.defined) {
+      page.row({html_escape(name), "undefined", "", "", "", ""});
+      continue;
+    }
+    page.row({html_escape(name), number_cell(v.between) + (v.between_truncated ? " (a negative estimate: 0)" : ""),
+              interval_cell(v.between_lower, v.between_upper), number_cell(v.within),
+              v.within_zero ? "exactly 0: every draw the same" : interval_cell(v.within_lower, v.within_upper),
+              number_cell(v.between_share())});
+  }
+  page.table_close();
+}
+
+}  // namespace
+
 void write_summary_section(Page& page, const ReportData& d, const ReportPlots& /*plots*/) {
   std::ostringstream& h = page.html;
   // Summary.
@@ -177,6 +203,7 @@ void write_summary_section(Page& page, const ReportData& d, const ReportPlots& /
                 defined ? interval_cell(st.lower, st.upper) : "undefined (n = 1)"});
     }
     page.table_close();
+    write_components_table(page, d, cs);
   }
   h << "</section>\n";
 }

@@ -23,6 +23,30 @@ void write_costs(const std::vector<StageCost>& costs, std::ostream& out) {
                        c.max_seconds, total > 0.0 ? 100.0 * c.mean_seconds / total : 0.0);
 }
 
+// The variance components of each scalar (docs/STATISTICS.md, "Variance components").
+void write_components(const StudySummary& s, const CaseSummary& c, std::ostream& out) {
+  if (s.packings == 0 || c.components.empty()) return;
+  out << format_text("  variance components, %d packings x %d roughness draws (%g %% intervals):\n", s.packings,
+                     s.draws, 100.0 * s.level);
+  out << format_text("  %-32s %11s %27s %11s %27s %6s\n", "scalar", "between", "packings", "within", "a packing",
+                     "share");
+  for (const auto& [name, v] : c.components) {
+    if (!v.defined) {
+      out << format_text("  %-32s undefined (%d complete packing(s) of %d draw(s))\n", name.c_str(), v.packings,
+                         v.draws);
+      continue;
+    }
+    const std::string within = v.within_zero ? std::string("exactly 0: every draw the same")
+                                             : format_text("[%11.4g, %11.4g]", v.within_lower, v.within_upper);
+    out << format_text("  %-32s %11.4g [%11.4g, %11.4g] %11.4g %27s %5.0f%%%s\n", name.c_str(), v.between,
+                       v.between_lower, v.between_upper, v.within, within.c_str(), 100.0 * v.between_share(),
+                       v.between_truncated ? " (between: a negative estimate, reported as 0)" : "");
+  }
+  if (c.components.front().second.dropped > 0)
+    out << format_text("  (%d packing(s) left out: a draw failed or is not run)\n",
+                       c.components.front().second.dropped);
+}
+
 void write_table(const StudySummary& s, std::ostream& out) {
   const std::string level_text = format_text("%g %%", 100.0 * s.level);
   for (const CaseSummary& c : s.cases) {
@@ -41,6 +65,7 @@ void write_table(const StudySummary& s, std::ostream& out) {
                          st.n < 2 ? "-" : format_text("%.6g", st.sd).c_str(), interval.c_str());
     }
     write_costs(c.costs, out);
+    write_components(s, c, out);
   }
   if (s.runs.empty()) {
     out << "runs: none recorded (a database written before sdem kept its runs table)\n";
@@ -144,6 +169,19 @@ nlohmann::json summary_json(const StudySummary& s) {
                     {"max_seconds", k.max_seconds},
                     {"total_seconds", k.total_seconds}});
     jc["stages"] = js;
+    if (s.packings > 0) {
+      nlohmann::json comp = nlohmann::json::object(), curves = nlohmann::json::object();
+      for (const auto& [name, vc] : c.components) comp[name] = components_json(vc);
+      for (const auto& [q, points] : c.curve_components)
+        for (const auto& [stage, x, vc] : points) {
+          nlohmann::json p = components_json(vc);
+          p["stage"] = stage;
+          p["x"] = x;
+          curves[q].push_back(p);
+        }
+      jc["components"] = comp;
+      jc["curve_components"] = curves;
+    }
     for (const ScalarSummary& v : c.scalars)
       jc["scalars"][v.name] = {{"n", v.stats.n},
                                {"mean", json_number(v.stats.mean)},

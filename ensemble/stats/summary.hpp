@@ -4,6 +4,7 @@
 /// per-realisation scalar the mean, standard deviation and confidence interval of the mean
 /// (Student t; undefined for one realisation). The report shows the same StudySummary.
 #include "ensemble/stats/completeness.hpp"
+#include "ensemble/stats/components.hpp"
 #include "ensemble/stats/stats.hpp"
 #include "ensemble/stats/stopping.hpp"
 #include "ensemble/store/queries.hpp"
@@ -15,6 +16,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace sdem {
@@ -31,6 +33,10 @@ struct CaseSummary {
   std::optional<StoppingState> stopping;  ///< when the study has a stopping rule
   std::vector<ScalarSummary> scalars;     ///< the scalars this case has, in name order
   std::vector<StageCost> costs;           ///< steps and seconds of each stage (empty: not recorded)
+  /// With a nested replication: each scalar's variance components, in name order, and each
+  /// recorded quantity's along its curve (stage, x, components), by quantity.
+  std::vector<std::pair<std::string, VarianceComponents>> components;
+  std::map<std::string, std::vector<std::tuple<int, double, VarianceComponents>>> curve_components;
 };
 
 struct StudySummary {
@@ -38,6 +44,7 @@ struct StudySummary {
   std::vector<CaseSummary> cases;  ///< by case index
   std::vector<RunRecord> runs;     ///< the runs table
   DatabaseScope scope;             ///< a shard's own database, a merge missing a shard
+  int packings = 0, draws = 0;     ///< the study's replication (0: none)
 };
 
 /// Every scalar of every case, in replicate order: case -> name -> values (queries.hpp, load_scalars).

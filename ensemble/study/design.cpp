@@ -86,17 +86,21 @@ double radical_inverse(std::uint64_t i, unsigned base) {
   return x;
 }
 
-constexpr unsigned kPrimes[] = {2,  3,  5,  7,  11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59,
-                                61, 67, 71, 73, 79, 83, 89, 97, 101, 103, 107, 109, 113, 127, 131};
+constexpr unsigned kPrimes[] = {2,  3,  5,  7,  11, 13, 17, 19, 23, 29,  31,  37,  41,  43,  47,  53,
+                                59, 61, 67, 71, 73, 79, 83, 89, 97, 101, 103, 107, 109, 113, 127, 131};
 
 }  // namespace
 
 std::string design_kind_name(Design::Kind kind) {
   switch (kind) {
-    case Design::Kind::points: return "points";
-    case Design::Kind::sobol: return "sobol";
-    case Design::Kind::halton: return "halton";
-    case Design::Kind::latin_hypercube: return "latin-hypercube";
+    case Design::Kind::points:
+      return "points";
+    case Design::Kind::sobol:
+      return "sobol";
+    case Design::Kind::halton:
+      return "halton";
+    case Design::Kind::latin_hypercube:
+      return "latin-hypercube";
   }
   return "points";
 }
@@ -143,7 +147,7 @@ std::vector<double> latin_hypercube_points(int n, int d, std::uint64_t seed) {
 std::vector<nlohmann::json> design_points(const Design& design, std::uint64_t seed) {
   if (design.kind == Design::Kind::points) return design.table;
   const int n = design.points, d = static_cast<int>(design.ranges.size());
-  const std::vector<double> unit = design.kind == Design::Kind::sobol ? sobol_points(n, d, design.scramble, seed)
+  const std::vector<double> unit = design.kind == Design::Kind::sobol    ? sobol_points(n, d, design.scramble, seed)
                                    : design.kind == Design::Kind::halton ? halton_points(n, d)
                                                                          : latin_hypercube_points(n, d, seed);
   std::vector<nlohmann::json> out;
@@ -152,8 +156,8 @@ std::vector<nlohmann::json> design_points(const Design& design, std::uint64_t se
     for (int j = 0; j < d; ++j) {
       const DesignRange& r = design.ranges[j];
       const double u = unit[static_cast<std::size_t>(i) * d + j];
-      p[r.path] = r.log ? std::exp(std::log(r.low) + u * (std::log(r.high) - std::log(r.low)))
-                        : r.low + u * (r.high - r.low);
+      p[r.path] =
+          r.log ? std::exp(std::log(r.low) + u * (std::log(r.high) - std::log(r.low))) : r.low + u * (r.high - r.low);
     }
     out.push_back(std::move(p));
   }

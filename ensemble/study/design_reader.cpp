@@ -43,8 +43,10 @@ void read_design(KeyReader& r, const json& doc, StudySpec& s) {
   const json& d = doc.at("design");
   const std::string p = "/design";
   if (!d.is_object()) {
-    r.error(p, "must be an object: {\"points\": [{\"/pointer\": value, ...}, ...]} or {\"kind\": \"sobol\", \"points\": N, "
-               "\"ranges\": {\"/pointer\": [low, high], ...}}");
+    r.error(
+        p,
+        "must be an object: {\"points\": [{\"/pointer\": value, ...}, ...]} or {\"kind\": \"sobol\", \"points\": N, "
+        "\"ranges\": {\"/pointer\": [low, high], ...}}");
     return;
   }
   Design out;
@@ -102,7 +104,8 @@ void read_design(KeyReader& r, const json& doc, StudySpec& s) {
   }
   const json ranges = d.value("ranges", json());
   if (!ranges.is_object() || ranges.empty()) {
-    r.error(p + "/ranges", "must be an object {\"/pointer\": [low, high] or {\"range\": [low, high], \"scale\": \"log\"}}");
+    r.error(p + "/ranges",
+            "must be an object {\"/pointer\": [low, high] or {\"range\": [low, high], \"scale\": \"log\"}}");
   } else {
     for (const auto& [key, value] : ranges.items()) {
       const std::string where = p + "/ranges/" + escape_pointer_token(key);
@@ -112,7 +115,8 @@ void read_design(KeyReader& r, const json& doc, StudySpec& s) {
       json bounds = value;
       if (value.is_object()) {
         for (const auto& [k, v] : value.items())
-          if (k != "range" && k != "scale") r.error(where + "/" + escape_pointer_token(k), "unknown key; use range and scale");
+          if (k != "range" && k != "scale")
+            r.error(where + "/" + escape_pointer_token(k), "unknown key; use range and scale");
         bounds = value.value("range", json());
         const std::string scale = value.value("scale", json("linear")).is_string()
                                       ? value.value("scale", json("linear")).get<std::string>()
@@ -135,7 +139,9 @@ void read_design(KeyReader& r, const json& doc, StudySpec& s) {
       out.ranges.push_back(range);
     }
   }
-  const std::size_t most = out.kind == Design::Kind::sobol ? kMaxSobolDimensions : out.kind == Design::Kind::halton ? 32 : 1000;
+  const std::size_t most = out.kind == Design::Kind::sobol    ? kMaxSobolDimensions
+                           : out.kind == Design::Kind::halton ? 32
+                                                              : 1000;
   const std::int64_t points = out.kind == Design::Kind::points ? 0 : out.points;
   std::int64_t cases = points;
   for (const SweepParameter& sp : s.sweep) cases = std::min<std::int64_t>(cases * sp.values.size(), kMaxCases + 1);
@@ -143,8 +149,8 @@ void read_design(KeyReader& r, const json& doc, StudySpec& s) {
     r.error(p + "/points", std::to_string(points) + " points in each case of the sweep make more than " +
                                std::to_string(kMaxCases) + " cases, the most one study holds");
   if (out.ranges.size() > most)
-    r.error(p + "/ranges", std::to_string(out.ranges.size()) + " parameters; a " + kinds[kind] + " design takes at most " +
-                               std::to_string(most));
+    r.error(p + "/ranges", std::to_string(out.ranges.size()) + " parameters; a " + kinds[kind] +
+                               " design takes at most " + std::to_string(most));
   s.design = std::move(out);
 }
 

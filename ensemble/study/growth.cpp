@@ -12,7 +12,9 @@ namespace {
 using nlohmann::json;
 
 // The counts a study may raise without becoming another study, as JSON pointers.
-constexpr const char* kGrowingCounts[] = {"/realisations", "/stopping/max_realisations"};
+// (With replication, raising /replication/packings raises /realisations with it: replicate r is
+// packing r / R, so the new packings take the new replicate indices.)
+constexpr const char* kGrowingCounts[] = {"/realisations", "/stopping/max_realisations", "/replication/packings"};
 
 std::string shown(const json& v) {
   std::string s = v.dump();

@@ -271,6 +271,43 @@ void read_stopping(KeyReader& r, const json& doc, StudySpec& s) {
 }
 
 // A JSON pointer as written in a study: a string starting with '/', valid by RFC 6901.
+// "replication": {"packings": P, "roughness_draws": R} sets realisations to P x R.
+void read_replication(KeyReader& r, const json& doc, StudySpec& s) {
+  if (!doc.contains("replication")) return;
+  const json& rep = doc.at("replication");
+  const std::string p = "/replication";
+  if (!rep.is_object()) {
+    r.error(p, "must be an object {\"packings\": P, \"roughness_draws\": R}");
+    return;
+  }
+  Replication out;
+  for (const auto& [key, value] : rep.items()) {
+    if (key != "packings" && key != "roughness_draws") {
+      r.error(p + "/" + escape_pointer_token(key), "unknown key; use packings and roughness_draws");
+      continue;
+    }
+    if (!value.is_number_integer() || value.get<std::int64_t>() < 1 || value.get<std::int64_t>() > 100000) {
+      r.error(p + "/" + key, "must be a whole number in [1, 100000]");
+      continue;
+    }
+    (key == "packings" ? out.packings : out.roughness_draws) = value.get<int>();
+  }
+  if (!rep.contains("packings") || !rep.contains("roughness_draws"))
+    r.error(p, "give both packings and roughness_draws");
+  const std::int64_t n = static_cast<std::int64_t>(out.packings) * out.roughness_draws;
+  if (n < 2 || n > 100000)
+    r.error(p, "packings x roughness_draws must be in [2, 100000] (got " + std::to_string(n) + ")");
+  if (doc.contains("realisations") && doc.at("realisations") != json(n))
+    r.error("/realisations", "with /replication the realisations of a case are packings x roughness_draws (" +
+                                 std::to_string(n) + "); leave realisations out, or give " + std::to_string(n));
+  if (doc.contains("stopping"))
+    r.error(p,
+            "and /stopping do not combine: a stopping rule adds replicates one by one, a nested design adds "
+            "whole packings; give one of the two");
+  s.realisations = static_cast<int>(std::min<std::int64_t>(n, 100000));
+  s.replication = out;
+}
+
 void read_links(KeyReader& r, const json& doc, StudySpec& s) {
   if (!doc.contains("links")) return;
   const json& links = doc.at("links");
@@ -363,6 +400,7 @@ std::string unsweepable(const std::string& pointer) {
       {"/sweep", "a sweep cannot sweep itself"},
       {"/links", "the links are the study's"},
       {"/design", "the design is the study's"},
+      {"/replication", "the replication is the study's, like the number of realisations"},
   };
   for (const auto& [key, why] : fixed)
     if (pointer == key || pointer.rfind(key + "/", 0) == 0) return why;
@@ -411,6 +449,7 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
 
   read_vtk(r, doc, s);
   read_stopping(r, doc, s);
+  read_replication(r, doc, s);
   read_links(r, doc, s);
   read_sweep(r, doc, s);
   read_design(r, doc, s);

@@ -40,6 +40,9 @@ struct TopLevelKeys {
     v.custom("vtk", "", "see `vtk`", "object", "particle snapshots for ParaView");
     v.custom("stopping", "", "none", "object", "stop each case when its band is narrow enough (`stopping`)");
     v.custom("links", "", "none", "object", "keys that take another key's value in every case (`links`)");
+    v.custom("replication", "", "none", "`{\"packings\": P, \"roughness_draws\": R}`",
+             "packings and roughness draws told apart: P x R realisations per case, the draws nested in the "
+             "packings (`replication`)");
     v.custom("design", "", "none", "object",
              "a table of points or a space-filling design (Sobol', Halton, Latin hypercube), each point in each "
              "case of the sweep (`design`)");

@@ -56,6 +56,14 @@ struct StoppingRule {
   int max_realisations = 200;        ///< replicates run at most, failed ones included
 };
 
+/// Optional nested replication (docs/STUDY.md, "replication"): each case runs packings x
+/// roughness_draws realisations; replicate r is packing r / roughness_draws (its sizes and
+/// positions) with roughness draw r mod roughness_draws (its per-sphere roughness factors).
+struct Replication {
+  int packings = 1;
+  int roughness_draws = 1;
+};
+
 struct StudySpec {
   std::string name = "study";
   std::string notes;  ///< the study's choices and their reasons
@@ -90,6 +98,7 @@ struct StudySpec {
   /// Optional design (docs/STUDY.md, "design"): its points, each in each case of the sweep.
   std::optional<Design> design;
   std::optional<StoppingRule> stopping;
+  std::optional<Replication> replication;
   /// Linked keys ("links": {"/target": "/source"}): in every case the target takes the source's
   /// value, after the sweep (docs/STUDY.md, "links"). Sorted by target.
   std::vector<std::pair<std::string, std::string>> links;

@@ -98,6 +98,8 @@ json to_json(const StudySpec& s) {
     st.erase(r.half_width > 0.0 ? "relative_half_width" : "half_width");  // the one given
     out["stopping"] = st;
   }
+  if (s.replication)  // written only when present, like "stopping"
+    out["replication"] = {{"packings", s.replication->packings}, {"roughness_draws", s.replication->roughness_draws}};
   if (s.design) {  // written only when present, like "stopping"
     const Design& d = *s.design;
     json design = json::object();

@@ -40,10 +40,10 @@ std::string design_dir(const std::string& test) {
 bool have_scipy() { return test::run_shell("/usr/bin/python3 -c 'import scipy.stats.qmc' 2>/dev/null").code == 0; }
 
 std::vector<double> scipy_points(const std::string& engine, int n, int d) {
-  const std::string script = "import json, warnings; warnings.simplefilter('ignore'); from scipy.stats import qmc; "
-                             "print(json.dumps(qmc." +
-                             engine + "(" + std::to_string(d) + ", scramble=False).random(" + std::to_string(n) +
-                             ").ravel().tolist()))";
+  const std::string script =
+      "import json, warnings; warnings.simplefilter('ignore'); from scipy.stats import qmc; "
+      "print(json.dumps(qmc." +
+      engine + "(" + std::to_string(d) + ", scramble=False).random(" + std::to_string(n) + ").ravel().tolist()))";
   const test::CliResult r = test::run_shell("/usr/bin/python3 -c \"" + script + "\"");
   REQUIRE(r.code == 0);
   return json::parse(r.out).get<std::vector<double>>();
@@ -80,11 +80,10 @@ std::string write(const std::string& dir, const std::string& name, const json& d
   return path;
 }
 
-const json kSobol16 = {{"kind", "sobol"},
-                       {"points", 16},
-                       {"ranges",
-                        {{"/roughness/relative", {0.0, 0.01}},
-                         {"/contact/mu", {{"range", {1.0, 50.0}}, {"scale", "log"}}}}}};
+const json kSobol16 = {
+    {"kind", "sobol"},
+    {"points", 16},
+    {"ranges", {{"/roughness/relative", {0.0, 0.01}}, {"/contact/mu", {{"range", {1.0, 50.0}}, {"scale", "log"}}}}}};
 
 }  // namespace
 
@@ -108,8 +107,7 @@ TEST_CASE("Unscrambled Sobol' and Halton points are scipy.stats.qmc's, point for
   }
 }
 
-TEST_CASE("Sobol' prefixes are nets, scrambled or not, and a Latin hypercube has one point per stratum",
-          "[design]") {
+TEST_CASE("Sobol' prefixes are nets, scrambled or not, and a Latin hypercube has one point per stratum", "[design]") {
   for (const bool scramble : {false, true}) {
     INFO((scramble ? "scrambled" : "unscrambled"));
     const int d = kMaxSobolDimensions;
@@ -119,7 +117,8 @@ TEST_CASE("Sobol' prefixes are nets, scrambled or not, and a Latin hypercube has
       CHECK(is_net(x, d, 0, 1, m));  // the first two dimensions: t = 0
       for (int j = 0; j < d; ++j) {  // each dimension alone: one point in each interval of 2^-m
         std::set<int> cells;
-        for (int p = 0; p < (1 << m); ++p) cells.insert(static_cast<int>(x[static_cast<std::size_t>(p) * d + j] * (1 << m)));
+        for (int p = 0; p < (1 << m); ++p)
+          cells.insert(static_cast<int>(x[static_cast<std::size_t>(p) * d + j] * (1 << m)));
         CHECK(cells.size() == static_cast<std::size_t>(1 << m));
       }
     }
@@ -184,20 +183,22 @@ TEST_CASE("Bad designs are refused with their pointers", "[design][study][input]
     }
     return std::string();
   };
-  CHECK_THAT(errors_of({{"kind", "sobol"}, {"points", 8}, {"ranges", {{"/contact/mu", {5, 1}}}}}),
-             Catch::Contains("/design/ranges/~1contact~1mu: must give a range [low, high] of two numbers with low < high"));
-  CHECK_THAT(errors_of({{"kind", "sobol"}, {"points", 8},
-                        {"ranges", {{"/contact/mu", {{"range", {0, 1}}, {"scale", "log"}}}}}}),
-             Catch::Contains("a log scale needs low > 0"));
+  CHECK_THAT(
+      errors_of({{"kind", "sobol"}, {"points", 8}, {"ranges", {{"/contact/mu", {5, 1}}}}}),
+      Catch::Contains("/design/ranges/~1contact~1mu: must give a range [low, high] of two numbers with low < high"));
+  CHECK_THAT(
+      errors_of(
+          {{"kind", "sobol"}, {"points", 8}, {"ranges", {{"/contact/mu", {{"range", {0, 1}}, {"scale", "log"}}}}}}),
+      Catch::Contains("a log scale needs low > 0"));
   CHECK_THAT(errors_of({{"kind", "sobolx"}, {"points", 8}, {"ranges", {{"/contact/mu", {1, 5}}}}}),
              Catch::Contains("/design/kind"));
   CHECK_THAT(errors_of({{"kind", "halton"}, {"points", 8}, {"scramble", true}, {"ranges", {{"/contact/mu", {1, 5}}}}}),
              Catch::Contains("/design/scramble: only a Sobol' design is scrambled"));
   CHECK_THAT(errors_of({{"kind", "sobol"}, {"points", 0}, {"ranges", {{"/contact/mu", {1, 5}}}}}),
              Catch::Contains("/design/points: must be a whole number of points"));
-  CHECK_THAT(errors_of({{"kind", "sobol"}, {"points", 8}, {"ranges", {{"/contact/mu", {1, 5}}}}},
-                       {{"/contact/mu", {1, 2}}}),
-             Catch::Contains("\"/contact/mu\" is swept too"));
+  CHECK_THAT(
+      errors_of({{"kind", "sobol"}, {"points", 8}, {"ranges", {{"/contact/mu", {1, 5}}}}}, {{"/contact/mu", {1, 2}}}),
+      Catch::Contains("\"/contact/mu\" is swept too"));
   CHECK_THAT(errors_of({{"kind", "sobol"}, {"points", 8}, {"ranges", {{"/seed", {1, 5}}}}}),
              Catch::Contains("cannot vary between cases"));
   CHECK_THAT(errors_of({{"kind", "sobol"}, {"points", 8}, {"ranges", {{"/contact/muu", {1, 5}}}}}),
@@ -244,8 +245,9 @@ TEST_CASE("Sobol' and Halton designs and tables grow by points but a Latin hyper
     small["kind"] = kind;
     small["points"] = 8;
     const std::string db = dir + "/" + kind + ".db", fresh = dir + "/" + kind + "-fresh.db";
-    REQUIRE(test::run_sdem("run " + write(dir, kind + "8.json", quick_design(small)) + " --db " + db + " --quiet")
-                .code == 0);
+    REQUIRE(
+        test::run_sdem("run " + write(dir, kind + "8.json", quick_design(small)) + " --db " + db + " --quiet").code ==
+        0);
     json large = small;
     large["points"] = 16;
     const std::string file = write(dir, kind + "16.json", quick_design(large));
