@@ -79,9 +79,10 @@ ResultStore::ResultStore(const std::string& path, const StudySpec& spec, std::ve
     // A case keeps the index the database gave it; the cases a grown sweep adds take the next.
     const std::vector<std::pair<int, nlohmann::json>> stored = case_parameters(*db_);
     keep_case_indices(cases, stored);
+    std::set<int> known;
+    for (const auto& [index, parameters] : stored) known.insert(index);
     for (const StudyCase& sc : cases)
-      if (std::none_of(stored.begin(), stored.end(), [&](const auto& s) { return s.first == sc.index; }))
-        new_cases_.emplace_back(sc.index, sc.parameters.dump());
+      if (!known.count(sc.index)) new_cases_.emplace_back(sc.index, sc.parameters.dump());
     return;
   }
   sql::Transaction t(*db_);

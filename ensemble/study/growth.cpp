@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <set>
+#include <unordered_map>
 
 namespace sdem {
 namespace {
@@ -249,16 +250,20 @@ std::string case_identity(const json& case_spec) {
 
 void keep_case_indices(std::vector<StudyCase>& cases, const std::vector<std::pair<int, json>>& stored) {
   int next = 0;
-  for (const auto& [index, parameters] : stored) next = std::max(next, index + 1);
+  std::unordered_map<std::string, std::size_t> known;  // parameters (normalised text) -> position in stored
+  for (std::size_t k = 0; k < stored.size(); ++k) {
+    next = std::max(next, stored[k].first + 1);
+    known.emplace(stored[k].second.dump(), k);
+  }
   std::vector<bool> found(stored.size(), false);
   for (StudyCase& c : cases) {
-    const auto it = std::find_if(stored.begin(), stored.end(), [&](const auto& s) { return s.second == c.parameters; });
-    if (it == stored.end()) {
+    const auto it = known.find(c.parameters.dump());
+    if (it == known.end()) {
       c.index = next++;
       continue;
     }
-    c.index = it->first;
-    found[static_cast<std::size_t>(it - stored.begin())] = true;
+    c.index = stored[it->second].first;
+    found[it->second] = true;
   }
   for (std::size_t k = 0; k < stored.size(); ++k)
     if (!found[k])
