@@ -42,7 +42,8 @@ TEST_CASE("Nested variance components cover their true values as stated", "[stat
     for (const double ratio : {0.25, 1.0, 4.0}) {  // sigma_b^2 / sigma_w^2
       const int draws = 3;
       const double sw = 0.01, sb = sw * std::sqrt(ratio);
-      RandomStream rs(99, static_cast<std::uint32_t>(packings), static_cast<std::uint32_t>(ratio * 100), StreamId::other);
+      RandomStream rs(99, static_cast<std::uint32_t>(packings), static_cast<std::uint32_t>(ratio * 100),
+                      StreamId::other);
       int within = 0, between = 0;
       for (int k = 0; k < reps; ++k) {
         const VarianceComponents c = nested_components(draw_nested(rs, packings, draws, sb, sw));
@@ -92,7 +93,8 @@ TEST_CASE("Variance components agree with statsmodels' ANOVA table and REML fit"
   const std::vector<std::vector<double>> y = draw_nested(rs, 8, 4, 0.02, 0.01);
   const VarianceComponents c = nested_components(y);
   REQUIRE(!c.between_truncated);
-  const std::string csv = (std::filesystem::temp_directory_path() / ("sdem_components_" + std::to_string(::getpid()) + ".csv")).string();
+  const std::string csv =
+      (std::filesystem::temp_directory_path() / ("sdem_components_" + std::to_string(::getpid()) + ".csv")).string();
   {
     std::ofstream out(csv);
     out.precision(17);
@@ -103,7 +105,9 @@ TEST_CASE("Variance components agree with statsmodels' ANOVA table and REML fit"
   const std::string script =
       "import json, warnings; warnings.simplefilter('ignore'); import pandas as pd; "
       "import statsmodels.formula.api as smf; from statsmodels.stats.anova import anova_lm; "
-      "d = pd.read_csv('" + csv + "'); a = anova_lm(smf.ols('y ~ C(packing)', d).fit()); "
+      "d = pd.read_csv('" +
+      csv +
+      "'); a = anova_lm(smf.ols('y ~ C(packing)', d).fit()); "
       "m = smf.mixedlm('y ~ 1', d, groups=d['packing']).fit(reml=True); "
       "print(json.dumps({'ms_b': a['mean_sq'].iloc[0], 'ms_w': a['mean_sq'].iloc[1], "
       "'between': float(m.cov_re.iloc[0, 0]), 'within': float(m.scale)}))";
@@ -204,8 +208,9 @@ TEST_CASE("Replication with one draw per packing is the plain study, and combine
     doc["realisations"] = 5;
     std::ofstream(bad) << doc.dump(2);
   }
-  test::expect_bad_input("validate " + bad, "/realisations: with /replication the realisations of a case are "
-                                            "packings x roughness_draws (6)");
+  test::expect_bad_input("validate " + bad,
+                         "/realisations: with /replication the realisations of a case are "
+                         "packings x roughness_draws (6)");
   // Growth: more packings run only the new ones; more draws per packing are another study.
   const std::string grown = replication_study("grown.json", {{"packings", 4}, {"roughness_draws", 1}}, 0.3);
   const test::CliResult g = test::run_sdem("run " + grown + " --db " + nested + ".db");
