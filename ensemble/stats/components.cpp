@@ -9,7 +9,9 @@
 namespace sdem {
 namespace {
 
-double chi2(double p, double dof) { return boost::math::quantile(boost::math::chi_squared_distribution<double>(dof), p); }
+double chi2(double p, double dof) {
+  return boost::math::quantile(boost::math::chi_squared_distribution<double>(dof), p);
+}
 double fisher(double p, double d1, double d2) {
   return boost::math::quantile(boost::math::fisher_f_distribution<double>(d1, d2), p);
 }

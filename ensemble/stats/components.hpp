@@ -14,13 +14,13 @@
 namespace sdem {
 
 struct VarianceComponents {
-  int packings = 0;         ///< P: packings with every draw done (the balanced part used)
-  int draws = 0;            ///< R
-  int dropped = 0;          ///< packings left out: one of their draws failed or is not run
-  double mean = 0.0;        ///< grand mean
-  double ms_between = 0.0;  ///< R sum_p (ybar_p - ybar)^2 / (P - 1)
-  double ms_within = 0.0;   ///< sum_pd (y_pd - ybar_p)^2 / (P (R - 1))
-  double between = 0.0;     ///< sigma_b^2 estimate, (MS_b - MS_w) / R, 0 when that is negative
+  int packings = 0;          ///< P: packings with every draw done (the balanced part used)
+  int draws = 0;             ///< R
+  int dropped = 0;           ///< packings left out: one of their draws failed or is not run
+  double mean = 0.0;         ///< grand mean
+  double ms_between = 0.0;   ///< R sum_p (ybar_p - ybar)^2 / (P - 1)
+  double ms_within = 0.0;    ///< sum_pd (y_pd - ybar_p)^2 / (P (R - 1))
+  double between = 0.0;      ///< sigma_b^2 estimate, (MS_b - MS_w) / R, 0 when that is negative
   double between_raw = 0.0;  ///< (MS_b - MS_w) / R, possibly negative
   double between_lower = 0.0, between_upper = 0.0;
   double within = 0.0;  ///< sigma_w^2 estimate, MS_w
