@@ -5,8 +5,10 @@
 // study grown once to the n planned from its pilot.
 //   build/bench_coverage [replications = 4000] [points = 41]
 #include "ensemble/io/random_stream.hpp"
+#include "ensemble/quantities/quantities.hpp"
 #include "ensemble/stats/components.hpp"
 #include "ensemble/stats/coverage.hpp"
+#include "ensemble/stats/stats.hpp"
 
 #include <cmath>
 #include <vector>
@@ -65,6 +67,34 @@ int main(int argc, char** argv) {
           sdem::growth_coverage(sdem::CoverageModel{}, pilot, 200, target, replications / 2, 0.95, 77);
       std::printf("| %d | %.4g | %.1f | %.4f | %.4f | %.3f |\n", pilot, target, r.mean_n, r.coverage,
                   r.standard_error(), r.exhausted);
+    }
+  }
+  // A share near its bound, as the case shares are: per realisation the fraction of K = 200
+  // contacts in a case, each in it with probability p (binomial; a DEM share is a ratio of
+  // correlated counts, the binomial is only a model of its spread). The t-interval of the mean
+  // clipped to [0, 1] (the same coverage as unclipped: the true p lies in [0, 1]).
+  std::printf("\n| p | n | covers | +- se | clipped | every realisation 0 |\n");
+  std::printf("|---|---|---|---|---|---|\n");
+  for (double p : {0.001, 0.005, 0.02, 0.1}) {
+    for (int n : {3, 5, 10, 30}) {
+      sdem::RandomStream rs(11, static_cast<std::uint32_t>(p * 1e4), static_cast<std::uint32_t>(n),
+                            sdem::StreamId::other);
+      const int reps = replications / 2, contacts = 200;
+      int covered = 0, clipped = 0, zero = 0;
+      std::vector<double> x(n);
+      for (int k = 0; k < reps; ++k) {
+        for (double& v : x) {
+          int in = 0;
+          for (int c = 0; c < contacts; ++c) in += rs.uniform() < p;
+          v = static_cast<double>(in) / contacts;
+        }
+        sdem::SampleStats st = sdem::sample_stats(x, 0.95);
+        clipped += sdem::clip_to_range(st.lower, st.upper, sdem::Range::unit_interval);
+        zero += st.mean == 0.0;
+        covered += st.lower <= p && p <= st.upper;
+      }
+      std::printf("| %g | %d | %.4f | %.4f | %.3f | %.3f |\n", p, n, double(covered) / reps,
+                  std::sqrt(0.95 * 0.05 / reps), double(clipped) / reps, double(zero) / reps);
     }
   }
   // Variance components of a nested replication (y = 0.4 + a_p + e_pd, Gaussian): the coverage of

@@ -19,7 +19,7 @@ void add_bands_command(CLI::App& app, CommandContext&) {
   auto o = std::make_shared<Options>();
   auto* bd = app.add_subcommand("bands",
                                 "Confidence bands of a quantity along axial strain, per case and stage "
-                                "(CSV: case,stage,x,n,mean,sd,lower,upper; docs/STATISTICS.md)");
+                                "(CSV: case,stage,x,n,mean,sd,lower,upper,clipped; docs/STATISTICS.md)");
   bd->add_option("--db", o->db, "Result database")->required();
   bd->add_option("--quantity", o->quantity, "Quantity, e.g. porosity, mean_stress, case_III_share")->required();
   bd->add_option("--level", o->level, "Confidence level")->capture_default_str();

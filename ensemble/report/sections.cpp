@@ -200,7 +200,8 @@ void write_summary_section(Page& page, const ReportData& d, const ReportPlots& /
       const SampleStats& st = v->stats;
       const bool defined = !std::isnan(st.lower);
       page.row({html_escape(v->name), std::to_string(st.n), number_cell(st.mean), number_cell(st.sd),
-                defined ? interval_cell(st.lower, st.upper) : "undefined (n = 1)"});
+                defined ? interval_cell(st.lower, st.upper) + (st.clipped ? " (clipped to its range)" : "")
+                        : "undefined (n = 1)"});
     }
     page.table_close();
     write_components_table(page, d, cs);

@@ -182,8 +182,13 @@ BandSet make_bands(const std::string& quantity, double level, BandKind kind, std
   out.kind = kind;
   out.level = level;
   out.cases = std::move(cases);
-  for (const CurveBlock& curve : curves)
-    if (!stage || curve.stage == *stage) out.blocks.push_back(band_of(curve, kind, level));
+  const RecordQuantity* q = find_record_quantity(quantity);
+  for (const CurveBlock& curve : curves) {
+    if (stage && curve.stage != *stage) continue;
+    out.blocks.push_back(band_of(curve, kind, level));
+    if (q)
+      for (BandPoint& p : out.blocks.back().points) p.clipped = clip_to_range(p.lower, p.upper, q->range);
+  }
   return out;
 }
 
@@ -215,11 +220,12 @@ void write_bands(const BandSet& bands, const std::string& format, std::ostream& 
   if (format != "csv" && format != "json") throw InputError("--format: must be csv or json (got " + format + ")");
   for (const std::string& w : band_warnings(bands)) warnings << "sdem: warning: " << w << '\n';
   if (format == "csv") {
-    out << "case,stage,x,n,mean,sd,lower,upper\n";
+    out << "case,stage,x,n,mean,sd,lower,upper,clipped\n";
     for (const BandBlock& b : bands.blocks)
       for (const BandPoint& p : b.points)
         out << b.case_index << ',' << b.stage << ',' << csv_number(p.x) << ',' << p.n << ',' << csv_number(p.mean)
-            << ',' << csv_number(p.sd) << ',' << csv_number(p.lower) << ',' << csv_number(p.upper) << '\n';
+            << ',' << csv_number(p.sd) << ',' << csv_number(p.lower) << ',' << csv_number(p.upper) << ','
+            << (p.clipped ? 1 : 0) << '\n';
     return;
   }
   nlohmann::json cases = nlohmann::json::array();
@@ -232,7 +238,8 @@ void write_bands(const BandSet& bands, const std::string& format, std::ostream& 
                         {"mean", json_number(p.mean)},
                         {"sd", json_number(p.sd)},
                         {"lower", json_number(p.lower)},
-                        {"upper", json_number(p.upper)}});
+                        {"upper", json_number(p.upper)},
+                        {"clipped", p.clipped}});
     nlohmann::json params = nlohmann::json::object();
     if (info != bands.cases.end()) params = nlohmann::json::parse(info->second.parameters);
     cases.push_back({{"case", b.case_index},

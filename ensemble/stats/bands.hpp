@@ -23,6 +23,7 @@ struct BandPoint {
   double x = 0.0;  ///< grid point: axial strain since the first loading stage [-]
   std::size_t n = 0;
   double mean = 0.0, sd = 0.0, lower = 0.0, upper = 0.0;  ///< NaN where undefined (n < 2)
+  bool clipped = false;  ///< lower or upper clipped to the quantity's range (make_bands)
 };
 
 /// The band of one case over one stage's grid.
@@ -54,12 +55,13 @@ void check_level(double level, const std::string& option = "--level");
 BandBlock band_of(const CurveBlock& curve, BandKind kind, double level);
 
 /// Bands of every case's curves (and stage; only `stage` when given); `cases` as the database has them.
+/// A quantity bounded by definition (its descriptor's range) has its bands clipped to the range.
 BandSet make_bands(const std::string& quantity, double level, BandKind kind, std::map<int, CaseInfo> cases,
                    const std::vector<CurveBlock>& curves, std::optional<int> stage = std::nullopt);
-/// CSV `case,stage,x,n,mean,sd,lower,upper` (empty fields where undefined) or JSON
-/// {"quantity", "kind", "level", "cases": [{"case", "stage", "parameters", "done", "failed", "method",
-/// "critical_value", "points": [{"x", "n", "mean", "sd", "lower", "upper"}]}]} (null where
-/// undefined). Warnings (failed realisations, n = 1) go to `warnings`.
+/// CSV `case,stage,x,n,mean,sd,lower,upper,clipped` (empty fields where undefined; clipped 0 or
+/// 1) or JSON {"quantity", "kind", "level", "cases": [{"case", "stage", "parameters", "done",
+/// "failed", "method", "critical_value", "points": [{"x", "n", "mean", "sd", "lower", "upper",
+/// "clipped"}]}]} (null where undefined). Warnings (failed realisations, n = 1) go to `warnings`.
 void write_bands(const BandSet& bands, const std::string& format, std::ostream& out, std::ostream& warnings);
 /// Warnings of a band set, one line each ("case 1: 2 realisation(s) failed ...").
 std::vector<std::string> band_warnings(const BandSet& bands);

@@ -1,5 +1,7 @@
 #include "ensemble/stats/stats.hpp"
 
+#include "ensemble/quantities/quantities.hpp"
+
 #include <boost/math/distributions/students_t.hpp>
 
 #include <cmath>
@@ -28,6 +30,14 @@ SampleStats sample_stats(const std::vector<double>& x, double level) {
   s.lower = s.mean - half;
   s.upper = s.mean + half;
   return s;
+}
+
+bool clip_to_range(double& lower, double& upper, Range range) noexcept {
+  if (range == Range::real) return false;
+  bool moved = false;
+  if (lower < 0.0) lower = 0.0, moved = true;
+  if (range == Range::unit_interval && upper > 1.0) upper = 1.0, moved = true;
+  return moved;
 }
 
 }  // namespace sdem

@@ -59,8 +59,10 @@ void write_table(const StudySummary& s, std::ostream& out) {
                        (level_text + " CI of the mean").c_str());
     for (const ScalarSummary& v : c.scalars) {
       const SampleStats& st = v.stats;
-      const std::string interval =
+      std::string interval =
           st.n < 2 ? std::string("undefined (n = 1)") : format_text("[%12.6g, %12.6g]", st.lower, st.upper);
+      if (st.n >= 2 && st.sd == 0.0) interval += format_text(" (%g in every realisation)", st.mean);
+      if (st.clipped) interval += " (clipped to its range)";
       out << format_text("  %-32s %4zu %13.6g %13s   %s\n", v.name.c_str(), st.n, st.mean,
                          st.n < 2 ? "-" : format_text("%.6g", st.sd).c_str(), interval.c_str());
     }
@@ -82,13 +84,21 @@ void write_table(const StudySummary& s, std::ostream& out) {
 }
 
 void write_csv(const StudySummary& s, std::ostream& out) {
-  out << "case,parameters,done,failed,asked,not_run,scalar,n,mean,sd,lower,upper\n";
+  out << "case,parameters,done,failed,asked,not_run,scalar,n,mean,sd,lower,upper,clipped\n";
   for (const CaseSummary& c : s.cases)
     for (const ScalarSummary& v : c.scalars)
       out << c.case_index << ',' << csv_field(c.info.parameters) << ',' << c.info.done << ',' << c.info.failed << ','
           << (c.info.asked >= 0 ? std::to_string(c.info.asked) : std::string()) << ',' << c.info.not_run() << ','
           << csv_field(v.name) << ',' << v.stats.n << ',' << csv_number(v.stats.mean) << ',' << csv_number(v.stats.sd)
-          << ',' << csv_number(v.stats.lower) << ',' << csv_number(v.stats.upper) << '\n';
+          << ',' << csv_number(v.stats.lower) << ',' << csv_number(v.stats.upper) << ',' << (v.stats.clipped ? 1 : 0)
+          << '\n';
+}
+
+// The t-interval of the mean, clipped to the scalar's range where it is bounded by definition.
+SampleStats bounded_stats(const std::string& name, const std::vector<double>& values, double level) {
+  SampleStats st = sample_stats(values, level);
+  if (const ScalarQuantity* q = find_scalar_quantity(name)) st.clipped = clip_to_range(st.lower, st.upper, q->range);
+  return st;
 }
 
 }  // namespace
@@ -114,7 +124,7 @@ StudySummary summarise(const std::map<int, CaseInfo>& cases, const ScalarValues&
     if (const auto it = scalars.find(c); it != scalars.end())
       for (const std::string& name : order)
         if (const auto v = it->second.find(name); v != it->second.end())
-          cs.scalars.push_back({name, sample_stats(v->second, level)});
+          cs.scalars.push_back({name, bounded_stats(name, v->second, level)});
     for (const StageCost& k : costs)
       if (k.case_index == c) cs.costs.push_back(k);
     out.cases.push_back(std::move(cs));
@@ -187,7 +197,9 @@ nlohmann::json summary_json(const StudySummary& s) {
                                {"mean", json_number(v.stats.mean)},
                                {"sd", json_number(v.stats.sd)},
                                {"lower", json_number(v.stats.lower)},
-                               {"upper", json_number(v.stats.upper)}};
+                               {"upper", json_number(v.stats.upper)},
+                               {"clipped", v.stats.clipped},
+                               {"constant", v.stats.n >= 2 && v.stats.sd == 0.0}};
     doc.push_back(jc);
   }
   return doc;

@@ -130,7 +130,7 @@ TEST_CASE("Two loading stages: records keyed by stage, strain cumulative, no zig
   REQUIRE(b.code == 0);
   const auto rows = parse_csv(b.out);
   REQUIRE(rows.size() == 6);
-  CHECK(rows[0] == std::vector<std::string>{"case", "stage", "x", "n", "mean", "sd", "lower", "upper"});
+  CHECK(rows[0] == std::vector<std::string>{"case", "stage", "x", "n", "mean", "sd", "lower", "upper", "clipped"});
   for (std::size_t i = 2; i < rows.size(); ++i) CHECK(std::stod(rows[i][2]) > std::stod(rows[i - 1][2]));
   const Split one = run_split("bands --db " + db + " --quantity porosity --stage 2 --format json");
   REQUIRE(one.code == 0);
@@ -194,7 +194,7 @@ TEST_CASE("One realisation: intervals undefined, never zero-width", "[ensemble][
   REQUIRE(points >= 4);
   int rows = 0;
   for (const auto& row : parse_csv(csv.out)) {
-    REQUIRE(row.size() == 8);
+    REQUIRE(row.size() == 9);
     if (row[0] == "case") continue;
     ++rows;
     CHECK(row[3] == "1");
@@ -272,7 +272,7 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
   REQUIRE(rows.size() == 1 + expected.size());
   std::set<std::string> names;
   for (std::size_t i = 1; i < rows.size(); ++i) {
-    REQUIRE(rows[i].size() == 12);
+    REQUIRE(rows[i].size() == 13);
     CHECK(rows[i][1] == parameters);
     CHECK(rows[i][4] == "2");  // asked
     CHECK(rows[i][5] == "0");  // not yet run
@@ -287,7 +287,7 @@ TEST_CASE("Long case parameters round-trip through summary and bands CSV and JSO
   const Split bc = run_split("bands --db " + db + " --quantity porosity");
   const auto band_rows = parse_csv(bc.out);
   CHECK(band_rows.size() >= 2);  // the header and at least one point
-  for (const auto& row : band_rows) CHECK(row.size() == 8);
+  for (const auto& row : band_rows) CHECK(row.size() == 9);
 }
 
 TEST_CASE("The scalar names are those a realisation stores", "[ensemble][stats]") {

@@ -193,7 +193,7 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   REQUIRE(run("run " + kTinyStudy + " --db " + db + " --quiet") == 0);
   std::string csv;
   REQUIRE(run("bands --db " + db + " --quantity porosity", &csv) == 0);
-  CHECK_THAT(csv, Catch::StartsWith("case,stage,x,n,mean,sd,lower,upper\n"));
+  CHECK_THAT(csv, Catch::StartsWith("case,stage,x,n,mean,sd,lower,upper,clipped\n"));
   // Recompute one point from the raw records.
   auto h = open_results(db);
   sql::Statement q(*h, "SELECT value FROM records WHERE case_index = 1 AND quantity = 'porosity' AND x = 0.005");
@@ -202,7 +202,7 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   REQUIRE(v.size() == 2);
   const SampleStats s = sample_stats(v);
   char expected[200];
-  std::snprintf(expected, sizeof expected, "1,1,0.005,2,%.10g,%.10g,%.10g,%.10g\n", s.mean, s.sd, s.lower, s.upper);
+  std::snprintf(expected, sizeof expected, "1,1,0.005,2,%.10g,%.10g,%.10g,%.10g,0\n", s.mean, s.sd, s.lower, s.upper);
   CHECK_THAT(csv, Catch::Contains(expected));
   // Prediction band: mean +- t sd sqrt(1 + 1/n), wider than the band of the mean.
   std::string pred;
