@@ -74,7 +74,8 @@ TEST_CASE("No interval of summary or bands for a bounded quantity leaves its ran
       const test::CliResult b = test::run_shell(std::string(SDEM_BINARY) + " bands --db " + db + " --quantity " +
                                                 q.name + " --kind " + kind + " --format json 2>/dev/null");
       REQUIRE(b.code == 0);
-      for (const json& block : json::parse(b.out)["cases"])
+      const json doc = json::parse(b.out);  // kept: a range-for over a member of a temporary would dangle
+      for (const json& block : doc["cases"])
         for (const json& p : block["points"]) {
           if (p["lower"].is_null()) continue;
           INFO(q.name << " " << kind << " x " << p["x"]);
