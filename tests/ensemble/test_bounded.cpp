@@ -38,7 +38,7 @@ TEST_CASE("clip_to_range keeps an interval inside its quantity's range", "[stats
   CHECK_FALSE(clip_to_range(lo, hi, Range::unit_interval));
 }
 
-TEST_CASE("No interval of summary or bands for a bounded quantity leaves its range", "[ensemble][bounded]") {
+TEST_CASE("No interval of summary or bands for a bounded quantity leaves its range", "[ensemble][bounded][slow]") {
   // Two realisations: t(0.975, 1) = 12.7 makes the intervals of the small shares reach below 0.
   std::ifstream in(SDEM_TEST_DATA "/studies/quick.json");
   json doc = json::parse(in);

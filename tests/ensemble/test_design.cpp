@@ -213,7 +213,7 @@ TEST_CASE("Bad designs are refused with their pointers", "[design][study][input]
 }
 
 TEST_CASE("A 16-point Sobol' design runs, resumes after a kill, shards and merges into one run's tables",
-          "[design][reliability]") {
+          "[design][reliability][slow]") {
   const std::string dir = design_dir("run");
   const std::string study = write(dir, "sobol.json", quick_design(kSobol16));
   const std::string single = dir + "/single.db", killed = dir + "/killed.db", merged = dir + "/merged.db";
@@ -237,7 +237,7 @@ TEST_CASE("A 16-point Sobol' design runs, resumes after a kill, shards and merge
   CHECK(test::table_rows(merged) == test::table_rows(single));
 }
 
-TEST_CASE("Sobol' and Halton designs and tables grow by points but a Latin hypercube cannot", "[design][growth]") {
+TEST_CASE("Sobol' and Halton designs and tables grow by points but a Latin hypercube cannot", "[design][growth][slow]") {
   const std::string dir = design_dir("growth");
   for (const std::string kind : {"sobol", "halton"}) {
     INFO(kind);

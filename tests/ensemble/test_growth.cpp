@@ -154,7 +154,7 @@ TEST_CASE("A study raised from 2 to 4 realisations runs only the new ones and eq
 }
 
 TEST_CASE("Growth moves no realisation to another shard: grown shards merge into a fresh run's tables",
-          "[growth][shard]") {
+          "[growth][shard][slow]") {
   const std::string dir = growth_dir("shards");
   const std::string s2 = write_study(dir, "s2.json", with_realisations(2));
   const std::string s4 = write_study(dir, "s4.json", with_realisations(4));
@@ -313,7 +313,7 @@ std::map<int, std::string> case_table(const std::string& db) {
 
 }  // namespace
 
-TEST_CASE("A value added to a sweep runs only its case, and every case equals a fresh run's", "[growth]") {
+TEST_CASE("A value added to a sweep runs only its case, and every case equals a fresh run's", "[growth][slow]") {
   const std::string dir = growth_dir("cases");
   const std::string two = write_study(dir, "two.json", with_sweep({0.0, 0.01}));
   const std::string db = dir + "/grown.db";
@@ -393,7 +393,7 @@ TEST_CASE("Removing a case, sweeping a new key or growing an unpaired study's ca
   CHECK(test::table_rows(db) == before);
 }
 
-TEST_CASE("Shards grown by a case merge into a fresh run's cases", "[growth][shard]") {
+TEST_CASE("Shards grown by a case merge into a fresh run's cases", "[growth][shard][slow]") {
   const std::string dir = growth_dir("case_shards");
   const std::string two = write_study(dir, "two.json", with_sweep({0.0, 0.01}));
   const std::string three = write_study(dir, "three.json", with_sweep({0.0, 0.005, 0.01}));
