@@ -237,7 +237,8 @@ TEST_CASE("A 16-point Sobol' design runs, resumes after a kill, shards and merge
   CHECK(test::table_rows(merged) == test::table_rows(single));
 }
 
-TEST_CASE("Sobol' and Halton designs and tables grow by points but a Latin hypercube cannot", "[design][growth][slow]") {
+TEST_CASE("Sobol' and Halton designs and tables grow by points but a Latin hypercube cannot",
+          "[design][growth][slow]") {
   const std::string dir = design_dir("growth");
   for (const std::string kind : {"sobol", "halton"}) {
     INFO(kind);
