@@ -3,8 +3,10 @@
 #include <catch2/catch.hpp>
 
 #include <sys/wait.h>
+#include <unistd.h>
 #include <array>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 namespace sdem::test {
@@ -16,6 +18,16 @@ inline constexpr const char* kSkipMarker = "SDEM-TEST-SKIPPED";
 inline void skip(const std::string& why) {
   std::printf("%s: %s\n", kSkipMarker, why.c_str());
   std::fflush(stdout);
+}
+
+/// An empty directory of this test process's own, temp/sdem_<group>_<pid>/<name>: two suites run
+/// at once (a local ctest beside CI, the release and the sanitizer runs) never share a file.
+inline std::string scratch_dir(const std::string& group, const std::string& name) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("sdem_" + group + "_" + std::to_string(::getpid())) / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
 }
 
 struct CliResult {

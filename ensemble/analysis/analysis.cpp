@@ -123,8 +123,8 @@ std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope,
 namespace {
 
 // With a nested replication (the stored study's "replication"), each case's variance components:
-// of every scalar, and of every recorded quantity at every grid point.
-void add_components(sql::Database& db, StudySummary& s) {
+// of every scalar, and (with_curves: only JSON shows them) of every recorded quantity at every grid point.
+void add_components(sql::Database& db, StudySummary& s, bool with_curves) {
   const nlohmann::json study = nlohmann::json::parse(read_stored_study(db, "the database").spec);
   if (!study.contains("replication")) return;
   s.packings = study["replication"].value("packings", 0);
@@ -133,7 +133,7 @@ void add_components(sql::Database& db, StudySummary& s) {
     s.packings = 0;
     return;
   }
-  const std::set<std::string> quantities = stored_quantities(db);
+  const std::set<std::string> quantities = with_curves ? stored_quantities(db) : std::set<std::string>{};
   for (CaseSummary& c : s.cases) {
     for (const ScalarSummary& v : c.scalars) {
       const auto by_case = load_scalar(db, v.name, c.case_index);
@@ -155,7 +155,7 @@ void add_components(sql::Database& db, StudySummary& s) {
 
 }  // namespace
 
-StudySummary summarise(sql::Database& db, double level) {
+StudySummary summarise(sql::Database& db, double level, bool curve_components) {
   check_level(level);
   DatabaseScope scope;
   const std::map<int, StoppingState> stopping = stopping_states(db);  // once: it loads every case's curves
@@ -163,7 +163,7 @@ StudySummary summarise(sql::Database& db, double level) {
   StudySummary s =
       summarise(cases, load_scalars(db), load_failures(db), stopping, read_runs(db), level, load_stage_costs(db));
   s.scope = scope;
-  add_components(db, s);
+  add_components(db, s, curve_components);
   return s;
 }
 
@@ -173,7 +173,7 @@ void write_summary(const std::string& db_path, const std::string& format, std::o
     throw InputError("--format: must be table, csv or json (got " + format + ")");
   check_level(level);
   auto db = open_results(db_path);
-  write_summary(summarise(*db, level), format, out, warnings);
+  write_summary(summarise(*db, level, format == "json"), format, out, warnings);
 }
 
 void write_plan(const PlanOptions& o, std::ostream& out) {

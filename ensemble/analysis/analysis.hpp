@@ -39,8 +39,9 @@ std::map<int, StoppingState> stopping_states(sql::Database& db);
 std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope,
                                     const std::map<int, StoppingState>* stopping = nullptr);
 
-/// The summary of a database's results at confidence `level`.
-StudySummary summarise(sql::Database& db, double level);
+/// The summary of a database's results at confidence `level`; `curve_components`: also the variance
+/// components of every recorded quantity at every grid point (what `summary --format json` shows).
+StudySummary summarise(sql::Database& db, double level, bool curve_components = false);
 /// `sdem summary`.
 void write_summary(const std::string& db_path, const std::string& format, std::ostream& out, std::ostream& warnings,
                    double level = 0.95);

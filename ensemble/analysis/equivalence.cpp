@@ -67,10 +67,17 @@ SettingVerdict verdict(const EquivalenceValues& baseline, const EquivalenceValue
   return s;
 }
 
-// A case's number of spheres, from the stored study (0 where it does not parse).
-std::size_t particles_of(sql::Database& db, int case_index) {
-  const std::vector<StudyCase> cases = stored_cases(db);
-  return case_index >= 0 && case_index < static_cast<int>(cases.size()) ? cases[case_index].spec.count : 0;
+// The number of spheres of every case, by the case index the database keeps (after a growth that
+// added cases it is not the position in the sweep); empty where the stored study does not parse.
+std::map<int, std::size_t> particles_by_case(sql::Database& db) {
+  std::map<int, std::size_t> out;
+  for (const StudyCase& c : stored_cases(db)) out[c.index] = c.spec.count;
+  return out;
+}
+
+std::size_t particles_of(const std::map<int, std::size_t>& particles, int case_index) {
+  const auto it = particles.find(case_index);
+  return it == particles.end() ? 0 : it->second;
 }
 
 void check_case(const std::map<int, CaseInfo>& cases, int c, const std::string& db, const char* option) {
@@ -91,11 +98,12 @@ std::vector<SettingVerdict> equivalence_verdicts(const EquivalenceOptions& o) {
     std::vector<int> which = o.cases;
     if (which.empty())
       for (const auto& [c, info] : cases) which.push_back(c);
+    const std::map<int, std::size_t> particles = particles_by_case(*base);
     for (int c : which) {
       check_case(cases, c, o.db, "--case");
       check_case(base_cases, c, o.against, "--case");
       out.push_back(verdict(equivalence_values(*base, c, o.strains), equivalence_values(*db, c, o.strains), c,
-                            cases.at(c).parameters, o, particles_of(*base, c)));
+                            cases.at(c).parameters, o, particles_of(particles, c)));
       SettingVerdict& v = out.back();
       v.tested = true;
       v.equivalent = !v.checks.empty();
@@ -109,7 +117,7 @@ std::vector<SettingVerdict> equivalence_verdicts(const EquivalenceOptions& o) {
     for (const auto& [c, info] : cases)
       if (c != o.baseline) which.push_back(c);
   const EquivalenceValues baseline = equivalence_values(*db, o.baseline, o.strains);
-  const std::size_t particles = particles_of(*db, o.baseline);
+  const std::size_t particles = particles_of(particles_by_case(*db), o.baseline);
   for (int c : which) {
     check_case(cases, c, o.db, "--case");
     if (c == o.baseline) throw InputError("--case: " + std::to_string(c) + " is the baseline (--baseline)");

@@ -10,6 +10,7 @@
 #include "tests/golden_support.hpp"
 
 #include <sqlite3.h>
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -126,7 +127,8 @@ std::map<std::string, Values> read_records(const std::string& db) {
 }  // namespace
 
 TEST_CASE("golden: the smoke study's records are the recorded bits", "[golden]") {
-  const std::string dir = (std::filesystem::temp_directory_path() / "sdem_golden_smoke").string();
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("sdem_golden_smoke_" + std::to_string(::getpid()))).string();
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string db = dir + "/smoke.db";

@@ -29,12 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string design_dir(const std::string& test) {
-  const fs::path dir = fs::temp_directory_path() / ("sdem_design_" + std::to_string(::getpid())) / test;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string design_dir(const std::string& test) { return test::scratch_dir("design", test); }
 
 // scipy.stats.qmc's points (unscrambled), or nothing when scipy is not installed.
 bool have_scipy() { return test::run_shell("/usr/bin/python3 -c 'import scipy.stats.qmc' 2>/dev/null").code == 0; }

@@ -6,6 +6,7 @@
 
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -109,7 +110,9 @@ TEST_CASE("The fixed sequence stops at the first setting not shown equivalent", 
 TEST_CASE("sdem equivalence: a database against itself is equivalent, another roughness is not",
           "[ensemble][equivalence][cli]") {
   const std::string study = std::string(SDEM_TEST_DATA "/studies/tiny.json");
-  const auto db = (std::filesystem::temp_directory_path() / "sdem_equivalence_tiny.db").string();
+  const auto db =
+      (std::filesystem::temp_directory_path() / ("sdem_equivalence_tiny_" + std::to_string(::getpid()) + ".db"))
+          .string();
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(db + s);
   REQUIRE(test::run_sdem("run " + study + " --db " + db + " --quiet").code == 0);
   const test::CliResult self = test::run_sdem("equivalence --db " + db + " --against " + db + " --format json");

@@ -7,6 +7,7 @@
 #include "tests/cli_support.hpp"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 
@@ -23,7 +24,7 @@ sdem::test::CliResult bounded(const std::string& args) {
 }
 
 fs::path inputs_dir() {
-  const fs::path d = fs::temp_directory_path() / "sdem_file_inputs";
+  const fs::path d = fs::temp_directory_path() / ("sdem_file_inputs_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -73,7 +74,8 @@ TEST_CASE("A packing that is not a regular file is refused at once", "[reliabili
 TEST_CASE("An output path that names a pipe or a device is refused, and left as it is", "[reliability][output]") {
   // As root a rename onto a device node replaces it: a write of sdem must never reach one. The
   // test uses a named pipe of its own (and /dev/null, whose node it checks is still a device).
-  const fs::path d = fs::temp_directory_path() / "sdem_file_outputs";  // its own: tests run in parallel
+  const fs::path d = fs::temp_directory_path() /
+                     ("sdem_file_outputs_" + std::to_string(::getpid()));  // its own: tests run in parallel
   fs::remove_all(d);
   fs::create_directories(d);
   const std::string fifo = (d / "out.fifo").string();

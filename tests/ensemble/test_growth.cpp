@@ -32,12 +32,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string growth_dir(const std::string& test) {
-  const fs::path dir = fs::temp_directory_path() / ("sdem_growth_" + std::to_string(::getpid())) / test;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
+std::string growth_dir(const std::string& test) { return test::scratch_dir("growth", test); }
 
 json quick_study() {
   std::ifstream in(SDEM_TEST_DATA "/studies/quick.json");

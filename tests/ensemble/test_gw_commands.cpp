@@ -4,6 +4,7 @@
 #include "engine/gw/table.hpp"
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <nlohmann/json.hpp>
 
 #include <catch2/catch.hpp>
@@ -78,7 +79,8 @@ TEST_CASE("sdem gw --profile integrates to its P*", "[cli][gw]") {
 }
 
 TEST_CASE("sdem gw-table writes a whole table that the law can read", "[cli][gw]") {
-  const auto out = (std::filesystem::temp_directory_path() / "sdem_test_gw_table.csv").string();
+  const auto out =
+      (std::filesystem::temp_directory_path() / ("sdem_test_gw_table_" + std::to_string(::getpid()) + ".csv")).string();
   std::filesystem::remove(out);
   const std::string args = "--mu-min 2 --mu-max 8 --mu-points 3 --points 11 --case1-points 4 --cells 32 --out " + out;
   auto r = run_sdem("gw-table --quiet " + args);

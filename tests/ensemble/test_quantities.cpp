@@ -7,6 +7,7 @@
 #include "tests/cli_support.hpp"
 
 #include <sqlite3.h>
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <cmath>
@@ -165,7 +166,7 @@ TEST_CASE("Scalars at the start and the end of a test read the first and the las
 
 TEST_CASE("sdem run --case --csv writes every recorded quantity, equal to what the database stores",
           "[quantities][cli]") {
-  const auto dir = std::filesystem::temp_directory_path() / "sdem_quantities_csv";
+  const auto dir = std::filesystem::temp_directory_path() / ("sdem_quantities_csv_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const std::string study = SDEM_TEST_DATA "/studies/tiny.json", csv = (dir / "r.csv").string(),

@@ -527,7 +527,8 @@ TEST_CASE("A damaged checkpoint is ignored with a warning, and --new removes che
 TEST_CASE("Databases are opened defensively: no trusted schema, defensive mode, cells checked",
           "[store][reliability]") {
   // SQLite reports its own settings of the connection sdem opened, read-write and read-only.
-  const auto path = (std::filesystem::temp_directory_path() / "sdem_defensive.db").string();
+  const auto path =
+      (std::filesystem::temp_directory_path() / ("sdem_defensive_" + std::to_string(::getpid()) + ".db")).string();
   std::filesystem::remove(path);
   for (const auto mode : {sdem::sql::OpenMode::read_write, sdem::sql::OpenMode::read_only}) {
     if (mode == sdem::sql::OpenMode::read_write) {

@@ -290,7 +290,7 @@ TEST_CASE("The smoke study's report in a headless browser: tables, drawn plots, 
   CHECK(count_of(bad, "CONSOLE") == 1);
 
   // A screenshot of the top of the page.
-  const fs::path shot = fs::temp_directory_path() / "sdem_report_smoke.png";
+  const fs::path shot = fs::temp_directory_path() / ("sdem_report_smoke_" + std::to_string(::getpid()) + ".png");
   fs::remove(shot);
   shell(browser + flags + "--window-size=1200,2400 --screenshot=" + shot.string() + " 'file://" + page + "'");
   REQUIRE(fs::exists(shot));

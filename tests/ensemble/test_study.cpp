@@ -5,6 +5,7 @@
 #include "ensemble/realisation/realisation.hpp"
 #include "ensemble/study/reader.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <cstring>
@@ -98,7 +99,7 @@ TEST_CASE("A realisation is the same for 1 and 2 threads, and paired across case
 
 TEST_CASE("VTK snapshots at chosen strains", "[study][vtk]") {
   StudySpec spec = read_study_file(tiny_study());
-  const auto dir = std::filesystem::temp_directory_path() / "sdem_test_vtk";
+  const auto dir = std::filesystem::temp_directory_path() / ("sdem_test_vtk_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   spec.vtk_directory = dir.string();
   spec.vtk_strains = {0.0, 0.01};

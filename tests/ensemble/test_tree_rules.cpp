@@ -2,6 +2,7 @@
 // checker finds each kind of breach in a small tree made to break them.
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -33,7 +34,7 @@ TEST_CASE("engine/ and ensemble/ keep their layers, file sizes and function size
 }
 
 TEST_CASE("scripts/check-tree finds an include upwards, a long file and a long function", "[tree]") {
-  const fs::path root = fs::temp_directory_path() / "sdem_check_tree";
+  const fs::path root = fs::temp_directory_path() / ("sdem_check_tree_" + std::to_string(::getpid()));
   fs::remove_all(root);
   write(root / "engine/core/low.hpp", "#pragma once\n#include \"engine/contact/high.hpp\"\n");
   write(root / "engine/contact/high.hpp", "#pragma once\n#include \"engine/core/low.hpp\"\n");

@@ -1,6 +1,7 @@
 // VTK snapshots: the file ParaView reads has one point per sphere and every field.
 #include "ensemble/io/vtk.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <filesystem>
@@ -14,7 +15,8 @@ TEST_CASE("VTK snapshot holds every sphere and field", "[io][vtk]") {
   p.add(7, Vec3(0.1, 0.2, 0.3), 0.01, 2650.0, 0, 5e-5);
   p.add(9, Vec3(0.4, 0.5, 0.6), 0.02, 2650.0, 0, 1e-4);
   p.velocity[1] = Vec3(1.0, -2.0, 3.0);
-  const auto path = std::filesystem::temp_directory_path() / "sdem_test_snapshot.vtk";
+  const auto path =
+      std::filesystem::temp_directory_path() / ("sdem_test_snapshot_" + std::to_string(::getpid()) + ".vtk");
   write_vtk(p, path.string());
   CHECK_FALSE(std::filesystem::exists(path.string() + ".part"));
   std::ifstream in(path);
