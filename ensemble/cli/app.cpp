@@ -39,9 +39,10 @@ void print_error() {
 void add_commands(CLI::App& app, CommandContext& ctx) {
   app.require_subcommand(1);
   app.set_version_flag("--version", version_line(), "The version, git commit, compiler and build flags");
-  for (const auto add : {add_bench_command, add_demo_command, add_law_command, add_gw_commands, add_validate_command,
-                         add_run_command, add_summary_command, add_bands_command, add_plot_command, add_merge_command,
-                         add_plan_command, add_compare_command, add_equivalence_command, add_report_command})
+  for (const auto add :
+       {add_bench_command, add_demo_command, add_law_command, add_gw_commands, add_validate_command, add_run_command,
+        add_summary_command, add_bands_command, add_plot_command, add_merge_command, add_plan_command,
+        add_compare_command, add_trend_command, add_equivalence_command, add_report_command})
     add(app, ctx);
 }
 

@@ -2,6 +2,8 @@
 // bounds"): no interval sdem prints for a quantity bounded by definition (its descriptor's range:
 // shares, fractions, porosity in [0, 1]; counts and stresses in [0, inf)) leaves the range, a
 // clipped one says so, and a share that is the same in every realisation is reported as such.
+#include "ensemble/analysis/analysis.hpp"
+#include "ensemble/analysis/trend.hpp"
 #include "ensemble/quantities/quantities.hpp"
 #include "ensemble/stats/stats.hpp"
 
@@ -14,6 +16,7 @@
 #include <unistd.h>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 using namespace sdem;
@@ -68,13 +71,13 @@ TEST_CASE("No interval of summary or bands for a bounded quantity leaves its ran
   CHECK(bounded > 10);
   CHECK(clipped > 0);   // the check above could fail without the clipping
   CHECK(constant > 0);  // the smooth case: no contact in case I or II, a share of 0 in both
+  // In process (the commands' own functions): 20-odd quantities x 3 kinds of sdem processes cost CI time.
   for (const RecordQuantity& q : record_quantities()) {
     if (q.range == Range::real) continue;
     for (const char* kind : {"mean", "prediction", "simultaneous"}) {
-      const test::CliResult b = test::run_shell(std::string(SDEM_BINARY) + " bands --db " + db + " --quantity " +
-                                                q.name + " --kind " + kind + " --format json 2>/dev/null");
-      REQUIRE(b.code == 0);
-      const json doc = json::parse(b.out);  // kept: a range-for over a member of a temporary would dangle
+      std::ostringstream out, warnings;
+      write_bands(compute_bands(db, q.name, 0.95, parse_band_kind(kind)), "json", out, warnings);
+      const json doc = json::parse(out.str());  // kept: a range-for over a member of a temporary would dangle
       for (const json& block : doc["cases"])
         for (const json& p : block["points"]) {
           if (p["lower"].is_null()) continue;
@@ -84,4 +87,32 @@ TEST_CASE("No interval of summary or bands for a bounded quantity leaves its ran
         }
     }
   }
+  // sdem trend: the levels' intervals and the fitted band of every bounded scalar.
+  int trend_clipped = 0;
+  for (const ScalarQuantity& q : scalar_quantities()) {
+    if (q.range == Range::real) continue;
+    for (const int degree : {0, 1}) {
+      TrendOptions o;
+      o.db = db;
+      o.quantity = q.name;
+      o.over = "/roughness/relative";
+      o.fit_degree = degree;
+      const json t = trend_json(compute_trend(o));
+      INFO(q.name << " degree " << degree);
+      for (const json& g : t["groups"])
+        for (const json& l : g["levels"]) {
+          if (l["lower"].is_null()) continue;
+          CHECK(l["lower"].get<double>() >= 0.0);
+          if (q.range == Range::unit_interval) CHECK(l["upper"].get<double>() <= 1.0);
+          trend_clipped += l["clipped"].get<bool>();
+        }
+      if (degree == 1 && t["fit"]["defined"].get<bool>())
+        for (const json& p : t["fit"]["points"]) {
+          CHECK(p["lower"].get<double>() >= 0.0);
+          if (q.range == Range::unit_interval) CHECK(p["upper"].get<double>() <= 1.0);
+          trend_clipped += p["clipped"].get<bool>();
+        }
+    }
+  }
+  CHECK(trend_clipped > 0);
 }
