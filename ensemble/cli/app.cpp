@@ -42,7 +42,7 @@ void add_commands(CLI::App& app, CommandContext& ctx) {
   for (const auto add :
        {add_bench_command, add_demo_command, add_law_command, add_gw_commands, add_validate_command, add_run_command,
         add_summary_command, add_bands_command, add_plot_command, add_merge_command, add_plan_command,
-        add_compare_command, add_trend_command, add_equivalence_command, add_report_command})
+        add_compare_command, add_trend_command, add_export_command, add_equivalence_command, add_report_command})
     add(app, ctx);
 }
 

@@ -28,6 +28,7 @@ void add_compare_command(CLI::App& app, CommandContext& ctx);      // commands/c
 void add_equivalence_command(CLI::App& app, CommandContext& ctx);  // commands/equivalence.cpp
 void add_plan_command(CLI::App& app, CommandContext& ctx);         // commands/plan.cpp
 void add_trend_command(CLI::App& app, CommandContext& ctx);        // commands/trend.cpp
+void add_export_command(CLI::App& app, CommandContext& ctx);       // commands/export.cpp
 void add_report_command(CLI::App& app, CommandContext& ctx);       // commands/report.cpp
 void add_merge_command(CLI::App& app, CommandContext& ctx);        // commands/merge.cpp
 void add_gw_commands(CLI::App& app, CommandContext& ctx);          // commands/gw.cpp: gw, gw-table

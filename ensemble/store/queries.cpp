@@ -121,6 +121,42 @@ std::set<std::pair<int, int>> stored_realisations(sql::Database& db) {
   return out;
 }
 
+std::vector<RealisationRow> load_realisations(sql::Database& db) {
+  std::vector<RealisationRow> out;
+  sql::Statement q(db,
+                   "SELECT case_index, replicate, status, seed, seconds, steps FROM realisations "
+                   "ORDER BY case_index, replicate");
+  while (q.step())
+    out.push_back({static_cast<int>(q.column_int(0)), static_cast<int>(q.column_int(1)), q.column_text(2),
+                   q.column_int(3), q.column_double(4), q.column_int(5)});
+  return out;
+}
+
+std::map<std::pair<int, int>, std::map<std::string, double>> load_scalar_rows(sql::Database& db) {
+  std::map<std::pair<int, int>, std::map<std::string, double>> out;
+  sql::Statement q(db, "SELECT case_index, replicate, name, value FROM scalars");
+  while (q.step())
+    out[{static_cast<int>(q.column_int(0)), static_cast<int>(q.column_int(1))}][q.column_text(2)] = q.column_double(3);
+  return out;
+}
+
+std::map<std::pair<int, int>, std::map<std::string, double>> load_records_at(sql::Database& db, int stage, double x) {
+  std::map<std::pair<int, int>, std::map<std::string, double>> out;
+  std::map<std::pair<int, int>, int> stage_of;  // the stage each realisation's values come from
+  sql::Statement q(db, std::string("SELECT case_index, replicate, stage, quantity, value FROM records "
+                                   "WHERE abs(x - ?1) <= 1e-9 * max(1.0, abs(?1))") +
+                           (stage >= 0 ? " AND stage = ?2" : "") + " ORDER BY case_index, replicate, stage");
+  q.bind(1, x);
+  if (stage >= 0) q.bind(2, stage);
+  while (q.step()) {
+    const std::pair<int, int> key{static_cast<int>(q.column_int(0)), static_cast<int>(q.column_int(1))};
+    const int s = static_cast<int>(q.column_int(2));
+    const auto it = stage_of.try_emplace(key, s).first;
+    if (it->second == s) out[key][q.column_text(3)] = q.column_double(4);
+  }
+  return out;
+}
+
 std::vector<StageCost> load_stage_costs(sql::Database& db) {
   std::vector<StageCost> out;
   if (!sql::has_table(db, "stage_costs")) return out;

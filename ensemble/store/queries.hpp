@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <string>
@@ -102,6 +103,22 @@ std::vector<StageCost> load_stage_costs(sql::Database& db);
 
 /// Every (case, replicate) in the realisations table, done or failed.
 std::set<std::pair<int, int>> stored_realisations(sql::Database& db);
+
+/// A row of the realisations table (`sdem export`).
+struct RealisationRow {
+  int case_index = 0, replicate = 0;
+  std::string status;  ///< done or failed
+  std::int64_t seed = 0;
+  double seconds = 0.0;  ///< wall-clock time [s]
+  std::int64_t steps = 0;
+};
+/// By case, then replicate.
+std::vector<RealisationRow> load_realisations(sql::Database& db);
+/// Every scalar of every realisation: (case, replicate) -> name -> value.
+std::map<std::pair<int, int>, std::map<std::string, double>> load_scalar_rows(sql::Database& db);
+/// Every recorded quantity at grid point x (to 1e-9 relative) of stage `stage` (or, stage < 0, of
+/// the first stage of each realisation that has it): (case, replicate) -> quantity -> value.
+std::map<std::pair<int, int>, std::map<std::string, double>> load_records_at(sql::Database& db, int stage, double x);
 
 /// The recorded quantities the records table holds.
 std::set<std::string> stored_quantities(sql::Database& db);
