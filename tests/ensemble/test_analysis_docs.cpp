@@ -68,7 +68,7 @@ void make_inputs(const std::string& dir, bool design) {
 
 void run_example(const std::string& name, const std::string& modules, bool design) {
   if (!have(modules)) {
-    test::skip("docs/ANALYSIS.md, " + name + ": python3 lacks " + modules +
+    test::skip("the example " + name + " of docs/ANALYSIS.md: python3 lacks " + modules +
                " (scripts/install-deps --analysis installs them)");
     return;
   }
