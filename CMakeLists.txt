@@ -74,7 +74,7 @@ target_include_directories(sdem_engine PRIVATE ${Boost_INCLUDE_DIRS})
 # operand of its own unpack intrinsics: a known false positive inside Eigen's packet code. Only
 # these files use Eigen's dense solvers.
 set_source_files_properties(engine/gw/solver.cpp bench/bench_gw.cpp ensemble/stats/simultaneous.cpp
-                            ensemble/stats/coverage.cpp ensemble/stats/trend.cpp tests/ensemble/test_coverage.cpp
+                            ensemble/stats/coverage.cpp ensemble/stats/trend.cpp ensemble/stats/conformal.cpp tests/ensemble/test_coverage.cpp
                             PROPERTIES COMPILE_OPTIONS "-Wno-maybe-uninitialized;-Wno-uninitialized")
 
 # ---- ensemble: readers, runners, store, statistics, command line ----------------------------

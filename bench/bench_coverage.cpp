@@ -7,6 +7,7 @@
 #include "ensemble/io/random_stream.hpp"
 #include "ensemble/quantities/quantities.hpp"
 #include "ensemble/stats/components.hpp"
+#include "ensemble/stats/conformal.hpp"
 #include "ensemble/stats/coverage.hpp"
 #include "ensemble/stats/stats.hpp"
 
@@ -127,5 +128,28 @@ int main(int argc, char** argv) {
       }
     }
   }
+  // The split-conformal band for a new specimen's whole curve (the even replicates train, the odd
+  // calibrate): its coverage against the finite-sample bounds, and its width against the
+  // pointwise prediction-t band's.
+  std::printf(
+      "\n| variant | level | n | m | coverage | +- se | exact k/(m+1) | bounds | half-width | pointwise prediction "
+      "half-width |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+  for (bool skewed : {false, true})
+    for (double level : {0.9, 0.95})
+      for (int n : {20, 40, 100}) {
+        sdem::CoverageModel model;
+        model.points = points;
+        model.skewed = skewed;
+        const sdem::ConformalCoverage r = sdem::conformal_coverage(model, n, replications, level, 2026);
+        if (!r.defined) {
+          std::printf("| %s | %.2f | %d | %zu | undefined (m < %zu) | | | | | |\n", skewed ? "skewed" : "gaussian",
+                      level, n, r.calibration, sdem::conformal_min_calibration(level));
+          continue;
+        }
+        std::printf("| %s | %.2f | %d | %zu | %.4f | %.4f | %.4f | [%.3f, %.4f] | %.4f | %.4f |\n",
+                    skewed ? "skewed" : "gaussian", level, n, r.calibration, r.coverage, r.standard_error(), r.exact,
+                    level, r.upper_bound, r.mean_half_width, r.mean_prediction_half_width);
+      }
   return 0;
 }

@@ -24,8 +24,9 @@ void add_bands_command(CLI::App& app, CommandContext&) {
   bd->add_option("--quantity", o->quantity, "Quantity, e.g. porosity, mean_stress, case_III_share")->required();
   bd->add_option("--level", o->level, "Confidence level")->capture_default_str();
   bd->add_option("--kind", o->kind,
-                 "mean (t-interval of the mean), prediction (a new specimen), simultaneous "
-                 "(covers the whole curve of a stage: Euler-characteristic or Bonferroni t)")
+                 "mean (t-interval of the mean), prediction (a new specimen, point by point), simultaneous "
+                 "(covers the whole mean curve of a stage: Euler-characteristic or Bonferroni t), conformal (a new "
+                 "specimen's whole curve, distribution-free: split conformal, needs 1/alpha - 1 calibration curves)")
       ->capture_default_str();
   bd->add_option("--format", o->format, "csv or json")->capture_default_str();
   auto* stage = bd->add_option("--stage", o->stage, "Only this stage (index in the study's stages, 0 = isotropic)");

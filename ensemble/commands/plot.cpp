@@ -23,7 +23,7 @@ void add_plot_command(CLI::App& app, CommandContext&) {
   pl->add_option("--quantity", o->quantity, "Quantity")->required();
   pl->add_option("--out", o->out, "Output PNG")->required();
   pl->add_option("--level", o->level, "Confidence level")->capture_default_str();
-  pl->add_option("--kind", o->kind, "mean, prediction or simultaneous")->capture_default_str();
+  pl->add_option("--kind", o->kind, "mean, prediction, simultaneous or conformal")->capture_default_str();
   pl->callback([o] {
     check_output_path(o->out, "--out");
     const BandSet bands = compute_bands(o->db, o->quantity, o->level, parse_band_kind(o->kind));

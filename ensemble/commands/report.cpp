@@ -24,7 +24,7 @@ void add_report_command(CLI::App& app, CommandContext&) {
   rp->add_option("--quantity", o->report.quantities,
                  "Band plots of these recorded quantities only (repeat the option; default: every one recorded)");
   rp->add_option("--level", o->report.level, "Confidence level")->capture_default_str();
-  rp->add_option("--kind", o->kind, "mean, prediction or simultaneous")->capture_default_str();
+  rp->add_option("--kind", o->kind, "mean, prediction, simultaneous or conformal")->capture_default_str();
   rp->add_option("--threads", o->report.threads, "gnuplot processes at once (0 = all cores)")->capture_default_str();
   rp->callback([o] {
     check_output_path(o->report.out, "--out");

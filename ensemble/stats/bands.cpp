@@ -3,6 +3,7 @@
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
 #include "ensemble/quantities/quantities.hpp"
+#include "ensemble/stats/conformal.hpp"
 #include "ensemble/stats/simultaneous.hpp"
 #include "ensemble/stats/stats.hpp"
 #include "ensemble/store/queries.hpp"
@@ -19,7 +20,8 @@ BandKind parse_band_kind(const std::string& k, const std::string& option) {
   if (k == "mean") return BandKind::mean;
   if (k == "prediction") return BandKind::prediction;
   if (k == "simultaneous") return BandKind::simultaneous;
-  throw InputError(option + ": must be mean, prediction or simultaneous (got " + k + ")");
+  if (k == "conformal") return BandKind::conformal;
+  throw InputError(option + ": must be mean, prediction, simultaneous or conformal (got " + k + ")");
 }
 
 const char* to_string(BandKind k) {
@@ -30,6 +32,8 @@ const char* to_string(BandKind k) {
       return "prediction";
     case BandKind::simultaneous:
       return "simultaneous";
+    case BandKind::conformal:
+      return "conformal";
   }
   return "mean";
 }
@@ -97,6 +101,36 @@ BandBlock band_of(const CurveBlock& curve, BandKind kind, double level) {
 
 namespace {
 
+// The split-conformal band over the complete replicates (conformal.hpp): the even replicates
+// train, the odd ones calibrate (docs/STATISTICS.md, "Conformal band").
+BandBlock conformal_block(const CurveBlock& curve, const std::set<int>& complete, double level, BandBlock out) {
+  std::vector<int> train, calibrate;
+  for (int r : complete) (r % 2 == 0 ? train : calibrate).push_back(r);
+  const auto points = static_cast<Eigen::Index>(curve.x.size());
+  Eigen::MatrixXd t(static_cast<Eigen::Index>(train.size()), points),
+      c(static_cast<Eigen::Index>(calibrate.size()), points);
+  for (Eigen::Index j = 0; j < points; ++j) {
+    Eigen::Index it = 0, ic = 0;
+    for (const auto& [r, value] : curve.values[j]) {
+      if (!complete.count(r)) continue;
+      if (r % 2 == 0)
+        t(it++, j) = value;
+      else
+        c(ic++, j) = value;
+    }
+  }
+  const ConformalBand b = conformal_band(t, c, level);
+  out.training = b.training;
+  out.calibration = b.calibration;
+  out.critical_value = b.defined ? b.radius : kUndefined;
+  out.method = b.defined ? "split-conformal" : "";
+  for (std::size_t j = 0; j < out.points.size(); ++j) {
+    out.points[j].lower = b.defined ? b.lower[j] : kUndefined;
+    out.points[j].upper = b.defined ? b.upper[j] : kUndefined;
+  }
+  return out;
+}
+
 BandBlock band_of_points(const CurveBlock& curve, BandKind kind, double level) {
   BandBlock out;
   out.case_index = curve.case_index;
@@ -133,7 +167,7 @@ BandBlock band_of_points(const CurveBlock& curve, BandKind kind, double level) {
     }
     return out;
   }
-  // Simultaneous: replicates present at every point; points with a real spread.
+  // Simultaneous and conformal: the replicates present at every point.
   std::set<int> complete;
   for (const auto& [r, value] : curve.values[0]) complete.insert(r);
   for (const auto& point : curve.values) {
@@ -142,6 +176,8 @@ BandBlock band_of_points(const CurveBlock& curve, BandKind kind, double level) {
       if (complete.count(r)) here.insert(r);
     complete.swap(here);
   }
+  if (kind == BandKind::conformal) return conformal_block(curve, complete, level, std::move(out));
+  // Simultaneous: the points with a real spread.
   const std::vector<int> reps(complete.begin(), complete.end());
   std::vector<std::size_t> columns;
   std::vector<double> column(reps.size());
@@ -202,6 +238,14 @@ std::vector<std::string> band_warnings(const BandSet& bands) {
                     std::to_string(info.done) +
                     " done ones, and failures can bias it (sdem summary lists their reasons)");
   for (const BandBlock& b : bands.blocks) {
+    const std::size_t needed = conformal_min_calibration(bands.level);
+    if (bands.kind == BandKind::conformal && b.method.empty() && b.calibration + b.training >= 2)
+      out.push_back("case " + std::to_string(b.case_index) + " stage " + std::to_string(b.stage) +
+                    ": the conformal band is undefined: " + std::to_string(b.calibration) +
+                    " calibration curve(s) (the odd replicates of " + std::to_string(b.calibration + b.training) +
+                    " complete realisations); a " + format_text("%g", 100.0 * bands.level) + " % band needs at least " +
+                    std::to_string(needed) + ", about " + std::to_string(2 * needed) +
+                    " realisations: raise realisations and run again (only the new ones run)");
     const auto lone = std::count_if(b.points.begin(), b.points.end(), [](const BandPoint& p) { return p.n < 2; });
     if (lone == 0) continue;
     const std::string block = "case " + std::to_string(b.case_index) + " stage " + std::to_string(b.stage);
@@ -253,6 +297,10 @@ void write_bands(const BandSet& bands, const std::string& format, std::ostream& 
                      {"method", b.method.empty() ? nlohmann::json() : nlohmann::json(b.method)},
                      {"critical_value", json_number(b.critical_value)},
                      {"points", points}});
+    if (bands.kind == BandKind::conformal) {
+      cases.back()["training"] = b.training;
+      cases.back()["calibration"] = b.calibration;
+    }
   }
   out << nlohmann::json(
              {{"quantity", bands.quantity}, {"kind", to_string(bands.kind)}, {"level", bands.level}, {"cases", cases}})

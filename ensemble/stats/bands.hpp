@@ -14,8 +14,8 @@
 
 namespace sdem {
 
-enum class BandKind { mean, prediction, simultaneous };
-/// "mean", "prediction" or "simultaneous"; InputError naming `option` otherwise.
+enum class BandKind { mean, prediction, simultaneous, conformal };
+/// "mean", "prediction", "simultaneous" or "conformal"; InputError naming `option` otherwise.
 BandKind parse_band_kind(const std::string& text, const std::string& option = "--kind");
 const char* to_string(BandKind kind);
 
@@ -29,9 +29,12 @@ struct BandPoint {
 /// The band of one case over one stage's grid.
 struct BandBlock {
   int case_index = 0;
-  int stage = 0;                ///< index in the study's stages (0 = isotropic)
-  std::string method;           ///< "pointwise-t", "prediction-t", "euler-t", "bonferroni-t"; "" for n < 2
-  double critical_value = 0.0;  ///< c of mean +- c sd / sqrt(n) (prediction: c sd sqrt(1 + 1/n)); NaN for n < 2
+  int stage = 0;  ///< index in the study's stages (0 = isotropic)
+  std::string
+      method;  ///< "pointwise-t", "prediction-t", "euler-t", "bonferroni-t", "split-conformal"; "" when undefined
+  double critical_value =
+      0.0;  ///< c of mean +- c sd / sqrt(n) (prediction: c sd sqrt(1 + 1/n); conformal: the score R_(k)); NaN for n < 2
+  std::size_t training = 0, calibration = 0;  ///< conformal: the curves of each half of the split (conformal.hpp)
   std::vector<BandPoint> points;
   double max_half_width() const;  ///< largest half-width over the points; NaN if any is undefined
   double max_abs_mean() const;    ///< largest |mean| over the points

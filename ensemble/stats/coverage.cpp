@@ -1,6 +1,7 @@
 #include "ensemble/stats/coverage.hpp"
 
 #include "ensemble/io/random_stream.hpp"
+#include "ensemble/stats/conformal.hpp"
 #include "ensemble/stats/simultaneous.hpp"
 #include "ensemble/stats/stats.hpp"
 
@@ -168,6 +169,49 @@ StoppingCoverage growth_coverage(const CoverageModel& model, int pilot, int maxi
   out.coverage = static_cast<double>(covered) / replications;
   out.mean_n = static_cast<double>(total_n) / replications;
   out.exhausted = static_cast<double>(exhausted) / replications;
+  return out;
+}
+
+double ConformalCoverage::standard_error() const {
+  return replications > 0 ? std::sqrt(coverage * (1.0 - coverage) / replications) : 0.0;
+}
+
+ConformalCoverage conformal_coverage(const CoverageModel& model, int n, int replications, double level,
+                                     std::uint64_t seed) {
+  ConformalCoverage out;
+  out.replications = replications;
+  const int m = model.points;
+  const int calibrate = n / 2, train = n - calibrate;
+  out.calibration = static_cast<std::size_t>(calibrate);
+  const auto k = static_cast<std::size_t>(std::ceil((calibrate + 1.0) * level - 1e-9));
+  out.defined = k <= out.calibration;
+  out.exact = static_cast<double>(k) / (calibrate + 1.0);
+  out.upper_bound = level + 1.0 / (calibrate + 1.0);
+  if (!out.defined) return out;
+  Eigen::MatrixXd all(n, m), t(train, m), c(calibrate, m);
+  Eigen::RowVectorXd fresh(m), curve(m);
+  long covered = 0;
+  for (int rep = 0; rep < replications; ++rep) {
+    RandomStream rs(seed, 6u + (model.skewed ? 1u : 0u), static_cast<std::uint32_t>(rep), StreamId::other);
+    for (int i = 0; i < n; ++i) {
+      draw_curve(model, rs, curve);
+      all.row(i) = curve;
+      (i % 2 == 0 ? t.row(i / 2) : c.row(i / 2)) = curve;  // replicate i: even trains, odd calibrates
+    }
+    draw_curve(model, rs, fresh);
+    const ConformalBand b = conformal_band(t, c, level);
+    bool holds = true;
+    for (int j = 0; j < m; ++j) {
+      holds = holds && b.lower[j] <= fresh(j) && fresh(j) <= b.upper[j];
+      out.mean_half_width += 0.5 * (b.upper[j] - b.lower[j]) / (static_cast<double>(replications) * m);
+    }
+    covered += holds;
+    const Eigen::RowVectorXd mean = all.colwise().mean();
+    const Eigen::RowVectorXd sd = ((all.rowwise() - mean).array().square().colwise().sum() / (n - 1.0)).sqrt();
+    const double tq = student_t_quantile(level, n - 1.0) * std::sqrt(1.0 + 1.0 / n);
+    out.mean_prediction_half_width += tq * sd.mean() / replications;
+  }
+  out.coverage = static_cast<double>(covered) / replications;
   return out;
 }
 

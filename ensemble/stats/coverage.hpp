@@ -3,6 +3,7 @@
 /// known mean, the bands sdem computes from n of them, and how often they cover the truth (the
 /// mean curve for the mean and simultaneous bands, a new draw for the prediction band). Used by
 /// the coverage test (tests/ensemble/test_coverage.cpp) and printed by bench/bench_coverage.
+#include <cstddef>
 #include <cstdint>
 #include <map>
 #include <string>
@@ -56,5 +57,23 @@ StoppingCoverage stopping_coverage(const CoverageModel& model, int minimum, int 
 /// replicates, the pilot's included. `exhausted`: the share planned beyond `maximum`.
 StoppingCoverage growth_coverage(const CoverageModel& model, int pilot, int maximum, double half_width,
                                  int replications, double level, std::uint64_t seed);
+
+/// The split-conformal band (conformal.hpp) from n curves, the even ones training and the odd
+/// ones calibrating as `sdem bands --kind conformal` splits them: how often it holds a fresh
+/// curve at every point, against its finite-sample bounds [level, level + 1 / (m + 1)] and the
+/// exact k / (m + 1) of continuous scores, and its width.
+struct ConformalCoverage {
+  int replications = 0;
+  std::size_t calibration = 0;              ///< m
+  bool defined = false;                     ///< m large enough for a finite band at `level`
+  double coverage = 0.0;                    ///< share of replications whose band holds the whole fresh curve
+  double exact = 0.0;                       ///< k / (m + 1)
+  double upper_bound = 0.0;                 ///< level + 1 / (m + 1)
+  double mean_half_width = 0.0;             ///< over points and replications
+  double mean_prediction_half_width = 0.0;  ///< the pointwise prediction-t band's, from all n curves
+  double standard_error() const;
+};
+ConformalCoverage conformal_coverage(const CoverageModel& model, int n, int replications, double level,
+                                     std::uint64_t seed);
 
 }  // namespace sdem

@@ -108,7 +108,8 @@ void check_plan_options(const PlanOptions& o) {
     throw InputError("--half-width / --relative-half-width: give exactly one, > 0");
   if (o.relative_half_width >= 1.0) throw InputError("--relative-half-width: must be in (0, 1)");
   check_level(o.level);
-  if (parse_band_kind(o.kind) == BandKind::prediction) throw InputError("--kind: must be mean or simultaneous");
+  if (const BandKind k = parse_band_kind(o.kind); k == BandKind::prediction || k == BandKind::conformal)
+    throw InputError("--kind: must be mean or simultaneous (a band for a new specimen has no half-width to plan)");
   if (!find_record_quantity(o.quantity) && !find_scalar_quantity(o.quantity))
     throw InputError("--quantity: '" + o.quantity + "' is neither a recorded quantity nor a scalar (docs/DATABASE.md)");
 }
