@@ -73,6 +73,7 @@ ReportData collect_report(const ReportOptions& o) {
   d.histograms = {end_histograms(*db, false), end_histograms(*db, true)};
   d.paired = paired_scalars(*db, d);
   d.level_percent = static_cast<int>(std::lround(100.0 * o.level));
+  d.trends = collect_trends(*db, d);
   d.band_name = std::to_string(d.level_percent) + " % " + to_string(o.kind) + " band";
   return d;
 }

@@ -2,6 +2,7 @@
 /// The report's first step: everything the page shows, read from the database once and computed
 /// with the functions `summary`, `bands` and `compare` use (the same data structures).
 #include "ensemble/report/report.hpp"
+#include "ensemble/report/trends.hpp"
 #include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/stats.hpp"
 #include "ensemble/stats/summary.hpp"
@@ -38,6 +39,7 @@ struct ReportData {
   std::array<std::map<int, std::vector<std::pair<double, double>>>, 2> histograms;
   /// Per case after the first: its scalars' paired differences against the first case.
   std::map<int, std::vector<PairedScalar>> paired;
+  std::vector<ReportTrend> trends;  ///< every scalar against every numeric parameter the cases vary
   int level_percent = 95;
   std::string band_name;  ///< "95 % mean band"
 };

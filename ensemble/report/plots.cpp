@@ -3,6 +3,7 @@
 #include "ensemble/io/process.hpp"
 #include "ensemble/report/band_plot.hpp"
 #include "ensemble/report/report.hpp"
+#include "ensemble/report/trends.hpp"
 
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -123,6 +124,7 @@ ReportPlots draw_report_plots(const ReportData& d) {
   add_band_plots(d, p);
   add_share_plots(d, p);
   add_histogram_plots(d, p);
+  add_trend_plots(d, p);
   std::vector<PlotJob>& jobs = p.jobs;
   {
     tbb::task_arena arena(d.options.threads > 0 ? d.options.threads : tbb::task_arena::automatic);

@@ -27,6 +27,7 @@ struct ReportPlots {
   std::map<std::string, std::size_t> band_job;  ///< quantity -> its band plot
   std::vector<std::size_t> share_jobs;          ///< one per case
   std::vector<std::size_t> histogram_jobs;      ///< start, end
+  std::vector<std::size_t> trend_jobs;          ///< one per ReportData::trends, in order
 };
 
 /// Every figure of the page, drawn (`d` must outlive the result: the scripts refer to its bands).

@@ -3,8 +3,8 @@
 /// archive. Inline CSS and SVG only (no script, no external resource): the study and its cases,
 /// the provenance (`runs` table, failures), the per-case summary (the numbers of `sdem summary`),
 /// band plots of every recorded quantity with all cases overlaid, the contact shares of the
-/// law's cases I/II/III along strain, the delta/sigma histograms at the start and the end, and
-/// the paired comparisons against the first case. Plots are drawn by gnuplot's svg terminal.
+/// law's cases I/II/III along strain, the delta/sigma histograms at the start and the end, the
+/// trends over the swept parameters (trends.hpp), and the paired comparisons against the first case. Plots are drawn by gnuplot's svg terminal.
 #include "ensemble/stats/bands.hpp"
 
 #include <string>

@@ -59,6 +59,7 @@ void write_report_head(Page& page, const ReportData& d, const ReportPlots& p) {
     << "<li><a href=\"#summary\">Summary</a></li><li><a href=\"#bands\">Bands</a></li>";
   if (!p.share_jobs.empty()) h << "<li><a href=\"#shares\">Cases I/II/III</a></li>";
   if (!p.histogram_jobs.empty()) h << "<li><a href=\"#histograms\">delta/sigma</a></li>";
+  if (!d.trends.empty()) h << "<li><a href=\"#trends\">Trends</a></li>";
   if (d.cases.size() >= 2) h << "<li><a href=\"#paired\">Paired comparisons</a></li>";
   h << "</ul></nav>\n";
 }

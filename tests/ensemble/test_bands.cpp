@@ -30,7 +30,7 @@ using nlohmann::json;
 namespace {
 
 std::string bands_temp(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("sdem_bands_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("sdem_bands_" + std::to_string(::getpid()) + "_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
 }

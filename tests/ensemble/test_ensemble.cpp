@@ -6,6 +6,7 @@
 
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -30,7 +31,7 @@ int run(const std::string& args, std::string* output = nullptr) {
 }
 
 std::string ens_temp(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("sdem_test_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("sdem_test_" + std::to_string(::getpid()) + "_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
 }

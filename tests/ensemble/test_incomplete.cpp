@@ -5,6 +5,7 @@
 // realisation (case, r) belongs to shard (case x realisations + r) mod N).
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -19,7 +20,8 @@ using nlohmann::json;
 namespace {
 
 std::string incomplete_temp(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("sdem_incomplete_" + name);
+  const auto p =
+      std::filesystem::temp_directory_path() / ("sdem_incomplete_" + std::to_string(::getpid()) + "_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
 }

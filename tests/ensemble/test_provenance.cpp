@@ -7,6 +7,7 @@
 
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 
 #include <algorithm>
@@ -23,7 +24,7 @@ namespace {
 const std::string kTinyProv = std::string(SDEM_TEST_DATA "/studies/tiny.json");
 
 std::string prov_temp(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("sdem_prov_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("sdem_prov_" + std::to_string(::getpid()) + "_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
 }

@@ -37,7 +37,7 @@ const std::string kTinyReport = std::string(SDEM_TEST_DATA "/studies/tiny.json")
 const std::string kSmokeReport = std::string(SDEM_SOURCE_DIR "/studies/smoke.json");
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("sdem_report_" + name);
+  const fs::path d = fs::temp_directory_path() / ("sdem_report_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -160,9 +160,12 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
   const int quantities = static_cast<int>(sql_number(db, "SELECT COUNT(DISTINCT quantity) FROM records"));
   const int cases = static_cast<int>(sql_number(db, "SELECT COUNT(*) FROM cases"));
   CHECK(count_of(html, "<figure class=\"plot\"") == static_cast<std::size_t>(quantities + cases + 2));
-  CHECK(count_of(html, "<svg") == count_of(html, "<figure class=\"plot\""));
+  // And a trend figure per scalar the database has against the one swept parameter.
+  const int scalars = static_cast<int>(sql_number(db, "SELECT COUNT(DISTINCT name) FROM scalars"));
+  CHECK(count_of(html, "<figure class=\"plot trend\"") == static_cast<std::size_t>(scalars));
+  CHECK(count_of(html, "<svg") == count_of(html, "<figure class=\"plot"));
   CHECK(count_of(html, "data-quantity=\"porosity\"") == 1);
-  for (const char* section : {"study", "provenance", "summary", "bands", "shares", "histograms", "paired"})
+  for (const char* section : {"study", "provenance", "summary", "bands", "shares", "histograms", "trends", "paired"})
     CHECK(count_of(html, std::string("<section id=\"") + section + "\"") == 1);
 
   // The summary: the mean of a scalar over its replicates, by SQL.
@@ -182,6 +185,21 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
   const auto paired = row_cells(html, "class=\"paired\" data-case=\"1\"", "final_porosity");
   REQUIRE(paired.size() == 5);
   CHECK(paired[2] == g6(diff));
+  // The trend of the case shares (Table 4): one row per case, every interval inside [0, 1].
+  const auto start = html.find("<table class=\"trend-shares\"");
+  REQUIRE(start != std::string::npos);
+  const std::string shares = html.substr(start, html.find("</table>", start) - start);
+  CHECK(count_of(shares, "<tr>") == static_cast<std::size_t>(cases + 1));
+  int intervals = 0;
+  for (std::size_t at = shares.find('['); at != std::string::npos; at = shares.find('[', at + 1)) {
+    const double lo = std::stod(shares.substr(at + 1));
+    const double hi = std::stod(shares.substr(shares.find(", ", at) + 2));
+    INFO(shares.substr(at, 40));
+    CHECK(lo >= 0.0);
+    CHECK(hi <= 1.0);
+    ++intervals;
+  }
+  CHECK(intervals > 0);
   // Provenance: the run that wrote it.
   CHECK(count_of(html, "<table class=\"runs\"") == 1);
   CHECK_THAT(html, Catch::Contains(html_escape(std::string(SDEM_BINARY " run ") + kTinyReport)));

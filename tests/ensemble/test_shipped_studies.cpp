@@ -4,6 +4,7 @@
 #include "ensemble/store/store.hpp"
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -24,7 +25,7 @@ json load(const std::filesystem::path& p) {
 }
 
 std::string studies_temp(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("sdem_shipped_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("sdem_shipped_" + std::to_string(::getpid()) + "_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
 }

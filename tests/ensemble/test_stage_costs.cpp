@@ -6,6 +6,7 @@
 
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -22,7 +23,7 @@ namespace {
 const std::string kTinyCosts = std::string(SDEM_TEST_DATA "/studies/tiny.json");
 
 std::string costs_temp(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("sdem_costs_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("sdem_costs_" + std::to_string(::getpid()) + "_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
 }

@@ -15,6 +15,7 @@
 #include "tests/cli_support.hpp"
 
 #include <sqlite3.h>
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -66,7 +67,7 @@ fs::path golden_of(const fs::path& study) {
 }
 
 std::string temp_copy(const fs::path& from, const std::string& name) {
-  const fs::path to = fs::temp_directory_path() / ("sdem_identity_" + name);
+  const fs::path to = fs::temp_directory_path() / ("sdem_identity_" + std::to_string(::getpid()) + "_" + name);
   for (const char* s : {"", "-wal", "-shm", ".lock"}) fs::remove(to.string() + s);
   fs::copy_file(from, to);
   fs::permissions(to, fs::perms::owner_read | fs::perms::owner_write, fs::perm_options::add);

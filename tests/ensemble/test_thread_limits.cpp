@@ -6,6 +6,7 @@
 
 #include "tests/cli_support.hpp"
 
+#include <unistd.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 
@@ -18,7 +19,7 @@ using namespace sdem;
 namespace {
 
 std::string limits_temp(const std::string& name) {
-  const auto p = std::filesystem::temp_directory_path() / ("sdem_limits_" + name);
+  const auto p = std::filesystem::temp_directory_path() / ("sdem_limits_" + std::to_string(::getpid()) + "_" + name);
   for (const char* s : {"", "-wal", "-shm"}) std::filesystem::remove(p.string() + s);
   return p.string();
 }
