@@ -4,7 +4,8 @@
 /// the provenance (`runs` table, failures), the per-case summary (the numbers of `sdem summary`),
 /// band plots of every recorded quantity with all cases overlaid, the contact shares of the
 /// law's cases I/II/III along strain, the delta/sigma histograms at the start and the end, the
-/// trends over the swept parameters (trends.hpp), and the paired comparisons against the first case. Plots are drawn by gnuplot's svg terminal.
+/// trends over the swept parameters (trends.hpp), and the paired comparisons against the first case. Plots are drawn by
+/// gnuplot's svg terminal.
 #include "ensemble/stats/bands.hpp"
 
 #include <string>
