@@ -208,10 +208,13 @@ int main(int argc, char** argv) {
   const fs::path dir = fs::temp_directory_path() / ("sdem_fuzz_cli_" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir / "bin");
-  {  // gnuplot stubbed: an empty drawing where the script sets its output, for the commands to go on
+  {  // gnuplot stubbed: an empty drawing where the script first sets its output, for the commands to
+     // go on; shell builtins only (one process per plot: a report draws dozens). The private
+     // directory's paths hold no quote, so gnuplot's '' escape needs no undoing.
     std::ofstream(dir / "bin" / "gnuplot")
-        << "#!/bin/sh\nout=$(sed -n \"s/^set output '\\(.*\\)'$/\\1/p\" \"$1\" | head -n 1 | sed \"s/''/'/g\")\n"
-           "if [ -n \"$out\" ]; then echo '<svg></svg>' > \"$out\"; fi\nexit 0\n";
+        << "#!/bin/sh\nwhile IFS= read -r line; do\n  case \"$line\" in\n    \"set output '\"*)\n"
+           "      out=${line#set output \\'}; out=${out%\\'}; echo '<svg></svg>' > \"$out\"; exit 0 ;;\n"
+           "  esac\ndone < \"$1\"\nexit 0\n";
   }
   fs::permissions(dir / "bin" / "gnuplot", fs::perms::owner_all);
   const std::string path_env = (dir / "bin").string() + ":" + (std::getenv("PATH") ? std::getenv("PATH") : "");
