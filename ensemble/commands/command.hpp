@@ -54,8 +54,8 @@ void check_output_path(const std::string& path, const std::string& option);
 /// it cannot be (a file in the way, a name too long, no permission).
 void make_output_directory(const std::string& path, const std::string& option);
 /// `--shard K/N`, strictly: whole decimal numbers, 0 <= K < N <= 1e6; InputError otherwise.
-/// `--shard auto`: K = SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, N = SLURM_ARRAY_TASK_COUNT;
-/// InputError for a missing variable, a step other than 1 or a non-contiguous array.
-std::pair<int, int> parse_shard(const std::string& text);
+/// `--shard auto` or `auto/N`: K and N of the job array task from its scheduler's variables
+/// (ensemble/io/array_task.hpp; `scheduler` names it when two schedulers' variables are set).
+std::pair<int, int> parse_shard(const std::string& text, const std::string& scheduler = "");
 
 }  // namespace sdem::cli

@@ -1,6 +1,8 @@
 // Option checks several commands share: output paths and --shard.
 #include "ensemble/commands/command.hpp"
 
+#include "ensemble/io/array_task.hpp"
+
 #include <unistd.h>
 
 #include <algorithm>
@@ -8,35 +10,24 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <optional>
 
 namespace sdem::cli {
 namespace {
 
-std::pair<int, int> shard_from_slurm() {
-  // A Slurm job array (sbatch --array=A-B): task K of N is SLURM_ARRAY_TASK_ID - MIN of COUNT.
-  // Only contiguous arrays of step 1 map onto 0..N-1 one to one.
-  const auto variable = [](const char* name) {
-    const char* v = std::getenv(name);
-    if (!v || !*v)
-      throw InputError(std::string("--shard auto: ") + name +
-                       " is not set: run it as a task of a Slurm job array (sbatch --array=0-N), or give --shard K/N");
-    const std::string t = v;
-    if (t.size() > 7 || !std::all_of(t.begin(), t.end(), [](char c) { return c >= '0' && c <= '9'; }))
-      throw InputError(std::string("--shard auto: ") + name + " = \"" + t + "\" is not a whole number");
-    return std::stoi(t);
-  };
-  const int id = variable("SLURM_ARRAY_TASK_ID"), min = variable("SLURM_ARRAY_TASK_MIN"),
-            max = variable("SLURM_ARRAY_TASK_MAX"), count = variable("SLURM_ARRAY_TASK_COUNT"),
-            step = variable("SLURM_ARRAY_TASK_STEP");
-  if (step != 1)
-    throw InputError("--shard auto: the job array has step " + std::to_string(step) +
-                     " (SLURM_ARRAY_TASK_STEP); submit --array=0-" + std::to_string(count - 1) +
-                     " (step 1), or give --shard K/N");
-  if (count < 1 || max - min + 1 != count || id < min || id > max)
-    throw InputError("--shard auto: the job array is not one contiguous range (SLURM_ARRAY_TASK_MIN " +
-                     std::to_string(min) + ", MAX " + std::to_string(max) + ", COUNT " + std::to_string(count) +
-                     "); submit --array=0-N, or give --shard K/N");
-  return {id - min, count};
+// --shard auto[/N]: the array task's K and N from its scheduler (ensemble/io/array_task.hpp).
+std::pair<int, int> shard_from_scheduler(const std::string& text, const std::string& scheduler) {
+  std::optional<int> count;
+  if (text != "auto") {
+    const std::string n = text.substr(5);
+    if (n.empty() || n.size() > 7 || !std::all_of(n.begin(), n.end(), [](char c) { return c >= '0' && c <= '9'; }) ||
+        std::stoi(n) < 1 || std::stoi(n) > 1'000'000)
+      throw InputError("--shard: auto/N needs the array's task count N, a whole number 1 to 1000000 (got \"" + text +
+                       "\")");
+    count = std::stoi(n);
+  }
+  const ArrayTask t = array_task([](const char* name) { return std::getenv(name); }, count, scheduler);
+  return {t.k, t.n};
 }
 
 }  // namespace
@@ -81,8 +72,9 @@ void make_output_directory(const std::string& path, const std::string& option) {
                      "; give the path of a directory to write into");
 }
 
-std::pair<int, int> parse_shard(const std::string& text) {
-  if (text == "auto") return shard_from_slurm();
+std::pair<int, int> parse_shard(const std::string& text, const std::string& scheduler) {
+  if (text == "auto" || text.rfind("auto/", 0) == 0) return shard_from_scheduler(text, scheduler);
+  if (!scheduler.empty()) throw InputError("--scheduler: only with --shard auto (got --shard " + text + ")");
   // Whole tokens only: K and N decimal, 0 <= K < N <= 1e6.
   const auto bad = [&] {
     return InputError("--shard: must be K/N with whole numbers 0 <= K < N <= 1000000, e.g. 0/4 (got \"" + text + "\")");

@@ -40,7 +40,7 @@ const std::atomic<bool>* install_interrupt_handler() {
 }
 
 struct RunOptions {
-  std::string study, csv, shard;
+  std::string study, csv, shard, scheduler;
   int case_index = 0, replicate = 0;
   EnsembleOptions ensemble;
 };
@@ -48,7 +48,8 @@ struct RunOptions {
 void run_study(RunOptions& o, CommandContext& ctx) {
   o.ensemble.study = o.study;
   o.ensemble.command = command_line(ctx.argc, ctx.argv);
-  if (!o.shard.empty()) std::tie(o.ensemble.shard, o.ensemble.shards) = parse_shard(o.shard);
+  if (!o.scheduler.empty() && o.shard.empty()) throw InputError("--scheduler: only with --shard auto");
+  if (!o.shard.empty()) std::tie(o.ensemble.shard, o.ensemble.shards) = parse_shard(o.shard, o.scheduler);
   o.ensemble.threads = usable_threads(o.ensemble.threads, "--threads", "sdem run");
   o.ensemble.interrupt = install_interrupt_handler();
   const EnsembleOutcome res = run_ensemble(o.ensemble);
@@ -116,8 +117,12 @@ void add_run_command(CLI::App& app, CommandContext& ctx) {
   r->add_option("--db", o->ensemble.database, "Database (default: the study's `database`)");
   r->add_option("--threads", o->ensemble.threads, "Realisations run at once (0 = all cores)")->capture_default_str();
   r->add_option("--shard", o->shard,
-                "K/N: run this machine's share of the realisations into its own database; auto: K and N of "
-                "the Slurm job array task (SLURM_ARRAY_TASK_ID - SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_COUNT)");
+                "K/N: run this machine's share of the realisations into its own database; auto (or auto/N "
+                "where the scheduler does not expose the count): K and N of this job array task, from Slurm, "
+                "PBS, Torque, LSF, Grid Engine, Kubernetes, AWS Batch or Flux (docs/CLUSTER.md)");
+  r->add_option("--scheduler", o->scheduler,
+                "With --shard auto: the scheduler whose variables to read, when two schedulers' are set (slurm, "
+                "pbs, torque, lsf, sge, kubernetes, aws-batch, flux)");
   r->add_flag("--quiet", o->ensemble.quiet, "No progress on stderr");
   r->add_flag("--new", o->ensemble.start_new, "Replace an existing database (and remove its checkpoints)");
   r->add_option("--checkpoint-every", o->ensemble.checkpoint_every,

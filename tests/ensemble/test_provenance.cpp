@@ -150,7 +150,7 @@ TEST_CASE("A run's exit status is recorded: failures give 1", "[provenance][ense
   CHECK(describe_exit(r[0]) == "failures (exit 1)");
 }
 
-TEST_CASE("sdem run --shard auto: K and N from a contiguous Slurm array of step 1, refusals otherwise",
+TEST_CASE("sdem run --shard auto: K = (ID - MIN) / STEP of COUNT from a Slurm array, refusals otherwise",
           "[provenance][cli][shard]") {
   {
     SlurmArray env("7", "4", "9", "6", "1");  // --array=4-9, task 7
@@ -160,24 +160,24 @@ TEST_CASE("sdem run --shard auto: K and N from a contiguous Slurm array of step 
     SlurmArray env("0", "0", "0", "1", "1");  // a one-task array
     CHECK(cli::parse_shard("auto") == std::pair<int, int>(0, 1));
   }
+  {
+    SlurmArray env("4", "0", "8", "5", "2");  // --array=0-8:2, task 4: the third of five
+    CHECK(cli::parse_shard("auto") == std::pair<int, int>(2, 5));
+  }
+  {
+    SlurmArray env("3", "0", "7", "8", nullptr);  // an older Slurm without the step: 1
+    CHECK(cli::parse_shard("auto") == std::pair<int, int>(3, 8));
+  }
   const auto refused = [](const std::string& message) {
     CHECK_THROWS_WITH(cli::parse_shard("auto"), Catch::Contains(message));
   };
   {
-    SlurmArray env("4", "0", "8", "5", "2");  // --array=0-8:2
-    refused("step 2");
-  }
-  {
     SlurmArray env("3", "0", "7", "5", "1");  // --array=0-3,7: not one range
-    refused("not one contiguous range");
-  }
-  {
-    SlurmArray env("3", "0", "7", "8", nullptr);
-    refused("SLURM_ARRAY_TASK_STEP is not set");
+    refused("not one arithmetic range");
   }
   {
     SlurmArray env(nullptr, nullptr, nullptr, nullptr, nullptr);  // not in a job array
-    refused("SLURM_ARRAY_TASK_ID is not set");
+    refused("none of SLURM_ARRAY_TASK_ID");
   }
   {
     SlurmArray env("x1", "0", "1", "2", "1");
@@ -185,6 +185,6 @@ TEST_CASE("sdem run --shard auto: K and N from a contiguous Slurm array of step 
   }
   // The command line exits 2, writing nothing.
   const std::string db = prov_temp("auto.db");
-  test::expect_bad_input("run " + kTinyProv + " --db " + db + " --shard auto", "SLURM_ARRAY_TASK_ID is not set");
+  test::expect_bad_input("run " + kTinyProv + " --db " + db + " --shard auto", "no job array task");
   CHECK_FALSE(std::filesystem::exists(db));
 }

@@ -106,8 +106,8 @@ std::string sensible_value(const Command& cmd, const Option& o, Rng& r, const Fi
     return q[r.below(6)];
   }
   if (n == "--kind") {
-    const char* k[] = {"mean", "prediction", "simultaneous"};
-    return k[r.below(3)];
+    const char* k[] = {"mean", "prediction", "simultaneous", "conformal"};
+    return k[r.below(4)];
   }
   if (n == "--format") {
     const char* k[] = {"table", "csv", "json"};
@@ -115,7 +115,11 @@ std::string sensible_value(const Command& cmd, const Option& o, Rng& r, const Fi
   }
   if (n == "--case" || n == "--stage" || n == "--replicate" || n == "--baseline") return std::to_string(r.below(3));
   if (n == "--shard") {
-    const char* k[] = {"1/2", "2/2", "3/2", "0/0", "auto"};
+    const char* k[] = {"1/2", "2/2", "3/2", "0/0", "auto", "auto/3"};
+    return k[r.below(6)];
+  }
+  if (n == "--scheduler") {
+    const char* k[] = {"slurm", "sge", "lsf", "flux", "moab"};
     return k[r.below(5)];
   }
   if (n == "--threads") return std::to_string(r.below(3));
