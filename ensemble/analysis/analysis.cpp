@@ -155,6 +155,11 @@ void add_components(sql::Database& db, StudySummary& s, bool with_curves) {
 
 }  // namespace
 
+nlohmann::json study_labels(const std::string& db_path) {
+  auto db = open_results(db_path);
+  return nlohmann::json::parse(read_stored_study(*db, db_path).spec).value("labels", nlohmann::json::object());
+}
+
 StudySummary summarise(sql::Database& db, double level, bool curve_components) {
   check_level(level);
   DatabaseScope scope;

@@ -10,6 +10,8 @@
 #include "ensemble/store/sqlite.hpp"
 #include "ensemble/study/study.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <map>
 #include <optional>
 #include <ostream>
@@ -38,6 +40,9 @@ std::map<int, StoppingState> stopping_states(sql::Database& db);
 /// `stopping`: the stopping states when the caller has them (stopping_states), else evaluated here.
 std::map<int, CaseInfo> case_status(sql::Database& db, DatabaseScope* scope,
                                     const std::map<int, StoppingState>* stopping = nullptr);
+
+/// The stored study's "labels" (the names of its swept values; {} when it has none).
+nlohmann::json study_labels(const std::string& db_path);
 
 /// The summary of a database's results at confidence `level`; `curve_components`: also the variance
 /// components of every recorded quantity at every grid point (what `summary --format json` shows).

@@ -28,7 +28,7 @@ void add_plot_command(CLI::App& app, CommandContext&) {
     check_output_path(o->out, "--out");
     const BandSet bands = compute_bands(o->db, o->quantity, o->level, parse_band_kind(o->kind));
     for (const std::string& w : band_warnings(bands)) std::cerr << "sdem: warning: " << w << '\n';
-    write_band_plot(bands, o->out);
+    write_band_plot(bands, o->out, study_labels(o->db));
     std::printf("plot: %s\n", o->out.c_str());
   });
 }

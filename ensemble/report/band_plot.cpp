@@ -18,6 +18,7 @@
 #include <sstream>
 
 #include "ensemble/quantities/quantities.hpp"
+#include "ensemble/report/names.hpp"
 
 namespace sdem {
 
@@ -77,36 +78,47 @@ std::string band_series_script(const PlotText& text, const std::vector<PlotSerie
     return g.str();
   }
   g << "plot ";
+  const std::string k = format_text("%.17g", text.yscale);
   for (std::size_t i = 0; i < series.size(); ++i) {
     const PlotSeries& s = series[i];
-    g << (i ? ", " : "") << gnuplot_quote(data) << " index " << i << " using 1:3:4 with filledcurves lc " << s.color
-      << " notitle, '' index " << i << " using 1:2 with lines lw 2 lc " << s.color << " title "
-      << gnuplot_quote(s.label);
+    g << (i ? ", " : "") << gnuplot_quote(data) << " index " << i << " using 1:($3/" << k << "):($4/" << k
+      << ") with filledcurves lc " << s.colour << " notitle, '' index " << i << " using 1:($2/" << k
+      << ") with lines lw 2 lc " << s.colour << " title " << gnuplot_quote(s.label);
   }
   g << "\n";
   return g.str();
 }
 
 std::string band_plot_script(const BandSet& bands, const std::string& data, const std::string& out,
-                             const std::string& terminal) {
+                             const nlohmann::json& labels, const std::string& terminal) {
   std::map<int, std::vector<const BandBlock*>> by_case;
-  for (const BandBlock& b : bands.blocks) by_case[b.case_index].push_back(&b);
+  double largest = 0.0;
+  for (const BandBlock& b : bands.blocks) {
+    by_case[b.case_index].push_back(&b);
+    for (const BandPoint& p : b.points)
+      for (const double v : {p.mean, p.lower, p.upper})
+        if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
+  }
+  const AxisUnit unit = axis_unit(quantity_unit(bands.quantity), largest);
   PlotText text;
   text.xlabel = "axial strain since the first loading stage [-]";
-  text.ylabel = bands.quantity + " [" + quantity_unit(bands.quantity) + "]";
+  text.ylabel = bands.quantity + " [" + unit.unit + "]";
+  text.yscale = unit.scale;
   text.title = bands.quantity + ": mean and " + std::to_string(static_cast<int>(bands.level * 100 + 0.5)) + " % " +
                to_string(bands.kind) + " band per case";
+  std::map<int, std::size_t> rank;  // a case's colour: its place among the database's cases
+  for (const auto& [c, info] : bands.cases) rank.emplace(c, rank.size());
   std::vector<PlotSeries> series;  // the cases that have results, in order (the data blocks)
   for (const auto& [c, blocks] : by_case) {
     const auto info = bands.cases.find(c);
     std::string label = "case " + std::to_string(c);
     if (info != bands.cases.end()) {
-      label += " " + info->second.parameters;
+      label = case_name(nlohmann::json::parse(info->second.parameters), labels);
       if (info->second.failed > 0)
         label += " (" + std::to_string(info->second.failed) + " of " +
                  std::to_string(info->second.done + info->second.failed) + " failed)";
     }
-    series.push_back({label, c + 1});
+    series.push_back({label, case_colour(rank.count(c) ? rank.at(c) : static_cast<std::size_t>(c))});
   }
   return band_series_script(text, series, data, out, terminal);
 }
@@ -143,10 +155,11 @@ std::string run_gnuplot(const std::string& data,
   return text.str();
 }
 
-void write_band_plot(const BandSet& bands, const std::string& out_png) {
+void write_band_plot(const BandSet& bands, const std::string& out_png, const nlohmann::json& labels) {
   const std::string png = run_gnuplot(
       band_plot_data(bands),
-      [&](const std::string& data, const std::string& out) { return band_plot_script(bands, data, out); }, ".png");
+      [&](const std::string& data, const std::string& out) { return band_plot_script(bands, data, out, labels); },
+      ".png");
   write_file_whole(out_png, png);
 }
 

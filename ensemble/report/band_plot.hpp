@@ -5,6 +5,8 @@
 /// files in a private temporary directory; the PNG is moved into place when it is complete.
 #include "ensemble/stats/bands.hpp"
 
+#include <nlohmann/json.hpp>
+
 #include <functional>
 #include <string>
 #include <vector>
@@ -14,11 +16,14 @@ namespace sdem {
 /// The PNG terminal of `sdem plot`; `sdem report` draws SVG (report.hpp).
 inline constexpr const char* kPngTerminal = "pngcairo size 1000,650 noenhanced";
 
-void write_band_plot(const BandSet& bands, const std::string& out_png);
+/// `labels`: the study's "labels" (case names, names.hpp).
+void write_band_plot(const BandSet& bands, const std::string& out_png, const nlohmann::json& labels);
 /// The gnuplot data (one block per case with results, its stages in order) and script.
 std::string band_plot_data(const BandSet& bands);
+/// Cases named by case_name, coloured by case_colour (their rank among bands.cases), stresses in
+/// the unit axis_unit gives for the band's largest value.
 std::string band_plot_script(const BandSet& bands, const std::string& data_path, const std::string& out_path,
-                             const std::string& terminal = kPngTerminal);
+                             const nlohmann::json& labels, const std::string& terminal = kPngTerminal);
 
 /// One curve's data block: x, mean, lower, upper per line, its stages in order, each leg in its
 /// direction of travel, lone points (n = 1 beside shared ones) left out.
@@ -28,10 +33,11 @@ std::string quantity_unit(const std::string& quantity);
 
 struct PlotText {
   std::string title, xlabel, ylabel;
+  double yscale = 1.0;  ///< the data's values are drawn divided by it (axis_unit)
 };
 struct PlotSeries {
   std::string label;
-  int color = 1;  ///< gnuplot line colour index
+  std::string colour = "1";  ///< gnuplot colour: an index, or "rgb '#1f77b4'" (case_colour)
 };
 /// A band plot of data blocks 0, 1, ... (curve_data joined by two blank lines), one series each:
 /// shaded band and mean line.

@@ -57,6 +57,7 @@ ReportData collect_report(const ReportOptions& o) {
   d.options = o;
   d.study = read_stored_study(*db, o.database);
   d.spec = nlohmann::json::parse(d.study.spec);
+  d.labels = d.spec.value("labels", nlohmann::json::object());
   d.cases = case_status(*db, nullptr);
   const std::set<std::string> in_db = stored_quantities(*db);
   for (const RecordQuantity& q : record_quantities())

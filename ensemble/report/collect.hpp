@@ -27,7 +27,8 @@ struct PairedScalar {
 struct ReportData {
   ReportOptions options;
   StoredStudy study;
-  nlohmann::json spec;  ///< the normalised study
+  nlohmann::json spec;    ///< the normalised study
+  nlohmann::json labels;  ///< its "labels" (names.hpp), {} when it has none
   std::map<int, CaseInfo> cases;
   std::vector<std::string> present;  ///< recorded quantities the database holds, in record_quantities() order
   std::vector<std::string> plotted;  ///< those with a band plot

@@ -2,6 +2,7 @@
 
 #include "ensemble/io/process.hpp"
 #include "ensemble/report/band_plot.hpp"
+#include "ensemble/report/names.hpp"
 #include "ensemble/report/report.hpp"
 #include "ensemble/report/trends.hpp"
 
@@ -28,8 +29,8 @@ void add_band_plots(const ReportData& d, ReportPlots& p) {
                 "] along the axial strain since the first loading stage; per case the mean " + "line and its " +
                 d.band_name + " (docs/STATISTICS.md).";
     j.data = band_plot_data(bands);
-    j.script = [b = &bands](const std::string& data, const std::string& out) {  // d outlives the jobs
-      return band_plot_script(*b, data, out, kSvgTerminal);
+    j.script = [b = &bands, l = &d.labels](const std::string& data, const std::string& out) {  // d outlives the jobs
+      return band_plot_script(*b, data, out, *l, kSvgTerminal);
     };
     p.band_job[q] = jobs.size();
     jobs.push_back(std::move(j));
@@ -52,13 +53,14 @@ void add_share_plots(const ReportData& d, ReportPlots& p) {
       if (blocks.empty()) continue;
       if (!data.empty()) data += "\n\n";
       data += curve_data(blocks);
-      series.push_back({std::string("case ") + (k == 0 ? "I" : k == 1 ? "II" : "III"), static_cast<int>(k) + 1});
+      series.push_back({std::string("case ") + (k == 0 ? "I" : k == 1 ? "II" : "III"), std::to_string(k + 1)});
     }
     if (series.empty()) continue;
     PlotJob j;
     j.anchor = "shares-case-" + std::to_string(c);
-    j.title = "case " + std::to_string(c) + " " + info.parameters + ": share of the contacts in the law's cases";
-    j.caption = "Case " + std::to_string(c) + " " + info.parameters +
+    const std::string name = case_name(nlohmann::json::parse(info.parameters), d.labels);
+    j.title = name + ": share of the contacts in the law's cases";
+    j.caption = "Case " + std::to_string(c) + " (" + name + ")" +
                 ": the share of the pairs within reach in case I, II and III of the rough law (docs/PHYSICS.md), " +
                 "mean and " + d.band_name + ".";
     j.data = data;
@@ -79,7 +81,9 @@ void add_histogram_plots(const ReportData& d, ReportPlots& p) {
     if (per_case.empty()) continue;
     std::ostringstream text;
     text.precision(10);
-    std::vector<std::pair<std::string, int>> series;
+    std::vector<std::pair<std::string, std::string>> series;
+    std::map<int, std::size_t> rank;  // the case's colour, as in every figure
+    for (const auto& [c, info] : d.cases) rank.emplace(c, rank.size());
     for (const auto& [c, bins] : per_case) {
       double total = 0.0;
       for (const auto& b : bins) total += b.second;
@@ -87,8 +91,9 @@ void add_histogram_plots(const ReportData& d, ReportPlots& p) {
       if (!series.empty()) text << "\n\n";
       for (const auto& [x, count] : bins) text << x << ' ' << (total > 0 ? count / total : 0.0) << '\n';
       const auto info = d.cases.find(c);
-      series.emplace_back("case " + std::to_string(c) + (info != d.cases.end() ? " " + info->second.parameters : ""),
-                          c + 1);
+      series.emplace_back(info != d.cases.end() ? case_name(nlohmann::json::parse(info->second.parameters), d.labels)
+                                                : "case " + std::to_string(c),
+                          case_colour(rank.count(c) ? rank.at(c) : static_cast<std::size_t>(c)));
     }
     if (series.empty()) continue;
     PlotJob j;

@@ -15,7 +15,7 @@ ReportOutcome write_report(const ReportOptions& o) {
   const ReportPlots p = draw_report_plots(d);
   Page page;
   for (const auto section : {write_report_head, write_study_section, write_provenance_section, write_summary_section,
-                             write_figure_sections, write_trend_section, write_paired_section, write_report_footer})
+                             write_figure_sections, write_trend_section, write_report_footer})
     section(page, d, p);
   write_file_whole(o.out, page.html.str());  // whole or nothing
   return {static_cast<int>(p.jobs.size()), page.tables};

@@ -4,6 +4,7 @@
 #include "ensemble/io/provenance.hpp"
 #include "ensemble/io/text.hpp"
 #include "ensemble/quantities/quantities.hpp"
+#include "ensemble/report/names.hpp"
 #include "ensemble/report/report.hpp"
 
 #include <algorithm>
@@ -60,7 +61,6 @@ void write_report_head(Page& page, const ReportData& d, const ReportPlots& p) {
   if (!p.share_jobs.empty()) h << "<li><a href=\"#shares\">Cases I/II/III</a></li>";
   if (!p.histogram_jobs.empty()) h << "<li><a href=\"#histograms\">delta/sigma</a></li>";
   if (!d.trends.empty()) h << "<li><a href=\"#trends\">Trends</a></li>";
-  if (d.cases.size() >= 2) h << "<li><a href=\"#paired\">Paired comparisons</a></li>";
   h << "</ul></nav>\n";
 }
 
@@ -78,9 +78,10 @@ void write_study_section(Page& page, const ReportData& d, const ReportPlots& /*p
     for (std::size_t i = 0; i < d.spec["stages"].size(); ++i)
       h << (i ? ", " : " ") << i << " " << html_escape(d.spec["stages"][i].value("type", std::string("?")));
   h << ".</p>\n";
-  page.table_open("cases", {"case", "parameters", "done", "failed"});
+  page.table_open("cases", {"case", "name", "parameters", "done", "failed"});
   for (const auto& [c, info] : d.cases)
-    page.row({std::to_string(c), "<code>" + html_escape(info.parameters) + "</code>", std::to_string(info.done),
+    page.row({std::to_string(c), html_escape(case_name(nlohmann::json::parse(info.parameters), d.labels)),
+              "<code>" + html_escape(info.parameters) + "</code>", std::to_string(info.done),
               std::to_string(info.failed)});
   page.table_close();
   h << "<details><summary>The normalised study (JSON, as stored in the database)</summary>\n<pre>"
@@ -151,7 +152,9 @@ namespace {
 // A nested replication's variance components of each scalar (docs/STATISTICS.md).
 void write_components_table(Page& page, const ReportData& d, const CaseSummary& cs) {
   if (d.summary.packings == 0 || cs.components.empty()) return;
-  page.html << "<p>Variance components, " << d.summary.packings << " packings x " << d.summary.draws
+  page.html << "<p>Case " << cs.case_index << " ("
+            << html_escape(case_name(nlohmann::json::parse(cs.info.parameters), d.labels)) << "): variance components, "
+            << d.summary.packings << " packings x " << d.summary.draws
             << " roughness draws (one-way nested random effects, ANOVA estimates; " << d.level_percent
             << " % intervals: exact within a packing, modified large-sample between packings).</p>\n";
   page.table_open("components",
@@ -172,41 +175,94 @@ void write_components_table(Page& page, const ReportData& d, const CaseSummary& 
 
 }  // namespace
 
+// A case's mean and interval as one cell: "mean [lower, upper]", and what the interval is.
+// Values shown divided by `k` (a stress in kPa or MPa: axis_unit).
+std::string mean_cell(const SampleStats& st, double k) {
+  if (st.n == 0) return "&ndash;";
+  std::string cell = number_cell(st.mean / k) + " ";
+  if (std::isnan(st.lower)) return cell + "(n = 1)";
+  if (st.sd == 0.0) return cell + "(in every realisation)";
+  return cell + interval_cell(st.lower / k, st.upper / k) + (st.clipped ? " (clipped)" : "");
+}
+
 void write_summary_section(Page& page, const ReportData& d, const ReportPlots& /*plots*/) {
   std::ostringstream& h = page.html;
-  // Summary.
-  h << "<section id=\"summary\">\n<h2>Summary per case</h2>\n<p>Per-realisation scalars: mean, standard deviation "
-       "and the "
-    << d.level_percent << " % Student-t interval of the mean, as <code>sdem summary</code> gives them.</p>\n";
+  const bool paired = d.spec.value("paired", true) && d.summary.cases.size() >= 2;
+  h << "<section id=\"summary\">\n<h2>Summary</h2>\n<p>Per-realisation scalars, one column per case: the mean and "
+       "the "
+    << d.level_percent << " % Student-t interval of the mean, as <code>sdem summary</code> gives them"
+    << (paired ? std::string(", and beside each case after the first the paired difference against the first case "
+                             "over the replicates both have, with its interval (<code>sdem compare</code>; "
+                             "<span class=\"excludes\">bold</span>: the interval excludes 0)")
+               : std::string(d.summary.cases.size() >= 2 ? "; the study is not paired, so no paired differences" : ""))
+    << ". At most " << kSummaryCasesPerTable << " cases per table; more cases continue in further tables, each "
+    << "with the first case again.</p>\n";
   for (const std::string& w : summary_warnings(d.summary)) h << "<p class=\"muted\">" << html_escape(w) << "</p>\n";
+  h << "<ul class=\"cases\">\n";
   for (const CaseSummary& cs : d.summary.cases) {
-    const int c = cs.case_index;
-    h << "<h3 id=\"summary-case-" << c << "\">Case " << c << " <code>"
-      << html_escape(nlohmann::json::parse(cs.info.parameters).dump())
-      << "</code>: " << html_escape(describe_counts(cs.info)) << "</h3>\n";
-    if (!cs.info.absent.empty())
-      h << "<p class=\"muted\">Absent: " << html_escape(describe_absent(cs.info, d.summary.scope.shards, 50))
-        << "</p>\n";
-    if (cs.stopping) h << "<p class=\"muted\">Stopping rule: " << html_escape(to_json(*cs.stopping).dump()) << "</p>\n";
-    if (cs.scalars.empty()) {
-      h << "<p>No realisation of this case is done.</p>\n";
-      continue;
+    h << "<li id=\"summary-case-" << cs.case_index << "\">case " << cs.case_index << ", <strong>"
+      << html_escape(case_name(nlohmann::json::parse(cs.info.parameters), d.labels))
+      << "</strong>: " << html_escape(describe_counts(cs.info));
+    if (!cs.info.absent.empty()) h << "; absent: " << html_escape(describe_absent(cs.info, d.summary.scope.shards, 50));
+    if (cs.stopping) h << "; stopping rule: " << html_escape(to_json(*cs.stopping).dump());
+    h << "</li>\n";
+  }
+  h << "</ul>\n";
+  std::vector<const CaseSummary*> with_results;
+  for (const CaseSummary& cs : d.summary.cases)
+    if (!cs.scalars.empty()) with_results.push_back(&cs);
+  if (with_results.empty()) h << "<p>No realisation of any case is done.</p>\n";
+  const CaseSummary* first = with_results.empty() ? nullptr : with_results.front();
+  for (std::size_t start = 1; first && (start < with_results.size() || start == 1);
+       start += kSummaryCasesPerTable - 1) {
+    std::vector<const CaseSummary*> shown = {first};
+    for (std::size_t i = start; i < with_results.size() && shown.size() < kSummaryCasesPerTable; ++i)
+      shown.push_back(with_results[i]);
+    std::vector<std::string> head = {"scalar"};
+    std::string ids;
+    for (const CaseSummary* cs : shown) {
+      const std::string name = html_escape(case_name(nlohmann::json::parse(cs->info.parameters), d.labels));
+      head.push_back(name + " <span class=\"muted\">(case " + std::to_string(cs->case_index) + ")</span>");
+      if (paired && cs != first) head.push_back("&minus; case " + std::to_string(first->case_index));
+      ids += (ids.empty() ? "" : ",") + std::to_string(cs->case_index);
     }
-    page.table_open("summary", {"scalar", "n", "mean", "sd", std::to_string(d.level_percent) + " % CI of the mean"},
-                    " data-case=\"" + std::to_string(c) + "\"");
+    page.table_open("summary", head, " data-cases=\"" + ids + "\"");
     for (const ScalarQuantity& scalar : scalar_quantities()) {  // in the declared order
-      const auto v = std::find_if(cs.scalars.begin(), cs.scalars.end(),
-                                  [&](const ScalarSummary& s) { return s.name == scalar.name; });
-      if (v == cs.scalars.end()) continue;
-      const SampleStats& st = v->stats;
-      const bool defined = !std::isnan(st.lower);
-      page.row({html_escape(v->name), std::to_string(st.n), number_cell(st.mean), number_cell(st.sd),
-                defined ? interval_cell(st.lower, st.upper) + (st.clipped ? " (clipped to its range)" : "")
-                        : "undefined (n = 1)"});
+      double largest = 0.0;                                     // a stress in the unit its values call for
+      for (const CaseSummary* cs : shown)
+        for (const ScalarSummary& x : cs->scalars)
+          if (x.name == scalar.name && std::isfinite(x.stats.mean)) largest = std::max(largest, std::abs(x.stats.mean));
+      const AxisUnit unit = axis_unit(scalar.unit, largest);
+      const double k = unit.scale;
+      std::vector<std::string> row = {html_escape(scalar.name) + " <span class=\"muted\">[" + html_escape(unit.unit) +
+                                      "]</span>"};
+      bool any = false;
+      for (const CaseSummary* cs : shown) {
+        const auto v = std::find_if(cs->scalars.begin(), cs->scalars.end(),
+                                    [&](const ScalarSummary& x) { return x.name == scalar.name; });
+        any = any || v != cs->scalars.end();
+        row.push_back(v == cs->scalars.end() ? "&ndash;" : mean_cell(v->stats, k));
+        if (!paired || cs == first) continue;
+        const auto ps = d.paired.find(cs->case_index);
+        const PairedScalar* p = nullptr;
+        if (ps != d.paired.end())
+          for (const PairedScalar& x : ps->second)
+            if (x.name == scalar.name) p = &x;
+        if (!p || p->stats.n < 2 || std::isnan(p->stats.lower)) {
+          row.push_back(p ? number_cell(p->stats.mean / k) + " (n = " + std::to_string(p->stats.n) + ")" : "&ndash;");
+          continue;
+        }
+        const std::string cell =
+            number_cell(p->stats.mean / k) + " " + interval_cell(p->stats.lower / k, p->stats.upper / k);
+        const bool excludes = p->stats.lower > 0.0 || p->stats.upper < 0.0;
+        row.push_back(excludes ? "<span class=\"excludes\">" + cell + "</span>" : cell);
+      }
+      if (any) page.row(row);
     }
     page.table_close();
-    write_components_table(page, d, cs);
+    if (start >= with_results.size()) break;
   }
+  for (const CaseSummary& cs : d.summary.cases) write_components_table(page, d, cs);
   h << "</section>\n";
 }
 
@@ -235,46 +291,6 @@ void write_figure_sections(Page& page, const ReportData& d, const ReportPlots& p
   if (!p.histogram_jobs.empty()) {
     h << "<section id=\"histograms\">\n<h2>delta / sigma at the start and the end</h2>\n";
     for (std::size_t i : p.histogram_jobs) figure(page, p.jobs[i]);
-    h << "</section>\n";
-  }
-}
-
-void write_paired_section(Page& page, const ReportData& d, const ReportPlots& /*plots*/) {
-  std::ostringstream& h = page.html;
-  // Paired comparisons against the first case.
-  if (d.cases.size() >= 2) {
-    const int first = d.cases.begin()->first;
-    h << "<section id=\"paired\">\n<h2>Paired comparisons against case " << first << "</h2>\n";
-    if (!d.spec.value("paired", true)) {
-      h << "<p>This study is not paired (<code>\"paired\": false</code>): replicates of different cases are "
-           "independent, so the differences are not paired; compare the cases' intervals in the summary.</p>\n";
-    } else {
-      h << "<p>Per scalar the mean of B &minus; A over the replicates both cases have, and the " << d.level_percent
-        << " % Student-t interval of that mean (<code>sdem compare</code>); <span class=\"excludes\">bold</span>: the "
-           "interval excludes 0.</p>\n";
-      for (const auto& [b, info] : d.cases) {
-        if (b == first) continue;
-        h << "<h3>Case " << b << " <code>" << html_escape(info.parameters) << "</code> &minus; case " << first
-          << "</h3>\n";
-        std::vector<std::vector<std::string>> rows;
-        for (const PairedScalar& ps : d.paired.count(b) ? d.paired.at(b) : std::vector<PairedScalar>{}) {
-          const SampleStats& st = ps.stats;
-          const bool defined = st.n >= 2 && !std::isnan(st.lower);
-          const bool excludes = defined && (st.lower > 0.0 || st.upper < 0.0);
-          const std::string ci = defined ? interval_cell(st.lower, st.upper) : "undefined";
-          rows.push_back({html_escape(ps.name), std::to_string(st.n), number_cell(st.mean), number_cell(st.sd),
-                          excludes ? "<span class=\"excludes\">" + ci + "</span>" : ci});
-        }
-        if (rows.empty()) {
-          h << "<p>No replicate is done in both cases.</p>\n";
-          continue;
-        }
-        page.table_open("paired", {"scalar", "n", "mean difference", "sd", std::to_string(d.level_percent) + " % CI"},
-                        " data-case=\"" + std::to_string(b) + "\"");
-        for (const auto& r : rows) page.row(r);
-        page.table_close();
-      }
-    }
     h << "</section>\n";
   }
 }

@@ -8,12 +8,14 @@
 
 namespace sdem {
 
+/// The summary table's cases at most (the first case and the next ones); more continue in tables of their own.
+inline constexpr std::size_t kSummaryCasesPerTable = 4;
+
 void write_report_head(Page& page, const ReportData& d, const ReportPlots& p);
 void write_study_section(Page& page, const ReportData& d, const ReportPlots& p);
 void write_provenance_section(Page& page, const ReportData& d, const ReportPlots& p);
 void write_summary_section(Page& page, const ReportData& d, const ReportPlots& p);
 void write_figure_sections(Page& page, const ReportData& d, const ReportPlots& p);
-void write_paired_section(Page& page, const ReportData& d, const ReportPlots& p);
 void write_report_footer(Page& page, const ReportData& d, const ReportPlots& p);
 
 }  // namespace sdem

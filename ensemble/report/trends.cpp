@@ -5,6 +5,7 @@
 #include "ensemble/quantities/quantities.hpp"
 #include "ensemble/report/band_plot.hpp"
 #include "ensemble/report/collect.hpp"
+#include "ensemble/report/names.hpp"
 #include "ensemble/report/plots.hpp"
 #include "ensemble/report/report.hpp"
 #include "ensemble/store/queries.hpp"
@@ -45,8 +46,8 @@ std::vector<std::string> trend_pointers(const std::map<int, nlohmann::json>& par
   return out;
 }
 
-std::string group_label(const nlohmann::json& parameters) {
-  return parameters.empty() ? std::string("all cases") : parameters.dump();
+std::string group_label(const nlohmann::json& parameters, const nlohmann::json& labels) {
+  return parameters.empty() ? std::string("all cases") : case_name(parameters, labels);
 }
 
 }  // namespace
@@ -83,6 +84,14 @@ std::vector<ReportTrend> collect_trends(sql::Database& db, const ReportData& d) 
 void add_trend_plots(const ReportData& d, ReportPlots& p) {
   for (std::size_t t = 0; t < d.trends.size(); ++t) {
     const ReportTrend& rt = d.trends[t];
+    const ScalarQuantity* q = find_scalar_quantity(rt.scalar);
+    double largest = 0.0;
+    for (const TrendGroup& g : rt.trend.groups)
+      for (const TrendLevel& l : g.levels)
+        for (const double v : {l.stats.mean, l.stats.lower, l.stats.upper})
+          if (std::isfinite(v)) largest = std::max(largest, std::abs(v));
+    const AxisUnit unit = axis_unit(q ? q->unit : "-", largest);
+    const double k = unit.scale;
     std::ostringstream data;
     data.precision(12);
     std::vector<std::string> labels;
@@ -92,23 +101,24 @@ void add_trend_plots(const ReportData& d, ReportPlots& p) {
         const SampleStats& s = l.stats;
         if (s.n == 0) continue;
         const bool defined = !std::isnan(s.lower);  // n = 1: the point without a bar
-        data << l.value.get<double>() << ' ' << s.mean << ' ' << (defined ? s.lower : s.mean) << ' '
-             << (defined ? s.upper : s.mean) << '\n';
+        data << l.value.get<double>() << ' ' << s.mean / k << ' ' << (defined ? s.lower : s.mean) / k << ' '
+             << (defined ? s.upper : s.mean) / k << '\n';
       }
-      labels.push_back(group_label(g.parameters));
+      labels.push_back(group_label(g.parameters, d.labels));
     }
     const TrendFit& f = rt.trend.fit;
     if (f.defined) {
       data << "\n\n";
-      for (const TrendFitPoint& q : f.points) data << q.x << ' ' << q.fit << ' ' << q.lower << ' ' << q.upper << '\n';
+      for (const TrendFitPoint& pt : f.points)
+        data << pt.x << ' ' << pt.fit / k << ' ' << pt.lower / k << ' ' << pt.upper / k << '\n';
     }
-    const ScalarQuantity* q = find_scalar_quantity(rt.scalar);
-    const std::string unit = q ? q->unit : "-";
+    const std::string name = parameter_name(rt.pointer);
+    const std::string xlabel = name + " (" + rt.pointer + ") [" + study_key_unit(rt.pointer) + "]";
     PlotJob j;
     j.anchor = "trend-" + std::to_string(t);
-    j.title = rt.scalar + " against " + rt.pointer;
+    j.title = rt.scalar + " against " + name;
     j.caption =
-        rt.scalar + " [" + unit + "] against " + rt.pointer +
+        rt.scalar + " [" + unit.unit + "] against " + name + " (" + rt.pointer + ")" +
         (f.defined ? ": per design point the mean of its realisations, and a polynomial of degree " +
                          std::to_string(f.degree) + " with the replicate as a block and its pointwise " +
                          std::to_string(d.level_percent) + " % band (sdem trend --fit)"
@@ -118,12 +128,12 @@ void add_trend_plots(const ReportData& d, ReportPlots& p) {
     j.data = data.str();
     const bool design = f.defined, log_x = f.log_x;
     const std::size_t groups = labels.size();
-    j.script = [labels, groups, design, log_x, title = j.title, pointer = rt.pointer,
-                ylabel = rt.scalar + " [" + unit + "]"](const std::string& data, const std::string& out) {
+    j.script = [labels, groups, design, log_x, title = j.title, xlabel, ylabel = rt.scalar + " [" + unit.unit + "]"](
+                   const std::string& data, const std::string& out) {
       std::ostringstream g;
       g << "set terminal " << kTrendTerminal << "\nset output " << gnuplot_quote(out)
         << "\nset grid\nset key top left box opaque\nset offsets graph 0.03, graph 0.03, 0, 0\nset xlabel "
-        << gnuplot_quote(pointer) << "\nset ylabel " << gnuplot_quote(ylabel) << "\nset title " << gnuplot_quote(title)
+        << gnuplot_quote(xlabel) << "\nset ylabel " << gnuplot_quote(ylabel) << "\nset title " << gnuplot_quote(title)
         << "\nset style fill transparent solid 0.2 noborder\n"
         << (log_x ? "set logscale x\n" : "") << "plot ";
       bool first = true;

@@ -2,6 +2,7 @@
 
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
+#include "ensemble/quantities/quantities.hpp"
 #include "ensemble/stats/bands.hpp"
 
 #include <algorithm>

@@ -117,6 +117,7 @@ std::vector<StudyCase> expand_cases(const StudySpec& spec) {
   json base = to_json(spec);
   base["sweep"] = json::object();
   base.erase("links");
+  base.erase("labels");  // names of the sweep's values: a case has no sweep
   base.erase("design");
   // The design's points, each in each case of the sweep (the point varying fastest).
   const std::vector<json> points =

@@ -154,4 +154,45 @@ void read_design(KeyReader& r, const json& doc, StudySpec& s) {
   s.design = std::move(out);
 }
 
+// "labels": {"/sweep/pointer": {"value": "label"}}, each value one of the sweep's (normalised to its text).
+void read_labels(KeyReader& r, const nlohmann::json& doc, StudySpec& s) {
+  using nlohmann::json;
+  if (!doc.contains("labels")) return;
+  const json& labels = doc.at("labels");
+  if (!labels.is_object()) {
+    r.error("/labels", "must be an object {\"/sweep/pointer\": {\"value\": \"label\", ...}, ...}");
+    return;
+  }
+  for (const auto& [pointer, names] : labels.items()) {
+    const std::string where = "/labels/" + escape_pointer_token(pointer);
+    const auto swept =
+        std::find_if(s.sweep.begin(), s.sweep.end(), [&](const SweepParameter& p) { return p.path == pointer; });
+    if (swept == s.sweep.end()) {
+      r.error(where, "\"" + pointer + "\" is not a key of the sweep: labels name the values of a swept key");
+      continue;
+    }
+    if (!names.is_object()) {
+      r.error(where, "must be an object {\"value\": \"label\", ...}, e.g. {\"0\": \"smooth\"}");
+      continue;
+    }
+    for (const auto& [value_text, label] : names.items()) {
+      const std::string at = where + "/" + escape_pointer_token(value_text);
+      const json value = json::parse(value_text, nullptr, false);
+      const json& v = value.is_discarded() ? json(value_text) : value;  // a string value may be written bare
+      const auto it = std::find(swept->values.begin(), swept->values.end(), v);
+      if (it == swept->values.end()) {
+        std::string values;
+        for (const json& x : swept->values) values += (values.empty() ? "" : ", ") + x.dump();
+        r.error(at, "is not a value of the sweep's " + pointer + " (its values: " + values + ")");
+        continue;
+      }
+      if (!label.is_string() || label.get<std::string>().empty() || label.get<std::string>().size() > 80) {
+        r.error(at, "must be a label of 1 to 80 characters");
+        continue;
+      }
+      s.labels[pointer][it->dump()] = label;
+    }
+  }
+}
+
 }  // namespace sdem

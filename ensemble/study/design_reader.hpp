@@ -1,6 +1,6 @@
 #pragma once
-/// The reader of a study's "design" (docs/STUDY.md, "design"), and the rules on pointers it shares
-/// with the sweep and the links (reader.cpp).
+/// The readers of a study's "design" and "labels" (docs/STUDY.md, "design", "labels"), and the rules on pointers it
+/// shares with the sweep and the links (reader.cpp).
 #include "ensemble/study/keys.hpp"
 #include "ensemble/study/study.hpp"
 
@@ -17,5 +17,7 @@ bool valid_pointer(const std::string& p);
 /// Reads "design" into s.design (after the sweep and the links, which it must not overlap); each
 /// problem an error through r, at its pointer.
 void read_design(KeyReader& r, const nlohmann::json& doc, StudySpec& s);
+/// Reads "labels" into s.labels (after the sweep, whose values they name; docs/STUDY.md, "labels").
+void read_labels(KeyReader& r, const nlohmann::json& doc, StudySpec& s);
 
 }  // namespace sdem

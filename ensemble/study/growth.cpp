@@ -55,13 +55,14 @@ std::string first_difference(const json& a, const json& b) { return difference_a
 
 namespace {
 
-// The study without what growth may change: counts zeroed, notes removed.
+// The study without what growth may change: counts zeroed, notes and labels removed.
 json without_growth(json doc) {
   for (const char* pointer : kGrowingCounts) {
     const json::json_pointer p(pointer);
     if (doc.contains(p)) doc[p] = 0;
   }
   doc.erase("notes");
+  doc.erase("labels");
   return doc;
 }
 
@@ -203,7 +204,7 @@ StudyComparison compare_studies(const json& stored, const json& now) {
     out.refusal = "the stored normalised study differs at " + where + " (stored " + value_at(stored, where) +
                   ", the file " + value_at(now, where) +
                   "); only a raised count (/realisations, /stopping/max_realisations), values added to a /sweep list "
-                  "and /notes may change in a study that has results";
+                  "and /notes or /labels may change in a study that has results";
     return out;
   }
   std::string change;
@@ -232,6 +233,7 @@ StudyComparison compare_studies(const json& stored, const json& now) {
       return out;
     }
   if (stored.value("notes", json()) != now.value("notes", json())) note("notes edited");
+  if (stored.value("labels", json()) != now.value("labels", json())) note("labels edited");
   out.kind = StudyComparison::Kind::grown;
   out.change = change;
   return out;

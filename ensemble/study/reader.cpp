@@ -399,6 +399,7 @@ std::string unsweepable(const std::string& pointer) {
       {"/stopping", "the stopping rule is the study's"},
       {"/sweep", "a sweep cannot sweep itself"},
       {"/links", "the links are the study's"},
+      {"/labels", "the labels are the study's"},
       {"/design", "the design is the study's"},
       {"/replication", "the replication is the study's, like the number of realisations"},
   };
@@ -453,6 +454,7 @@ StudySpec parse_study(const json& doc, std::vector<std::string>& errors) {
   read_links(r, doc, s);
   read_sweep(r, doc, s);
   read_design(r, doc, s);
+  read_labels(r, doc, s);
   return s;
 }
 

@@ -43,6 +43,9 @@ struct TopLevelKeys {
     v.custom("replication", "", "none", "`{\"packings\": P, \"roughness_draws\": R}`",
              "packings and roughness draws told apart: P x R realisations per case, the draws nested in the "
              "packings (`replication`)");
+    v.custom("labels", "", "none", "object",
+             "names of the swept values in plots and the report, e.g. `{\"/roughness/relative\": {\"0\": "
+             "\"smooth\"}}`; not part of the study's identity, like `notes` (`labels`)");
     v.custom("design", "", "none", "object",
              "a table of points or a space-filling design (Sobol', Halton, Latin hypercube), each point in each "
              "case of the sweep (`design`)");

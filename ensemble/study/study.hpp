@@ -102,6 +102,10 @@ struct StudySpec {
   /// Linked keys ("links": {"/target": "/source"}): in every case the target takes the source's
   /// value, after the sweep (docs/STUDY.md, "links"). Sorted by target.
   std::vector<std::pair<std::string, std::string>> links;
+  /// Names of the cases in plots and the report ("labels": {"/sweep/pointer": {"value": "label"}},
+  /// docs/STUDY.md, "labels"), keyed by the value's normalised JSON text. Like `notes`, not part of
+  /// the study's identity: editing them keeps a database's results.
+  nlohmann::json labels = nlohmann::json::object();
 
   /// Optional particle snapshots (VTK, for ParaView) at these nominal axial strains of the
   /// loading stages (0 = the end of the isotropic stage), written to vtk_directory.

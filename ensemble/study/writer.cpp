@@ -116,7 +116,8 @@ json to_json(const StudySpec& s) {
     }
     out["design"] = design;
   }
-  if (!s.links.empty()) {  // written only when present, like "stopping"
+  if (!s.labels.empty()) out["labels"] = s.labels;  // written only when present
+  if (!s.links.empty()) {                           // written only when present, like "stopping"
     json links = json::object();
     for (const auto& [target, source] : s.links) links[target] = source;
     out["links"] = links;

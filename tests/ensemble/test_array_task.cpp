@@ -76,7 +76,7 @@ std::string env_prefix(const Vars& vars) {
 
 }  // namespace
 
-TEST_CASE("--shard auto: each scheduler's three tasks are shards 0, 1 and 2 of 3", "[shard][scheduler]") {
+TEST_CASE("sdem run --shard auto: each scheduler's three tasks are shards 0, 1 and 2 of 3", "[shard][scheduler]") {
   for (int t = 0; t < 3; ++t)
     for (const Case& c : three_tasks(t)) {
       INFO(c.scheduler << " task " << t);
@@ -88,7 +88,7 @@ TEST_CASE("--shard auto: each scheduler's three tasks are shards 0, 1 and 2 of 3
     }
 }
 
-TEST_CASE("--shard auto: the refusals name the variable and the fix", "[shard][scheduler]") {
+TEST_CASE("sdem run --shard auto: the refusals name the variable and the fix", "[shard][scheduler]") {
   const auto refused = [](const Vars& v, std::optional<int> count, const std::string& scheduler,
                           const std::string& message) {
     INFO(message);
@@ -124,7 +124,7 @@ TEST_CASE("--shard auto: the refusals name the variable and the fix", "[shard][s
   refused({{"PBS_ARRAY_INDEX", "x"}}, 3, "", "not a whole number");
 }
 
-TEST_CASE("--shard auto: three array tasks of each scheduler and a merge give a single run's tables",
+TEST_CASE("sdem run --shard auto: three array tasks of each scheduler and a merge give a single run's tables",
           "[shard][scheduler][cli][slow]") {
   const std::string dir = test::scratch_dir("schedulers", "arrays");
   const std::string study = SDEM_TEST_DATA "/studies/tiny.json", single = dir + "/single.db";

@@ -5,6 +5,7 @@
 // any thread count and after a kill, and sdem plan against a direct search.
 #include "ensemble/analysis/analysis.hpp"
 #include "ensemble/report/band_plot.hpp"
+#include "ensemble/report/names.hpp"
 #include "ensemble/stats/bands.hpp"
 #include "ensemble/stats/stats.hpp"
 #include "ensemble/store/store.hpp"
@@ -242,10 +243,11 @@ TEST_CASE("Failed realisations are counted in bands, summary and plot, and label
   CHECK_THAT(s.out, Catch::Contains("failed: replicate 1: isotropic: not in equilibrium after 100 steps"));
   // The plot's only curve is case 1's, and says so.
   const BandSet bands = compute_bands(db, "porosity", 0.95, BandKind::mean);
-  const std::string script = band_plot_script(bands, "d.dat", "p.png");
-  CHECK_THAT(script, Catch::Contains(
-                         "index 0 using 1:2 with lines lw 2 lc 2 title 'case 1 {\"/stages/0/max_steps\":2000000}'"));
-  CHECK_THAT(script, !Catch::Contains("case 0"));
+  const std::string script = band_plot_script(bands, "d.dat", "p.png", json::object());
+  // Named by its parameter, in the second case's colour (as in every figure of a report).
+  CHECK_THAT(script, Catch::Contains("index 0 using 1:($2/1) with lines lw 2 lc " + case_colour(1) +
+                                     " title 'max_steps = 2e+06'"));
+  CHECK_THAT(script, !Catch::Contains("max_steps = 100'"));
   const std::string png = bands_temp("plot.png");
   REQUIRE(test::run_sdem("plot --db " + db + " --quantity porosity --out " + png).code == 0);
   CHECK(std::filesystem::file_size(png) > 1000);

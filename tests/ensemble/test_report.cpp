@@ -165,26 +165,34 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
   CHECK(count_of(html, "<figure class=\"plot trend\"") == static_cast<std::size_t>(scalars));
   CHECK(count_of(html, "<svg") == count_of(html, "<figure class=\"plot"));
   CHECK(count_of(html, "data-quantity=\"porosity\"") == 1);
-  for (const char* section : {"study", "provenance", "summary", "bands", "shares", "histograms", "trends", "paired"})
+  for (const char* section : {"study", "provenance", "summary", "bands", "shares", "histograms", "trends"})
     CHECK(count_of(html, std::string("<section id=\"") + section + "\"") == 1);
 
-  // The summary: the mean of a scalar over its replicates, by SQL.
+  // The summary, one table with the cases as columns: the mean of a scalar over its replicates, by
+  // SQL, and beside case 1 its paired difference against case 0, replicate by replicate, by SQL.
+  CHECK(count_of(html, "<table class=\"summary\"") == 1);
+  const auto cells = row_cells(html, "class=\"summary\"", "porosity_initial <span class=\"muted\">[-]</span>");
+  REQUIRE(cells.size() == static_cast<std::size_t>(1 + cases + (cases - 1)));
   for (int c = 0; c < cases; ++c) {
     const double mean = sql_number(
         db, "SELECT AVG(value) FROM scalars WHERE name = 'porosity_initial' AND case_index = " + std::to_string(c));
-    const auto cells = row_cells(html, "class=\"summary\" data-case=\"" + std::to_string(c) + "\"", "porosity_initial");
-    REQUIRE(cells.size() == 5);
-    CHECK(cells[1] == "2");
-    CHECK(cells[2] == g6(mean));
+    CHECK_THAT(cells[c == 0 ? 1 : 2 * c], Catch::StartsWith(g6(mean) + " ["));
   }
-  // The paired differences of case 1 against case 0, replicate by replicate, by SQL.
   const double diff = sql_number(db,
                                  "SELECT AVG(b.value - a.value) FROM scalars a JOIN scalars b ON a.replicate = "
                                  "b.replicate AND a.name = b.name WHERE a.name = 'final_porosity' AND a.case_index = 0 "
                                  "AND b.case_index = 1");
-  const auto paired = row_cells(html, "class=\"paired\" data-case=\"1\"", "final_porosity");
-  REQUIRE(paired.size() == 5);
-  CHECK(paired[2] == g6(diff));
+  const auto paired = row_cells(html, "class=\"summary\"", "final_porosity <span class=\"muted\">[-]</span>");
+  REQUIRE(paired.size() == cells.size());
+  CHECK_THAT(paired[3], Catch::Contains(g6(diff) + " ["));
+  // Stresses in the unit their values call for (the tiny study reaches ~1e5 Pa: kPa), cases by name.
+  const double stress = sql_number(db, "SELECT MAX(ABS(value)) FROM scalars WHERE name = 'final_axial_stress'");
+  const std::string unit = stress >= 1e9 ? "GPa" : stress >= 1e6 ? "MPa" : stress >= 1e3 ? "kPa" : "Pa";
+  CHECK_THAT(html, Catch::Contains("final_axial_stress <span class=\"muted\">[" + unit + "]</span>"));
+  CHECK_THAT(html, Catch::Contains("axial_stress [" + unit));
+  CHECK_THAT(html, Catch::Contains("sigma_r = 0.005"));
+  // No case named by its JSON but in the study's table of cases, which gives it exactly.
+  CHECK(count_of(html, "{&quot;/roughness/relative&quot;") == static_cast<std::size_t>(cases));
   // The trend of the case shares (Table 4): one row per case, every interval inside [0, 1].
   const auto start = html.find("<table class=\"trend-shares\"");
   REQUIRE(start != std::string::npos);
@@ -200,6 +208,22 @@ TEST_CASE("sdem report: the summary's and the paired differences' numbers, a fig
     ++intervals;
   }
   CHECK(intervals > 0);
+  // The study's labels name the cases; they are not part of its identity (no realisation runs).
+  {
+    std::ifstream in(kTinyReport);
+    nlohmann::json doc = nlohmann::json::parse(in);
+    doc["labels"] = {{"/roughness/relative", {{"0", "smooth"}, {"0.005", "rough"}}}};
+    std::ofstream((dir / "labelled.json").string()) << doc.dump(2);
+  }
+  const test::CliResult relabel = test::run_sdem("run " + (dir / "labelled.json").string() + " --db " + db);
+  INFO(relabel.out);
+  REQUIRE(relabel.code == 0);
+  CHECK_THAT(relabel.out, Catch::Contains("labels edited"));
+  const std::string labelled = (dir / "labelled.html").string();
+  REQUIRE(test::run_sdem("report --db " + db + " --out " + labelled).code == 0);
+  const std::string lh = read_text(labelled);
+  CHECK(count_of(lh, "smooth") >= 3);  // the case list, the summary's column, the legends
+  CHECK(count_of(lh, "sigma_r = 0.005") == 0);
   // Provenance: the run that wrote it.
   CHECK(count_of(html, "<table class=\"runs\"") == 1);
   CHECK_THAT(html, Catch::Contains(html_escape(std::string(SDEM_BINARY " run ") + kTinyReport)));
@@ -232,7 +256,7 @@ TEST_CASE("sdem report of a study whose every realisation failed: the reasons, n
   CHECK(count_of(html, "No recorded quantities") == 1);
   CHECK(count_of(html, "<table class=\"summary\"") == 0);
   CHECK(count_of(html, "<table class=\"paired\"") == 0);
-  CHECK(count_of(html, "No realisation of this case is done.") == 2);
+  CHECK(count_of(html, "No realisation of any case is done.") == 1);
   // Every failure with its reason, as the database has them.
   const int failed = static_cast<int>(sql_number(db, "SELECT COUNT(*) FROM realisations WHERE status = 'failed'"));
   CHECK(failed == 4);
@@ -286,7 +310,8 @@ TEST_CASE("The smoke study's report in a headless browser: tables, drawn plots, 
   INFO(dom.dump());
   const int cases = static_cast<int>(sql_number(db, "SELECT COUNT(*) FROM cases"));
   const int quantities = static_cast<int>(sql_number(db, "SELECT COUNT(DISTINCT quantity) FROM records"));
-  CHECK(dom.at("summary").get<int>() == cases);
+  const int summary_tables = cases <= 4 ? 1 : 1 + (cases - 4 + 2) / 3;  // 4 cases per table, the first in each
+  CHECK(dom.at("summary").get<int>() == summary_tables);
   CHECK(dom.at("runs").get<int>() == 1);
   CHECK(dom.at("figures").get<int>() >= quantities);
   CHECK(dom.at("svgs") == dom.at("figures"));
@@ -301,7 +326,7 @@ TEST_CASE("The smoke study's report in a headless browser: tables, drawn plots, 
   // log one). The same check on a page that logs an error proves the check sees errors.
   const std::string alone = shell(browser + flags + "--dump-dom 'file://" + page + "'");
   CHECK(count_of(alone, "CONSOLE") == 0);
-  CHECK(count_of(alone, "<table class=\"summary\"") == static_cast<std::size_t>(cases));
+  CHECK(count_of(alone, "<table class=\"summary\"") == static_cast<std::size_t>(summary_tables));
   std::ofstream(dir / "bad.html")
       << "<!DOCTYPE html><html><body><script>console.error('marker');</script></body></html>";
   const std::string bad = shell(browser + flags + "--dump-dom 'file://" + (dir / "bad.html").string() + "'");
