@@ -117,10 +117,16 @@ RealisationResult run_realisation(const StudySpec& spec, std::uint64_t seed, int
     if (on_record) on_record(r);
     for (double e : spec.vtk_strains) {
       if (std::abs(e - r.nominal_strain) > 1e-9 || (e == 0.0 && r.stage != "isotropic")) continue;
+      // The snapshot's four files, then the realisation's collection rebuilt from every snapshot
+      // in the directory (a resumed realisation's earlier ones included), written whole.
       std::filesystem::create_directories(spec.vtk_directory);
-      const std::string name = format_text("/case%d_rep%d_%s_%.4f.vtk", case_index, replicate, r.stage.c_str(), e);
-      write_vtk(lab.simulation().particles(), spec.vtk_directory + name,
-                spec.name + " case " + std::to_string(case_index) + " replicate " + std::to_string(replicate));
+      const std::string prefix = format_text("case%d_rep%d_", case_index, replicate);
+      write_snapshot(lab.simulation().state(),
+                     spec.vtk_directory + "/" + prefix + format_text("%s_%.4f", r.stage.c_str(), e),
+                     spec.name + " case " + std::to_string(case_index) + " replicate " + std::to_string(replicate) +
+                         ", " + r.stage + " at axial strain " + format_text("%g", e));
+      write_collection(spec.vtk_directory + "/" + format_text("case%d_rep%d.pvd", case_index, replicate),
+                       snapshots_in(spec.vtk_directory, prefix));
     }
   };
   // Checkpoints: resume from a valid one; save at the laboratory's safe points when the time has

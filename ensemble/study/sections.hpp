@@ -37,7 +37,7 @@ struct TopLevelKeys {
     v.custom("stages", "", "**required**", "non-empty array, the first `isotropic`", "the loading path");
     v.custom("simulation", "", "see `simulation`", "object", "numerical settings");
     v.custom("sweep", "", "`{}`", "object", "parameters that vary between cases (`sweep`)");
-    v.custom("vtk", "", "see `vtk`", "object", "particle snapshots for ParaView");
+    v.custom("vtk", "", "see `vtk`", "object", "spheres, contact network and cell snapshots for ParaView");
     v.custom("stopping", "", "none", "object", "stop each case when its band is narrow enough (`stopping`)");
     v.custom("links", "", "none", "object", "keys that take another key's value in every case (`links`)");
     v.custom("replication", "", "none", "`{\"packings\": P, \"roughness_draws\": R}`",
@@ -147,9 +147,11 @@ struct SimulationKeys {
 struct VtkKeys {
   template <class Self, class V>
   static void for_each_parameter(Self& s, V&& v) {
-    v.text("directory", s.vtk_directory, "where the snapshots go: `caseC_repR_STAGE_STRAIN.vtk`");
+    v.text("directory", s.vtk_directory,
+           "where the snapshots go: `caseC_repR_STAGE_STRAIN_{spheres,contacts,walls,cell}.vtp` and one "
+           "`caseC_repR.pvd` collection per realisation (docs/DATABASE.md, \"VTK snapshots\")");
     v.custom("strains", "-", "`[]`", "axial strains >= 0",
-             "particle snapshots at these grid strains (0: the end of the isotropic stage)");
+             "snapshots at these grid strains (0: the end of the isotropic stage)");
   }
 };
 

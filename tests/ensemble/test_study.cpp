@@ -8,6 +8,7 @@
 #include <unistd.h>
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -108,9 +109,19 @@ TEST_CASE("VTK snapshots at chosen strains", "[study][vtk]") {
   c.vtk_directory = dir.string();
   c.vtk_strains = {0.0, 0.01};
   run_realisation(c, spec.seed, 1, 0);
-  CHECK(std::filesystem::exists(dir / "case1_rep0_isotropic_0.0000.vtk"));
-  CHECK(std::filesystem::exists(dir / "case1_rep0_oedometer_0.0100.vtk"));
-  CHECK_FALSE(std::filesystem::exists(dir / "case1_rep0_oedometer_0.0050.vtk"));
+  for (const char* kind : {"spheres", "contacts", "walls", "cell"}) {
+    CHECK(std::filesystem::exists(dir / (std::string("case1_rep0_isotropic_0.0000_") + kind + ".vtp")));
+    CHECK(std::filesystem::exists(dir / (std::string("case1_rep0_oedometer_0.0100_") + kind + ".vtp")));
+    CHECK_FALSE(std::filesystem::exists(dir / (std::string("case1_rep0_oedometer_0.0050_") + kind + ".vtp")));
+  }
+  // The collection lists both snapshots' four files, by strain.
+  std::ifstream pvd(dir / "case1_rep0.pvd");
+  std::stringstream text;
+  text << pvd.rdbuf();
+  const std::string collection = text.str();
+  CHECK(std::count(collection.begin(), collection.end(), '\n') == 3 + 8 + 2);
+  CHECK(collection.find("case1_rep0_isotropic_0.0000_spheres.vtp") <
+        collection.find("case1_rep0_oedometer_0.0100_contacts.vtp"));
   std::filesystem::remove_all(dir);
 }
 
