@@ -79,12 +79,13 @@ std::string band_series_script(const PlotText& text, const std::vector<PlotSerie
   }
   g << "plot ";
   const std::string k = format_text("%.17g", text.yscale);
-  for (std::size_t i = 0; i < series.size(); ++i) {
-    const PlotSeries& s = series[i];
+  // Every band first, then every mean line over them: no band tints another case's line.
+  for (std::size_t i = 0; i < series.size(); ++i)
     g << (i ? ", " : "") << gnuplot_quote(data) << " index " << i << " using 1:($3/" << k << "):($4/" << k
-      << ") with filledcurves lc " << s.colour << " notitle, '' index " << i << " using 1:($2/" << k
-      << ") with lines lw 2 lc " << s.colour << " title " << gnuplot_quote(s.label);
-  }
+      << ") with filledcurves lc " << series[i].colour << " notitle";
+  for (std::size_t i = 0; i < series.size(); ++i)
+    g << ", '' index " << i << " using 1:($2/" << k << ") with lines lw 2 lc " << series[i].colour << " title "
+      << gnuplot_quote(series[i].label);
   g << "\n";
   return g.str();
 }
