@@ -58,7 +58,7 @@ TEST_CASE("The conformal band holds a new curve within its finite-sample bounds"
 }
 
 TEST_CASE("bands --kind conformal: defined from 38 realisations at 95 %, else the count it needs",
-          "[ensemble][conformal][cli]") {
+          "[ensemble][conformal][cli][slow]") {
   const std::string dir = test::scratch_dir("conformal", "bands");
   std::ifstream in(SDEM_TEST_DATA "/studies/quick.json");
   json doc = json::parse(in);

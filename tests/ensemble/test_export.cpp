@@ -44,7 +44,7 @@ print(checked)
 
 }  // namespace
 
-TEST_CASE("sdem export: one row per realisation, every value the database's bits", "[ensemble][export][cli]") {
+TEST_CASE("sdem export: one row per realisation, every value the database's bits", "[ensemble][export][cli][slow]") {
   const std::string dir = test::scratch_dir("export", "quick");
   std::ifstream in(SDEM_TEST_DATA "/studies/quick.json");
   json doc = json::parse(in);

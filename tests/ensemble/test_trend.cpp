@@ -40,7 +40,7 @@ TrendInput synthetic_trend(RandomStream& rs, const std::vector<double>& xs, int 
 
 }  // namespace
 
-TEST_CASE("sdem trend: the levels are summary's means and the differences compare's", "[ensemble][trend][cli]") {
+TEST_CASE("sdem trend: the levels are summary's means and the differences compare's", "[ensemble][trend][cli][slow]") {
   const std::string dir = test::scratch_dir("trend", "quick");
   std::ifstream in(SDEM_TEST_DATA "/studies/quick.json");
   json doc = json::parse(in);
