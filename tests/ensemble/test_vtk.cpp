@@ -144,7 +144,7 @@ TEST_CASE("Contact snapshots read by independent XML and base64 code match the r
       test::run_shell("/usr/bin/python3 " + dir + "/check.py own " + db + " " + dir + "/vtk 2>&1");
   INFO(r.out);
   REQUIRE(r.code == 0);
-  CHECK_THAT(r.out, Catch::StartsWith("4 snapshots"));  // 2 cases x 1 realisation x 2 strains
+  CHECK_THAT(r.out, Catch::StartsWith("4 snapshots"));      // 2 cases x 1 realisation x 2 strains
   CHECK(std::stoi(r.out.substr(r.out.find(',') + 1)) > 0);  // the two-segment drawing was exercised
 }
 
