@@ -161,13 +161,16 @@ if(SDEM_BUILD_TESTS)
   add_executable(sdem_fuzz_database tests/fuzz/fuzz_database.cpp)
   target_link_libraries(sdem_fuzz_database PRIVATE sdem_ensemble sdem_warnings)
   target_compile_definitions(sdem_fuzz_database PRIVATE SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
-  add_test(NAME fuzz_database COMMAND sdem_fuzz_database 2000 1)
+  # SDEM_FUZZ_CASES: the database and command-line fuzzers' cases (scripts/run-tests --sanitize
+  # --fast, what CI runs, gives 1000: a case costs ~20 ms under the sanitizer).
+  set(SDEM_FUZZ_CASES 2000 CACHE STRING "Cases of the database and command-line fuzzers")
+  add_test(NAME fuzz_database COMMAND sdem_fuzz_database ${SDEM_FUZZ_CASES} 1)
   # The command-line fuzzer (tests/fuzz): random argument vectors from the commands' own options.
   add_executable(sdem_fuzz_cli tests/fuzz/fuzz_cli.cpp)
   target_link_libraries(sdem_fuzz_cli PRIVATE sdem_ensemble sdem_warnings)
   target_compile_definitions(sdem_fuzz_cli PRIVATE SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   # 2,000 cases in each suite (about 30 s under the sanitizer). The fuzzers start first (COST):
   # they are the suites' longest tests.
-  add_test(NAME fuzz_cli COMMAND sdem_fuzz_cli 2000 1)
+  add_test(NAME fuzz_cli COMMAND sdem_fuzz_cli ${SDEM_FUZZ_CASES} 1)
   set_tests_properties(fuzz_cli fuzz_database fuzz_study PROPERTIES COST 1000)
 endif()

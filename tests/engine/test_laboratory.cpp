@@ -143,7 +143,7 @@ TEST_CASE("Oedometer: no lateral strain, the true rate keeps I at the limit as t
   CHECK(s.quasi_static);
 }
 
-TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[laboratory][triaxial]") {
+TEST_CASE("Triaxial: sigma_3 stays at its target, axial strain at the rate", "[laboratory][triaxial][slow]") {
   const CellKind cell = GENERATE(CellKind::walls, CellKind::periodic);
   INFO("cell " << static_cast<int>(cell));
   Laboratory lab = make_lab(cell, 400, 7);
@@ -299,7 +299,7 @@ TEST_CASE("The overlap guard: records' max_overlap by brute force, the peak, and
 }
 
 TEST_CASE("Load-unload-reload: legs to a strain or a stress, unloading stiffer than loading",
-          "[laboratory][oedometer][cycle]") {
+          "[laboratory][oedometer][cycle][slow]") {
   const CellKind cell = GENERATE(CellKind::periodic, CellKind::periodic_lateral);
   INFO("cell " << static_cast<int>(cell));
   Laboratory lab = make_lab(cell, 400, 13);
