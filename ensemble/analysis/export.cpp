@@ -19,25 +19,6 @@ namespace {
 
 using RowValues = std::map<std::pair<int, int>, std::map<std::string, double>>;
 
-// "X" or "STAGE:X" of --at.
-std::pair<int, double> parse_point(const std::string& at) {
-  const auto colon = at.find(':');
-  int stage = -1;
-  char* end = nullptr;
-  if (colon != std::string::npos) {
-    const std::string s = at.substr(0, colon);
-    const long v = std::strtol(s.c_str(), &end, 10);
-    if (s.empty() || *end != '\0' || v < 0)
-      throw InputError("--at: '" + at + "' must be X or STAGE:X, a grid point of the axial strain (e.g. 0.1 or 1:0.1)");
-    stage = static_cast<int>(v);
-  }
-  const std::string xs = colon == std::string::npos ? at : at.substr(colon + 1);
-  const double x = std::strtod(xs.c_str(), &end);
-  if (xs.empty() || *end != '\0' || !std::isfinite(x))
-    throw InputError("--at: '" + at + "' must be X or STAGE:X, a grid point of the axial strain (e.g. 0.1 or 1:0.1)");
-  return {stage, x};
-}
-
 // 17 significant digits: the double's bits survive the text.
 std::string full(double v) { return std::isfinite(v) ? format_text("%.17g", v) : std::string(); }
 
@@ -48,10 +29,32 @@ std::string parameter_text(const nlohmann::json& v) {
 
 }  // namespace
 
+std::pair<int, double> parse_grid_point(const std::string& at, bool stage_required) {
+  const auto bad = [&] {
+    return InputError("--at: '" + at + "' must be " + (stage_required ? "STAGE:X" : "X or STAGE:X") +
+                      ", a grid point of the axial strain (of stage STAGE, counted from 0), e.g. " +
+                      (stage_required ? "1:0.1" : "0.1 or 1:0.1"));
+  };
+  const auto colon = at.find(':');
+  if (stage_required && colon == std::string::npos) throw bad();
+  int stage = -1;
+  char* end = nullptr;
+  if (colon != std::string::npos) {
+    const std::string s = at.substr(0, colon);
+    const long v = std::strtol(s.c_str(), &end, 10);
+    if (s.empty() || *end != '\0' || v < 0 || v > 1'000'000) throw bad();
+    stage = static_cast<int>(v);
+  }
+  const std::string xs = colon == std::string::npos ? at : at.substr(colon + 1);
+  const double x = std::strtod(xs.c_str(), &end);
+  if (xs.empty() || *end != '\0' || !std::isfinite(x)) throw bad();
+  return {stage, x};
+}
+
 void write_export(const ExportOptions& o, std::ostream& out) {
   if (o.format != "csv" && o.format != "json") throw InputError("--format: must be csv or json (got " + o.format + ")");
   std::vector<std::pair<int, double>> points;
-  for (const std::string& a : o.at) points.push_back(parse_point(a));
+  for (const std::string& a : o.at) points.push_back(parse_grid_point(a, false));
   auto db = open_results(o.db);
   const nlohmann::json study = nlohmann::json::parse(read_stored_study(*db, o.db).spec);
   int draws = 0;

@@ -6,6 +6,7 @@
 /// significant digits): the export holds the database's bits.
 #include <ostream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sdem {
@@ -17,6 +18,10 @@ struct ExportOptions {
   /// a column per recorded quantity, named QUANTITY@X (as given).
   std::vector<std::string> at;
 };
+
+/// A grid point of `--at`: "X" (stage -1: a realisation's first stage recorded at axial strain X) or
+/// "STAGE:X"; with `stage_required`, only the second. InputError naming --at otherwise.
+std::pair<int, double> parse_grid_point(const std::string& at, bool stage_required);
 
 /// InputError for a format or grid point the database does not have (naming the option).
 void write_export(const ExportOptions& o, std::ostream& out);

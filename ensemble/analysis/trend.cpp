@@ -1,5 +1,7 @@
 #include "ensemble/analysis/trend.hpp"
 
+#include "ensemble/analysis/export.hpp"
+
 #include "engine/core/error.hpp"
 #include "ensemble/io/text.hpp"
 #include "ensemble/quantities/quantities.hpp"
@@ -14,47 +16,31 @@
 namespace sdem {
 namespace {
 
-// "STAGE:X" of --at: a stage index and a strain.
-std::pair<int, double> parse_at(const std::string& at) {
-  const auto colon = at.find(':');
-  char* end = nullptr;
-  const std::string stage = at.substr(0, colon);
-  const long s = std::strtol(stage.c_str(), &end, 10);
-  const bool stage_ok = colon != std::string::npos && !stage.empty() && *end == '\0' && s >= 0;
-  const std::string x = colon == std::string::npos ? std::string() : at.substr(colon + 1);
-  const double v = std::strtod(x.c_str(), &end);
-  if (!stage_ok || x.empty() || *end != '\0' || !std::isfinite(v))
-    throw InputError("--at: must be STAGE:X, a stage index and a grid point of its axial strain, e.g. 1:0.1 (got '" +
-                     at + "')");
-  return {static_cast<int>(s), v};
-}
-
 // The values of a recorded quantity at one exact grid point, by case and replicate.
 std::map<int, std::map<int, double>> values_at(sql::Database& db, const std::string& quantity, const std::string& at) {
-  const auto [stage, x] = parse_at(at);
+  const auto [stage, x] = parse_grid_point(at, true);
   std::map<int, std::map<int, double>> out;
+  for (const auto& [key, values] : load_records_at(db, stage, x))  // the point by SQL
+    if (const auto it = values.find(quantity); it != values.end()) out[key.first][key.second] = it->second;
+  if (!out.empty()) return out;
+  // Not a grid point: the stage's grid, for the message.
   double lo = NAN, hi = NAN, nearest = NAN;
   bool stage_seen = false;
   for (const CurveBlock& b : load_curves(db, quantity)) {
     if (b.stage != stage) continue;
     stage_seen = true;
-    for (std::size_t i = 0; i < b.x.size(); ++i) {
-      const double xi = b.x[i];
+    for (const double xi : b.x) {
       if (!(lo <= xi)) lo = xi;
       if (!(hi >= xi)) hi = xi;
       if (std::isnan(nearest) || std::abs(xi - x) < std::abs(nearest - x)) nearest = xi;
-      if (std::abs(xi - x) <= 1e-9 * std::max(1.0, std::abs(x)))
-        for (const auto& [r, value] : b.values[i]) out[b.case_index][r] = value;
     }
   }
   if (!stage_seen)
     throw InputError("--at: no records of " + quantity + " in stage " + std::to_string(stage) +
                      " (the stage index counts the study's stages from 0)");
-  if (out.empty())
-    throw InputError("--at: " + csv_number(x) + " is not a grid point of stage " + std::to_string(stage) +
-                     " (its grid is " + csv_number(lo) + " to " + csv_number(hi) + "; the nearest point is " +
-                     csv_number(nearest) + "): give an exact grid point, trend interpolates none");
-  return out;
+  throw InputError("--at: " + csv_number(x) + " is not a grid point of stage " + std::to_string(stage) +
+                   " (its grid is " + csv_number(lo) + " to " + csv_number(hi) + "; the nearest point is " +
+                   csv_number(nearest) + "): give an exact grid point, trend interpolates none");
 }
 
 }  // namespace
