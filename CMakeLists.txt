@@ -44,9 +44,14 @@ if(SDEM_SIMD_256)
 endif()
 # AddressSanitizer + UndefinedBehaviorSanitizer for the whole build (scripts/run-tests --sanitize).
 option(SDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+# A target with the property SDEM_ADDRESS_SANITIZER_ONLY (the test suite's own code) is compiled with
+# AddressSanitizer alone: UBSan's checks there add half to its compile time and check the tests,
+# not sdem. The libraries and the sdem binary, which the command-line tests run, keep both (an
+# inline function of a library header that a test calls itself may be linked from the test's copy).
 if(SDEM_SANITIZE)
-  target_compile_options(sdem_warnings INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-                                                 -fno-sanitize-recover=undefined)
+  target_compile_options(sdem_warnings INTERFACE
+    $<IF:$<BOOL:$<TARGET_PROPERTY:SDEM_ADDRESS_SANITIZER_ONLY>>,-fsanitize=address,-fsanitize=address$<COMMA>undefined>
+    -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   target_link_options(sdem_warnings INTERFACE -fsanitize=address,undefined)
 endif()
 # Results must not depend on how the compiler contracts a*b+c: keep IEEE semantics explicit.
@@ -131,6 +136,7 @@ if(SDEM_BUILD_TESTS)
   # -O1 halves its compile time. With CMAKE_UNITY_BUILD (scripts/run-tests, scripts/build) test
   # files of one batch share a translation unit: names in their anonymous namespaces must differ.
   target_compile_options(sdem_tests PRIVATE -O1)
+  set_target_properties(sdem_tests PROPERTIES SDEM_ADDRESS_SANITIZER_ONLY ON)
   target_link_libraries(sdem_tests PRIVATE sdem_ensemble Catch2::Catch2 TBB::tbb sdem_warnings)
   target_compile_definitions(sdem_tests PRIVATE SDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/tests/data"
                                                 SDEM_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
@@ -151,6 +157,8 @@ if(SDEM_BUILD_TESTS)
   else()
     catch_discover_tests(sdem_tests EXTRA_ARGS --warn NoTests ${SDEM_TEST_PROPERTIES})
   endif()
+  # The longest tests start first (after the fuzzers): tests/ctest_costs.cmake.
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_SOURCE_DIR}/tests/ctest_costs.cmake)
 
   # The study-reader fuzzer (tests/fuzz): 10,000 mutated studies as one CTest test.
   add_executable(sdem_fuzz_study tests/fuzz/fuzz_study.cpp)

@@ -231,7 +231,7 @@ TEST_CASE("sdem bands: intervals from the stored curves", "[ensemble][stats]") {
   CHECK_THAT(bad, Catch::Contains("--quantity: unknown quantity 'porosty'; use one of axial_strain"));
 }
 
-TEST_CASE("Merged shards equal a single run, and shards of another study are refused", "[ensemble][shard]") {
+TEST_CASE("Merged shards equal a single run, and shards of another study are refused", "[ensemble][shard][slow]") {
   const std::string whole = ens_temp("whole.db"), s0 = ens_temp("s0.db"), s1 = ens_temp("s1.db"),
                     s2 = ens_temp("s2.db"), merged = ens_temp("merged.db");
   REQUIRE(run("run " + kTinyStudy + " --db " + whole + " --quiet") == 0);

@@ -69,7 +69,7 @@ TEST_CASE("A --threads above the CPUs this process may use is capped with a warn
 }
 
 TEST_CASE("Under taskset, realisations x simulation/threads fit the mask, and the stored study is the file's",
-          "[cli][threads][reliability]") {
+          "[cli][threads][reliability][slow]") {
   if (test::run_shell("command -v taskset >/dev/null 2>&1").code != 0) {
     test::skip("taskset (util-linux) is not installed");
     return;

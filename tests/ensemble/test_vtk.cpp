@@ -9,8 +9,10 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 using namespace sdem;
@@ -148,10 +150,10 @@ TEST_CASE("Contact snapshots read by independent XML and base64 code match the r
   CHECK(std::stoi(r.out.substr(r.out.find(',') + 1)) > 0);  // the two-segment drawing was exercised
 }
 
-TEST_CASE("ParaView reads every contact snapshot and contact-cases.py renders the Fig. 15 view",
+TEST_CASE("ParaView's own XML reader reads every contact snapshot and it matches the records",
           "[vtk][paraview][slow]") {
-  if (test::run_shell("command -v pvpython >/dev/null && command -v xvfb-run >/dev/null").code != 0) {
-    test::skip("ParaView (pvpython) or xvfb-run is not installed (scripts/install-deps --paraview installs them)");
+  if (test::run_shell("command -v pvpython >/dev/null").code != 0) {
+    test::skip("ParaView (pvpython) is not installed (scripts/install-deps --paraview installs it)");
     return;
   }
   const std::string dir = test::scratch_dir("vtk", "paraview");
@@ -160,11 +162,67 @@ TEST_CASE("ParaView reads every contact snapshot and contact-cases.py renders th
   INFO(r.out);
   REQUIRE(r.code == 0);
   CHECK_THAT(r.out, Catch::Contains("4 snapshots"));
+}
+
+namespace {
+
+// A command under a virtual X server of its own (xvfb-run picks a free display), with `env` set;
+// the server's own messages go to `log`.
+test::CliResult under_xvfb(const std::string& env, const std::string& command, const std::string& log) {
+  std::string line = env;
+  line += " xvfb-run -a -e ";
+  line += log;
+  line += " -s '-screen 0 1280x1024x24' ";
+  line += command;
+  line += " 2>&1";
+  return test::run_shell(line);
+}
+
+std::string text_of(const std::string& path) {
+  std::ifstream in(path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+}  // namespace
+
+TEST_CASE("contact-cases.py renders the Fig. 15 view of a snapshot to a PNG", "[vtk][paraview][slow]") {
+  if (test::run_shell("command -v pvpython >/dev/null && command -v xvfb-run >/dev/null && "
+                      "command -v glxinfo >/dev/null")
+          .code != 0) {
+    test::skip("ParaView (pvpython), xvfb-run or glxinfo is not installed (scripts/install-deps --paraview)");
+    return;
+  }
+  const std::string dir = test::scratch_dir("vtk", "render");
+  make_snapshots(dir);
+  // ParaView 5.11 renders through GLX only, so the virtual X server must serve OpenGL: glxinfo asks
+  // it first, with Mesa's default software driver (llvmpipe) and then with softpipe, which needs no
+  // machine code generated at run time. A server that serves none is this machine's limit, not the
+  // script's: the test is then skipped, with what the server and glxinfo said.
+  const std::string log = dir + "/xvfb.log";
+  std::string env;
+  std::string why;
+  bool served = false;
+  for (const std::string candidate : {"", "GALLIUM_DRIVER=softpipe"}) {
+    const test::CliResult gl = under_xvfb(candidate, "glxinfo -B", log);
+    if (gl.code == 0 && gl.out.find("OpenGL version string") != std::string::npos) {
+      env = candidate;
+      served = true;
+      break;
+    }
+    why += "[" + (candidate.empty() ? std::string("llvmpipe") : candidate) + "] glxinfo: " + gl.out +
+           " Xvfb: " + text_of(log) + " ";
+  }
+  if (!served) {
+    std::replace(why.begin(), why.end(), '\n', ' ');  // one line: scripts/run-tests prints it after CTest's summary
+    test::skip("the virtual X server serves no OpenGL here, so nothing can render: " + why);
+    return;
+  }
   const std::string png = dir + "/fig15.png";
-  const test::CliResult shot =
-      test::run_shell("xvfb-run -a pvpython " SDEM_SOURCE_DIR "/scripts/paraview/contact-cases.py " + dir +
-                      "/vtk/case1_rep0_oedometer_0.0100 " + png + " 2>&1");
+  std::string script = "pvpython " SDEM_SOURCE_DIR "/scripts/paraview/contact-cases.py ";
+  script += dir + "/vtk/case1_rep0_oedometer_0.0100 " + png;
+  const test::CliResult shot = under_xvfb(env, script, log);
   INFO(shot.out);
+  INFO("Xvfb: " << text_of(log));
   REQUIRE(shot.code == 0);
   REQUIRE(std::filesystem::exists(png));
   CHECK(std::filesystem::file_size(png) > 10000);
