@@ -220,7 +220,21 @@ TEST_CASE("contact-cases.py renders the Fig. 15 view of a snapshot to a PNG", "[
   const std::string png = dir + "/fig15.png";
   std::string script = "pvpython " SDEM_SOURCE_DIR "/scripts/paraview/contact-cases.py ";
   script += dir + "/vtk/case1_rep0_oedometer_0.0100 " + png;
-  const test::CliResult shot = under_xvfb(env, script, log);
+  test::CliResult shot = under_xvfb(env, script, log);
+  // VTK's own X window failing on a server that glxinfo found serving OpenGL (VTK asks for more:
+  // a double-buffered config with depth and stencil) is the server's limit too: once more with
+  // softpipe, then skipped with what VTK said. A fault of the script shows as Python's traceback.
+  const auto window_failed = [](const test::CliResult& r) {
+    return r.code != 0 && r.out.find("vtkXOpenGLRenderWindow") != std::string::npos &&
+           r.out.find("Traceback") == std::string::npos;
+  };
+  if (window_failed(shot) && env.empty()) shot = under_xvfb("GALLIUM_DRIVER=softpipe", script, log);
+  if (window_failed(shot)) {
+    std::string said = shot.out + " Xvfb: " + text_of(log);
+    std::replace(said.begin(), said.end(), '\n', ' ');
+    test::skip("VTK could not open an OpenGL window on the virtual X server here: " + said);
+    return;
+  }
   INFO(shot.out);
   INFO("Xvfb: " << text_of(log));
   REQUIRE(shot.code == 0);
