@@ -80,6 +80,15 @@ void Simulation::set_local_damping(double lambda) {
   config_.local_damping = lambda;
 }
 
+void Simulation::set_time_step_safety(double safety, bool now) {
+  if (!(safety > 0.0 && safety <= 1.0))
+    throw InputError("time_step_safety: must be in (0, 1] (got " + to_text(safety) + ")");
+  if (safety == config_.time_step_safety) return;
+  config_.time_step_safety = safety;
+  if (now && initialised_ && config_.time_step == 0.0)
+    state_.dt = config_.time_step_safety * sdem::time_step_estimate(state_).stable();
+}
+
 void Simulation::set_friction(double friction) {
   if (!(friction >= 0.0)) throw InputError("friction: must be >= 0 (got " + to_text(friction) + ")");
   std::vector<Material> changed = state_.materials;

@@ -101,6 +101,11 @@ class Simulation {
   /// Sets dt [s]; refuses one above the stable estimate (InputError naming `time_step`).
   void set_time_step(double dt);
   void set_local_damping(double lambda);
+  /// The fraction of the stable estimate that the automatic step uses from now on (a stage's
+  /// own, docs/PHYSICS.md, "Time-step margin"); the servos' gain follows it. A new factor sets dt
+  /// at once when `now` (a stage's start), else at the next re-evaluation (a resumed stage: dt
+  /// comes from the checkpoint). The same factor changes nothing. No effect with a fixed step.
+  void set_time_step_safety(double safety, bool now);
   /// The worker threads of the next steps (between two steps; 0 = all cores). The results do
   /// not depend on it, bit for bit: the scheduler lends a run's idle threads to its last
   /// realisations.

@@ -27,7 +27,10 @@ void emplace_alternative(Variant& v, std::size_t index) {
 
 Laboratory::Laboratory(Specimen specimen, CellKind cell, std::vector<Material> materials, Index wall_material,
                        ContactModel model, SimulationConfig config)
-    : cell_(cell), base_materials_(materials), wall_material_(wall_material) {
+    : cell_(cell),
+      base_materials_(materials),
+      base_time_step_safety_(config.time_step_safety),
+      wall_material_(wall_material) {
   const Particles& p = specimen.particles;
   double d = 0.0, rho = 0.0, vol = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -211,6 +214,7 @@ StageSummary Laboratory::isotropic(const IsotropicSpec& spec, const RecordSink& 
   if (loading_started_) throw InputError("isotropic: only the first stage may be isotropic");
   Simulation& sim = *sim_;
   const bool resumed = resuming();
+  sim.set_time_step_safety(base_time_step_safety_, !resumed);
   if (!resumed) {
     ++stage_index_;
     if (spec.friction >= 0.0) {
@@ -382,6 +386,7 @@ StageSummary Laboratory::axial_loading(const std::string& stage, const LoadingSp
                      "); final_strain is cumulative since the first loading stage");
   if (!resumed) ++stage_index_;
   Simulation& sim = *sim_;
+  sim.set_time_step_safety(spec.time_step_safety.value_or(base_time_step_safety_), !resumed);
   sim.set_local_damping(spec.local_damping);
   const bool true_rate = !(spec.axial_strain_rate > 0.0);
   LoadingCursor leg = resumed ? std::get<LoadingCursor>(cursor_.state) : begin_leg(stage, spec, start_strain);

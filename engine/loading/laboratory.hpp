@@ -160,6 +160,7 @@ struct LoadingSpec {
   double max_inertial_number = 1e-3;         ///< the default rate keeps I at this value; above it the stage is flagged
   double local_damping = 0.0;                ///< Cundall damping during loading [-]
   double relaxation = 0.2;                   ///< lateral servo relaxation (triaxial) [-]
+  std::optional<double> time_step_safety;    ///< this stage's factor of the stable step; absent: the simulation's [-]
 
   template <class Self, class V>
   static void for_each_parameter(Self& s, V&& v) {
@@ -186,6 +187,10 @@ struct LoadingSpec {
     v.number("local_damping", s.local_damping, "-", Bound::within(0.0, 1.0, "[)"), "Cundall damping during loading");
     v.number("relaxation", s.relaxation, "-", Bound::within(0.0, 1.0, "(]"),
              "lateral servo gain (triaxial), as the isotropic stage's: per 0.2 of the stable time step");
+    v.optional("time_step_safety", s.time_step_safety, "-", Bound::within(0.0, 1.0, "(]"),
+               "this stage's fraction of the stable time step instead of simulation/time_step_safety (set at the "
+               "stage's start; the servos' gain follows it, per unit of time); a later stage without it returns to "
+               "simulation/time_step_safety; no effect with a fixed simulation/time_step");
   }
 };
 
@@ -325,6 +330,7 @@ class Laboratory {
   const std::atomic<bool>* interrupt_ = nullptr;
   CellKind cell_;
   std::vector<Material> base_materials_;
+  double base_time_step_safety_ = 0.2;  // the simulation's factor, for the stages that do not set their own [-]
   double mean_diameter_ = 0.0;
   double density_ = 0.0;
   double height0_ = 0.0, volume0_ = 0.0;

@@ -60,6 +60,7 @@ StageSummary Laboratory::stiffness(const StiffnessSpec& spec, const RecordSink& 
   check_parameters(spec, "stiffness");
   const bool resumed = resuming();
   if (!resumed) ++stage_index_;
+  sim_->set_time_step_safety(base_time_step_safety_, !resumed);
   StageSummary out = resumed ? cursor_.summary : StageSummary{};
   const std::uint64_t start = resumed ? cursor_.start_steps : sim_->steps_done();
   const double a = spec.amplitude;

@@ -516,3 +516,57 @@ TEST_CASE("Stiffness of a random packing: isotropic (M = K + 4G/3) and independe
     CHECK(b[i].constrained_modulus == Approx(a[i].constrained_modulus).epsilon(0.02));
   }
 }
+
+TEST_CASE("A loading stage's own time-step factor: dt at that fraction of the stable step, then back",
+          "[laboratory][time-step]") {
+  // Two specimens prepared alike to the bit; then two oedometer legs, the first with its own
+  // factor 0.5 in one of them. The stable estimate is the engine's own (time_step_estimate),
+  // re-evaluated every kTimeStepCheckEvery steps, so the ratio holds to the estimate's drift over
+  // as many steps.
+  auto prepared = [] {
+    Laboratory lab = make_lab(CellKind::periodic_lateral, 200, 9);
+    IsotropicSpec iso;
+    iso.pressure = 1e5;
+    iso.max_inertial_number = 0.1;
+    lab.isotropic(iso, {});
+    return lab;
+  };
+  Laboratory plain = prepared(), own = prepared();
+  REQUIRE(plain.simulation().time_step() == own.simulation().time_step());
+  const double base = plain.simulation().config().time_step_safety;
+  REQUIRE(base == 0.2);
+  LoadingSpec first;
+  first.final_strain = 0.01;
+  first.record_every = 0.005;
+  first.axial_strain_rate = 5.0;  // a nominal rate: the leg's time is the strain over it, for any dt
+  LoadingSpec fast = first;
+  fast.time_step_safety = 0.5;
+  const double t0 = plain.simulation().time();
+  const StageSummary a = plain.oedometer(first, {});
+  const StageSummary b = own.oedometer(fast, {});
+  // The same strain at the same nominal rate: the same time (to one step), in fewer, longer steps.
+  CHECK((plain.simulation().time() - t0) == Approx(first.final_strain / first.axial_strain_rate).epsilon(0.01));
+  CHECK((own.simulation().time() - t0) == Approx(first.final_strain / first.axial_strain_rate).epsilon(0.01));
+  CHECK(static_cast<double>(b.steps) < 0.5 * static_cast<double>(a.steps));
+  auto factor = [](Laboratory& lab) {
+    return lab.simulation().time_step() / lab.simulation().time_step_estimate().stable();
+  };
+  CHECK(factor(plain) == Approx(0.2).epsilon(0.02));
+  CHECK(factor(own) == Approx(0.5).epsilon(0.02));
+  // The next leg, without a factor of its own, returns to the simulation's at its start.
+  LoadingSpec second = first;
+  second.final_strain = 0.012;
+  own.oedometer(second, {});
+  CHECK(own.simulation().config().time_step_safety == base);
+  CHECK(factor(own) == Approx(0.2).epsilon(0.02));
+  // A stage whose own factor is the simulation's changes nothing, bit for bit.
+  Laboratory same = prepared();
+  LoadingSpec explicit_base = first;
+  explicit_base.time_step_safety = base;
+  same.oedometer(explicit_base, {});
+  const Particles &p = plain.simulation().particles(), &q = same.simulation().particles();
+  bool identical = true;
+  for (std::size_t i = 0; i < p.size(); ++i) identical = identical && p.position[i] == q.position[i];
+  CHECK(identical);
+  CHECK(same.simulation().time_step() == plain.simulation().time_step());
+}

@@ -1,9 +1,9 @@
 // Checkpoints in process: a realisation interrupted at random moments (a timer thread sets the
 // interrupt flag, as SIGTERM does) and resumed again and again ends with records bit for bit those
 // of an uninterrupted run, in every kind of stage and cell: the isotropic stage, strain- and
-// stress-ended legs that load and unload, the triaxial servo, the stiffness stage, walls,
-// periodic-lateral and fully periodic cells. And the checkpoint file's checks: another study,
-// another realisation, damage and truncation are each refused with a warning.
+// stress-ended legs that load and unload, a leg at its own time-step factor, the triaxial servo, the stiffness stage,
+// walls, periodic-lateral and fully periodic cells. And the checkpoint file's checks: another study, another
+// realisation, damage and truncation are each refused with a warning.
 #include "engine/core/error.hpp"
 #include "ensemble/realisation/checkpoint.hpp"
 #include "ensemble/realisation/realisation.hpp"
@@ -145,11 +145,12 @@ TEST_CASE("A realisation interrupted at random moments and resumed gives the uni
           {"type": "stiffness", "pressures": [1e5, 2e5], "unbalanced": 1e-6},
           {"type": "triaxial", "confining": 1e5, "final_strain": 0.01, "record_every": 0.002},
           {"type": "triaxial", "confining": 1e5, "final_axial_stress": 1.2e5, "record_every": 0.002}]})"},
-      {"walls: oedometer loading and unloading to a strain", R"({"name": "w",)" + common + R"(
+      {"walls: oedometer loading at its own time-step factor and unloading to a strain",
+       R"({"name": "w",)" + common + R"(
         "specimen": {"cell": "walls", "aspect": [1, 1, 2], "solid_fraction": 0.3},
         "stages": [
           {"type": "isotropic", "pressure": 1e5, "max_inertial_number": 0.1},
-          {"type": "oedometer", "final_strain": 0.01, "record_every": 0.002},
+          {"type": "oedometer", "final_strain": 0.01, "record_every": 0.002, "time_step_safety": 0.5},
           {"type": "oedometer", "final_strain": 0.004, "record_every": 0.002}]})"},
       {"periodic-lateral: triaxial", R"({"name": "l",)" + common + R"(
         "specimen": {"cell": "periodic-lateral", "aspect": [1, 1, 2], "solid_fraction": 0.3},
