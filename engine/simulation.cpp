@@ -44,7 +44,7 @@ void Simulation::initialise() {
   if (config_.time_step > 0.0)
     set_time_step(config_.time_step);
   else
-    state_.dt = config_.time_step_safety * sdem::time_step_estimate(state_).stable();
+    state_.dt = automatic_time_step();
   update_servos();
 }
 
@@ -80,13 +80,16 @@ void Simulation::set_local_damping(double lambda) {
   config_.local_damping = lambda;
 }
 
+double Simulation::automatic_time_step() const {
+  return config_.time_step_safety * sdem::time_step_estimate(state_).stable();
+}
+
 void Simulation::set_time_step_safety(double safety, bool now) {
   if (!(safety > 0.0 && safety <= 1.0))
     throw InputError("time_step_safety: must be in (0, 1] (got " + to_text(safety) + ")");
   if (safety == config_.time_step_safety) return;
   config_.time_step_safety = safety;
-  if (now && initialised_ && config_.time_step == 0.0)
-    state_.dt = config_.time_step_safety * sdem::time_step_estimate(state_).stable();
+  if (now && initialised_ && config_.time_step == 0.0) state_.dt = automatic_time_step();
 }
 
 void Simulation::set_friction(double friction) {
@@ -302,8 +305,7 @@ void Simulation::step() {
   state_.time += state_.dt;
   ++state_.steps;
   // The automatic time step follows the contacts as they stiffen or soften (docs/PHYSICS.md, "Integration").
-  if (config_.time_step == 0.0 && state_.steps % kTimeStepCheckEvery == 0)
-    state_.dt = config_.time_step_safety * sdem::time_step_estimate(state_).stable();
+  if (config_.time_step == 0.0 && state_.steps % kTimeStepCheckEvery == 0) state_.dt = automatic_time_step();
 }
 
 void Simulation::run(std::uint64_t n) {

@@ -128,6 +128,8 @@ class Simulation {
   void initialise();
   void evaluate_forces(bool kick);
   void update_servos();
+  /// dt of the automatic step: time_step_safety x the stable estimate of the current state [s].
+  double automatic_time_step() const;
   void plan_ranges();  // the pair ranges of several threads at the threads' shares
 
   State state_;
